@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.18)
+project(pip_for_blender VERSION 0.1.0 LANGUAGES CXX)
+
+# Options. PIP_SANITIZE builds the kernel and its tests with ASan + UBSan (CI runs it as a second build).
+option(PIP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PIP_BUILD_PYTHON "Build the pybind11 module pipcore" ON)
+option(PIP_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(PIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS ON)  # __int128 is used by the exact predicates
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+if(PIP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(glm REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(Boost REQUIRED)  # header-only: boost::multiprecision for the exact predicates
+
+if(PIP_BUILD_TESTS)
+  enable_testing()
+endif()
+add_subdirectory(cpp)

@@ -1,0 +1,38 @@
+# The kernel: a static library that knows nothing of Python or Blender.
+add_library(pip_kernel STATIC
+  src/polyhedron.cpp
+  src/gauss_map.cpp
+  src/convex_pip.cpp
+  src/interpolate.cpp
+)
+target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pip_kernel PUBLIC glm::glm OpenMeshCore Boost::headers)
+target_compile_options(pip_kernel PRIVATE -Wall -Wextra -Wpedantic -Wno-pedantic)
+target_compile_definitions(pip_kernel PUBLIC GLM_FORCE_XYZW_ONLY _USE_MATH_DEFINES)
+
+if(PIP_BUILD_PYTHON)
+  # Build for the interpreter Blender runs on (Debian's /usr/bin/python3), not the one first on PATH.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(pipcore bindings/pipcore.cpp)
+  target_link_libraries(pipcore PRIVATE pip_kernel)
+endif()
+
+if(PIP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  file(GLOB PIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+  add_executable(pip_tests ${PIP_TEST_SOURCES})
+  target_link_libraries(pip_tests PRIVATE pip_kernel GTest::gtest GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(pip_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(PIP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(pip_bench bench/bench_convex.cpp)
+  target_link_libraries(pip_bench PRIVATE pip_kernel benchmark::benchmark)
+endif()

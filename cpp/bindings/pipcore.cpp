@@ -1,0 +1,247 @@
+// pipcore: validation and numpy conversion around the kernel, nothing else.
+#include <memory>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "pip/pip.hpp"
+#include "pip/polyhedron.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+
+/// A read-only numpy view of `data` (rows × cols of T) that keeps `owner` alive.
+template <class T>
+py::array view(const T* data, py::ssize_t rows, py::ssize_t cols, py::handle owner) {
+  std::vector<py::ssize_t> shape{rows};
+  if (cols > 0) shape.push_back(cols);
+  py::array a(py::dtype::of<T>(), shape, {}, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+/// Hands a vector to numpy without copying: the capsule owns it.
+template <class T>
+py::array adopt(std::vector<T>&& v, py::ssize_t rows, py::ssize_t cols) {
+  auto* heap = new std::vector<T>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  std::vector<py::ssize_t> shape{rows};
+  if (cols > 0) shape.push_back(cols);
+  return py::array(py::dtype::of<T>(), shape, {}, heap->data(), owner);
+}
+
+std::vector<double> read_vertices(const py::object& obj) {
+  DoubleArray a = DoubleArray::ensure(obj);
+  if (!a) {
+    PyErr_Clear();
+    throw py::value_error("vertices must be an (N, 3) array of numbers");
+  }
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw py::value_error("vertices must have shape (N, 3), got " + std::string(py::str(py::tuple(py::cast(
+                              std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+/// Faces as a sequence of index sequences, or an (F, k) integer array of equal-sized polygons.
+void read_faces(const py::object& obj, std::vector<int>& sizes, std::vector<int>& indices) {
+  if (py::isinstance<py::array>(obj) && py::array(obj).ndim() == 2) {
+    IntArray a = IntArray::ensure(obj);
+    if (!a) {
+      PyErr_Clear();
+      throw py::value_error("faces must be integer vertex indices");
+    }
+    sizes.assign(a.shape(0), static_cast<int>(a.shape(1)));
+    indices.assign(a.data(), a.data() + a.size());
+    return;
+  }
+  if (!py::isinstance<py::iterable>(obj) || py::isinstance<py::str>(obj))
+    throw py::value_error("faces must be a sequence of vertex index sequences");
+  size_t f = 0;
+  for (py::handle face : obj) {
+    if (!py::isinstance<py::iterable>(face) || py::isinstance<py::str>(face))
+      throw py::value_error("face " + std::to_string(f) + " is not a sequence of vertex indices");
+    int n = 0;
+    for (py::handle i : face) {
+      if (!py::isinstance<py::int_>(i) && !(py::isinstance<py::array>(i) || PyIndex_Check(i.ptr())))
+        throw py::value_error("face " + std::to_string(f) + " has a non-integer vertex index");
+      const long long v = py::int_(py::reinterpret_borrow<py::object>(i)).cast<long long>();
+      indices.push_back(v < INT32_MIN || v > INT32_MAX ? -1 : static_cast<int>(v));
+      ++n;
+    }
+    sizes.push_back(n), ++f;
+  }
+}
+
+pip::Method parse_method(const std::string& m) {
+  if (m == "auto") return pip::Method::kAuto;
+  if (m == "convex") return pip::Method::kConvex;
+  if (m == "general") return pip::Method::kGeneral;
+  throw py::value_error("method must be 'auto', 'convex' or 'general', got '" + m + "'");
+}
+
+py::array flat_int(std::vector<int>&& v) {
+  const auto n = static_cast<py::ssize_t>(v.size());
+  return adopt(std::move(v), n, 0);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(pipcore, m) {
+  m.doc() = "Parameterized Interpolating Polyhedra (Kaul & Rossignac): C(t) = (1-t)·A ⊕ t·B.";
+  m.attr("__version__") = "0.1.0";
+  m.attr("COPLANAR_TOLERANCE") = pip::kCoplanarAngle;
+  m.attr("WELD_TOLERANCE") = pip::kWeldDistance;
+
+  static py::exception<pip::GeometryError> geometry_error(m, "GeometryError", PyExc_ValueError);
+  geometry_error.doc() =
+      "The input is not a valid closed, oriented 2-manifold polyhedron; the message names the problem.";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const pip::GeometryError& e) {
+      geometry_error(e.what());
+    } catch (const pip::NotImplemented& e) {
+      PyErr_SetString(PyExc_NotImplementedError, e.what());
+    }
+  });
+
+  py::dict kinds;
+  for (auto [name, kind] : {std::pair{"VF", pip::FaceKind::kVF}, {"EE", pip::FaceKind::kEE}, {"EF", pip::FaceKind::kEF},
+                            {"FV", pip::FaceKind::kFV}, {"FE", pip::FaceKind::kFE}, {"FF", pip::FaceKind::kFF}})
+    kinds[name] = static_cast<int>(kind);
+  py::object face_kind = py::module_::import("enum").attr("IntEnum")("FaceKind", kinds);
+  face_kind.attr("__module__") = "pipcore";
+  face_kind.attr("__doc__") =
+      "Which features of A and B a PIP face comes from; value = 3·dim(feature of A) + dim(feature of B) "
+      "(0 vertex, 1 edge, 2 face).";
+  m.attr("FaceKind") = face_kind;
+
+  py::class_<pip::Polyhedron, std::shared_ptr<pip::Polyhedron>>(m, "Polyhedron", R"doc(
+A closed, oriented 2-manifold polyhedron, validated and conditioned.
+
+vertices: (N, 3) array-like of finite floats. faces: a sequence of index sequences (or an (F, k) integer
+array), each polygon counter-clockwise seen from outside. Conditioning welds coincident vertices
+(WELD_TOLERANCE of the bounding-box diagonal), merges neighbouring faces whose normals differ by less than
+coplanar_tolerance radians, and drops vertices left in the middle of a straight edge.
+Raises GeometryError (a ValueError) naming the problem: not closed, not 2-manifold, inconsistently
+oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume.)doc")
+      .def(py::init([](const py::object& vertices, const py::object& faces, double coplanar_tolerance) {
+             if (!(coplanar_tolerance >= 0 && coplanar_tolerance < 0.5))
+               throw py::value_error("coplanar_tolerance must be in [0, 0.5) radians");
+             std::vector<double> xyz = read_vertices(vertices);
+             std::vector<int> sizes, indices;
+             read_faces(faces, sizes, indices);
+             py::gil_scoped_release release;
+             return std::make_shared<pip::Polyhedron>(xyz, sizes, indices, pip::PolyhedronOptions{coplanar_tolerance});
+           }),
+           py::arg("vertices"), py::arg("faces"), py::arg("coplanar_tolerance") = pip::kCoplanarAngle)
+      .def_property_readonly("vertices", [](const pip::Polyhedron& p) {
+        std::vector<double> xyz;
+        for (int v = 0; v < p.num_vertices(); ++v) {
+          const glm::dvec3 q = p.vertex(v);
+          xyz.insert(xyz.end(), {q.x, q.y, q.z});
+        }
+        return adopt(std::move(xyz), p.num_vertices(), 3);
+      }, "(N, 3) float64: the conditioned vertices")
+      .def_property_readonly("face_sizes", [](const pip::Polyhedron& p) { return flat_int(p.face_sizes()); },
+                             "(F,) int32: vertices per conditioned face")
+      .def_property_readonly("face_indices", [](const pip::Polyhedron& p) { return flat_int(p.face_indices()); },
+                             "(sum(face_sizes),) int32: the conditioned polygons, concatenated")
+      .def_property_readonly("edges", [](const pip::Polyhedron& p) {
+        std::vector<int> e;
+        for (auto eh : p.mesh().edges()) {
+          auto h = p.mesh().halfedge_handle(eh, 0);
+          e.push_back(p.mesh().from_vertex_handle(h).idx()), e.push_back(p.mesh().to_vertex_handle(h).idx());
+        }
+        return adopt(std::move(e), p.num_edges(), 2);
+      }, "(E, 2) int32: vertex pairs; the row is the edge id used by PIP.face_sources")
+      .def_property_readonly("vertex_map", [](py::object self) {
+        const auto& p = self.cast<const pip::Polyhedron&>();
+        return view(p.vertex_map().data(), static_cast<py::ssize_t>(p.vertex_map().size()), 0, self);
+      }, "(N_in,) int32: input vertex -> conditioned vertex, -1 where the vertex was dropped")
+      .def_property_readonly("face_map", [](py::object self) {
+        const auto& p = self.cast<const pip::Polyhedron&>();
+        return view(p.face_map().data(), static_cast<py::ssize_t>(p.face_map().size()), 0, self);
+      }, "(F_in,) int32: input face -> conditioned face it was merged into (-1 if it collapsed)")
+      .def_property_readonly("is_convex", &pip::Polyhedron::is_convex)
+      .def_property_readonly("volume", &pip::Polyhedron::volume)
+      .def_property_readonly("num_vertices", &pip::Polyhedron::num_vertices)
+      .def_property_readonly("num_faces", &pip::Polyhedron::num_faces)
+      .def("__repr__", [](const pip::Polyhedron& p) {
+        return "<pipcore.Polyhedron " + std::to_string(p.num_vertices()) + " vertices, " +
+               std::to_string(p.num_faces()) + " faces, " + (p.is_convex() ? "convex" : "non-convex") + ">";
+      });
+
+  py::class_<pip::Pip, std::shared_ptr<pip::Pip>>(m, "PIP",
+      "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.")
+      .def_property_readonly("v0", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(&p.v0[0].x, static_cast<py::ssize_t>(p.v0.size()), 3, self);
+      }, "(M, 3) float64: positions at t = 0 (the A vertex of each pair)")
+      .def_property_readonly("v1", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(&p.v1[0].x, static_cast<py::ssize_t>(p.v1.size()), 3, self);
+      }, "(M, 3) float64: positions at t = 1 (the B vertex of each pair)")
+      .def_property_readonly("sources", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(&p.sources[0][0], static_cast<py::ssize_t>(p.sources.size()), 2, self);
+      }, "(M, 2) int32: (A vertex, B vertex) of each PIP vertex, indices into Polyhedron.vertices")
+      .def_property_readonly("face_sizes", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(p.face_sizes.data(), static_cast<py::ssize_t>(p.face_sizes.size()), 0, self);
+      }, "(F,) int32")
+      .def_property_readonly("face_indices", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(p.face_indices.data(), static_cast<py::ssize_t>(p.face_indices.size()), 0, self);
+      }, "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside, indices into v0/v1")
+      .def_property_readonly("face_normals", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(&p.face_normals[0].x, static_cast<py::ssize_t>(p.face_normals.size()), 3, self);
+      }, "(F, 3) float64: unit outward normals, constant in t")
+      .def_property_readonly("face_kinds", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(reinterpret_cast<const std::int8_t*>(p.face_kinds.data()),
+                    static_cast<py::ssize_t>(p.face_kinds.size()), 0, self);
+      }, "(F,) int8: FaceKind values")
+      .def_property_readonly("face_sources", [](py::object self) {
+        const auto& p = self.cast<const pip::Pip&>();
+        return view(&p.face_sources[0][0], static_cast<py::ssize_t>(p.face_sources.size()), 2, self);
+      }, "(F, 2) int32: (A feature, B feature); vertex, edge or face id according to face_kinds")
+      .def_property_readonly("exact", [](const pip::Pip& p) { return p.exact; },
+                             "True when the faces are exactly the boundary of C(t) for 0 < t < 1")
+      .def_property_readonly("method", [](const pip::Pip& p) {
+        return std::string(p.method == pip::Method::kGeneral ? "general" : "convex");
+      })
+      .def_property_readonly("num_vertices", [](const pip::Pip& p) { return static_cast<int>(p.v0.size()); })
+      .def_property_readonly("num_faces", [](const pip::Pip& p) { return static_cast<int>(p.face_sizes.size()); })
+      .def("positions", [](const pip::Pip& p, double t) {
+        std::vector<double> xyz(3 * p.v0.size());
+        for (size_t i = 0; i < p.v0.size(); ++i) {
+          const glm::dvec3 q = (1 - t) * p.v0[i] + t * p.v1[i];
+          xyz[3 * i] = q.x, xyz[3 * i + 1] = q.y, xyz[3 * i + 2] = q.z;
+        }
+        return adopt(std::move(xyz), static_cast<py::ssize_t>(p.v0.size()), 3);
+      }, py::arg("t"), "(M, 3) float64: (1-t)·v0 + t·v1")
+      .def("__repr__", [](const pip::Pip& p) {
+        return "<pipcore.PIP " + std::to_string(p.v0.size()) + " vertices, " + std::to_string(p.face_sizes.size()) +
+               " faces, " + (p.exact ? "exact" : "superset") + ">";
+      });
+
+  m.def("interpolate", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
+                          const std::string& method) {
+    if (!a || !b) throw py::value_error("interpolate needs two Polyhedron objects");
+    const pip::Method how = parse_method(method);
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Pip>(pip::interpolate(*a, *b, how));
+  }, py::arg("a"), py::arg("b"), py::arg("method") = "auto", R"doc(
+PIP(A, B) of two Polyhedron objects. method: "auto" (convex when both are convex), "convex", or "general".
+
+Raises GeometryError if method="convex" and an input is not convex, NotImplementedError for the general
+(non-convex) method until it exists. Releases the GIL while building.)doc");
+}

@@ -1,0 +1,93 @@
+"""pipcore: Parameterized Interpolating Polyhedra (Kaul & Rossignac) in C++.
+
+A PIP is the family C(t) = (1-t)·A ⊕ t·B. Its faces keep their orientation and each vertex moves on a
+straight line from a vertex of A (``v0``) to a vertex of B (``v1``), so one mesh with two vertex arrays
+represents the whole animation.
+"""
+import enum
+from typing import Sequence
+import numpy as np
+import numpy.typing as npt
+
+#: Default angular tolerance (radians) for merging neighbouring faces that are coplanar.
+COPLANAR_TOLERANCE: float
+#: Relative distance (fraction of the bounding-box diagonal) under which vertices are welded.
+WELD_TOLERANCE: float
+
+class GeometryError(ValueError):
+    """The input is not a valid closed, oriented 2-manifold polyhedron; the message names the problem."""
+
+class FaceKind(enum.IntEnum):
+    """Which features of A and B a PIP face comes from; value = 3·dim(feature of A) + dim(feature of B)."""
+    VF = 2  # vertex of A ⊕ face of B
+    EE = 4  # edge of A ⊕ edge of B (not parallel)
+    EF = 5  # edge of A ⊕ face of B (edge parallel to the face)
+    FV = 6  # face of A ⊕ vertex of B
+    FE = 7  # face of A ⊕ edge of B
+    FF = 8  # face of A ⊕ face of B (parallel faces)
+
+class Polyhedron:
+    """A closed, oriented 2-manifold polyhedron, validated and conditioned.
+
+    vertices: (N,3) array-like of finite floats. faces: sequence of index sequences, each a polygon
+    counter-clockwise seen from outside. Conditioning welds coincident vertices (WELD_TOLERANCE), merges
+    neighbouring faces whose normals differ by less than ``coplanar_tolerance`` radians and removes the
+    vertices left in the middle of a straight edge. Raises GeometryError naming the problem.
+    """
+    def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]],
+                 coplanar_tolerance: float = ...) -> None: ...
+    @property
+    def vertices(self) -> np.ndarray: ...      # (N,3) float64, conditioned vertices
+    @property
+    def face_sizes(self) -> np.ndarray: ...    # (F,) int32
+    @property
+    def face_indices(self) -> np.ndarray: ...  # (sum(face_sizes),) int32, polygons concatenated
+    @property
+    def edges(self) -> np.ndarray: ...         # (E,2) int32, vertex pairs; index = edge id in face_sources
+    @property
+    def vertex_map(self) -> np.ndarray: ...    # (N_in,) int32: input vertex -> conditioned vertex, -1 if removed
+    @property
+    def face_map(self) -> np.ndarray: ...      # (F_in,) int32: input face -> conditioned face it was merged into
+    @property
+    def is_convex(self) -> bool: ...
+    @property
+    def volume(self) -> float: ...
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def num_faces(self) -> int: ...
+
+class PIP:
+    """The result of interpolate(): polygons over vertex pairs, constant face normals."""
+    @property
+    def v0(self) -> np.ndarray: ...            # (M,3) float64 positions at t=0 (the A vertex of each pair)
+    @property
+    def v1(self) -> np.ndarray: ...            # (M,3) float64 positions at t=1 (the B vertex of each pair)
+    @property
+    def sources(self) -> np.ndarray: ...       # (M,2) int32: (A vertex, B vertex), indices into Polyhedron.vertices
+    @property
+    def face_sizes(self) -> np.ndarray: ...    # (F,) int32
+    @property
+    def face_indices(self) -> np.ndarray: ...  # (sum(face_sizes),) int32, indices into v0/v1, CCW from outside
+    @property
+    def face_normals(self) -> np.ndarray: ...  # (F,3) float64 unit outward normals, constant in t
+    @property
+    def face_kinds(self) -> np.ndarray: ...    # (F,) int8, FaceKind values
+    @property
+    def face_sources(self) -> np.ndarray: ...  # (F,2) int32: feature of A, feature of B (vertex/edge/face id by kind)
+    @property
+    def exact(self) -> bool: ...               # True when the faces are exactly the boundary of C(t), 0<t<1
+    @property
+    def method(self) -> str: ...               # "convex" or "general"
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def num_faces(self) -> int: ...
+    def positions(self, t: float) -> np.ndarray: ...  # (M,3) float64, (1-t)·v0 + t·v1
+
+def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
+    """PIP(A, B). method: "auto" (convex when both are convex), "convex", or "general".
+
+    Raises GeometryError if method="convex" and an input is not convex, NotImplementedError for the
+    general (non-convex) method until it exists. Releases the GIL while building.
+    """

@@ -1,0 +1,41 @@
+// Errors raised by the kernel for bad input geometry.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace pip {
+
+/// What is wrong with an input polyhedron; the bindings map every kind to pipcore.GeometryError.
+enum class GeometryProblem {
+  kEmpty,              ///< no vertices or no faces
+  kNonFinite,          ///< a NaN or infinite coordinate
+  kIndexOutOfRange,    ///< a face refers to a vertex that does not exist
+  kDegenerateFace,     ///< a face with fewer than 3 distinct vertices
+  kNotClosed,          ///< boundary edges (an edge used by one face only)
+  kNotManifold,        ///< an edge used by more than two faces, or a vertex whose faces form no single fan
+  kInconsistentOrientation,  ///< two faces traverse a shared edge in the same direction
+  kInsideOut,          ///< consistently oriented but clockwise seen from outside (negative volume)
+  kZeroVolume,         ///< flat or empty solid
+  kNotConvex,          ///< the convex method was asked for a non-convex polyhedron
+  kUnresolvable,       ///< convex within tolerance but too close to degenerate for the exact predicates
+};
+
+/// Thrown for invalid input geometry; what() names the problem and its size.
+class GeometryError : public std::invalid_argument {
+ public:
+  GeometryError(GeometryProblem problem, const std::string& message)
+      : std::invalid_argument(message), problem_(problem) {}
+  GeometryProblem problem() const { return problem_; }
+
+ private:
+  GeometryProblem problem_;
+};
+
+/// Thrown for a method that does not exist yet; the bindings map it to NotImplementedError.
+class NotImplemented : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+}  // namespace pip

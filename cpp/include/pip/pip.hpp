@@ -1,0 +1,63 @@
+// PIP(A, B): the faces of C(t) = (1-t)·A ⊕ t·B over vertex pairs, the same for every t in (0, 1).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "pip/polyhedron.hpp"
+
+namespace pip {
+
+/// Which features of A and B a face comes from; the value is 3·dim(feature of A) + dim(feature of B).
+enum class FaceKind : std::int8_t { kVF = 2, kEE = 4, kEF = 5, kFV = 6, kFE = 7, kFF = 8 };
+
+/// Dimension of the A (first) and B (second) feature of a face of this kind: 0 vertex, 1 edge, 2 face.
+inline int dim_a(FaceKind k) { return static_cast<int>(k) / 3; }
+inline int dim_b(FaceKind k) { return static_cast<int>(k) % 3; }
+
+enum class Method { kAuto, kConvex, kGeneral };
+
+/// A PIP. Vertex i sits at (1-t)·v0[i] + t·v1[i]; v0[i] is vertex sources[i][0] of A, v1[i] is vertex
+/// sources[i][1] of B (indices into the conditioned Polyhedron vertices).
+struct Pip {
+  std::vector<glm::dvec3> v0, v1;               ///< #M positions at t = 0 and t = 1
+  std::vector<std::array<int, 2>> sources;      ///< #M (A vertex, B vertex)
+  std::vector<int> face_sizes;                  ///< #F
+  std::vector<int> face_indices;                ///< sum(face_sizes), counter-clockwise seen from outside
+  std::vector<glm::dvec3> face_normals;         ///< #F unit outward normals, constant in t
+  std::vector<FaceKind> face_kinds;             ///< #F
+  std::vector<std::array<int, 2>> face_sources; ///< #F (A feature, B feature): vertex, edge or face ids
+  bool exact = false;                           ///< the faces are exactly the boundary of C(t), 0 < t < 1
+  Method method = Method::kConvex;
+};
+
+/// Normals of A and B closer than this (radians) are taken as parallel, so that faces meant to be
+/// parallel (a model and its copy rotated by 90° in float32) give one F⊕F face and not two slivers.
+/// It equals the coplanar tolerance of Polyhedron: the same "flat within float noise" in both places.
+inline constexpr double kParallelAngle = kCoplanarAngle;
+
+/// Exact PIP of two convex polyhedra by overlaying their Gauss maps.
+///
+/// Every A face normal is located in B's map (and every B face normal in A's) by walking along the great
+/// arcs of the edges, which also finds each crossing of an A arc with a B arc (an E⊕E face). Each face of
+/// C is then F_A(n) ⊕ F_B(n), assembled from the arcs around n in angular order. All decisions are exact
+/// predicates on snapped normals (src/exact.hpp), so degenerate positions (parallel faces, an edge parallel
+/// to a face, parallel edges) come out merged, never as holes or slivers.
+/// @pre a.is_convex() and b.is_convex(), else GeometryError(kNotConvex)
+/// Complexity: O((V_A + V_B + E_A + E_B + F_A + F_B) + K·d + Σ_f k_f log k_f), where K is the number of
+/// arc crossings plus located normals (output size), d the largest vertex degree walked through and k_f
+/// the number of arcs around output face f; no enumeration of vertex or edge pairs.
+Pip interpolate_convex(const Polyhedron& a, const Polyhedron& b);
+
+/// Picks the algorithm: kAuto is kConvex when both are convex. kGeneral is not implemented yet and throws
+/// NotImplemented, as does kAuto on non-convex input.
+Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method = Method::kAuto);
+
+/// Positions at t: (1-t)·v0 + t·v1.
+std::vector<glm::dvec3> positions(const Pip& pip, double t);
+
+}  // namespace pip

@@ -1,0 +1,82 @@
+// A closed, oriented 2-manifold polyhedron: validated, conditioned, with OpenMesh adjacency.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
+#include "pip/errors.hpp"
+
+namespace pip {
+
+/// Default angular tolerance (radians) under which two neighbouring faces count as coplanar and are merged.
+/// float32 coordinates carry a relative error of 6e-8; a face whose size is 1/100 of the coordinates'
+/// magnitude therefore has a normal known to about 6e-6 rad. 2e-5 rad (0.001°) covers that with a margin
+/// while staying far below the angle between faces of any tessellation a user makes by hand
+/// (a 10,000-face sphere has about 3e-2 rad between neighbours).
+inline constexpr double kCoplanarAngle = 2e-5;
+
+/// Vertices closer than this fraction of the bounding-box diagonal are welded. It is twice float32's
+/// relative precision, so only vertices that are the same point up to float32 rounding are merged.
+inline constexpr double kWeldDistance = 1.2e-7;
+
+struct MeshTraits : public OpenMesh::DefaultTraits {
+  typedef OpenMesh::Vec3d Point;
+  typedef OpenMesh::Vec3d Normal;
+};
+using Mesh = OpenMesh::PolyMesh_ArrayKernelT<MeshTraits>;
+
+struct PolyhedronOptions {
+  double coplanar_angle = kCoplanarAngle;  ///< radians; 0 disables face merging
+};
+
+/// A validated polyhedron. Construction welds coincident vertices, merges neighbouring faces that are
+/// coplanar within `coplanar_angle`, drops vertices left in the middle of straight edges, and checks that
+/// the result is a closed, consistently outward-oriented 2-manifold with positive volume.
+class Polyhedron {
+ public:
+  /// Builds from raw arrays.
+  /// @param vertices      #V by 3, row-major (x0 y0 z0 x1 ...), finite
+  /// @param face_sizes    #F, each >= 3
+  /// @param face_indices  sum(face_sizes), polygons counter-clockwise seen from outside
+  /// @throws GeometryError naming the problem (GeometryProblem) and its size
+  /// Complexity: expected O(V + sum(face_sizes)) (hashing).
+  Polyhedron(const std::vector<double>& vertices, const std::vector<int>& face_sizes,
+             const std::vector<int>& face_indices, const PolyhedronOptions& options = {});
+
+  const Mesh& mesh() const { return mesh_; }
+  int num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
+  int num_faces() const { return static_cast<int>(mesh_.n_faces()); }
+  int num_edges() const { return static_cast<int>(mesh_.n_edges()); }
+
+  glm::dvec3 vertex(int v) const;
+  /// Unit outward normal of face f (Newell's method over its polygon).
+  const glm::dvec3& face_normal(int f) const { return normals_[f]; }
+
+  /// Conditioned faces as Blender-style loops.
+  std::vector<int> face_sizes() const;
+  std::vector<int> face_indices() const;
+
+  /// Input vertex -> conditioned vertex (-1 when the vertex was dropped), input face -> conditioned face.
+  const std::vector<int>& vertex_map() const { return vertex_map_; }
+  const std::vector<int>& face_map() const { return face_map_; }
+
+  bool is_convex() const { return convex_; }
+  double volume() const { return volume_; }
+  /// Length of the bounding-box diagonal (the scale every distance tolerance is relative to).
+  double diagonal() const { return diagonal_; }
+
+ private:
+  Mesh mesh_;
+  std::vector<glm::dvec3> normals_;
+  std::vector<int> vertex_map_;
+  std::vector<int> face_map_;
+  bool convex_ = false;
+  double volume_ = 0.0;
+  double diagonal_ = 0.0;
+};
+
+}  // namespace pip

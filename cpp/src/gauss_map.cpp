@@ -1,0 +1,135 @@
+#include "gauss_map.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+
+namespace pip::detail {
+
+std::vector<IVec3> exact_normals(const Polyhedron& p) {
+  double largest = 0;
+  for (int v = 0; v < p.num_vertices(); ++v) {
+    const glm::dvec3 q = p.vertex(v);
+    largest = std::max({largest, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  }
+  const int shift = 26 - (std::ilogb(largest) + 1);  // |snapped coordinate| <= 2^26
+  std::vector<std::array<std::int64_t, 3>> grid(p.num_vertices());
+  for (int v = 0; v < p.num_vertices(); ++v) {
+    const glm::dvec3 q = p.vertex(v);
+    grid[v] = {std::llround(std::ldexp(q.x, shift)), std::llround(std::ldexp(q.y, shift)),
+               std::llround(std::ldexp(q.z, shift))};
+  }
+  std::vector<IVec3> out;
+  out.reserve(p.num_faces());
+  const Mesh& mesh = p.mesh();
+  for (auto f : mesh.faces()) {
+    // Relative to the first vertex: differences below 2^27, each term below 2^55, and the sum is twice the
+    // projected area, below 2^56 on every axis.
+    const auto h0 = mesh.halfedge_handle(f);
+    const auto& o = grid[mesh.from_vertex_handle(h0).idx()];
+    i128 n[3] = {0, 0, 0};
+    for (auto h : mesh.fh_range(f)) {
+      const auto& a = grid[mesh.from_vertex_handle(h).idx()];
+      const auto& b = grid[mesh.to_vertex_handle(h).idx()];
+      const i128 ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
+      const i128 bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+      n[0] += ay * bz - az * by, n[1] += az * bx - ax * bz, n[2] += ax * by - ay * bx;
+    }
+    out.push_back({static_cast<std::int64_t>(n[0]), static_cast<std::int64_t>(n[1]), static_cast<std::int64_t>(n[2])});
+  }
+  return out;
+}
+
+GaussMap build_gauss_map(const Polyhedron& p, const std::vector<IVec3>& normals) {
+  const Mesh& mesh = p.mesh();
+  GaussMap m;
+  const size_t nh = mesh.n_halfedges();
+  m.to.resize(nh), m.face.resize(nh), m.next.resize(nh), m.prev.resize(nh);
+  for (auto h : mesh.halfedges()) {
+    const int i = h.idx();
+    m.to[i] = mesh.to_vertex_handle(h).idx();
+    m.face[i] = mesh.face_handle(h).idx();
+    m.next[i] = mesh.next_halfedge_handle(h).idx();
+    m.prev[i] = mesh.prev_halfedge_handle(h).idx();
+  }
+  m.vertex_out.resize(mesh.n_vertices());
+  for (auto v : mesh.vertices()) m.vertex_out[v.idx()] = mesh.halfedge_handle(v).idx();
+  m.face_first.resize(mesh.n_faces());
+  for (auto f : mesh.faces()) m.face_first[f.idx()] = mesh.halfedge_handle(f).idx();
+  m.normal = normals;
+  m.unit.resize(normals.size());
+  for (int f = 0; f < p.num_faces(); ++f) m.unit[f] = p.face_normal(f);
+  return m;
+}
+
+namespace {
+
+// Signed angle at `c` from direction a to direction b, both projected on the tangent plane at c.
+double turn(const glm::dvec3& c, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 ta = a - glm::dot(a, c) * c, tb = b - glm::dot(b, c) * c;
+  return std::atan2(glm::dot(glm::cross(ta, tb), c), glm::dot(ta, tb));
+}
+
+// A cyclic sequence of points must turn strictly left at every point (exact) and wind once around its
+// centre (the winding number is an integer, so double angles decide it safely).
+bool convex_cycle(const std::vector<int>& ids, const GaussMap& m, const glm::dvec3& centre) {
+  const size_t k = ids.size();
+  if (k < 2) return false;
+  double total = 0;
+  for (size_t i = 0; i < k; ++i) {
+    const int a = ids[i], b = ids[(i + 1) % k], c = ids[(i + 2) % k];
+    if (k > 2 && orient(m.normal[a], m.normal[b], m.normal[c]) <= 0) return false;
+    total += turn(centre, m.unit[a], m.unit[b]);
+  }
+  return std::abs(total - 2 * M_PI) < 1.0;
+}
+
+}  // namespace
+
+std::string check_gauss_map(const GaussMap& m) {
+  std::vector<int> ids;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    ids.clear();
+    glm::dvec3 centre(0.0);
+    const int h0 = m.vertex_out[v];
+    int h = h0;
+    do {
+      ids.push_back(m.face[h]), centre += m.unit[m.face[h]];
+      h = m.rotate(h);
+    } while (h != h0 && ids.size() <= m.to.size());
+    if (ids.size() < 3 || glm::length(centre) == 0 || !convex_cycle(ids, m, glm::normalize(centre))) {
+      std::ostringstream s;
+      s << "the normal cone of vertex " << v << " is not strictly convex";
+      return s.str();
+    }
+  }
+  for (int f = 0; f < m.num_faces(); ++f) {
+    // Around the point of f, the arcs towards its neighbours must turn left all the way round: with f's
+    // normal as the centre, consecutive neighbours make a left turn seen from f.
+    ids.clear();
+    const int h0 = m.face_first[f];
+    int h = h0;
+    do {
+      ids.push_back(m.across(h));
+      h = m.next[h];
+    } while (h != h0 && ids.size() <= m.to.size());
+    bool ok = ids.size() >= 3;
+    double total = 0;
+    for (size_t i = 0; ok && i < ids.size(); ++i) {
+      const int a = ids[i], b = ids[(i + 1) % ids.size()];
+      ok = orient(m.normal[f], m.normal[a], m.normal[b]) > 0 && !same_point(m.normal[f], m.normal[a]);
+      total += turn(m.unit[f], m.unit[a], m.unit[b]);
+    }
+    if (!ok || std::abs(total - 2 * M_PI) >= 1.0) {
+      std::ostringstream s;
+      s << "face " << f << " is not a strictly convex polygon";
+      return s.str();
+    }
+  }
+  return {};
+}
+
+}  // namespace pip::detail

@@ -1,0 +1,22 @@
+#include "pip/pip.hpp"
+
+namespace pip {
+
+Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method) {
+  const bool convex = a.is_convex() && b.is_convex();
+  if (method == Method::kGeneral || (method == Method::kAuto && !convex)) {
+    std::string which = !a.is_convex() && !b.is_convex() ? "A and B are" : !a.is_convex() ? "A is" : "B is";
+    throw NotImplemented(method == Method::kGeneral
+                             ? "the general (non-convex) PIP method is not implemented yet"
+                             : which + " not convex, and the general (non-convex) PIP method is not implemented yet");
+  }
+  return interpolate_convex(a, b);
+}
+
+std::vector<glm::dvec3> positions(const Pip& pip, double t) {
+  std::vector<glm::dvec3> p(pip.v0.size());
+  for (size_t i = 0; i < p.size(); ++i) p[i] = (1 - t) * pip.v0[i] + t * pip.v1[i];
+  return p;
+}
+
+}  // namespace pip
