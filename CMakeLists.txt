@@ -4,7 +4,6 @@ project(pip_for_blender VERSION 0.1.0 LANGUAGES CXX)
 # Options. PIP_SANITIZE builds the kernel and its tests with ASan + UBSan (CI runs it as a second build).
 option(PIP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PIP_BUILD_PYTHON "Build the pybind11 module pipcore" ON)
-option(PIP_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(PIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
