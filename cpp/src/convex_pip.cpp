@@ -330,6 +330,68 @@ GaussMap checked_map(const Polyhedron& p, const std::vector<IVec3>& normals, con
   return m;
 }
 
+/// Two adjacent output faces whose normals agree within this angle are one face of C split by rounding:
+/// an edge of one operand parallel to a face of the other whose faces are planar only up to rounding
+/// (a prism rotated about an axis in double) leaves the face's point a hair off the edge's arc, and the
+/// overlay then cuts the F⊕E face into an F⊕V and E⊕E pieces. The pieces' normals agree to double rounding
+/// (1e-16 rad), while true neighbours differ at least by the float32 noise of the input (1e-7 rad).
+constexpr double kSplitFaceAngle = 1e-10;
+
+bool has_split_faces(const Pip& pip) {
+  std::unordered_map<std::uint64_t, int> face_of;  // directed edge -> face
+  face_of.reserve(pip.face_indices.size());
+  const double chord = 2 * std::sin(kSplitFaceAngle / 2);
+  for (int pass = 0; pass < 2; ++pass) {
+    size_t at = 0;
+    for (size_t f = 0; f < pip.face_sizes.size(); ++f) {
+      const int n = pip.face_sizes[f];
+      for (int k = 0; k < n; ++k) {
+        const std::uint64_t u = pip.face_indices[at + k], v = pip.face_indices[at + (k + 1) % n];
+        if (pass == 0) {
+          face_of[u << 32 | v] = static_cast<int>(f);
+        } else if (u < v) {
+          const int g = face_of.at(v << 32 | u);
+          if (glm::distance(pip.face_normals[f], pip.face_normals[g]) <= chord) return true;
+        }
+      }
+      at += n;
+    }
+  }
+  return false;
+}
+
+/// Merges the split faces back (see kSplitFaceAngle) with the polyhedron conditioning, applied to C(0.5):
+/// the merge keeps for all t, since the pieces' normals do not depend on t. O(output) when nothing is
+/// split, which is the common case.
+Pip merge_split_faces(Pip pip) {
+  if (!has_split_faces(pip)) return pip;
+  std::vector<double> xyz;
+  for (const auto& q : positions(pip, 0.5)) xyz.insert(xyz.end(), {q.x, q.y, q.z});
+  const Polyhedron c(xyz, pip.face_sizes, pip.face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0});
+  Pip out;
+  out.v0.resize(c.num_vertices()), out.v1.resize(c.num_vertices()), out.sources.resize(c.num_vertices());
+  for (size_t i = 0; i < pip.v0.size(); ++i) {
+    const int j = c.vertex_map()[i];
+    if (j >= 0) out.v0[j] = pip.v0[i], out.v1[j] = pip.v1[i], out.sources[j] = pip.sources[i];
+  }
+  out.face_sizes = c.face_sizes();
+  out.face_indices = c.face_indices();
+  // Each merged face takes, per operand, the largest feature among its pieces (F⊕V + E⊕E = F⊕E).
+  std::vector<int> best_a(c.num_faces(), -1), best_b(c.num_faces(), -1);
+  for (size_t f = 0; f < pip.face_kinds.size(); ++f) {
+    const int g = c.face_map()[f];
+    if (best_a[g] < 0 || dim_a(pip.face_kinds[f]) > dim_a(pip.face_kinds[best_a[g]])) best_a[g] = static_cast<int>(f);
+    if (best_b[g] < 0 || dim_b(pip.face_kinds[f]) > dim_b(pip.face_kinds[best_b[g]])) best_b[g] = static_cast<int>(f);
+  }
+  for (int g = 0; g < c.num_faces(); ++g) {
+    const FaceKind ka = pip.face_kinds[best_a[g]], kb = pip.face_kinds[best_b[g]];
+    out.face_kinds.push_back(static_cast<FaceKind>(3 * dim_a(ka) + dim_b(kb)));
+    out.face_sources.push_back({pip.face_sources[best_a[g]][0], pip.face_sources[best_b[g]][1]});
+    out.face_normals.push_back(pip.face_normals[dim_a(ka) >= dim_b(kb) ? best_a[g] : best_b[g]]);
+  }
+  return out;
+}
+
 }  // namespace
 }  // namespace detail
 
@@ -366,7 +428,7 @@ Pip interpolate_convex(const Polyhedron& a, const Polyhedron& b) {
     out.add_point_face(mb.normal[g], ma, l, mb, self, kind_of(dim_of(l.type), 2), {feature_id(l), g}, mb.unit[g]);
   }
   for (const Crossing& c : crossings) out.add_edge_edge(ma, mb, c);
-  Pip pip = out.take();
+  Pip pip = merge_split_faces(out.take());
   pip.exact = true;
   pip.method = Method::kConvex;
   return pip;

@@ -10,15 +10,18 @@
 namespace pip::detail {
 
 std::vector<IVec3> exact_normals(const Polyhedron& p) {
-  double largest = 0;
-  for (int v = 0; v < p.num_vertices(); ++v) {
-    const glm::dvec3 q = p.vertex(v);
-    largest = std::max({largest, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  }
-  const int shift = 26 - (std::ilogb(largest) + 1);  // |snapped coordinate| <= 2^26
+  // The grid is centred on the polyhedron, so a small object far from the origin keeps its resolution; the
+  // centre is itself a grid point, so coordinates on the grid (axis-aligned models) stay exact.
+  glm::dvec3 lo(p.vertex(0)), hi(lo);
+  for (int v = 1; v < p.num_vertices(); ++v) lo = glm::min(lo, p.vertex(v)), hi = glm::max(hi, p.vertex(v));
+  const glm::dvec3 half = 0.5 * (hi - lo);
+  const double extent = std::max({half.x, half.y, half.z});
+  const int shift = 25 - (std::ilogb(extent) + 1);  // |snapped coordinate| <= 2^25 + 1
+  glm::dvec3 centre = 0.5 * (lo + hi);
+  for (int k = 0; k < 3; ++k) centre[k] = std::ldexp(std::nearbyint(std::ldexp(centre[k], shift)), -shift);
   std::vector<std::array<std::int64_t, 3>> grid(p.num_vertices());
   for (int v = 0; v < p.num_vertices(); ++v) {
-    const glm::dvec3 q = p.vertex(v);
+    const glm::dvec3 q = p.vertex(v) - centre;
     grid[v] = {std::llround(std::ldexp(q.x, shift)), std::llround(std::ldexp(q.y, shift)),
                std::llround(std::ldexp(q.z, shift))};
   }

@@ -36,9 +36,10 @@ struct GaussMap {
   int num_halfedges() const { return static_cast<int>(to.size()); }
 };
 
-/// Exact normals of every face of p: Newell's sum over the vertices snapped to a grid of 2^-26 of the
-/// largest coordinate's power of two (finer than float32 for every coordinate near that magnitude, and
-/// the same snapping for equal coordinates, so axis-aligned and other exactly degenerate input stays so).
+/// Exact normals of every face of p: Newell's sum over the vertices snapped to a grid centred on p, with a
+/// step of 2^-25 of the power of two above p's half extent (as fine as float32 for an object near the
+/// origin, and the same snapping for equal coordinates, so axis-aligned and other exactly degenerate input
+/// stays so).
 /// For a planar face the result is an exact multiple of its normal. Components stay below 2^56.
 std::vector<IVec3> exact_normals(const Polyhedron& p);
 

@@ -118,7 +118,7 @@ double bbox_diagonal(const std::vector<glm::dvec3>& p) {
 std::vector<int> weld(const std::vector<glm::dvec3>& p, double tol) {
   std::vector<int> rep(p.size());
   std::iota(rep.begin(), rep.end(), 0);
-  if (!(tol > 0.0)) return rep;
+  if (!(tol > 0.0)) return rep;  // welding off
   auto cell = [&](const glm::dvec3& q, int dx, int dy, int dz) {
     const std::int64_t x = static_cast<std::int64_t>(std::floor(q.x / tol)) + dx;
     const std::int64_t y = static_cast<std::int64_t>(std::floor(q.y / tol)) + dy;
@@ -367,7 +367,7 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
   if (!(diagonal_ > 0)) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (all vertices coincide)");
 
   // Weld, then drop faces that welding collapsed (slivers thinner than the weld distance).
-  const std::vector<int> rep = weld(input, kWeldDistance * diagonal_);
+  const std::vector<int> rep = weld(input, options.weld_distance * diagonal_);
   std::vector<int> kept;  // kept face -> input face
   Polygons welded;
   for (size_t f = 0; f < faces.size(); ++f) {

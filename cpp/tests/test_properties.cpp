@@ -47,6 +47,9 @@ std::vector<Pair> pairs() {
       {"cylinder+cone offset axis", cylinder(16), translated(cone(12), {3, 2, 1})},
       {"triangulated cube+cube", triangulated(box()), box()},
       {"octahedron+tetrahedron", octahedron(), tetrahedron()},
+      // Side edges parallel to the cube's y faces, side faces planar only up to double rounding.
+      {"cube+prism rotated about y", box(), rotated(cylinder(3), 1.0, {0, 1, 0}, false)},
+      {"far from the origin", translated(box(), {1e6, 1e6, -1e6}), translated(rotated(box(), 0.6, {1, 2, 3}, false), {1e6, 0, 1e6})},
   };
 }
 
@@ -59,12 +62,14 @@ TEST_P(EveryPair, SupportFunctionsAdd) {
   const Pip pip = interpolate(p.a.build(), p.b.build());
   const auto pa = points(p.a), pb = points(p.b);
   std::mt19937 rng(GetParam());
+  double scale = 1;  // sums of coordinates of this size are exact up to a few roundings of their ulp
+  for (const auto& q : pa) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
   std::normal_distribution<double> g;
   for (double t : {0.25, 0.5, 0.75}) {
     const auto x = positions(pip, t);
     for (int k = 0; k < 300; ++k) {
       const glm::dvec3 n = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
-      EXPECT_NEAR(support(x, n), (1 - t) * support(pa, n) + t * support(pb, n), 1e-12) << p.name;
+      EXPECT_NEAR(support(x, n), (1 - t) * support(pa, n) + t * support(pb, n), 1e-12 * scale) << p.name;
     }
   }
 }
@@ -118,7 +123,11 @@ TEST_P(EveryPair, SwapIsReverse) {
   const Pip ab = interpolate(p.a.build(), p.b.build()), ba = interpolate(p.b.build(), p.a.build());
   ASSERT_EQ(ab.v0.size(), ba.v0.size()) << p.name;
   ASSERT_EQ(ab.face_sizes.size(), ba.face_sizes.size()) << p.name;
-  auto key = [](const glm::dvec3& q) { return std::array<long, 3>{std::lround(q.x * 1e9), std::lround(q.y * 1e9), std::lround(q.z * 1e9)}; };
+  double scale = 1;  // quantise at 1e-9 of the coordinates' size: far below any edge, above rounding
+  for (const auto& q : ab.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  auto key = [&](const glm::dvec3& q) {
+    return std::array<long, 3>{std::lround(q.x / scale * 1e9), std::lround(q.y / scale * 1e9), std::lround(q.z / scale * 1e9)};
+  };
   std::multiset<std::array<long, 3>> x, y;
   for (const auto& q : positions(ab, 0.3)) x.insert(key(q));
   for (const auto& q : positions(ba, 0.7)) y.insert(key(q));
@@ -154,6 +163,19 @@ TEST(ConvexCounts, CubeCylinderKeepsCapsWhole) {
   // Turned by π/32 (in float32), four cap edges become parallel to the square's and merge: 32 edges (and
   // four side faces become parallel to cube faces: F⊕F rectangles, not slivers).
   EXPECT_EQ(cap_sizes(interpolate(box().build(), rotated(cylinder(32), M_PI / 32, {0, 0, 1}).build()), 32), 2);
+}
+
+TEST(ConvexCounts, EdgeParallelToFaceGivesOneFaceEdgeFace) {
+  // Each of the prism's 3 side edges is parallel to the cube's faces y = ±1 (the rotation about y keeps
+  // their y exactly), so those two faces are F⊕E hexagons, not an F⊕V square with E⊕E strips.
+  const Pip p = interpolate(box().build(), rotated(cylinder(3), 1.0, {0, 1, 0}, false).build());
+  int fe = 0;
+  for (size_t f = 0; f < p.face_kinds.size(); ++f)
+    if (std::abs(p.face_normals[f].y) > 1 - 1e-9) {
+      EXPECT_EQ(p.face_kinds[f], FaceKind::kFE);
+      ++fe;
+    }
+  EXPECT_EQ(fe, 2);
 }
 
 TEST(ConvexCounts, BoxBoxIsBox) {

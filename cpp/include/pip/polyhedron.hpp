@@ -30,7 +30,9 @@ struct MeshTraits : public OpenMesh::DefaultTraits {
 using Mesh = OpenMesh::PolyMesh_ArrayKernelT<MeshTraits>;
 
 struct PolyhedronOptions {
-  double coplanar_angle = kCoplanarAngle;  ///< radians; 0 disables face merging
+  /// Radians. Faces coplanar up to double rounding (1e-12 rad) are merged even at 0: one plane, one face.
+  double coplanar_angle = kCoplanarAngle;
+  double weld_distance = kWeldDistance;  ///< fraction of the bounding-box diagonal; 0 turns welding off
 };
 
 /// A validated polyhedron. Construction welds coincident vertices, merges neighbouring faces that are
