@@ -1,0 +1,18 @@
+"""Fixtures for tests that run inside Blender (started by run.py, which has enabled pip_addon)."""
+import sys
+
+import bpy
+import pytest
+
+
+@pytest.fixture(autouse=True)
+def empty_scene():
+    """Every test starts from Blender's factory startup file without objects, in Object Mode."""
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    yield bpy.context.scene
+
+
+@pytest.fixture
+def addon():
+    """The enabled pip_addon package."""
+    return sys.modules["pip_addon"]

@@ -1,0 +1,127 @@
+"""Scene building and independent geometric references for the Blender tests.
+
+Nothing here uses the add-on's own code: meshes are read with plain per-element Python access and the
+references come from scipy, so a bug in pip_addon cannot hide itself.
+"""
+import bpy
+import numpy as np
+from mathutils import Vector
+from scipy.spatial import ConvexHull
+
+#: Colour distance above which a pixel is not background: 8-bit PNG quantisation plus dithering.
+PIXEL_TOLERANCE = 3 / 255
+
+#: Blender primitives by name, each closed and convex, with the operator arguments used.
+PRIMITIVES = {
+    "cube": (bpy.ops.mesh.primitive_cube_add, {"size": 2.0}),
+    "cone": (bpy.ops.mesh.primitive_cone_add, {"vertices": 32, "radius1": 1.0, "depth": 2.0}),
+    "uvsphere": (bpy.ops.mesh.primitive_uv_sphere_add, {"segments": 16, "ring_count": 8}),
+    "cylinder": (bpy.ops.mesh.primitive_cylinder_add, {"vertices": 24}),
+    "icosphere": (bpy.ops.mesh.primitive_ico_sphere_add, {"subdivisions": 2}),
+}
+
+#: Object transforms for operand A and B: off-centre, rotated and non-uniformly scaled, so that a reader
+#: that ignored matrix_world would give different volumes.
+PLACE_A = {"location": (-1.5, 0.3, 0.0), "rotation": (0.3, 0.2, 0.1), "scale": (1.0, 0.7, 1.2)}
+PLACE_B = {"location": (1.5, 0.0, 0.5), "rotation": (0.0, 0.0, 0.4), "scale": (0.9, 0.9, 1.1)}
+
+
+def add_primitive(kind, name, location=(0, 0, 0), rotation=(0, 0, 0), scale=(1, 1, 1)):
+    """Add a primitive mesh object ``kind`` (a PRIMITIVES key) named ``name`` with the given transform."""
+    operator, arguments = PRIMITIVES[kind]
+    operator(location=location, rotation=rotation, **arguments)
+    obj = bpy.context.active_object
+    obj.name = name
+    obj.scale = scale
+    return obj
+
+
+def select_pair(a, b):
+    """Select exactly a and b, with b (the end shape) active."""
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(False)
+    a.select_set(True)
+    b.select_set(True)
+    bpy.context.view_layer.objects.active = b
+
+
+def world_mesh(obj):
+    """(world vertices (N,3) float64, polygons as tuples) of obj's evaluated mesh at the current frame."""
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    matrix = evaluated.matrix_world
+    vertices = np.array([tuple(matrix @ Vector(v.co)) for v in mesh.vertices], dtype=np.float64)
+    polygons = [tuple(p.vertices) for p in mesh.polygons]
+    evaluated.to_mesh_clear()
+    return vertices, polygons
+
+
+def signed_volume(vertices, polygons):
+    """Volume enclosed by the polygons (fan-triangulated), positive for outward windings.
+
+    Measured from the vertex centroid, which keeps the tetrahedra small and the cancellation mild.
+    """
+    p = vertices - vertices.mean(axis=0)
+    total = 0.0
+    for polygon in polygons:
+        for i in range(1, len(polygon) - 1):
+            total += np.dot(p[polygon[0]], np.cross(p[polygon[i]], p[polygon[i + 1]]))
+    return total / 6.0
+
+
+def hull_of_sums(vertices_a, vertices_b, t):
+    """scipy ConvexHull of all (1-t)·a + t·b: the reference shape of C(t) for convex A and B."""
+    sums = (1.0 - t) * vertices_a[:, None, :] + t * vertices_b[None, :, :]
+    return ConvexHull(sums.reshape(-1, 3))
+
+
+def directed_edges(polygons):
+    """All directed edges (u, v) of the polygons, in a list (duplicates kept)."""
+    return [(p[i], p[(i + 1) % len(p)]) for p in polygons for i in range(len(p))]
+
+
+def run_pip(**properties):
+    """bpy.ops.pip.interpolate as the UI calls it (with its own undo step); returns the operator's result."""
+    return bpy.ops.pip.interpolate('EXEC_DEFAULT', True, **properties)
+
+
+def pip_object():
+    """The single object whose name starts with PIP_ (fails the test otherwise)."""
+    found = [obj for obj in bpy.data.objects if obj.name.startswith("PIP_")]
+    assert len(found) == 1, [obj.name for obj in bpy.data.objects]
+    return found[0]
+
+
+def render_rgba(scene, path):
+    """Render a still to path and return its pixels, (height, width, 4) floats in [0, 1]."""
+    scene.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(str(path))
+    pixels = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    shape = (image.size[1], image.size[0], 4)
+    bpy.data.images.remove(image)
+    return pixels.reshape(shape)
+
+
+def foreground(pixels):
+    """Boolean mask of the pixels that differ from the background (read from a corner)."""
+    return np.abs(pixels[..., :3] - pixels[0, 0, :3]).max(axis=2) > PIXEL_TOLERANCE
+
+
+def merged_facet_count(hull, angle_tolerance):
+    """Faces of a scipy hull once neighbouring triangles whose normals differ by < angle_tolerance are merged."""
+    parent = list(range(len(hull.simplices)))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    cos_tolerance = np.cos(angle_tolerance)
+    for i, neighbours in enumerate(hull.neighbors):
+        for j in neighbours:
+            if hull.equations[i, :3] @ hull.equations[j, :3] > cos_tolerance:
+                parent[root(i)] = root(j)
+    return len({root(i) for i in range(len(parent))})

@@ -1,0 +1,213 @@
+"""Everything the operator must refuse, and how it says so: a report or a poll message, never a traceback."""
+import importlib.machinery
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import bmesh
+import bpy
+import pytest
+
+from helpers import PLACE_A, PLACE_B, add_primitive, run_pip, select_pair
+
+
+class RecordingOperator:
+    """Stands in for the operator instance when execute() is called directly, to see its reports."""
+
+    def __init__(self, method="auto"):
+        self.method = method
+        self.reports = []
+
+    def report(self, kinds, message):
+        self.reports.append((set(kinds), message))
+
+
+def execute_directly(method="auto"):
+    """(return set, reports) of PIP_OT_interpolate.execute in the current context."""
+    from pip_addon.operators import PIP_OT_interpolate
+    recorder = RecordingOperator(method)
+    return PIP_OT_interpolate.execute(recorder, bpy.context), recorder.reports
+
+
+def open_cube(name):
+    """A cube with its top face deleted: not closed, so not a valid polyhedron."""
+    obj = add_primitive("cube", name, **PLACE_A)
+    mesh = bmesh.new()
+    mesh.from_mesh(obj.data)
+    top = max(mesh.faces, key=lambda face: face.calc_center_median().z)
+    bmesh.ops.delete(mesh, geom=[top], context='FACES_ONLY')
+    mesh.to_mesh(obj.data)
+    mesh.free()
+    return obj
+
+
+def l_shape(name):
+    """A closed, outward-oriented but non-convex prism over an L-shaped outline."""
+    outline = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]
+    vertices = [(x, y, z) for z in (0.0, 1.0) for x, y in outline]
+    n = len(outline)
+    faces = [tuple(reversed(range(n))), tuple(range(n, 2 * n))]
+    faces += [(i, (i + 1) % n, n + (i + 1) % n, n + i) for i in range(n)]
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(vertices, [], faces)
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.collection.objects.link(obj)
+    return obj
+
+
+def assert_nothing_changed(*sources):
+    """No object was added and the sources are still visible."""
+    assert sorted(obj.name for obj in bpy.data.objects) == sorted(obj.name for obj in sources)
+    assert not any(obj.hide_get() or obj.hide_render for obj in sources)
+
+
+@pytest.mark.parametrize("open_operand", ["A", "B"])
+def test_open_mesh_is_reported_and_cancelled(open_operand):
+    a, b = open_cube("Open"), add_primitive("cone", "Cone", **PLACE_B)
+    if open_operand == "B":
+        a, b = b, a
+    select_pair(a, b)
+    expected = (f"Cannot create a PIP from '{a.name}' \\(A\\) to '{b.name}' \\(B\\): "
+                f"{open_operand} is not a valid polyhedron")
+    with pytest.raises(RuntimeError, match=expected):
+        run_pip()  # bpy.ops turns the operator's ERROR report into RuntimeError
+    assert_nothing_changed(a, b)
+    result, reports = execute_directly()
+    assert result == {'CANCELLED'}
+    assert [kinds for kinds, _ in reports] == [{'ERROR'}]
+    assert_nothing_changed(a, b)
+
+
+def test_non_convex_with_convex_method_is_reported_and_cancelled():
+    a, b = l_shape("L"), add_primitive("cube", "Cube", **PLACE_B)
+    select_pair(a, b)
+    result, reports = execute_directly(method="convex")
+    assert result == {'CANCELLED'} and len(reports) == 1
+    assert reports[0][0] == {'ERROR'} and "'L'" in reports[0][1]
+    assert_nothing_changed(a, b)
+
+
+def test_non_convex_with_auto_method_builds_or_reports_cleanly():
+    """Until the general method exists pipcore raises NotImplementedError: that must become a report."""
+    a, b = l_shape("L"), add_primitive("cube", "Cube", **PLACE_B)
+    select_pair(a, b)
+    result, reports = execute_directly(method="auto")
+    if result == {'CANCELLED'}:
+        assert [kinds for kinds, _ in reports] == [{'ERROR'}]
+        assert_nothing_changed(a, b)
+    else:
+        assert result == {'FINISHED'} and "PIP_L_Cube" in bpy.data.objects
+
+
+@pytest.mark.parametrize("count", [0, 1, 3])
+def test_wrong_number_of_selected_objects_fails_poll(count):
+    objects = [add_primitive("cube", f"C{i}", location=(3 * i, 0, 0)) for i in range(3)]
+    for i, obj in enumerate(objects):
+        obj.select_set(i < count)
+    assert not bpy.ops.pip.interpolate.poll()
+    with pytest.raises(RuntimeError, match=f"Select exactly two mesh objects.*\\({count} selected\\)"):
+        run_pip()
+    assert len(bpy.data.objects) == 3
+
+
+@pytest.mark.parametrize("kind", ['CAMERA', 'EMPTY'])
+def test_non_mesh_in_selection_fails_poll(kind):
+    cube = add_primitive("cube", "Cube")
+    if kind == 'CAMERA':
+        bpy.ops.object.camera_add(location=(4, 0, 0))
+    else:
+        bpy.ops.object.empty_add(location=(4, 0, 0))
+    other = bpy.context.active_object
+    select_pair(cube, other)
+    with pytest.raises(RuntimeError, match=f"'{other.name}' is a {kind.lower()}, not a mesh"):
+        run_pip()
+    assert len(bpy.data.objects) == 2
+
+
+def test_active_object_outside_selection_fails_poll():
+    a, b, c = (add_primitive("cube", name, location=(3 * i, 0, 0)) for i, name in enumerate("ABC"))
+    select_pair(a, b)
+    bpy.context.view_layer.objects.active = c
+    c.select_set(False)
+    with pytest.raises(RuntimeError, match="Make one of the two selected meshes active"):
+        run_pip()
+
+
+def test_edit_mode_fails_poll():
+    a, b = add_primitive("cube", "A", **PLACE_A), add_primitive("cone", "B", **PLACE_B)
+    select_pair(a, b)
+    bpy.ops.object.mode_set(mode='EDIT')
+    with pytest.raises(RuntimeError, match="Switch to Object Mode"):
+        run_pip()
+
+
+def test_missing_native_module_is_the_poll_message(addon, monkeypatch):
+    a, b = add_primitive("cube", "A", **PLACE_A), add_primitive("cone", "B", **PLACE_B)
+    select_pair(a, b)
+    monkeypatch.setattr(addon, "NATIVE_ERROR", "PIP: native module pipcore is missing from /nowhere")
+    monkeypatch.setattr(addon, "pipcore", None)
+    with pytest.raises(RuntimeError, match="native module pipcore is missing from /nowhere"):
+        run_pip()
+    result, reports = execute_directly()  # even past poll, a missing module is a report
+    assert result == {'CANCELLED'} and "missing from /nowhere" in reports[0][1]
+
+
+def test_find_native_when_missing(addon, tmp_path):
+    path, message = addon.find_native(tmp_path)
+    assert path is None and "missing" in message and str(tmp_path) in message
+
+
+def test_find_native_built_for_another_python(addon, tmp_path):
+    other = 9 if sys.version_info.minor != 9 else 10
+    (tmp_path / f"pipcore.cpython-3{other}-x86_64-linux-gnu.so").write_bytes(b"")
+    path, message = addon.find_native(tmp_path)
+    running = f"{sys.version_info.major}.{sys.version_info.minor}"
+    assert path is None and f"built for Python 3.{other}" in message and f"runs Python {running}" in message
+
+
+def test_find_native_prefers_package_over_environment(addon, tmp_path):
+    inside = tmp_path / f"pipcore{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+    inside.write_bytes(b"")
+    assert addon.find_native(tmp_path, env_path="/elsewhere/pipcore.so") == (inside, None)
+
+
+def test_find_native_in_environment_folder(addon, tmp_path):
+    (tmp_path / "package").mkdir()
+    module = tmp_path / f"pipcore{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+    module.write_bytes(b"")
+    assert addon.find_native(tmp_path / "package", env_path=str(tmp_path)) == (module, None)
+
+
+GUARD_PROBE = """
+import addon_utils, bpy
+module = addon_utils.enable("pip_addon", default_set=True)
+bpy.ops.mesh.primitive_cone_add(location=(3, 0, 0))
+for obj in bpy.data.objects:
+    obj.select_set(obj.type == 'MESH')
+try:
+    bpy.ops.pip.interpolate()
+except RuntimeError as exc:
+    print("POLL:", exc)
+print("FROM:", module.__file__)
+print("NATIVE_ERROR:", module.NATIVE_ERROR)
+"""
+
+
+def test_wrong_python_build_keeps_addon_importable_with_one_message(addon, tmp_path):
+    """A fresh Blender enables a copy of the add-on holding a pipcore for another Python, and poll explains."""
+    shutil.copytree(Path(addon.__file__).parent, tmp_path / "pip_addon",
+                    ignore=shutil.ignore_patterns("pipcore*", "__pycache__"))
+    (tmp_path / "pip_addon" / "pipcore.cpython-39-x86_64-linux-gnu.so").write_bytes(b"not a library")
+    env = {k: v for k, v in os.environ.items() if k not in ("PIPCORE_PATH", "PIP_ADDON_PATH")}
+    env["PYTHONPATH"] = str(tmp_path)
+    command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+               "--python-expr", GUARD_PROBE]
+    finished = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
+    assert finished.returncode == 0, finished.stderr
+    assert "Traceback" not in finished.stdout + finished.stderr
+    assert f"FROM: {tmp_path / 'pip_addon' / '__init__.py'}" in finished.stdout
+    message = "native module pipcore.cpython-39-x86_64-linux-gnu.so was built for Python 3.9"
+    assert f"NATIVE_ERROR: PIP: {message}" in finished.stdout
+    assert message in finished.stdout.split("POLL:")[1]

@@ -1,0 +1,88 @@
+"""The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
+import bpy
+import numpy as np
+
+from .core import MeshArrays
+
+#: Name of the shape key that holds the PIP's t=1 positions (its value is t).
+PIP_KEY_NAME = "PIP"
+
+
+def read_world_mesh(obj, depsgraph):
+    """The evaluated mesh of ``obj`` (modifiers, shape keys applied) in world coordinates, as MeshArrays."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        return _world_arrays(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def _world_arrays(mesh, matrix):
+    """MeshArrays of ``mesh`` transformed by the 4×4 ``matrix``; windings flip back when it mirrors."""
+    local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3)
+    world = local.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+    sizes, indices = _polygon_loops(mesh)
+    if np.linalg.det(matrix[:3, :3]) < 0.0:
+        indices = _reverse_each(sizes, indices)
+    return MeshArrays(vertices=world, face_sizes=sizes, face_indices=indices)
+
+
+def _polygon_loops(mesh):
+    """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order."""
+    count = len(mesh.polygons)
+    starts = _get(mesh.polygons, "loop_start", np.int32, count)
+    sizes = _get(mesh.polygons, "loop_total", np.int32, count)
+    loop_vertices = _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
+    offsets = np.cumsum(sizes) - sizes
+    loops = np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
+    return sizes, loop_vertices[loops]
+
+
+def _reverse_each(sizes, indices):
+    """Reverse the vertex order of every polygon in the concatenated ``indices``."""
+    ends = np.cumsum(sizes)
+    position = np.repeat(ends - sizes, sizes) + np.repeat(ends - 1, sizes) - np.arange(len(indices))
+    return indices[position]
+
+
+def _get(collection, attribute, dtype, count):
+    """collection.foreach_get(attribute) into a new flat array of ``count`` elements."""
+    values = np.empty(count, dtype=dtype)
+    collection.foreach_get(attribute, values)
+    return values
+
+
+def new_pip_object(name, collection, pip):
+    """A new object ``name`` in ``collection`` whose mesh is the PIP: Basis = v0, key PIP_KEY_NAME = v1.
+
+    The data is in world coordinates, so the object keeps the identity transform. Faces are flat shaded:
+    a PIP's face normals are constant in t, smoothing would hide that.
+    """
+    mesh = bpy.data.meshes.new(name)
+    _fill_mesh(mesh, pip.v0, pip.face_sizes, pip.face_indices)
+    obj = bpy.data.objects.new(name, mesh)
+    collection.objects.link(obj)
+    obj.shape_key_add(name="Basis", from_mix=False)
+    key = obj.shape_key_add(name=PIP_KEY_NAME, from_mix=False)
+    key.data.foreach_set("co", np.ascontiguousarray(pip.v1, dtype=np.float32).ravel())
+    mesh.update()
+    return obj
+
+
+def _fill_mesh(mesh, vertices, face_sizes, face_indices):
+    """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
+    mesh.vertices.add(len(vertices))
+    mesh.loops.add(len(face_indices))
+    mesh.polygons.add(len(face_sizes))
+    mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
+    mesh.loops.foreach_set("vertex_index", np.ascontiguousarray(face_indices, dtype=np.int32))
+    sizes = np.ascontiguousarray(face_sizes, dtype=np.int32)
+    mesh.polygons.foreach_set("loop_start", (np.cumsum(sizes) - sizes).astype(np.int32))
+    try:
+        mesh.polygons.foreach_set("loop_total", sizes)
+    except (AttributeError, TypeError):
+        pass  # read-only in newer Blender, where sizes follow from loop_start
+    mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
+    mesh.update(calc_edges=True)
+
