@@ -122,7 +122,8 @@ PYBIND11_MODULE(pipcore, m) {
       "(0 vertex, 1 edge, 2 face).";
   m.attr("FaceKind") = face_kind;
 
-  py::class_<pip::Polyhedron, std::shared_ptr<pip::Polyhedron>>(m, "Polyhedron", R"doc(
+  // module_local: the add-on may load this file as pip_addon.pipcore beside a pipcore on sys.path.
+  py::class_<pip::Polyhedron, std::shared_ptr<pip::Polyhedron>>(m, "Polyhedron", py::module_local(), R"doc(
 A closed, oriented 2-manifold polyhedron, validated and conditioned.
 
 vertices: (N, 3) array-like of finite floats. faces: a sequence of index sequences (or an (F, k) integer
@@ -141,6 +142,24 @@ oriented, inside-out, NaN or infinite coordinates, index out of range, degenerat
              return std::make_shared<pip::Polyhedron>(xyz, sizes, indices, pip::PolyhedronOptions{coplanar_tolerance});
            }),
            py::arg("vertices"), py::arg("faces"), py::arg("coplanar_tolerance") = pip::kCoplanarAngle)
+      .def_static("from_arrays", [](const py::object& vertices, const py::object& face_sizes,
+                                    const py::object& face_indices, double coplanar_tolerance) {
+             if (!(coplanar_tolerance >= 0 && coplanar_tolerance < 0.5))
+               throw py::value_error("coplanar_tolerance must be in [0, 0.5) radians");
+             std::vector<double> xyz = read_vertices(vertices);
+             IntArray sizes = IntArray::ensure(face_sizes), indices = IntArray::ensure(face_indices);
+             if (!sizes || !indices || sizes.ndim() != 1 || indices.ndim() != 1) {
+               PyErr_Clear();
+               throw py::value_error("face_sizes and face_indices must be 1-D integer arrays");
+             }
+             std::vector<int> s(sizes.data(), sizes.data() + sizes.size());
+             std::vector<int> i(indices.data(), indices.data() + indices.size());
+             py::gil_scoped_release release;
+             return std::make_shared<pip::Polyhedron>(xyz, s, i, pip::PolyhedronOptions{coplanar_tolerance});
+           },
+           py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"),
+           py::arg("coplanar_tolerance") = pip::kCoplanarAngle,
+           "Builds from Blender-style loops: face_sizes (F,) and face_indices (sum(face_sizes),) integer arrays.")
       .def_property_readonly("vertices", [](const pip::Polyhedron& p) {
         std::vector<double> xyz;
         for (int v = 0; v < p.num_vertices(); ++v) {
@@ -178,7 +197,7 @@ oriented, inside-out, NaN or infinite coordinates, index out of range, degenerat
                std::to_string(p.num_faces()) + " faces, " + (p.is_convex() ? "convex" : "non-convex") + ">";
       });
 
-  py::class_<pip::Pip, std::shared_ptr<pip::Pip>>(m, "PIP",
+  py::class_<pip::Pip, std::shared_ptr<pip::Pip>>(m, "PIP", py::module_local(),
       "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.")
       .def_property_readonly("v0", [](py::object self) {
         const auto& p = self.cast<const pip::Pip&>();

@@ -9,7 +9,9 @@ from typing import Sequence
 import numpy as np
 import numpy.typing as npt
 
-#: Default angular tolerance (radians) for merging neighbouring faces that are coplanar.
+__version__: str
+#: Default angular tolerance (radians) for merging neighbouring faces that are coplanar; normals of A and B
+#: closer than this are also taken as parallel.
 COPLANAR_TOLERANCE: float
 #: Relative distance (fraction of the bounding-box diagonal) under which vertices are welded.
 WELD_TOLERANCE: float
@@ -31,11 +33,15 @@ class Polyhedron:
 
     vertices: (N,3) array-like of finite floats. faces: sequence of index sequences, each a polygon
     counter-clockwise seen from outside. Conditioning welds coincident vertices (WELD_TOLERANCE), merges
-    neighbouring faces whose normals differ by less than ``coplanar_tolerance`` radians and removes the
-    vertices left in the middle of a straight edge. Raises GeometryError naming the problem.
+    neighbouring faces whose normals differ by less than ``coplanar_tolerance`` radians (faces coplanar
+    up to double rounding, 1e-12 rad, are merged even at 0) and removes the vertices left in the middle
+    of a straight edge. Raises GeometryError naming the problem.
     """
-    def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]],
+    def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]] | npt.ArrayLike,
                  coplanar_tolerance: float = ...) -> None: ...
+    @staticmethod
+    def from_arrays(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+                    coplanar_tolerance: float = ...) -> "Polyhedron": ...
     @property
     def vertices(self) -> np.ndarray: ...      # (N,3) float64, conditioned vertices
     @property

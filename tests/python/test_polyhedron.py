@@ -334,3 +334,17 @@ def test_convex_method_on_non_convex_raises_geometry_error():
     for a, b in ((l_prism, cube), (cube, l_prism)):
         with pytest.raises(GeometryError, match=r"(?i)convex"):
             pipcore.interpolate(a, b, method="convex")
+
+
+def test_from_arrays_matches_nested_faces():
+    """Blender-style loops (face_sizes + face_indices) give the same polyhedron as nested lists."""
+    vertices, faces = S.triangulated_cube()
+    sizes = np.array([len(f) for f in faces], dtype=np.int32)
+    indices = np.concatenate([np.asarray(f, dtype=np.int32) for f in faces])
+    a = pipcore.Polyhedron(vertices, faces)
+    b = pipcore.Polyhedron.from_arrays(vertices, sizes, indices)
+    assert b.num_faces == a.num_faces == 6
+    assert np.array_equal(a.face_indices, b.face_indices)
+    assert b.volume == pytest.approx(8.0, rel=1e-12)
+    with pytest.raises(pipcore.GeometryError, match="range"):
+        pipcore.Polyhedron.from_arrays(vertices, sizes, indices + 100)
