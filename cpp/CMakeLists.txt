@@ -27,6 +27,7 @@ if(PIP_BUILD_TESTS)
   file(GLOB PIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
   add_executable(pip_tests ${PIP_TEST_SOURCES})
   target_link_libraries(pip_tests PRIVATE pip_kernel GTest::gtest GTest::gtest_main)
+  target_include_directories(pip_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # tests of private helpers
   include(GoogleTest)
   gtest_discover_tests(pip_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -14,6 +14,7 @@
 
 #include "exact.hpp"
 #include "gauss_map.hpp"
+#include "grid.hpp"
 #include "pip/pip.hpp"
 
 namespace pip {
@@ -210,7 +211,7 @@ void sort_around(const IVec3& n, std::vector<Spoke>& s) {
     const int o = orient(n, r, m);
     return (o > 0 || (o == 0 && same_direction(n, r, m))) ? 0 : 1;
   };
-  std::stable_sort(s.begin(), s.end(), [&](const Spoke& a, const Spoke& b) {
+  std::sort(s.begin(), s.end(), [&](const Spoke& a, const Spoke& b) {  // ties (parallel edges) are grouped later
     const int ha = half(a.towards), hb = half(b.towards);
     if (ha != hb) return ha < hb;
     return orient(n, a.towards, b.towards) > 0;
@@ -292,25 +293,18 @@ int feature_id(const Location& l) { return l.type == Location::kArc ? GaussMap::
 /// Expected O(F_A + F_B) by hashing the unit normals on a grid of the angle's chord.
 std::vector<int> parallel_to(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double angle) {
   const double cell = 2 * std::sin(angle / 2);
-  auto key = [&](const glm::dvec3& n, int dx, int dy, int dz) {
-    const auto x = static_cast<std::int64_t>(std::floor(n.x / cell)) + dx;
-    const auto y = static_cast<std::int64_t>(std::floor(n.y / cell)) + dy;
-    const auto z = static_cast<std::int64_t>(std::floor(n.z / cell)) + dz;
-    return static_cast<std::uint64_t>(x * 73856093) ^ static_cast<std::uint64_t>(y * 19349663) ^
-           static_cast<std::uint64_t>(z * 83492791);
-  };
   std::unordered_multimap<std::uint64_t, int> grid;
-  for (size_t i = 0; i < a.size(); ++i) grid.emplace(key(a[i], 0, 0, 0), static_cast<int>(i));
+  for (size_t i = 0; i < a.size(); ++i) grid.emplace(cell_key(a[i], cell, 0, 0, 0), static_cast<int>(i));
   std::vector<int> pick(b.size(), -1);
   for (size_t j = 0; j < b.size(); ++j) {
     double best = cell;
-    for (int d = 0; d < 27; ++d) {
-      auto range = grid.equal_range(key(b[j], d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1));
+    for_neighbour_cells(b[j], cell, [&](std::uint64_t key) {
+      auto range = grid.equal_range(key);
       for (auto it = range.first; it != range.second; ++it) {
         const double dist = glm::distance(a[it->second], b[j]);
         if (dist <= best) best = dist, pick[j] = it->second;
       }
-    }
+    });
   }
   return pick;
 }

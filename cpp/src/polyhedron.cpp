@@ -14,6 +14,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "grid.hpp"
+
 namespace pip {
 namespace {
 
@@ -85,16 +87,22 @@ Polygons read_faces(const std::vector<int>& sizes, const std::vector<int>& indic
   return faces;
 }
 
-// Removes cyclically repeated indices (a,a) and reports whether at least 3 distinct vertices remain.
+// Removes cyclically repeated indices (a,a) and reports whether at least 3 vertices remain, all distinct.
 bool squeeze(std::vector<int>& loop) {
-  std::vector<int> out;
+  size_t n = 0;
   for (size_t i = 0; i < loop.size(); ++i)
-    if (loop[i] != loop[(i + 1) % loop.size()]) out.push_back(loop[i]);
-  loop.swap(out);
+    if (loop[i] != loop[(i + 1) % loop.size()]) loop[n++] = loop[i];
+  loop.resize(n);
+  if (n < 3) return false;
+  if (n <= 16) {  // the usual polygon: a quadratic scan beats sorting a copy
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j)
+        if (loop[i] == loop[j]) return false;
+    return true;
+  }
   std::vector<int> sorted = loop;
   std::sort(sorted.begin(), sorted.end());
-  const size_t distinct = std::unique(sorted.begin(), sorted.end()) - sorted.begin();
-  return distinct >= 3 && distinct == loop.size();
+  return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
 }
 
 void check_distinct(Polygons& faces) {
@@ -119,24 +127,17 @@ std::vector<int> weld(const std::vector<glm::dvec3>& p, double tol) {
   std::vector<int> rep(p.size());
   std::iota(rep.begin(), rep.end(), 0);
   if (!(tol > 0.0)) return rep;  // welding off
-  auto cell = [&](const glm::dvec3& q, int dx, int dy, int dz) {
-    const std::int64_t x = static_cast<std::int64_t>(std::floor(q.x / tol)) + dx;
-    const std::int64_t y = static_cast<std::int64_t>(std::floor(q.y / tol)) + dy;
-    const std::int64_t z = static_cast<std::int64_t>(std::floor(q.z / tol)) + dz;
-    return static_cast<std::uint64_t>(x * 73856093) ^ static_cast<std::uint64_t>(y * 19349663) ^
-           static_cast<std::uint64_t>(z * 83492791);
-  };
   std::unordered_multimap<std::uint64_t, int> grid;
   grid.reserve(p.size() * 2);
   for (size_t i = 0; i < p.size(); ++i) {
     int found = -1;
-    for (int d = 0; d < 27 && found < 0; ++d) {
-      auto range = grid.equal_range(cell(p[i], d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1));
-      for (auto it = range.first; it != range.second; ++it)
-        if (glm::distance(p[it->second], p[i]) <= tol) { found = it->second; break; }
-    }
+    detail::for_neighbour_cells(p[i], tol, [&](std::uint64_t key) {
+      auto range = grid.equal_range(key);
+      for (auto it = range.first; it != range.second && found < 0; ++it)
+        if (glm::distance(p[it->second], p[i]) <= tol) found = it->second;
+    });
     if (found >= 0) rep[i] = found;
-    else grid.emplace(cell(p[i], 0, 0, 0), static_cast<int>(i));
+    else grid.emplace(detail::cell_key(p[i], tol, 0, 0, 0), static_cast<int>(i));
   }
   return rep;
 }
