@@ -2,6 +2,7 @@
 add_library(pip_kernel STATIC
   src/polyhedron.cpp
   src/gauss_map.cpp
+  src/overlay.cpp
   src/convex_pip.cpp
   src/interpolate.cpp
 )

@@ -2,11 +2,11 @@
 //
 // Every combinatorial decision of the convex PIP is one of these predicates, evaluated exactly, so the
 // decisions are consistent with each other and degenerate positions stay degenerate: face normals are
-// computed exactly from coordinates snapped to an integer grid (exact_normals in gauss_map.hpp), so two
+// computed exactly from coordinates snapped to an integer grid (snap in gauss_map.hpp), so two
 // faces that are parallel in the input have normals that are exact multiples of each other, and an edge
 // that is parallel to a face gives an arc that passes exactly through the face's point.
 //
-// Normals have components below 2^62 (exact_normals keeps them below 2^56), cross products of two of them
+// Normals have components below 2^62 (snap keeps them below 2^56), cross products of two of them
 // below 2^125 (exact in __int128), and the degree-3 and degree-4 predicates below 2^252 (exact in a
 // 256-bit integer). A double-precision filter decides the sign first and the 256-bit evaluation runs only
 // when the double result is within its error bound of zero.

@@ -9,7 +9,7 @@
 
 namespace pip::detail {
 
-std::vector<IVec3> exact_normals(const Polyhedron& p) {
+Snapped snap(const Polyhedron& p) {
   // The grid is centred on the polyhedron, so a small object far from the origin keeps its resolution; the
   // centre is itself a grid point, so coordinates on the grid (axis-aligned models) stay exact.
   glm::dvec3 lo(p.vertex(0)), hi(lo);
@@ -19,35 +19,40 @@ std::vector<IVec3> exact_normals(const Polyhedron& p) {
   const int shift = 25 - (std::ilogb(extent) + 1);  // |snapped coordinate| <= 2^25 + 1
   glm::dvec3 centre = 0.5 * (lo + hi);
   for (int k = 0; k < 3; ++k) centre[k] = std::ldexp(std::nearbyint(std::ldexp(centre[k], shift)), -shift);
-  std::vector<std::array<std::int64_t, 3>> grid(p.num_vertices());
+  std::vector<IVec3> grid(p.num_vertices());
   for (int v = 0; v < p.num_vertices(); ++v) {
     const glm::dvec3 q = p.vertex(v) - centre;
     grid[v] = {std::llround(std::ldexp(q.x, shift)), std::llround(std::ldexp(q.y, shift)),
                std::llround(std::ldexp(q.z, shift))};
   }
-  std::vector<IVec3> out;
-  out.reserve(p.num_faces());
   const Mesh& mesh = p.mesh();
+  Snapped out;
+  out.normals.reserve(p.num_faces());
   for (auto f : mesh.faces()) {
     // Relative to the first vertex: differences below 2^27, each term below 2^55, and the sum is twice the
     // projected area, below 2^56 on every axis.
-    const auto h0 = mesh.halfedge_handle(f);
-    const auto& o = grid[mesh.from_vertex_handle(h0).idx()];
+    const IVec3& o = grid[mesh.from_vertex_handle(mesh.halfedge_handle(f)).idx()];
     i128 n[3] = {0, 0, 0};
     for (auto h : mesh.fh_range(f)) {
-      const auto& a = grid[mesh.from_vertex_handle(h).idx()];
-      const auto& b = grid[mesh.to_vertex_handle(h).idx()];
-      const i128 ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
-      const i128 bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+      const IVec3& a = grid[mesh.from_vertex_handle(h).idx()];
+      const IVec3& b = grid[mesh.to_vertex_handle(h).idx()];
+      const i128 ax = a.x - o.x, ay = a.y - o.y, az = a.z - o.z;
+      const i128 bx = b.x - o.x, by = b.y - o.y, bz = b.z - o.z;
       n[0] += ay * bz - az * by, n[1] += az * bx - ax * bz, n[2] += ax * by - ay * bx;
     }
-    out.push_back({static_cast<std::int64_t>(n[0]), static_cast<std::int64_t>(n[1]), static_cast<std::int64_t>(n[2])});
+    out.normals.push_back({static_cast<std::int64_t>(n[0]), static_cast<std::int64_t>(n[1]), static_cast<std::int64_t>(n[2])});
+  }
+  out.dirs.resize(mesh.n_halfedges());
+  for (auto h : mesh.halfedges()) {
+    const IVec3& a = grid[mesh.from_vertex_handle(h).idx()];
+    const IVec3& b = grid[mesh.to_vertex_handle(h).idx()];
+    out.dirs[h.idx()] = {b.x - a.x, b.y - a.y, b.z - a.z};
   }
   return out;
 }
 
-GaussMap build_gauss_map(const Polyhedron& p, const std::vector<IVec3>& normals) {
-  const Mesh& mesh = p.mesh();
+GaussMap build_gauss_map(const Mesh& mesh, std::vector<IVec3> normals, std::vector<glm::dvec3> units,
+                         std::vector<IVec3> dirs, std::vector<glm::dvec3> points) {
   GaussMap m;
   const size_t nh = mesh.n_halfedges();
   m.to.resize(nh), m.face.resize(nh), m.next.resize(nh), m.prev.resize(nh);
@@ -62,10 +67,28 @@ GaussMap build_gauss_map(const Polyhedron& p, const std::vector<IVec3>& normals)
   for (auto v : mesh.vertices()) m.vertex_out[v.idx()] = mesh.halfedge_handle(v).idx();
   m.face_first.resize(mesh.n_faces());
   for (auto f : mesh.faces()) m.face_first[f.idx()] = mesh.halfedge_handle(f).idx();
-  m.normal = normals;
-  m.unit.resize(normals.size());
-  for (int f = 0; f < p.num_faces(); ++f) m.unit[f] = p.face_normal(f);
+  m.normal = std::move(normals);
+  m.unit = std::move(units);
+  m.dir = std::move(dirs);
+  m.point = std::move(points);
   return m;
+}
+
+GaussMap build_gauss_map(const Polyhedron& p) {
+  Snapped s = snap(p);
+  std::vector<glm::dvec3> units(p.num_faces());
+  for (int f = 0; f < p.num_faces(); ++f) units[f] = p.face_normal(f);
+  std::vector<glm::dvec3> points(p.num_vertices());
+  for (int v = 0; v < p.num_vertices(); ++v) points[v] = p.vertex(v);
+  return build_gauss_map(p.mesh(), std::move(s.normals), std::move(units), std::move(s.dirs), std::move(points));
+}
+
+int find_halfedge(const GaussMap& m, int u, int w) {
+  const int h0 = m.vertex_out[u];
+  for (int h = h0;;) {
+    if (m.to[h] == w) return h;
+    if ((h = m.rotate(h)) == h0) return -1;
+  }
 }
 
 namespace {

@@ -22,6 +22,8 @@ struct GaussMap {
   std::vector<int> face_first;  ///< per face: its first halfedge
   std::vector<IVec3> normal;    ///< per face: exact outward normal (the face's point on the sphere)
   std::vector<glm::dvec3> unit; ///< per face: unit normal in double, for geometry that decides nothing
+  std::vector<IVec3> dir;       ///< per halfedge: exact direction from(h) -> to(h), components below 2^27
+  std::vector<glm::dvec3> point;  ///< per vertex: a position, for normals in double (decides nothing)
 
   static int opposite(int h) { return h ^ 1; }
   static int edge(int h) { return h >> 1; }
@@ -36,15 +38,27 @@ struct GaussMap {
   int num_halfedges() const { return static_cast<int>(to.size()); }
 };
 
-/// Exact normals of every face of p: Newell's sum over the vertices snapped to a grid centred on p, with a
-/// step of 2^-25 of the power of two above p's half extent (as fine as float32 for an object near the
-/// origin, and the same snapping for equal coordinates, so axis-aligned and other exactly degenerate input
-/// stays so).
-/// For a planar face the result is an exact multiple of its normal. Components stay below 2^56.
-std::vector<IVec3> exact_normals(const Polyhedron& p);
+/// Exact normals of every face of p and directions of every halfedge: Newell's sum over the vertices
+/// snapped to a grid centred on p, with a step of 2^-25 of the power of two above p's half extent (as fine
+/// as float32 for an object near the origin, and the same snapping for equal coordinates, so axis-aligned
+/// and other exactly degenerate input stays so). For a planar face the normal is an exact multiple of its
+/// true normal and is exactly perpendicular to its edges. Normals stay below 2^56, directions below 2^27.
+struct Snapped {
+  std::vector<IVec3> normals;  ///< per face
+  std::vector<IVec3> dirs;     ///< per halfedge
+};
+Snapped snap(const Polyhedron& p);
 
-/// Builds the map of `p` with the given exact face normals. O(V + E + F).
-GaussMap build_gauss_map(const Polyhedron& p, const std::vector<IVec3>& normals);
+/// Builds the map of a mesh from its exact face normals, unit normals, halfedge directions and vertex
+/// positions. O(V + E + F).
+GaussMap build_gauss_map(const Mesh& mesh, std::vector<IVec3> normals, std::vector<glm::dvec3> units,
+                         std::vector<IVec3> dirs, std::vector<glm::dvec3> points);
+
+/// The map of a convex polyhedron with its own snapped normals.
+GaussMap build_gauss_map(const Polyhedron& p);
+
+/// The halfedge of m from vertex u to vertex w, or -1. O(degree of u).
+int find_halfedge(const GaussMap& m, int u, int w);
 
 /// Empty when every vertex region and every face star is strictly convex and winds once around the sphere
 /// (exactly, on the snapped normals); otherwise a sentence naming the first vertex or face that is not.
