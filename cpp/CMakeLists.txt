@@ -4,6 +4,8 @@ add_library(pip_kernel STATIC
   src/gauss_map.cpp
   src/overlay.cpp
   src/convex_pip.cpp
+  src/split_faces.cpp
+  src/combine.cpp
   src/interpolate.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

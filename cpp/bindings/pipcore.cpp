@@ -1,4 +1,5 @@
 // pipcore: validation and numpy conversion around the kernel, nothing else.
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -6,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "pip/combine.hpp"
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
 
@@ -34,6 +36,36 @@ py::array adopt(std::vector<T>&& v, py::ssize_t rows, py::ssize_t cols) {
   std::vector<py::ssize_t> shape{rows};
   if (cols > 0) shape.push_back(cols);
   return py::array(py::dtype::of<T>(), shape, {}, heap->data(), owner);
+}
+
+/// A read-only numpy view of `data` with any shape that keeps `owner` alive.
+template <class T>
+py::array view_shaped(const T* data, std::vector<py::ssize_t> shape, py::handle owner) {
+  py::array a(py::dtype::of<T>(), shape, {}, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+/// A Bézier PIP and a bilinear patch are combinations whose weights come from one or two parameters.
+struct BezierPip : pip::Combination {};
+struct BilinearPatch : pip::Combination {};
+
+std::vector<const pip::Polyhedron*> shape_list(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+  std::vector<const pip::Polyhedron*> out;
+  for (const auto& s : shapes) {
+    if (!s) throw py::value_error("every shape must be a Polyhedron");
+    out.push_back(s.get());
+  }
+  return out;
+}
+
+py::array positions_array(const pip::Combination& c, const std::vector<double>& weights) {
+  for (double w : weights)
+    if (!std::isfinite(w)) throw py::value_error("weights must be finite");
+  std::vector<double> xyz;
+  xyz.reserve(3 * c.num_vertices());
+  for (const auto& q : pip::positions(c, weights)) xyz.insert(xyz.end(), {q.x, q.y, q.z});
+  return adopt(std::move(xyz), c.num_vertices(), 3);
 }
 
 std::vector<double> read_vertices(const py::object& obj) {
@@ -251,6 +283,84 @@ oriented, inside-out, NaN or infinite coordinates, index out of range, degenerat
         return "<pipcore.PIP " + std::to_string(p.v0.size()) + " vertices, " + std::to_string(p.face_sizes.size()) +
                " faces, " + (p.exact ? "exact" : "superset") + ">";
       });
+
+  py::class_<pip::Combination, std::shared_ptr<pip::Combination>>(m, "Combination", py::module_local(), R"doc(
+The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive weights. Vertex v sits at
+Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i.)doc")
+      .def_property_readonly("k", [](const pip::Combination& c) { return c.k; }, "number of shapes")
+      .def_property_readonly("controls", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(&c.controls[0].x, {c.k, c.num_vertices(), 3}, self);
+      }, "(k, M, 3) float64: the position of each vertex in each shape")
+      .def_property_readonly("sources", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(c.sources.data(), {c.num_vertices(), c.k}, self);
+      }, "(M, k) int32: the vertex of each shape behind each vertex, indices into Polyhedron.vertices")
+      .def_property_readonly("face_sizes", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(c.face_sizes.data(), {static_cast<py::ssize_t>(c.face_sizes.size())}, self);
+      }, "(F,) int32")
+      .def_property_readonly("face_indices", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(c.face_indices.data(), {static_cast<py::ssize_t>(c.face_indices.size())}, self);
+      }, "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside")
+      .def_property_readonly("face_normals", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(&c.face_normals[0].x, {static_cast<py::ssize_t>(c.face_normals.size()), 3}, self);
+      }, "(F, 3) float64: unit outward normals, the same for all weights")
+      .def_property_readonly("face_dims", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(c.face_dims.data(), {static_cast<py::ssize_t>(c.face_sizes.size()), c.k}, self);
+      }, "(F, k) int8: dimension of each shape's feature behind each face (0 vertex, 1 edge, 2 face)")
+      .def_property_readonly("face_features", [](py::object self) {
+        const auto& c = self.cast<const pip::Combination&>();
+        return view_shaped(c.face_features.data(), {static_cast<py::ssize_t>(c.face_sizes.size()), c.k}, self);
+      }, "(F, k) int32: that feature's vertex, edge or face id in its shape")
+      .def_property_readonly("num_vertices", &pip::Combination::num_vertices)
+      .def_property_readonly("num_faces", [](const pip::Combination& c) { return static_cast<int>(c.face_sizes.size()); })
+      .def("positions", [](const pip::Combination& c, const std::vector<double>& weights) {
+        if (static_cast<int>(weights.size()) != c.k)
+          throw py::value_error("positions needs " + std::to_string(c.k) + " weights, got " + std::to_string(weights.size()));
+        return positions_array(c, weights);
+      }, py::arg("weights"), "(M, 3) float64: Σ weights[i]·controls[i]")
+      .def("__repr__", [](const pip::Combination& c) {
+        return "<pipcore.Combination of " + std::to_string(c.k) + " shapes: " + std::to_string(c.num_vertices()) +
+               " vertices, " + std::to_string(c.face_sizes.size()) + " faces>";
+      });
+
+  py::class_<BezierPip, pip::Combination, std::shared_ptr<BezierPip>>(m, "BezierPIP", py::module_local(),
+      "A Bézier PIP of degree n = k - 1: C(t) = Σ C(n,i)·tⁱ(1-t)ⁿ⁻ⁱ·Pᵢ.")
+      .def_property_readonly("degree", [](const BezierPip& c) { return c.k - 1; })
+      .def("positions", [](const BezierPip& c, double t) { return positions_array(c, pip::bernstein_weights(c.k - 1, t)); },
+           py::arg("t"), "(M, 3) float64: the vertices at t, Bernstein weights");
+
+  py::class_<BilinearPatch, pip::Combination, std::shared_ptr<BilinearPatch>>(m, "BilinearPatch", py::module_local(),
+      "The patch S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d.")
+      .def("positions", [](const BilinearPatch& c, double u, double v) { return positions_array(c, pip::bilinear_weights(u, v)); },
+           py::arg("u"), py::arg("v"), "(M, 3) float64: the vertices at (u, v), weights (1-u)(1-v), (1-u)v, u(1-v), uv");
+
+  m.def("combine", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+    const auto list = shape_list(shapes);
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Combination>(pip::combine(list));
+  }, py::arg("shapes"), "The structure of Σ wᵢ·Pᵢ of convex Polyhedron objects (GeometryError if one is not convex).");
+  m.def("bezier", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+    if (shapes.size() < 2) throw py::value_error("a Bézier PIP needs at least two shapes");
+    const auto list = shape_list(shapes);
+    py::gil_scoped_release release;
+    auto out = std::make_shared<BezierPip>();
+    static_cast<pip::Combination&>(*out) = pip::combine(list);
+    return out;
+  }, py::arg("shapes"), "The Bézier PIP through control shapes P₀..Pₙ (convex): degree n = len(shapes) - 1.");
+  m.def("bilinear", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
+                       std::shared_ptr<pip::Polyhedron> c, std::shared_ptr<pip::Polyhedron> d) {
+    const auto list = shape_list({a, b, c, d});
+    py::gil_scoped_release release;
+    auto out = std::make_shared<BilinearPatch>();
+    static_cast<pip::Combination&>(*out) = pip::combine(list);
+    return out;
+  }, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"),
+     "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d (convex shapes).");
 
   m.def("interpolate", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
                           const std::string& method) {

@@ -97,3 +97,49 @@ def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
     Raises GeometryError if method="convex" and an input is not convex, NotImplementedError for the
     general (non-convex) method until it exists. Releases the GIL while building.
     """
+
+class Combination:
+    """The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive weights.
+
+    Vertex v sits at Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i.
+    """
+    @property
+    def k(self) -> int: ...
+    @property
+    def controls(self) -> np.ndarray: ...      # (k, M, 3) float64
+    @property
+    def sources(self) -> np.ndarray: ...       # (M, k) int32, indices into each Polyhedron.vertices
+    @property
+    def face_sizes(self) -> np.ndarray: ...    # (F,) int32
+    @property
+    def face_indices(self) -> np.ndarray: ...  # (sum(face_sizes),) int32, CCW seen from outside
+    @property
+    def face_normals(self) -> np.ndarray: ...  # (F, 3) float64 unit outward normals
+    @property
+    def face_dims(self) -> np.ndarray: ...     # (F, k) int8: 0 vertex, 1 edge, 2 face of shape i
+    @property
+    def face_features(self) -> np.ndarray: ... # (F, k) int32: that feature's id in shape i
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def num_faces(self) -> int: ...
+    def positions(self, weights: Sequence[float]) -> np.ndarray: ...  # (M, 3): Σ weights[i]·controls[i]
+
+class BezierPIP(Combination):
+    """Bézier PIP of degree n = k - 1: C(t) = Σ C(n,i)·tⁱ(1-t)ⁿ⁻ⁱ·Pᵢ."""
+    @property
+    def degree(self) -> int: ...
+    def positions(self, t: float) -> np.ndarray: ...  # type: ignore[override]
+
+class BilinearPatch(Combination):
+    """S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d."""
+    def positions(self, u: float, v: float) -> np.ndarray: ...  # type: ignore[override]
+
+def combine(shapes: Sequence[Polyhedron]) -> Combination:
+    """Σ wᵢ·Pᵢ of convex shapes (GeometryError if one is not convex). Releases the GIL."""
+
+def bezier(shapes: Sequence[Polyhedron]) -> BezierPIP:
+    """The Bézier PIP through control shapes P₀..Pₙ (convex), n = len(shapes) - 1 >= 1."""
+
+def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron) -> BilinearPatch:
+    """The bilinear patch of four convex shapes."""

@@ -6,50 +6,18 @@
 
 #include "gauss_map.hpp"
 #include "overlay.hpp"
+#include "split_faces.hpp"
 #include "pip/pip.hpp"
 
 namespace pip {
 namespace detail {
 namespace {
 
-/// Two adjacent output faces whose normals agree within this angle are one face of C split by rounding:
-/// an edge of one operand parallel to a face of the other whose faces are planar only up to rounding
-/// (a prism rotated about an axis in double) leaves the face's point a hair off the edge's arc, and the
-/// overlay then cuts the F⊕E face into an F⊕V and E⊕E pieces. The pieces' normals agree to double rounding
-/// (1e-16 rad), while true neighbours differ at least by the float32 noise of the input (1e-7 rad).
-constexpr double kSplitFaceAngle = 1e-10;
-
-bool has_split_faces(const Pip& pip) {
-  std::unordered_map<std::uint64_t, int> face_of;  // directed edge -> face
-  face_of.reserve(pip.face_indices.size());
-  const double chord = 2 * std::sin(kSplitFaceAngle / 2);
-  for (int pass = 0; pass < 2; ++pass) {
-    size_t at = 0;
-    for (size_t f = 0; f < pip.face_sizes.size(); ++f) {
-      const int n = pip.face_sizes[f];
-      for (int k = 0; k < n; ++k) {
-        const std::uint64_t u = pip.face_indices[at + k], v = pip.face_indices[at + (k + 1) % n];
-        if (pass == 0) {
-          face_of[u << 32 | v] = static_cast<int>(f);
-        } else if (u < v) {
-          const int g = face_of.at(v << 32 | u);
-          if (glm::distance(pip.face_normals[f], pip.face_normals[g]) <= chord) return true;
-        }
-      }
-      at += n;
-    }
-  }
-  return false;
-}
-
-/// Merges the split faces back (see kSplitFaceAngle) with the polyhedron conditioning, applied to C(0.5):
-/// the merge keeps for all t, since the pieces' normals do not depend on t. O(output) when nothing is
-/// split, which is the common case.
+/// Merges the faces that rounding split (split_faces.hpp) and carries the PIP's attributes over.
 Pip merge_split_faces(Pip pip) {
-  if (!has_split_faces(pip)) return pip;
-  std::vector<double> xyz;
-  for (const auto& q : positions(pip, 0.5)) xyz.insert(xyz.end(), {q.x, q.y, q.z});
-  const Polyhedron c(xyz, pip.face_sizes, pip.face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0});
+  const auto merged = detail::merge_split_faces(positions(pip, 0.5), pip.face_sizes, pip.face_indices, pip.face_normals);
+  if (!merged) return pip;
+  const Polyhedron& c = *merged;
   Pip out;
   out.v0.resize(c.num_vertices()), out.v1.resize(c.num_vertices()), out.sources.resize(c.num_vertices());
   for (size_t i = 0; i < pip.v0.size(); ++i) {

@@ -83,6 +83,17 @@ GaussMap build_gauss_map(const Polyhedron& p) {
   return build_gauss_map(p.mesh(), std::move(s.normals), std::move(units), std::move(s.dirs), std::move(points));
 }
 
+GaussMap build_rounded_gauss_map(const Polyhedron& p) {
+  GaussMap m = build_gauss_map(p);
+  // 2^29: a rounding error of 1e-9 rad, and the degree-4 predicates far inside 256 bits.
+  const double scale = std::ldexp(1.0, 29);
+  for (int f = 0; f < p.num_faces(); ++f) {
+    const glm::dvec3 n = p.face_normal(f) * scale;
+    m.normal[f] = {std::llround(n.x), std::llround(n.y), std::llround(n.z)};
+  }
+  return m;
+}
+
 int find_halfedge(const GaussMap& m, int u, int w) {
   const int h0 = m.vertex_out[u];
   for (int h = h0;;) {

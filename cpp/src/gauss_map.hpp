@@ -57,6 +57,12 @@ GaussMap build_gauss_map(const Mesh& mesh, std::vector<IVec3> normals, std::vect
 /// The map of a convex polyhedron with its own snapped normals.
 GaussMap build_gauss_map(const Polyhedron& p);
 
+/// The map of a convex polyhedron whose faces are sums rather than input (see combine.cpp): unit normals
+/// from the double coordinates, rounded to 29-bit integers. Exact parallelism of the input is not kept
+/// this way (weld_parallel restores parallel faces), but thin faces keep accurate normals, which a grid
+/// of the coordinates would not give them.
+GaussMap build_rounded_gauss_map(const Polyhedron& p);
+
 /// The halfedge of m from vertex u to vertex w, or -1. O(degree of u).
 int find_halfedge(const GaussMap& m, int u, int w);
 

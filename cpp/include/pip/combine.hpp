@@ -1,0 +1,45 @@
+// Weighted Minkowski combinations Σ wᵢ·Pᵢ of k convex polyhedra, the same structure for all wᵢ > 0:
+// Bézier PIPs of any degree and bilinear patches (paper section 5.1).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "pip/polyhedron.hpp"
+
+namespace pip {
+
+/// The structure of Σ wᵢ·Pᵢ. Vertex v sits at Σ wᵢ·controls[i·M + v]; controls[i·M + v] is vertex
+/// sources[v·k + i] of operand i.
+struct Combination {
+  int k = 0;                               ///< number of operands
+  std::vector<glm::dvec3> controls;        ///< k by #M, operand-major
+  std::vector<int> sources;                ///< #M by k
+  std::vector<int> face_sizes;             ///< #F
+  std::vector<int> face_indices;           ///< sum(face_sizes), counter-clockwise seen from outside
+  std::vector<glm::dvec3> face_normals;    ///< #F unit outward normals, the same for all weights
+  std::vector<std::int8_t> face_dims;      ///< #F by k: dimension of operand i's feature (0, 1 or 2)
+  std::vector<int> face_features;          ///< #F by k: its vertex, edge or face id in operand i
+  int num_vertices() const { return k ? static_cast<int>(controls.size()) / k : 0; }
+};
+
+/// Combines convex polyhedra by overlaying their Gauss maps one after the other: the sum of the first
+/// i operands is itself a map (exact normals, exact edge directions), overlaid with operand i+1, with
+/// vertices labelled by their k-tuples. No k-tuple is enumerated.
+/// @pre every shape is convex (GeometryError kNotConvex otherwise), 1 <= shapes.size()
+/// Complexity: Σ over the k-1 overlays of O(input + output) as for interpolate_convex (pip.hpp).
+Combination combine(const std::vector<const Polyhedron*>& shapes);
+
+/// Σ weights[i]·controls[i]. @pre weights.size() == c.k
+std::vector<glm::dvec3> positions(const Combination& c, const std::vector<double>& weights);
+
+/// Bernstein weights of degree n at t: C(n, i)·tⁱ·(1-t)ⁿ⁻ⁱ, i = 0..n.
+std::vector<double> bernstein_weights(int n, double t);
+
+/// Weights of the patch S(u, v) of shapes (a, b, c, d) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d:
+/// (1-u)(1-v), (1-u)v, u(1-v), uv.
+std::vector<double> bilinear_weights(double u, double v);
+
+}  // namespace pip

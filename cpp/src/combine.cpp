@@ -1,0 +1,188 @@
+// k-way combinations by repeated overlay (see combine.hpp).
+#include "pip/combine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "gauss_map.hpp"
+#include "overlay.hpp"
+#include "pip/pip.hpp"
+#include "split_faces.hpp"
+
+namespace pip {
+namespace detail {
+namespace {
+
+/// Weld distances (fractions of the diagonal) tried in turn on a sum whose thin faces keep it from being a
+/// valid map: float32 noise first, then slivers up to 1e-5 of the diagonal (0.01 mm on a 1 m model).
+constexpr double kSliverWeld[] = {kWeldDistance, 1e-6, 1e-5};
+
+/// A partial sum P₀ ⊕ … ⊕ P_{k-1} as a map of its own, with the k-tuple of every vertex.
+struct Operand {
+  GaussMap map;
+  int k = 1;
+  std::vector<int> labels;  // #V by k
+  std::vector<int> face_sizes, face_indices;
+};
+
+Operand single(const Polyhedron& p, int index) {
+  if (!p.is_convex()) throw GeometryError(GeometryProblem::kNotConvex, "shape " + std::to_string(index) + " is not convex");
+  Operand o;
+  o.map = build_gauss_map(p);
+  require_valid(o.map, "shape " + std::to_string(index));
+  o.labels.resize(p.num_vertices());
+  for (int v = 0; v < p.num_vertices(); ++v) o.labels[v] = v;
+  o.face_sizes = p.face_sizes();
+  o.face_indices = p.face_indices();
+  return o;
+}
+
+/// (a ⊕ b) as an operand. The overlay is made a polyhedron again at weights (1, 1), with its own snapped
+/// normals: the structure is the same for all weights, and a polyhedron of its own keeps the next overlay
+/// as robust as interpolate_convex (normals derived from the operands' edges would be exact too, but not
+/// consistent with the operands' face normals where rounding left those faces a hair off planar).
+Operand add(const Operand& a, const Operand& b_in) {
+  const GaussMap b = weld_parallel(a.map, b_in.map, kParallelAngle);  // as in interpolate_convex
+  Overlay o = overlay(a.map, b);
+  std::vector<double> xyz;
+  for (const auto& [va, vb] : o.pairs) {
+    const glm::dvec3 q = a.map.point[va] + b.point[vb];
+    xyz.insert(xyz.end(), {q.x, q.y, q.z});
+  }
+  // Faces within the coplanar tolerance are merged, as in any input: the angle between two faces of a sum
+  // does not depend on the weights, so faces that are parallel within kParallelAngle at weights (1, 1)
+  // are so for all weights, and interpolate_convex treats them as one all the same. Welding removes the
+  // slivers that edges parallel up to float noise leave (their width is a fixed fraction of the edges at
+  // all weights): their normals are noise, and the next overlay would see a non-convex cone. Each weld
+  // distance in kSliverWeld is tried in turn until the sum is a valid map.
+  std::optional<Polyhedron> sum;
+  Operand c;
+  std::string problem;
+  for (double weld : kSliverWeld) {
+    sum.emplace(xyz, o.face_sizes, o.face_indices, PolyhedronOptions{kCoplanarAngle, weld});
+    // Normals from the snapped coordinates keep exact degeneracies (parallel edges of axis-aligned
+    // shapes) exact; where thin faces leave that map a hair off convex, rounded double normals do.
+    c.map = build_gauss_map(*sum);
+    if ((problem = check_gauss_map(c.map)).empty()) break;
+    c.map = build_rounded_gauss_map(*sum);
+    if ((problem = check_gauss_map(c.map)).empty()) break;
+  }
+  if (!problem.empty())
+    throw GeometryError(GeometryProblem::kUnresolvable, "the sum of the first " + std::to_string(a.k + b_in.k) +
+                                                            " shapes is convex only within tolerance: " + problem);
+  c.k = a.k + b_in.k;
+  c.labels.resize(static_cast<size_t>(sum->num_vertices()) * c.k);
+  for (size_t v = 0; v < o.pairs.size(); ++v) {
+    const int j = sum->vertex_map()[v];
+    if (j < 0) continue;
+    const auto [va, vb] = o.pairs[v];
+    std::copy(a.labels.begin() + va * a.k, a.labels.begin() + (va + 1) * a.k, c.labels.begin() + j * c.k);
+    std::copy(b_in.labels.begin() + vb * b_in.k, b_in.labels.begin() + (vb + 1) * b_in.k, c.labels.begin() + j * c.k + a.k);
+  }
+  c.face_sizes = sum->face_sizes();
+  c.face_indices = sum->face_indices();
+  return c;
+}
+
+/// Operand i's feature behind one face of the sum, from the labels of the face's vertices: one distinct
+/// label is a vertex, two an edge, more a face (the sum's boundary runs along the operand's face boundary
+/// in the same direction, so any two consecutive distinct labels are a halfedge of that face).
+void face_feature(const GaussMap& m, const int* loop, int n, const std::vector<int>& sources, int k, int i,
+                  std::int8_t& dim, int& feature) {
+  int hu = -1, hw = -1;
+  std::vector<int> seen;  // the distinct labels (faces of a sum are short)
+  for (int j = 0; j < n; ++j) {
+    const int u = sources[loop[j] * k + i], w = sources[loop[(j + 1) % n] * k + i];
+    if (u != w && hu < 0) hu = u, hw = w;
+    if (std::find(seen.begin(), seen.end(), u) == seen.end()) seen.push_back(u);
+  }
+  const int distinct = static_cast<int>(seen.size()), first = seen[0];
+  if (distinct == 1) {
+    dim = 0, feature = first;
+  } else {
+    const int h = find_halfedge(m, hu, hw);
+    if (h < 0) throw std::logic_error("combine: a face of the sum has no feature of an operand behind it");
+    dim = distinct == 2 ? 1 : 2;
+    feature = distinct == 2 ? GaussMap::edge(h) : m.face[h];
+  }
+}
+
+}  // namespace
+}  // namespace detail
+
+Combination combine(const std::vector<const Polyhedron*>& shapes) {
+  using namespace detail;
+  if (shapes.empty()) throw std::invalid_argument("combine needs at least one shape");
+  std::vector<Operand> single_maps;
+  for (size_t i = 0; i < shapes.size(); ++i) single_maps.push_back(single(*shapes[i], static_cast<int>(i)));
+  Operand sum = single_maps[0];
+  for (size_t i = 1; i < shapes.size(); ++i) sum = add(sum, single_maps[i]);
+
+  Combination c;
+  c.k = sum.k;
+  const int m = static_cast<int>(sum.labels.size()) / sum.k;
+  c.sources = sum.labels;
+  c.face_sizes = sum.face_sizes;
+  c.face_indices = sum.face_indices;
+  c.face_normals = sum.map.unit;
+  // Faces that rounding split are merged back, judged on the sum with equal weights.
+  std::vector<glm::dvec3> mean(m, glm::dvec3(0.0));
+  for (int v = 0; v < m; ++v)
+    for (int i = 0; i < c.k; ++i) mean[v] += shapes[i]->vertex(c.sources[v * c.k + i]) / double(c.k);
+  if (auto merged = merge_split_faces(mean, c.face_sizes, c.face_indices, c.face_normals)) {
+    std::vector<int> sources(merged->num_vertices() * c.k);
+    for (int v = 0; v < m; ++v)
+      if (const int j = merged->vertex_map()[v]; j >= 0)
+        std::copy(c.sources.begin() + v * c.k, c.sources.begin() + (v + 1) * c.k, sources.begin() + j * c.k);
+    std::vector<glm::dvec3> normals(merged->num_faces());
+    for (size_t f = 0; f < c.face_normals.size(); ++f) normals[merged->face_map()[f]] = c.face_normals[f];
+    c.sources = std::move(sources);
+    c.face_sizes = merged->face_sizes();
+    c.face_indices = merged->face_indices();
+    c.face_normals = std::move(normals);
+  }
+  const int mv = static_cast<int>(c.sources.size()) / c.k;
+  c.controls.resize(static_cast<size_t>(c.k) * mv);
+  for (int i = 0; i < c.k; ++i)
+    for (int v = 0; v < mv; ++v) c.controls[static_cast<size_t>(i) * mv + v] = shapes[i]->vertex(c.sources[v * c.k + i]);
+  size_t at = 0;
+  c.face_dims.resize(c.face_sizes.size() * c.k);
+  c.face_features.resize(c.face_sizes.size() * c.k);
+  for (size_t f = 0; f < c.face_sizes.size(); ++f) {
+    for (int i = 0; i < c.k; ++i)
+      face_feature(single_maps[i].map, &c.face_indices[at], c.face_sizes[f], c.sources, c.k, i,
+                   c.face_dims[f * c.k + i], c.face_features[f * c.k + i]);
+    at += c.face_sizes[f];
+  }
+  return c;
+}
+
+std::vector<glm::dvec3> positions(const Combination& c, const std::vector<double>& weights) {
+  if (static_cast<int>(weights.size()) != c.k) throw std::invalid_argument("positions needs one weight per shape");
+  const int m = c.num_vertices();
+  std::vector<glm::dvec3> p(m, glm::dvec3(0.0));
+  for (int i = 0; i < c.k; ++i)
+    for (int v = 0; v < m; ++v) p[v] += weights[i] * c.controls[static_cast<size_t>(i) * m + v];
+  return p;
+}
+
+std::vector<double> bernstein_weights(int n, double t) {
+  std::vector<double> w(n + 1);
+  double binomial = 1;  // C(n, i), built up one factor at a time
+  for (int i = 0; i <= n; ++i) {
+    w[i] = binomial * std::pow(t, i) * std::pow(1 - t, n - i);
+    binomial = binomial * (n - i) / (i + 1);
+  }
+  return w;
+}
+
+std::vector<double> bilinear_weights(double u, double v) {
+  return {(1 - u) * (1 - v), (1 - u) * v, u * (1 - v), u * v};
+}
+
+}  // namespace pip
