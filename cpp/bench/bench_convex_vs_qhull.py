@@ -131,18 +131,20 @@ def main():
         print(f"  done k={k}", file=sys.stderr, flush=True)
 
     print("| icosphere k | A faces | pairs A×B | Polyhedron build (A+B) | interpolate | PIP vertices "
-          "| PIP faces | interpolate µs/face | Qhull sums | Qhull vertices | Qhull / (build+interpolate) |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| PIP faces | interpolate µs/face | Qhull sums | Qhull vertices | Qhull / (build+interpolate) "
+          "| Qhull / interpolate |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for k, fa, n_points, t_build, t_interp, nv, nf, q in rows:
         per_face = t_interp / nf * 1e6
         if isinstance(q, tuple):
             tq, qv, _ = q
             qcell, qvcell = fmt_s(tq), f"{qv}" + ("" if qv == nv else " (≠)")
             ratio = f"{tq / (t_build + t_interp):.3g}×"
+            ratio_interp = f"{tq / t_interp:.3g}×"  # the PIP alone, when both operands are already built
         else:
-            qcell, qvcell, ratio = q, "–", "–"
+            qcell, qvcell, ratio, ratio_interp = q, "–", "–", "–"
         print(f"| {k} | {fa} | {n_points:,} | {fmt_s(t_build)} | {fmt_s(t_interp)} | {nv} | {nf} "
-              f"| {per_face:.2f} | {qcell} | {qvcell} | {ratio} |")
+              f"| {per_face:.2f} | {qcell} | {qvcell} | {ratio} | {ratio_interp} |")
     print("\nµs/face roughly constant across rows = interpolate time linear in the output size. "
           "'Qhull vertices' should equal 'PIP vertices' (general position); '(≠)' marks a mismatch.")
 

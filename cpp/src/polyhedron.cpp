@@ -4,13 +4,19 @@
 // add_face() rejects bad input silently (an invalid handle) where the user needs to know what is wrong and
 // where: check_arrays -> weld -> check_topology -> check_volume -> merge_coplanar -> dissolve_straight
 // -> compact -> OpenMesh.
+//
+// Polygons live in one flat array (no allocation per face), and every corner doubles as the half-edge that
+// leaves it, so that edge matching is a linear-time sort and adjacency afterwards is plain array indexing:
+// hash maps and per-face vectors used to dominate the cost on large meshes.
 #include "pip/polyhedron.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <glm/geometric.hpp>
 
@@ -19,7 +25,32 @@
 namespace pip {
 namespace {
 
-using Polygons = std::vector<std::vector<int>>;
+// Polygons as compressed rows: face f is index[offset[f]] .. index[offset[f + 1] - 1].
+struct Polygons {
+  std::vector<int> offset{0};
+  std::vector<int> index;
+
+  int size() const { return static_cast<int>(offset.size()) - 1; }
+  bool empty() const { return size() == 0; }
+  int count(int f) const { return offset[f + 1] - offset[f]; }
+  const int* begin(int f) const { return index.data() + offset[f]; }
+  const int* end(int f) const { return index.data() + offset[f + 1]; }
+  // Faces are built in place at the end of `index`: push the corners, then close (or drop) the face.
+  void close_face() { offset.push_back(static_cast<int>(index.size())); }
+  void drop_open_face() { index.resize(offset.back()); }
+  void append(const int* first, const int* last) { index.insert(index.end(), first, last), close_face(); }
+};
+
+// Half-edge h is corner h of `polygons`: the edge from index[h] to the next corner of the same face.
+struct HalfEdges {
+  const Polygons& polygons;
+  std::vector<int> face;  // h -> the face it belongs to
+  std::vector<int> twin;  // h -> the half-edge running the other way along the same edge (closed meshes)
+
+  int next(int h) const { return h + 1 < polygons.offset[face[h] + 1] ? h + 1 : polygons.offset[face[h]]; }
+  int from(int h) const { return polygons.index[h]; }
+  int to(int h) const { return polygons.index[next(h)]; }
+};
 
 std::uint64_t edge_key(int u, int v) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(u)) << 32) | static_cast<std::uint32_t>(v);
@@ -35,6 +66,7 @@ struct UnionFind {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   }
+  // The smaller root wins, so a set's root is always its smallest member, whatever the order of unions.
   void unite(int a, int b) {
     a = find(a), b = find(b);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
@@ -43,14 +75,14 @@ struct UnionFind {
 };
 
 // Newell's method: exact for planar polygons, the least-squares plane normal otherwise; length = 2·area.
-glm::dvec3 newell(const std::vector<glm::dvec3>& p, const std::vector<int>& loop) {
-  glm::dvec3 n(0.0);
+glm::dvec3 newell(const std::vector<glm::dvec3>& p, const int* loop, int n) {
+  glm::dvec3 sum(0.0);
   const glm::dvec3 o = p[loop[0]];  // relative coordinates keep the sum accurate far from the origin
-  for (size_t i = 0; i < loop.size(); ++i) {
-    const glm::dvec3 a = p[loop[i]] - o, b = p[loop[(i + 1) % loop.size()]] - o;
-    n += glm::cross(a, b);
+  for (int i = 0; i < n; ++i) {
+    const glm::dvec3 a = p[loop[i]] - o, b = p[loop[(i + 1) % n]] - o;
+    sum += glm::cross(a, b);
   }
-  return n;
+  return sum;
 }
 
 std::vector<glm::dvec3> read_points(const std::vector<double>& xyz) {
@@ -67,9 +99,8 @@ std::vector<glm::dvec3> read_points(const std::vector<double>& xyz) {
   return p;
 }
 
-Polygons read_faces(const std::vector<int>& sizes, const std::vector<int>& indices, int n_vertices) {
+void check_faces(const std::vector<int>& sizes, const std::vector<int>& indices, int n_vertices) {
   if (sizes.empty()) fail(GeometryProblem::kEmpty, "the polyhedron has no faces");
-  Polygons faces(sizes.size());
   size_t at = 0;
   for (size_t f = 0; f < sizes.size(); ++f) {
     if (sizes[f] < 0 || at + sizes[f] > indices.size()) fail(GeometryProblem::kIndexOutOfRange, "face sizes do not match the index array");
@@ -80,34 +111,36 @@ Polygons read_faces(const std::vector<int>& sizes, const std::vector<int>& indic
         s << "face " << f << " refers to vertex " << v << ", out of range for " << n_vertices << " vertices";
         fail(GeometryProblem::kIndexOutOfRange, s.str());
       }
-      faces[f].push_back(v);
     }
   }
   if (at != indices.size()) fail(GeometryProblem::kIndexOutOfRange, "face sizes do not match the index array");
-  return faces;
 }
 
-// Removes cyclically repeated indices (a,a) and reports whether at least 3 vertices remain, all distinct.
-bool squeeze(std::vector<int>& loop) {
-  size_t n = 0;
-  for (size_t i = 0; i < loop.size(); ++i)
-    if (loop[i] != loop[(i + 1) % loop.size()]) loop[n++] = loop[i];
-  loop.resize(n);
-  if (n < 3) return false;
-  if (n <= 16) {  // the usual polygon: a quadratic scan beats sorting a copy
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = i + 1; j < n; ++j)
-        if (loop[i] == loop[j]) return false;
-    return true;
+// Removes cyclically repeated indices (a,a) from loop[0..n) in place; returns the new length, or -1 unless at
+// least 3 vertices remain, all distinct.
+int squeeze(int* loop, int n) {
+  int m = 0;
+  for (int i = 0; i < n; ++i)
+    if (loop[i] != loop[(i + 1) % n]) loop[m++] = loop[i];
+  if (m < 3) return -1;
+  if (m <= 16) {  // the usual polygon: a quadratic scan beats sorting a copy
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j)
+        if (loop[i] == loop[j]) return -1;
+    return m;
   }
-  std::vector<int> sorted = loop;
+  std::vector<int> sorted(loop, loop + m);
   std::sort(sorted.begin(), sorted.end());
-  return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+  return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end() ? m : -1;
 }
 
-void check_distinct(Polygons& faces) {
-  for (size_t f = 0; f < faces.size(); ++f) {
-    if (!squeeze(faces[f])) {
+// The squeezed faces are not kept: apply_weld squeezes again after welding, which gives the same loops.
+void check_distinct(const std::vector<int>& sizes, const std::vector<int>& indices) {
+  std::vector<int> loop;
+  size_t at = 0;
+  for (size_t f = 0; f < sizes.size(); at += sizes[f++]) {
+    loop.assign(indices.begin() + at, indices.begin() + at + sizes[f]);
+    if (squeeze(loop.data(), sizes[f]) < 0) {
       std::ostringstream s;
       s << "face " << f << " has fewer than 3 distinct vertices (or repeats a vertex)";
       fail(GeometryProblem::kDegenerateFace, s.str());
@@ -121,40 +154,108 @@ double bbox_diagonal(const std::vector<glm::dvec3>& p) {
   return glm::length(hi - lo);
 }
 
+// Grid cell key -> the points filed under it, newest first: what std::unordered_multimap's equal_range
+// gives (libstdc++ puts a new equal key in front), in one open-addressed table with chains through the
+// points instead of one allocation per point.
+class CellTable {
+ public:
+  explicit CellTable(size_t n_points) : older_(n_points, -1) {
+    while ((size_t{1} << bits_) < 2 * n_points) ++bits_;  // load factor <= 1/2
+    keys_.resize(size_t{1} << bits_), newest_.assign(size_t{1} << bits_, -1);
+  }
+  int newest(std::uint64_t key) const { return newest_[find(key)]; }
+  int older(int point) const { return older_[point]; }
+  void insert(std::uint64_t key, int point) {
+    const size_t s = find(key);
+    keys_[s] = key, older_[point] = newest_[s], newest_[s] = point;
+  }
+
+ private:
+  // The slot holding `key`, or the empty slot where it would go (linear probing).
+  size_t find(std::uint64_t key) const {
+    const size_t mask = (size_t{1} << bits_) - 1;
+    size_t s = (key * 0x9e3779b97f4a7c15ull) >> (64 - bits_);  // Fibonacci hashing: the product's top bits
+    while (newest_[s] >= 0 && keys_[s] != key) s = (s + 1) & mask;
+    return s;
+  }
+  int bits_ = 1;
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> newest_, older_;
+};
+
 // Greedy grid welding: each vertex joins the first earlier representative within `tol`. Returns for every
 // input vertex the index of its representative (an input index). Expected O(V).
 std::vector<int> weld(const std::vector<glm::dvec3>& p, double tol) {
   std::vector<int> rep(p.size());
   std::iota(rep.begin(), rep.end(), 0);
   if (!(tol > 0.0)) return rep;  // welding off
-  std::unordered_multimap<std::uint64_t, int> grid;
-  grid.reserve(p.size() * 2);
+  CellTable grid(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
     int found = -1;
     detail::for_neighbour_cells(p[i], tol, [&](std::uint64_t key) {
-      auto range = grid.equal_range(key);
-      for (auto it = range.first; it != range.second && found < 0; ++it)
-        if (glm::distance(p[it->second], p[i]) <= tol) found = it->second;
+      for (int r = grid.newest(key); r >= 0 && found < 0; r = grid.older(r))
+        if (glm::distance(p[r], p[i]) <= tol) found = r;
     });
     if (found >= 0) rep[i] = found;
-    else grid.emplace(detail::cell_key(p[i], tol, 0, 0, 0), static_cast<int>(i));
+    else grid.insert(detail::cell_key(p[i], tol, 0, 0, 0), static_cast<int>(i));
   }
   return rep;
 }
 
-// Maps every directed edge (u -> v) to (face, position of u in the face). Fails on non-manifold edges,
-// inconsistent orientation and boundary edges, in that order of precedence reversed for the user's sake:
-// an open mesh is the most common problem and is reported first.
-std::unordered_map<std::uint64_t, std::pair<int, int>> check_edges(const Polygons& faces) {
-  std::unordered_map<std::uint64_t, std::pair<int, int>> directed;
+// Applies the weld and drops the faces it collapsed (slivers thinner than the weld distance); `kept` maps
+// each remaining face to its input face.
+Polygons apply_weld(const std::vector<int>& sizes, const std::vector<int>& indices, const std::vector<int>& rep,
+                    std::vector<int>& kept) {
+  Polygons welded;
+  welded.offset.reserve(sizes.size() + 1);
+  welded.index.reserve(indices.size());
+  kept.reserve(sizes.size());
+  size_t at = 0;
+  for (size_t f = 0; f < sizes.size(); at += sizes[f++]) {
+    for (size_t k = at; k < at + sizes[f]; ++k) welded.index.push_back(rep[indices[k]]);
+    const int n = squeeze(welded.index.data() + welded.offset.back(), sizes[f]);
+    if (n < 0) {
+      welded.drop_open_face();
+    } else {
+      welded.index.resize(welded.offset.back() + n);
+      welded.close_face(), kept.push_back(static_cast<int>(f));
+    }
+  }
+  return welded;
+}
+
+// 0 .. n-1 stably sorted by key(i) in [0, n_keys): one pass of a radix sort (counting sort). O(n + n_keys).
+template <class Key>
+std::vector<int> sort_by(size_t n, size_t n_keys, Key key) {
+  std::vector<int> start(n_keys + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++start[key(i) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> out(n);
+  for (size_t i = 0; i < n; ++i) out[start[key(i)]++] = static_cast<int>(i);
+  return out;
+}
+
+// Which face every half-edge belongs to; twins are left to check_edges.
+HalfEdges link_corners(const Polygons& faces) {
+  HalfEdges he{faces, std::vector<int>(faces.index.size()), {}};
+  for (int f = 0; f < faces.size(); ++f)
+    std::fill(he.face.begin() + faces.offset[f], he.face.begin() + faces.offset[f + 1], f);
+  return he;
+}
+
+// The edge problems of a mesh that has some, found with hash maps as the messages have always been: which
+// edge a message names as its example follows the maps' order. Only runs when check_edges found a problem.
+[[noreturn]] void report_edge_problem(const Polygons& faces) {
+  std::unordered_set<std::uint64_t> directed;
   std::unordered_map<std::uint64_t, int> uses;  // undirected edge (min, max) -> number of faces
   size_t same_direction = 0;
   int example_u = -1, example_v = -1;
-  for (size_t f = 0; f < faces.size(); ++f) {
-    const auto& loop = faces[f];
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int u = loop[i], v = loop[(i + 1) % loop.size()];
-      if (!directed.emplace(edge_key(u, v), std::make_pair(static_cast<int>(f), static_cast<int>(i))).second) {
+  for (int f = 0; f < faces.size(); ++f) {
+    const int* loop = faces.begin(f);
+    const int n = faces.count(f);
+    for (int i = 0; i < n; ++i) {
+      const int u = loop[i], v = loop[(i + 1) % n];
+      if (!directed.insert(edge_key(u, v)).second) {
         ++same_direction;
         example_u = u, example_v = v;
       }
@@ -185,33 +286,52 @@ std::unordered_map<std::uint64_t, std::pair<int, int>> check_edges(const Polygon
       << " (recalculate normals)";
     fail(GeometryProblem::kInconsistentOrientation, s.str());
   }
-  return directed;
+  throw std::logic_error("report_edge_problem: the edge check and the report disagree");
+}
+
+// Pairs every half-edge with its twin. Each undirected edge must be used by exactly two faces, once in each
+// direction; otherwise the mesh is open, non-manifold or inconsistently oriented, reported in that order
+// (an open mesh is the most common problem). Sorting the half-edges by (min, max) vertex with two counting
+// sorts puts the two uses of an edge side by side: O(sum of face sizes + V), no hashing.
+HalfEdges check_edges(const Polygons& faces, size_t n_vertices) {
+  HalfEdges he = link_corners(faces);
+  const size_t n = faces.index.size();
+  auto lo = [&](int h) { return std::min(he.from(h), he.to(h)); };
+  auto hi = [&](int h) { return std::max(he.from(h), he.to(h)); };
+  std::vector<int> order = sort_by(n, n_vertices, hi);
+  {
+    const std::vector<int> by_lo = sort_by(n, n_vertices, [&](size_t k) { return lo(order[k]); });
+    std::vector<int> both(n);
+    for (size_t k = 0; k < n; ++k) both[k] = order[by_lo[k]];
+    order.swap(both);
+  }
+  he.twin.assign(n, -1);
+  for (size_t k = 0; k < order.size(); k += 2) {
+    const int a = order[k], b = k + 1 < order.size() ? order[k + 1] : -1;
+    const bool pair = b >= 0 && lo(a) == lo(b) && hi(a) == hi(b) && he.from(a) != he.from(b);
+    const bool third = k + 2 < order.size() && lo(order[k + 2]) == lo(a) && hi(order[k + 2]) == hi(a);
+    if (!pair || third) report_edge_problem(faces);
+    he.twin[a] = b, he.twin[b] = a;
+  }
+  return he;
 }
 
 // Every vertex's faces must form one fan (a disk around the vertex). O(sum of face sizes).
-void check_fans(const Polygons& faces, const std::unordered_map<std::uint64_t, std::pair<int, int>>& directed,
-                size_t n_vertices) {
-  std::vector<int> degree(n_vertices, 0), start(n_vertices, -1);
-  std::vector<std::uint64_t> first_edge(n_vertices);
-  for (const auto& loop : faces)
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int v = loop[i];
-      if (degree[v]++ == 0) first_edge[v] = edge_key(v, loop[(i + 1) % loop.size()]);
-    }
+void check_fans(const Polygons& faces, const HalfEdges& he, size_t n_vertices) {
+  std::vector<int> degree(n_vertices, 0), first_edge(n_vertices, -1);
+  for (size_t h = 0; h < faces.index.size(); ++h)
+    if (degree[faces.index[h]]++ == 0) first_edge[faces.index[h]] = static_cast<int>(h);
   size_t bad = 0;
   int example = -1;
   for (size_t v = 0; v < n_vertices; ++v) {
     if (!degree[v]) continue;
-    // Walk outgoing edges around v: (v->w) in face f, whose corner before v is u; next outgoing is (v->u).
-    std::uint64_t e = first_edge[v];
-    int steps = 0;
+    // next(twin(h)) is the next edge out of v around it: the walk stays in v's fan, so it returns to the
+    // first edge after exactly degree[v] steps when the faces around v form one fan.
+    int h = first_edge[v], steps = 0;
     do {
-      const auto& [f, i] = directed.at(e);
-      const auto& loop = faces[f];
-      const int u = loop[(i + loop.size() - 1) % loop.size()];
-      e = edge_key(static_cast<int>(v), u);
+      h = he.next(he.twin[h]);
       ++steps;
-    } while (e != first_edge[v] && steps <= degree[v]);
+    } while (h != first_edge[v] && steps <= degree[v]);
     if (steps != degree[v]) ++bad, example = static_cast<int>(v);
   }
   if (bad) {
@@ -224,24 +344,25 @@ void check_fans(const Polygons& faces, const std::unordered_map<std::uint64_t, s
 
 double signed_volume(const std::vector<glm::dvec3>& p, const Polygons& faces, const glm::dvec3& origin) {
   double six_v = 0.0;
-  for (const auto& loop : faces) {
+  for (int f = 0; f < faces.size(); ++f) {
+    const int* loop = faces.begin(f);
     const glm::dvec3 a = p[loop[0]] - origin;
-    for (size_t i = 1; i + 1 < loop.size(); ++i)
+    for (int i = 1; i + 1 < faces.count(f); ++i)
       six_v += glm::dot(a, glm::cross(p[loop[i]] - origin, p[loop[i + 1]] - origin));
   }
   return six_v / 6.0;
 }
 
 // Boundary loop of a group of faces, or empty when the group is not a disk with one boundary loop.
-std::vector<int> group_loop(const std::vector<int>& members, const Polygons& faces, const std::vector<int>& group,
-                            const std::unordered_map<std::uint64_t, std::pair<int, int>>& directed, int g) {
+// `next` stays a hash map: its first entry is where the merged polygon starts, as it always has. It holds
+// only the group's boundary, which is small next to the group's interior.
+std::vector<int> group_loop(const int* members, int n_members, const Polygons& faces, const HalfEdges& he,
+                            const std::vector<int>& group, int g) {
   std::unordered_map<int, int> next;  // boundary edge u -> v, keyed by u
-  for (int f : members) {
-    const auto& loop = faces[f];
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int u = loop[i], v = loop[(i + 1) % loop.size()];
-      if (group[directed.at(edge_key(v, u)).first] == g) continue;  // interior edge of the group
-      if (!next.emplace(u, v).second) return {};                  // the region is pinched at u
+  for (const int* f = members; f != members + n_members; ++f) {
+    for (int h = faces.offset[*f]; h < faces.offset[*f + 1]; ++h) {
+      if (group[he.face[he.twin[h]]] == g) continue;                               // interior edge of the group
+      if (!next.emplace(he.from(h), he.to(h)).second) return {};                 // the region is pinched
     }
   }
   if (next.size() < 3) return {};
@@ -254,136 +375,165 @@ std::vector<int> group_loop(const std::vector<int>& members, const Polygons& fac
   return loop.size() == next.size() ? loop : std::vector<int>{};  // several loops: an annulus or worse
 }
 
-// Merges each set of neighbouring faces whose normals agree within `angle` into one polygon.
-// Returns the new polygons and, for every old face, the index of the polygon it went into.
-Polygons merge_coplanar(const std::vector<glm::dvec3>& p, const Polygons& faces,
-                        const std::unordered_map<std::uint64_t, std::pair<int, int>>& directed, double angle,
-                        std::vector<int>& into) {
-  const int n = static_cast<int>(faces.size());
-  std::vector<glm::dvec3> normal(n);
-  for (int f = 0; f < n; ++f) normal[f] = newell(p, faces[f]);
-  // Angles are compared as chords |a - b| = 2·sin(angle/2), which keep their precision for tiny angles
-  // where cos(angle) rounds to 1. Below 1e-12 rad faces are coplanar up to double rounding: those are
-  // always merged, since two faces with one normal are one face of the solid.
-  angle = std::max(angle, 1e-12);
-  auto close = [](const glm::dvec3& a, const glm::dvec3& b, double within) {
-    return glm::length(a - b) <= 2 * std::sin(within / 2);
-  };
-  auto unit = [&](int f) { return glm::length(normal[f]) > 0 ? glm::normalize(normal[f]) : glm::dvec3(0.0); };
-  UnionFind uf(n);
-  {
-    for (const auto& [key, fi] : directed) {
-      const int u = static_cast<int>(key >> 32), v = static_cast<int>(key & 0xffffffffu);
-      const int g = directed.at(edge_key(v, u)).first;
-      if (fi.first < g && close(unit(fi.first), unit(g), angle)) uf.unite(fi.first, g);
-    }
+// Angles are compared as chords |a - b| = 2·sin(angle/2), which keep their precision for tiny angles
+// where cos(angle) rounds to 1.
+bool close_normals(const glm::dvec3& a, const glm::dvec3& b, double within) {
+  return glm::length(a - b) <= 2 * std::sin(within / 2);
+}
+
+// Unites neighbouring faces whose unit normals are within `angle`, and returns one outgoing half-edge of
+// every vertex the star pass must look at (-1 elsewhere): the ends of edges that were not merged but bend
+// by less than twice the star tolerance. A star flat within 2·angle has every pair of its faces within 4·angle
+// (triangle inequality, with a margin for rounding), so a vertex with no such edge either has its whole star
+// united already or has a pair of neighbours too far apart to be flat; skipping it changes nothing.
+std::vector<int> unite_neighbours(const HalfEdges& he, const std::vector<glm::dvec3>& unit, double angle,
+                                  size_t n_vertices, UnionFind& uf) {
+  std::vector<int> star_edge(n_vertices, -1);
+  const double star_chord = 2 * (2 * std::sin(angle)) * (1 + 1e-6);
+  for (size_t h = 0; h < he.face.size(); ++h) {
+    const int f = he.face[h], g = he.face[he.twin[h]];
+    if (f > g) continue;  // each edge once, from the side of its smaller face
+    if (close_normals(unit[f], unit[g], angle)) uf.unite(f, g);
+    else if (glm::length(unit[f] - unit[g]) <= star_chord)
+      star_edge[he.from(h)] = static_cast<int>(h), star_edge[he.to(h)] = he.twin[h];
   }
-  // A vertex whose whole star is flat within twice the tolerance joins all its faces, even where a pair of
-  // them is just over the tolerance: merging only some of them would leave a reflex corner at the vertex.
-  {
-    std::unordered_map<int, std::vector<int>> star;
-    for (const auto& [key, fi] : directed) star[static_cast<int>(key >> 32)].push_back(fi.first);
-    for (const auto& [v, around] : star) {
-      glm::dvec3 sum(0.0);
-      for (int f : around) sum += unit(f);
-      if (glm::length(sum) == 0) continue;
-      const glm::dvec3 mean = glm::normalize(sum);
-      bool flat = true;
-      for (int f : around) flat = flat && close(unit(f), mean, 2 * angle);
-      if (flat)
-        for (int f : around) uf.unite(around[0], f);
-    }
+  return star_edge;
+}
+
+// A vertex whose whole star is flat within twice the tolerance joins all its faces, even where a pair of
+// them is just over the tolerance: merging only some of them would leave a reflex corner at the vertex.
+void unite_flat_stars(const HalfEdges& he, const std::vector<glm::dvec3>& unit, double angle,
+                      const std::vector<int>& star_edge, UnionFind& uf) {
+  std::vector<int> around;
+  for (int first : star_edge) {
+    if (first < 0) continue;
+    around.clear();
+    int h = first;
+    do around.push_back(he.face[h]), h = he.next(he.twin[h]);  // the faces around the vertex, in fan order
+    while (h != first);
+    glm::dvec3 sum(0.0);
+    for (int f : around) sum += unit[f];
+    if (glm::length(sum) == 0) continue;
+    const glm::dvec3 mean = glm::normalize(sum);
+    bool flat = true;
+    for (int f : around) flat = flat && close_normals(unit[f], mean, 2 * angle);
+    if (flat)
+      for (int f : around) uf.unite(around[0], f);
   }
-  std::vector<int> group(n);
-  std::vector<std::vector<int>> members(n);
-  for (int f = 0; f < n; ++f) members[group[f] = uf.find(f)].push_back(f);
+}
+
+// One merged polygon per group that is flat and a disk; the group's faces unchanged otherwise.
+// `members` lists the faces by group, a group's faces next to each other in ascending order.
+Polygons collect_groups(const std::vector<glm::dvec3>& p, const std::vector<glm::dvec3>& unit,
+                        const Polygons& faces, const HalfEdges& he, const std::vector<int>& group,
+                        const std::vector<int>& members, double angle, std::vector<int>& into) {
+  const int n = faces.size();
   Polygons out;
+  out.offset.reserve(faces.offset.size());
+  out.index.reserve(faces.index.size());
   into.assign(n, -1);
-  for (int g = 0; g < n; ++g) {
-    if (members[g].empty()) continue;
+  for (size_t k = 0; k < members.size();) {
+    const int g = group[members[k]];
+    size_t end = k;
+    while (end < members.size() && group[members[end]] == g) ++end;
     std::vector<int> loop;
-    if (members[g].size() > 1) {
+    if (end - k > 1) {
       // A chain of small bends can join faces that are far from coplanar: keep such a group apart.
       glm::dvec3 sum(0.0);
-      for (int f : members[g]) sum += normal[f];
+      for (size_t m = k; m < end; ++m) sum += newell(p, faces.begin(members[m]), faces.count(members[m]));
       const glm::dvec3 mean = glm::normalize(sum);
       bool flat = true;
-      for (int f : members[g]) flat = flat && close(unit(f), mean, 2 * angle);
-      if (flat) loop = group_loop(members[g], faces, group, directed, g);
+      for (size_t m = k; m < end; ++m) flat = flat && close_normals(unit[members[m]], mean, 2 * angle);
+      if (flat) loop = group_loop(&members[k], static_cast<int>(end - k), faces, he, group, g);
     }
     if (loop.empty()) {
-      for (int f : members[g]) into[f] = static_cast<int>(out.size()), out.push_back(faces[f]);
+      for (size_t m = k; m < end; ++m)
+        into[members[m]] = out.size(), out.append(faces.begin(members[m]), faces.end(members[m]));
     } else {
-      for (int f : members[g]) into[f] = static_cast<int>(out.size());
-      out.push_back(std::move(loop));
+      for (size_t m = k; m < end; ++m) into[members[m]] = out.size();
+      out.append(loop.data(), loop.data() + loop.size());
     }
+    k = end;
   }
   return out;
 }
 
+// Merges each set of neighbouring faces whose normals agree within `angle` into one polygon.
+// Returns the new polygons and, for every old face, the index of the polygon it went into.
+Polygons merge_coplanar(const std::vector<glm::dvec3>& p, const Polygons& faces, const HalfEdges& he,
+                        double angle, std::vector<int>& into) {
+  const int n = faces.size();
+  std::vector<glm::dvec3> unit(n);
+  for (int f = 0; f < n; ++f) {
+    const glm::dvec3 normal = newell(p, faces.begin(f), faces.count(f));
+    unit[f] = glm::length(normal) > 0 ? glm::normalize(normal) : glm::dvec3(0.0);
+  }
+  // Below 1e-12 rad faces are coplanar up to double rounding: those are always merged, since two faces
+  // with one normal are one face of the solid.
+  angle = std::max(angle, 1e-12);
+  UnionFind uf(n);
+  unite_flat_stars(he, unit, angle, unite_neighbours(he, unit, angle, p.size(), uf), uf);
+  for (int f = 0; f < n; ++f) uf.parent[f] = uf.find(f);  // now parent[f] is f's group, its smallest face
+  const std::vector<int>& group = uf.parent;
+  // Faces by group in ascending order of the group's root, ascending within a group.
+  const std::vector<int> members = sort_by(n, n, [&](size_t f) { return group[f]; });
+  return collect_groups(p, unit, faces, he, group, members, angle, into);
+}
+
 // Drops vertices shared by exactly two faces that sit on a straight line between their neighbours: such a
 // vertex is no corner of the solid, and would otherwise give degenerate (zero-angle) features.
+// Vertices are taken in index order and each drop is seen by the later tests, so the corners of every face
+// form a doubly linked list that a drop unlinks in O(1).
 void dissolve_straight(const std::vector<glm::dvec3>& p, Polygons& faces, double angle) {
-  std::vector<std::vector<int>> around(p.size());
-  for (size_t f = 0; f < faces.size(); ++f)
-    for (int v : faces[f]) around[v].push_back(static_cast<int>(f));
+  const int n_corners = static_cast<int>(faces.index.size());
+  std::vector<int> uses(p.size(), 0), corner(2 * p.size(), -1);  // the first two corners of each vertex
+  for (int c = 0; c < n_corners; ++c) {
+    int& u = uses[faces.index[c]];
+    if (u < 2) corner[2 * faces.index[c] + u] = c;
+    ++u;
+  }
+  if (std::find(uses.begin(), uses.end(), 2) == uses.end()) return;  // the common case: nothing to test
+  const HalfEdges he = link_corners(faces);
+  std::vector<int> prev(n_corners), next(n_corners), live(faces.size());
+  for (int c = 0; c < n_corners; ++c) next[c] = he.next(c), prev[next[c]] = c;
+  for (int f = 0; f < faces.size(); ++f) live[f] = faces.count(f);
   const double sin_tol = std::sin(std::max(angle, 1e-12));
   auto straight = [&](int u, int v, int w) {
     const glm::dvec3 a = p[v] - p[u], b = p[w] - p[v];
     return glm::dot(a, b) > 0 && glm::length(glm::cross(a, b)) <= sin_tol * glm::length(a) * glm::length(b);
   };
+  std::vector<char> dropped(n_corners, 0);
   for (size_t v = 0; v < p.size(); ++v) {
-    if (around[v].size() != 2) continue;
+    if (uses[v] != 2) continue;
     bool ok = true;
-    for (int f : around[v]) {
-      const auto& loop = faces[f];
-      const size_t i = std::find(loop.begin(), loop.end(), static_cast<int>(v)) - loop.begin();
-      ok = ok && loop.size() > 3 &&
-           straight(loop[(i + loop.size() - 1) % loop.size()], static_cast<int>(v), loop[(i + 1) % loop.size()]);
-    }
+    for (int c : {corner[2 * v], corner[2 * v + 1]})
+      ok = ok && live[he.face[c]] > 3 && straight(faces.index[prev[c]], static_cast<int>(v), faces.index[next[c]]);
     if (!ok) continue;
-    for (int f : around[v]) faces[f].erase(std::find(faces[f].begin(), faces[f].end(), static_cast<int>(v)));
-    around[v].clear();
+    for (int c : {corner[2 * v], corner[2 * v + 1]})
+      next[prev[c]] = next[c], prev[next[c]] = prev[c], --live[he.face[c]], dropped[c] = 1;
   }
+  Polygons kept;
+  for (int f = 0; f < faces.size(); ++f) {
+    for (int c = faces.offset[f]; c < faces.offset[f + 1]; ++c)
+      if (!dropped[c]) kept.index.push_back(faces.index[c]);
+    kept.close_face();
+  }
+  faces = std::move(kept);
 }
 
 size_t count_components(const Polygons& faces, size_t n_vertices) {
   UnionFind uf(static_cast<int>(n_vertices));
   std::vector<char> used(n_vertices, 0);
-  for (const auto& loop : faces)
-    for (int v : loop) uf.unite(loop[0], v), used[v] = 1;
+  for (int f = 0; f < faces.size(); ++f)
+    for (const int* v = faces.begin(f); v != faces.end(f); ++v) uf.unite(*faces.begin(f), *v), used[*v] = 1;
   size_t n = 0;
   for (size_t v = 0; v < n_vertices; ++v) n += used[v] && uf.find(static_cast<int>(v)) == static_cast<int>(v);
   return n;
 }
 
-}  // namespace
-
-Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& face_sizes,
-                       const std::vector<int>& face_indices, const PolyhedronOptions& options) {
-  const std::vector<glm::dvec3> input = read_points(xyz);
-  Polygons faces = read_faces(face_sizes, face_indices, static_cast<int>(input.size()));
-  check_distinct(faces);
-  diagonal_ = bbox_diagonal(input);
-  if (!(diagonal_ > 0)) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (all vertices coincide)");
-
-  // Weld, then drop faces that welding collapsed (slivers thinner than the weld distance).
-  const std::vector<int> rep = weld(input, options.weld_distance * diagonal_);
-  std::vector<int> kept;  // kept face -> input face
-  Polygons welded;
-  for (size_t f = 0; f < faces.size(); ++f) {
-    std::vector<int> loop = faces[f];
-    for (int& v : loop) v = rep[v];
-    if (squeeze(loop)) welded.push_back(std::move(loop)), kept.push_back(static_cast<int>(f));
-  }
-  if (welded.empty()) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
-
-  const auto directed = check_edges(welded);
-  check_fans(welded, directed, input.size());
-  const glm::dvec3 origin = input[welded[0][0]];
-  const double volume = signed_volume(input, welded, origin);
+void check_volume(double volume, double diagonal) {
   // Below this the solid is flat up to double rounding of the coordinates (relative 1e-9 of diagonal³).
-  const double flat = 1e-9 * diagonal_ * diagonal_ * diagonal_;
+  const double flat = 1e-9 * diagonal * diagonal * diagonal;
   if (std::abs(volume) <= flat) {
     std::ostringstream s;
     s << "the polyhedron has zero volume (" << volume << ")";
@@ -395,49 +545,90 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
       << "); flip its normals";
     fail(GeometryProblem::kInsideOut, s.str());
   }
-  volume_ = volume;
+}
 
-  std::vector<int> into;
-  Polygons merged = merge_coplanar(input, welded, directed, options.coplanar_angle, into);
-  dissolve_straight(input, merged, options.coplanar_angle);
+// Convex: one component of sphere topology whose edges and face corners all bend outward (or are flat
+// within the coplanar tolerance). The Gauss map checks the same exactly before the convex PIP uses it.
+bool is_convex_mesh(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const Polygons& faces,
+                    size_t n_vertices, double coplanar_angle) {
+  const double sin_tol = std::sin(std::max(coplanar_angle, 1e-12));
+  const long euler = static_cast<long>(mesh.n_vertices()) - static_cast<long>(mesh.n_edges()) + static_cast<long>(mesh.n_faces());
+  bool convex = euler == 2 && count_components(faces, n_vertices) == 1;
+  auto point = [&](Mesh::VertexHandle v) {
+    const Mesh::Point& q = mesh.point(v);
+    return glm::dvec3(q[0], q[1], q[2]);
+  };
+  for (auto h : mesh.halfedges()) {
+    if (!convex) break;
+    const glm::dvec3 a = point(mesh.from_vertex_handle(h)), b = point(mesh.to_vertex_handle(h));
+    const glm::dvec3 nf = normals[mesh.face_handle(h).idx()];
+    const glm::dvec3 ng = normals[mesh.opposite_face_handle(h).idx()];
+    convex = glm::dot(glm::cross(nf, ng), b - a) >= -sin_tol * glm::length(b - a);
+    const glm::dvec3 c = point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    convex = convex && glm::dot(glm::cross(b - a, c - b), nf) >= -sin_tol * glm::length(b - a) * glm::length(c - b);
+  }
+  return convex;
+}
+
+// What conditioning makes of the input, before OpenMesh; its temporaries are freed before the mesh is built,
+// so that the mesh reuses their memory instead of touching fresh pages.
+struct Conditioned {
+  std::vector<int> rep;   // input vertex -> its weld representative (an input vertex)
+  std::vector<int> kept;  // welded face -> input face
+  std::vector<int> into;  // welded face -> conditioned polygon
+  Polygons polygons;      // the conditioned polygons, in input vertex indices
+  double volume = 0.0;
+};
+
+Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<int>& sizes,
+                      const std::vector<int>& indices, const PolyhedronOptions& options, double diagonal) {
+  Conditioned c;
+  c.rep = weld(input, options.weld_distance * diagonal);
+  const Polygons welded = apply_weld(sizes, indices, c.rep, c.kept);
+  if (welded.empty()) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
+  const HalfEdges he = check_edges(welded, input.size());
+  check_fans(welded, he, input.size());
+  c.volume = signed_volume(input, welded, input[welded.index[0]]);
+  check_volume(c.volume, diagonal);
+  c.polygons = merge_coplanar(input, welded, he, options.coplanar_angle, c.into);
+  dissolve_straight(input, c.polygons, options.coplanar_angle);
+  return c;
+}
+
+}  // namespace
+
+Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& face_sizes,
+                       const std::vector<int>& face_indices, const PolyhedronOptions& options) {
+  const std::vector<glm::dvec3> input = read_points(xyz);
+  check_faces(face_sizes, face_indices, static_cast<int>(input.size()));
+  check_distinct(face_sizes, face_indices);
+  diagonal_ = bbox_diagonal(input);
+  if (!(diagonal_ > 0)) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (all vertices coincide)");
+  const Conditioned c = condition(input, face_sizes, face_indices, options, diagonal_);
+  volume_ = c.volume;
 
   // Compact the vertices that remain, in input order.
   std::vector<int> compact(input.size(), -1);
-  for (const auto& loop : merged)
-    for (int v : loop) compact[v] = 0;
+  for (int v : c.polygons.index) compact[v] = 0;
+  mesh_.reserve(std::count(compact.begin(), compact.end(), 0), c.polygons.index.size() / 2, c.polygons.size());
   for (size_t v = 0; v < input.size(); ++v)
     if (compact[v] == 0) compact[v] = static_cast<int>(mesh_.add_vertex(Mesh::Point(input[v].x, input[v].y, input[v].z)).idx());
   vertex_map_.resize(input.size());
-  for (size_t v = 0; v < input.size(); ++v) vertex_map_[v] = compact[rep[v]];
-  face_map_.assign(faces.size(), -1);
-  for (size_t k = 0; k < kept.size(); ++k) face_map_[kept[k]] = into[k];
+  for (size_t v = 0; v < input.size(); ++v) vertex_map_[v] = compact[c.rep[v]];
+  face_map_.assign(face_sizes.size(), -1);
+  for (size_t k = 0; k < c.kept.size(); ++k) face_map_[c.kept[k]] = c.into[k];
 
-  std::vector<glm::dvec3> points(mesh_.n_vertices());
-  for (size_t v = 0; v < input.size(); ++v)
-    if (compact[v] >= 0) points[compact[v]] = input[v];
-  for (auto& loop : merged) {
-    std::vector<Mesh::VertexHandle> handles;
-    for (int& v : loop) v = compact[v], handles.emplace_back(v);
-    if (!mesh_.add_face(handles).is_valid())
+  normals_.reserve(c.polygons.size());
+  std::vector<Mesh::VertexHandle> handles;
+  for (int f = 0; f < c.polygons.size(); ++f) {
+    handles.clear();
+    for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v) handles.emplace_back(compact[*v]);
+    if (!mesh_.add_face(handles.data(), handles.size()).is_valid())
       fail(GeometryProblem::kNotManifold, "the polyhedron is not 2-manifold after merging coplanar faces");
-    const glm::dvec3 n = newell(points, loop);
+    const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));  // same points as the mesh's
     normals_.push_back(glm::length(n) > 0 ? glm::normalize(n) : n);
   }
-
-  // Convex: one component of sphere topology whose edges and face corners all bend outward (or are flat
-  // within the coplanar tolerance). The Gauss map checks the same exactly before the convex PIP uses it.
-  const double sin_tol = std::sin(std::max(options.coplanar_angle, 1e-12));
-  const long euler = static_cast<long>(mesh_.n_vertices()) - static_cast<long>(mesh_.n_edges()) + static_cast<long>(mesh_.n_faces());
-  convex_ = euler == 2 && count_components(merged, points.size()) == 1;
-  for (auto h : mesh_.halfedges()) {
-    if (!convex_) break;
-    const glm::dvec3 a = points[mesh_.from_vertex_handle(h).idx()], b = points[mesh_.to_vertex_handle(h).idx()];
-    const glm::dvec3 nf = normals_[mesh_.face_handle(h).idx()];
-    const glm::dvec3 ng = normals_[mesh_.opposite_face_handle(h).idx()];
-    convex_ = glm::dot(glm::cross(nf, ng), b - a) >= -sin_tol * glm::length(b - a);
-    const glm::dvec3 c = points[mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)).idx()];
-    convex_ = convex_ && glm::dot(glm::cross(b - a, c - b), nf) >= -sin_tol * glm::length(b - a) * glm::length(c - b);
-  }
+  convex_ = is_convex_mesh(mesh_, normals_, c.polygons, input.size(), options.coplanar_angle);
 }
 
 glm::dvec3 Polyhedron::vertex(int v) const {
