@@ -27,3 +27,16 @@ if(PIP_BUILD_TESTS)
   enable_testing()
 endif()
 add_subdirectory(cpp)
+
+# Installable add-on zip (build/pip_addon-<version>.zip): python/pip_addon with the pipcore module inside.
+# Run with Blender's Python (Debian: /usr/bin/python3), which picks the module for that interpreter.
+if(PIP_BUILD_PYTHON)
+  add_custom_target(addon_zip
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/make_addon_zip.py
+            --module $<TARGET_FILE:pipcore>
+            --output ${CMAKE_BINARY_DIR}/pip_addon-${PROJECT_VERSION}.zip
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    COMMENT "Building pip_addon-${PROJECT_VERSION}.zip"
+    VERBATIM)
+  add_dependencies(addon_zip pipcore)
+endif()

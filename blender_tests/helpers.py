@@ -125,3 +125,33 @@ def merged_facet_count(hull, angle_tolerance):
             if hull.equations[i, :3] @ hull.equations[j, :3] > cos_tolerance:
                 parent[root(i)] = root(j)
     return len({root(i) for i in range(len(parent))})
+
+
+def fibonacci_directions(count=200):
+    """``count`` unit vectors spread evenly over the sphere (a Fibonacci lattice), (count, 3)."""
+    k = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * k / count
+    phi = np.pi * (1.0 + 5 ** 0.5) * k
+    r = np.sqrt(1.0 - z * z)
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+
+
+def support(vertices, directions):
+    """Support function h(n) = max over vertices of n·v, for each direction (K,)."""
+    return (vertices @ directions.T).max(axis=0)
+
+
+def rebuild():
+    """bpy.ops.pip.rebuild as the UI calls it (with its own undo step)."""
+    return bpy.ops.pip.rebuild('EXEC_DEFAULT', True)
+
+
+def join(objects, name):
+    """Join ``objects`` into one mesh object named ``name`` (its loose parts are the objects) and return it."""
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    bpy.context.view_layer.objects.active = objects[0]
+    bpy.ops.object.join()
+    joined = bpy.context.active_object
+    joined.name = name
+    return joined

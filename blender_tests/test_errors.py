@@ -18,6 +18,7 @@ class RecordingOperator:
 
     def __init__(self, method="auto"):
         self.method = method
+        self.alignment, self.motion, self.easing = "NONE", "RIGID", "LINEAR"  # the operator's defaults
         self.reports = []
 
     def report(self, kinds, message):
@@ -211,3 +212,61 @@ def test_wrong_python_build_keeps_addon_importable_with_one_message(addon, tmp_p
     message = "native module pipcore.cpython-39-x86_64-linux-gnu.so was built for Python 3.9"
     assert f"NATIVE_ERROR: PIP: {message}" in finished.stdout
     assert message in finished.stdout.split("POLL:")[1]
+
+
+def test_alignment_of_non_convex_shape_is_reported_and_cancelled():
+    """Principal-axes alignment evaluates trial PIPs: a non-convex operand must still end in one report."""
+    a, b = l_shape("L"), add_primitive("cube", "Cube", **PLACE_B)
+    select_pair(a, b)
+    from pip_addon.operators import PIP_OT_interpolate
+    recorder = RecordingOperator()
+    recorder.alignment = "PRINCIPAL"
+    result = PIP_OT_interpolate.execute(recorder, bpy.context)
+    if result == {'CANCELLED'}:  # until the general method exists
+        assert [kinds for kinds, _ in recorder.reports] == [{'ERROR'}] and "'L'" in recorder.reports[0][1]
+        assert_nothing_changed(a, b)
+    else:
+        assert result == {'FINISHED'} and "PIP_L_Cube" in bpy.data.objects
+
+
+def test_open_part_of_a_multi_part_source_is_named():
+    closed = add_primitive("cube", "Closed", location=(-6, 0, 0))
+    opened = open_cube("Opened")
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in (closed, opened))
+    bpy.context.view_layer.objects.active = closed
+    bpy.ops.object.join()
+    a, b = closed, add_primitive("cone", "Cone", **PLACE_B)
+    select_pair(a, b)
+    with pytest.raises(RuntimeError, match=r"A \(part \d of 2\) is not a valid polyhedron"):
+        run_pip()
+    assert sorted(obj.name for obj in bpy.data.objects) == ["Closed", "Cone"]
+
+
+@pytest.mark.parametrize("operator", ["rebuild", "auto_pairs"])
+def test_pip_operators_refuse_a_non_pip_object(operator):
+    add_primitive("cube", "Cube")
+    with pytest.raises(RuntimeError, match="The active object is not a PIP"):
+        getattr(bpy.ops.pip, operator)()
+
+
+def test_rebuild_in_edit_mode_fails_poll():
+    a, b = add_primitive("cube", "A", **PLACE_A), add_primitive("cone", "B", **PLACE_B)
+    select_pair(a, b)
+    run_pip()
+    bpy.ops.object.mode_set(mode='EDIT')
+    with pytest.raises(RuntimeError, match="Switch to Object Mode"):
+        bpy.ops.pip.rebuild()
+
+
+def test_rebuild_can_be_undone():
+    a, b = add_primitive("cube", "A", **PLACE_A), add_primitive("cone", "B", **PLACE_B)
+    select_pair(a, b)
+    run_pip()
+    faces = len(bpy.data.objects["PIP_A_B"].data.polygons)
+    a.modifiers.new("Bevel", 'BEVEL').width = 0.1
+    bpy.ops.ed.undo_push(message="Bevel")
+    assert bpy.ops.pip.rebuild('EXEC_DEFAULT', True) == {'FINISHED'}
+    assert len(bpy.data.objects["PIP_A_B"].data.polygons) > faces
+    bpy.ops.ed.undo()
+    assert len(bpy.data.objects["PIP_A_B"].data.polygons) == faces

@@ -18,7 +18,7 @@ bl_info = {
     "author": "PIP for Blender contributors",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Object > Create PIP",
+    "location": "View3D > Object > Create PIP; View3D > Sidebar > PIP",
     "description": "Morph one mesh into another by a weighted Minkowski sum (Kaul & Rossignac PIPs)",
     "category": "Animation",
 }
@@ -94,13 +94,19 @@ def _import_file(name, path):
 pipcore, NATIVE_ERROR = _load_native()
 
 
+def _parts():
+    """The bpy modules with register()/unregister(), in registration order."""
+    from . import live, operators, panels, preferences, properties
+    return (preferences, properties, operators, panels, live)
+
+
 def register():
-    """Register the operator and its menu entry (works without pipcore: poll then explains)."""
-    from . import operators
-    operators.register()
+    """Register properties, operators, panel and live update (works without pipcore: poll then explains)."""
+    for part in _parts():
+        part.register()
 
 
 def unregister():
-    """Remove what register() added."""
-    from . import operators
-    operators.unregister()
+    """Remove what register() added, in reverse order."""
+    for part in reversed(_parts()):
+        part.unregister()

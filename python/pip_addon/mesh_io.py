@@ -53,21 +53,78 @@ def _get(collection, attribute, dtype, count):
     return values
 
 
+def read_world_source(obj, depsgraph):
+    """(MeshArrays in world coordinates, material_index per polygon) of obj's evaluated mesh."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        arrays = _world_arrays(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
+        return arrays, _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))
+    finally:
+        evaluated.to_mesh_clear()
+
+
 def new_pip_object(name, collection, pip):
     """A new object ``name`` in ``collection`` whose mesh is the PIP: Basis = v0, key PIP_KEY_NAME = v1.
 
     The data is in world coordinates, so the object keeps the identity transform. Faces are flat shaded:
     a PIP's face normals are constant in t, smoothing would hide that.
     """
-    mesh = bpy.data.meshes.new(name)
-    _fill_mesh(mesh, pip.v0, pip.face_sizes, pip.face_indices)
-    obj = bpy.data.objects.new(name, mesh)
+    obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
     collection.objects.link(obj)
+    replace_pip_mesh(obj, pip)
+    return obj
+
+
+def replace_pip_mesh(obj, pip, materials=()):
+    """Give ``obj`` a new mesh holding ``pip`` (Basis = v0, key PIP = v1) in place of its current one.
+
+    Kept from the old mesh: its name, the materials (or ``materials`` when given, for a new PIP), the PIP
+    key's value and slider range, and the shape-key action (the user's keyframes on t). The old mesh is
+    removed when nothing else uses it. Returns the new mesh.
+    """
+    old = obj.data
+    old_key = old.shape_keys
+    action = old_key.animation_data.action if old_key and old_key.animation_data else None
+    value = old_key.key_blocks[PIP_KEY_NAME].value if old_key and PIP_KEY_NAME in old_key.key_blocks else 0.0
+    mesh = bpy.data.meshes.new(old.name)
+    _fill_mesh(mesh, pip.v0, pip.face_sizes, pip.face_indices)
+    for material in (materials or old.materials):
+        mesh.materials.append(material)
+    obj.data = mesh
+    _add_keys(obj, pip.v1, value, action)
+    if old.users == 0:
+        name = old.name
+        bpy.data.meshes.remove(old)
+        mesh.name = name
+    return mesh
+
+
+def _add_keys(obj, end_positions, value, action):
+    """Basis and the PIP key (t=1 positions) on obj's mesh; the key's value and action restored."""
     obj.shape_key_add(name="Basis", from_mix=False)
     key = obj.shape_key_add(name=PIP_KEY_NAME, from_mix=False)
-    key.data.foreach_set("co", np.ascontiguousarray(pip.v1, dtype=np.float32).ravel())
-    mesh.update()
-    return obj
+    key.data.foreach_set("co", np.ascontiguousarray(end_positions, dtype=np.float32).ravel())
+    key.value = value
+    if action is not None:
+        obj.data.shape_keys.animation_data_create().action = action
+    obj.data.update()
+
+
+def set_face_ints(mesh, name, values):
+    """Write the integer face attribute ``name`` (created if missing) from ``values`` (F,)."""
+    attribute = mesh.attributes.get(name) or mesh.attributes.new(name, 'INT', 'FACE')
+    attribute.data.foreach_set("value", np.ascontiguousarray(values, dtype=np.int32))
+
+
+def get_face_ints(mesh, name):
+    """The integer face attribute ``name`` of ``mesh`` as an (F,) int32 array."""
+    return _get(mesh.attributes[name].data, "value", np.int32, len(mesh.polygons))
+
+
+def set_material_indices(mesh, indices):
+    """Assign the material slot index of every polygon from ``indices`` (F,)."""
+    mesh.polygons.foreach_set("material_index", np.ascontiguousarray(indices, dtype=np.int32))
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):

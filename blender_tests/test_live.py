@@ -1,0 +1,126 @@
+"""Live update: an edit of a source queues its PIPs, the debounced rebuild follows it, errors become status.
+
+Background Blender runs no timers, so the tests call the timer callback (live._tick) and live.flush()
+themselves; the handler, the queue and the debounce are the add-on's own.
+"""
+import time
+
+import bmesh
+import bpy
+import numpy as np
+import pytest
+
+from helpers import PLACE_A, PLACE_B, add_primitive, hull_of_sums, pip_object, run_pip, select_pair, world_mesh
+
+VOLUME_RTOL = 1e-6  # float32 input to a double core (see test_geometry)
+
+
+@pytest.fixture
+def live(addon):
+    """The add-on's live module, with an empty queue."""
+    from pip_addon import live as module
+    module.flush()
+    return module
+
+
+@pytest.fixture
+def made(empty_scene, live):
+    """Cube A, cone B and their PIP (live update on by default)."""
+    a = add_primitive("cube", "A", **PLACE_A)
+    b = add_primitive("cone", "B", **PLACE_B)
+    select_pair(a, b)
+    assert run_pip() == {'FINISHED'}
+    bpy.context.view_layer.update()
+    live.flush()
+    return a, b, pip_object()
+
+
+def mid_reference(a, b):
+    """Volume of hull((A + B)/2) from world vertices (scipy)."""
+    return hull_of_sums(world_mesh(a)[0], world_mesh(b)[0], 0.5).volume
+
+
+def test_transform_edit_queues_and_rebuild_follows(made, live):
+    a, b, obj = made
+    a.rotation_euler.z += 0.7
+    bpy.context.view_layer.update()
+    assert live.pending() == {obj.name} and bpy.app.timers.is_registered(live._tick)
+    assert live._tick() > 0  # called at once after the change: still waiting (debounce)
+    time.sleep(live.DEBOUNCE_SECONDS)
+    assert live._tick() is None and not live.pending()  # rebuilt, timer done
+    assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+
+
+@pytest.mark.parametrize("edit", ["geometry", "corner", "modifier"])
+def test_geometry_and_modifier_edits_are_followed(made, live, edit):
+    a, b, obj = made
+    if edit == "geometry":
+        for vertex in a.data.vertices:  # stretch: stays convex with planar faces
+            vertex.co.x *= 1.5
+        a.data.update()
+    elif edit == "corner":  # drag one corner outward: three quads stop being planar (still convex)
+        a.data.vertices[0].co *= 1.5
+        a.data.update()
+    else:
+        a.modifiers.new("Bevel", 'BEVEL').width = 0.2
+    bpy.context.view_layer.update()
+    assert live.flush() == [obj.name], obj.pip.status
+    assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+
+
+def test_many_events_one_rebuild_and_no_recursion(made, live):
+    a, _, obj = made
+    for step in range(5):  # a drag: five updates in a row
+        a.location.x += 0.1
+        bpy.context.view_layer.update()
+    assert live.pending() == {obj.name}
+    assert live.flush() == [obj.name]
+    bpy.context.view_layer.update()  # the rebuilt PIP's own update must not queue it again
+    assert not live.pending()
+
+
+def test_live_update_off_ignores_edits(made, live):
+    a, _, obj = made
+    obj.pip.live_update = False
+    a.location.x += 1
+    bpy.context.view_layer.update()
+    assert not live.pending()
+
+
+def test_failure_becomes_status_not_exception(made, live):
+    a, _, obj = made
+    faces_before = len(obj.data.polygons)
+    mesh = bmesh.new()
+    mesh.from_mesh(a.data)
+    mesh.faces.ensure_lookup_table()
+    bmesh.ops.delete(mesh, geom=[mesh.faces[0]], context="FACES_ONLY")
+    mesh.to_mesh(a.data)
+    mesh.free()
+    bpy.context.view_layer.update()
+    assert live.flush() == []
+    assert obj.pip.status.startswith("Live update failed: A is not a valid polyhedron")
+    assert len(obj.data.polygons) == faces_before
+
+
+def test_latency_for_a_2000_face_pair(empty_scene, live):
+    """Source edit → updated PIP, for icosphere(4) (1,280 faces) → UV sphere 40×50 (2,000 faces)."""
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=4, location=(-1.5, 0, 0))
+    a = bpy.context.active_object
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=40, ring_count=50, location=(1.5, 0, 0), rotation=(0.3, 0.2, 0))
+    b = bpy.context.active_object
+    assert (len(a.data.polygons), len(b.data.polygons)) == (1280, 2000)
+    select_pair(a, b)
+    assert run_pip() == {'FINISHED'}
+    obj = pip_object()
+    bpy.context.view_layer.update()
+    live.flush()
+    started = time.perf_counter()
+    a.location.z += 0.3
+    bpy.context.view_layer.update()
+    while live._tick() is not None:  # what the timer does, polled every 10 ms instead of Blender's loop
+        time.sleep(0.01)
+    latency = time.perf_counter() - started
+    print(f"\nlive update latency: {latency * 1000:.0f} ms (debounce {live.DEBOUNCE_SECONDS * 1000:.0f} ms, "
+          f"build {obj.pip.stat_build_ms:.0f} ms, {obj.pip.stat_faces} faces)")
+    assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=1e-5)  # many faces: more rounding
+    assert latency < 5.0  # interactive enough to follow an edit; the measured value is printed above

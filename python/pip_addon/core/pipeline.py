@@ -1,0 +1,204 @@
+"""From two source meshes to one PIP mesh: parts, pairing, alignment, one PIP per pair, union (no bpy).
+
+The method-specific step is ``interpolate.pip_of_polyhedra`` (pipcore picks convex or general), so a new
+method needs no change here.
+"""
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from . import alignment, solids
+from .estimate import estimated_faces
+from .interpolate import PipMesh, build_polyhedron, native, pip_of_polyhedra
+
+
+@dataclass
+class BuildOptions:
+    """What the user chose: pipcore method, alignment (alignment.METHODS id), pairs (None = automatic).
+
+    pairs: list of (part of A or -1, part of B or -1); a -1 side grows from or shrinks to a point.
+    """
+    method: str = "auto"
+    alignment: str = "NONE"
+    pairs: list = None
+
+
+@dataclass
+class BuildResult:
+    """The union PIP, the pair index of each face, B' = alignment·B, pairs used and figures.
+
+    pivot: A's solid centroid, the centre of the motion's rotation.
+    """
+    pip: PipMesh
+    face_pairs: np.ndarray
+    alignment: np.ndarray
+    pairs: list
+    parts: tuple
+    mid_volume: float
+    build_ms: float
+    note: str = ""
+    estimate: int = 0
+    pivot: np.ndarray = None
+
+
+class Operands:
+    """The loose parts of A and B with their polyhedra (built once, B's rebuilt per trial rotation)."""
+
+    def __init__(self, mesh_a, mesh_b):
+        self.mesh_a, self.mesh_b = mesh_a, mesh_b
+        self.parts_a, self.parts_b = _planar_parts(mesh_a), _planar_parts(mesh_b)
+        self.poly_a = [_checked(part, "A", i, len(self.parts_a)) for i, (part, _) in enumerate(self.parts_a)]
+
+    def moved_b(self, matrix):
+        """B's parts moved by ``matrix``, as (MeshArrays, polygon ids) like parts_b."""
+        return [(solids.transformed(part, matrix), ids) for part, ids in self.parts_b]
+
+
+def _planar_parts(mesh):
+    """solids.split_parts(mesh) with non-planar polygons split (see solids.split_nonplanar)."""
+    angle = native().COPLANAR_TOLERANCE
+    parts = []
+    for part, ids in solids.split_parts(mesh):
+        planar, local = solids.split_nonplanar(part, angle)
+        parts.append((planar, ids[local]))
+    return parts
+
+
+def build(mesh_a, mesh_b, options, progress=None):
+    """BuildResult of PIP(A, B) under ``options``; progress(fraction) is called between steps.
+
+    Raises ValueError (pipcore.GeometryError) or NotImplementedError like build_pip; nothing is partial.
+    """
+    started = time.perf_counter()
+    report = progress or (lambda fraction: None)
+    ops = Operands(mesh_a, mesh_b)
+    if not ops.parts_a or not ops.parts_b:
+        raise ValueError(f"{'A' if not ops.parts_a else 'B'} has no faces")
+    auto = auto_pairs([p for p, _ in ops.parts_a], [p for p, _ in ops.moved_b(_centroid_shift(ops))])
+    report(0.1)
+    matrix, note = alignment.align(options.alignment, mesh_a, mesh_b,
+                                   lambda rotation: _trial_volume(ops, auto, rotation, options.method),
+                                   convex=all(p.is_convex for p in ops.poly_a))
+    report(0.5)
+    pairs = _valid_pairs(options.pairs, len(ops.parts_a), len(ops.parts_b)) or auto
+    if options.pairs and pairs is auto:
+        note = "; ".join(filter(None, [note, "pair list does not use every part once: automatic pairs used"]))
+    pip, face_pairs = _union(ops, ops.moved_b(matrix), pairs, options.method, report)
+    return BuildResult(pip=pip, face_pairs=face_pairs, alignment=matrix, pairs=pairs,
+                       parts=(len(ops.parts_a), len(ops.parts_b)),
+                       mid_volume=solids.volume(_positions_mesh(pip, 0.5)),
+                       build_ms=1000.0 * (time.perf_counter() - started), note=note,
+                       estimate=estimated_faces(mesh_a, mesh_b), pivot=solids.moments(mesh_a)[1])
+
+
+def _checked(part, label, index, count):
+    """build_polyhedron(part), errors prefixed with the operand (and the part when there are several)."""
+    try:
+        return build_polyhedron(part)
+    except ValueError as exc:
+        where = f"{label} (part {index + 1} of {count})" if count > 1 else label
+        raise type(exc)(f"{where} is not a valid polyhedron: {exc}") from exc
+
+
+def _centroid_shift(ops):
+    """The translation taking B's solid centroid onto A's (pairing is done with the shapes superposed)."""
+    return alignment.rigid(np.eye(3), solids.moments(ops.mesh_b)[1], solids.moments(ops.mesh_a)[1])
+
+
+def auto_pairs(parts_a, parts_b):
+    """Optimal assignment of parts (Hungarian method) on centroid distance + size difference.
+
+    Returns [(i, j)] for the min(nA, nB) assigned pairs, then (i, -1) / (-1, j) for the parts left over.
+    """
+    stats_a = [(solids.moments(p)[1], solids.part_size(p)) for p in parts_a]
+    stats_b = [(solids.moments(p)[1], solids.part_size(p)) for p in parts_b]
+    cost = np.array([[np.linalg.norm(ca - cb) + abs(sa - sb) for cb, sb in stats_b] for ca, sa in stats_a])
+    rows, cols = linear_sum_assignment(cost)
+    pairs = [(int(i), int(j)) for i, j in zip(rows, cols)]
+    pairs += [(i, -1) for i in range(len(parts_a)) if i not in rows]
+    pairs += [(-1, j) for j in range(len(parts_b)) if j not in cols]
+    return pairs
+
+
+def _valid_pairs(pairs, count_a, count_b):
+    """``pairs`` if it is a usable list for these part counts (every part used exactly once), else None."""
+    if not pairs:
+        return None
+    used_a = sorted(i for i, _ in pairs if i >= 0)
+    used_b = sorted(j for _, j in pairs if j >= 0)
+    if used_a != list(range(count_a)) or used_b != list(range(count_b)) or (-1, -1) in pairs:
+        return None
+    return [tuple(p) for p in pairs]
+
+
+def _trial_volume(ops, pairs, rotation, method):
+    """Volume of C(0.5) with B rotated by ``rotation`` about its centroid onto A's (the alignment objective)."""
+    centre_a, centre_b = solids.moments(ops.mesh_a)[1], solids.moments(ops.mesh_b)[1]
+    moved = ops.moved_b(alignment.rigid(rotation, centre_b, centre_a))
+    total = 0.0
+    for i, j in pairs:
+        if i >= 0 and j >= 0:
+            pip = pip_of_polyhedra(ops.poly_a[i], build_polyhedron(moved[j][0]), method)
+            total += solids.volume(_positions_mesh(pip, 0.5))
+    return total
+
+
+def _union(ops, moved_b, pairs, method, report):
+    """One PipMesh holding each pair's PIP (vertices and faces appended) and the pair index of each face."""
+    pieces = []
+    for k, (i, j) in enumerate(pairs):
+        pieces.append(_pair_pip(ops, moved_b, i, j, method))
+        report(0.5 + 0.5 * (k + 1) / len(pairs))
+    return _concatenate(pieces), np.repeat(np.arange(len(pieces)), [len(p.face_sizes) for p in pieces])
+
+
+def _pair_pip(ops, moved_b, i, j, method):
+    """PIP of part i of A and part j of B' with polygon ids of the whole sources; -1 side: a point."""
+    if i < 0 or j < 0:
+        part, ids = ops.parts_a[i] if j < 0 else moved_b[j]
+        return _point_pip(part, ids, shrinks=j < 0)
+    pip = pip_of_polyhedra(ops.poly_a[i], _checked(moved_b[j][0], "B", j, len(moved_b)), method)
+    return _with_polygons(pip, ops.parts_a[i][1], moved_b[j][1])
+
+
+def _point_pip(part, ids, shrinks):
+    """The part scaled about its solid centroid: from the point (grows) or to it (shrinks), faces kept."""
+    centre = np.broadcast_to(solids.moments(part)[1], part.vertices.shape).copy()
+    faces = np.arange(len(part.face_sizes), dtype=np.int32)
+    zeros, none = np.zeros_like(faces), np.full_like(faces, -1)
+    return PipMesh(v0=part.vertices if shrinks else centre, v1=centre if shrinks else part.vertices,
+                   face_sizes=part.face_sizes, face_indices=part.face_indices, method="point", exact=True,
+                   face_kinds=np.full_like(faces, 6 if shrinks else 2),  # FV: face ⊕ point; VF: point ⊕ face
+                   face_sources=np.stack([faces, zeros] if shrinks else [zeros, faces], axis=1),
+                   polygon_a=ids.astype(np.int32) if shrinks else none,
+                   polygon_b=none if shrinks else ids.astype(np.int32))
+
+
+def _with_polygons(pip, ids_a, ids_b):
+    """``pip`` with its polygon_a/b (part polygon ids) mapped to polygon ids of the whole source meshes."""
+    return PipMesh(**{**pip.__dict__,
+                      "polygon_a": np.where(pip.polygon_a >= 0, ids_a[np.maximum(pip.polygon_a, 0)], -1),
+                      "polygon_b": np.where(pip.polygon_b >= 0, ids_b[np.maximum(pip.polygon_b, 0)], -1)})
+
+
+def _concatenate(pieces):
+    """One PipMesh of all pieces: vertex arrays stacked, face indices offset, per-face arrays joined."""
+    offsets = np.cumsum([0] + [len(p.v0) for p in pieces[:-1]])
+    methods = sorted({p.method for p in pieces if p.method != "point"}) or ["point"]
+    return PipMesh(
+        v0=np.vstack([p.v0 for p in pieces]), v1=np.vstack([p.v1 for p in pieces]),
+        face_sizes=np.concatenate([p.face_sizes for p in pieces]).astype(np.int32),
+        face_indices=np.concatenate([p.face_indices + o for p, o in zip(pieces, offsets)]).astype(np.int32),
+        method="+".join(methods), exact=all(p.exact for p in pieces),
+        face_kinds=np.concatenate([p.face_kinds for p in pieces]).astype(np.int32),
+        face_sources=np.vstack([p.face_sources for p in pieces]).astype(np.int32),
+        polygon_a=np.concatenate([p.polygon_a for p in pieces]).astype(np.int32),
+        polygon_b=np.concatenate([p.polygon_b for p in pieces]).astype(np.int32))
+
+
+def _positions_mesh(pip, t):
+    """The PIP's polygons over its positions at t, as MeshArrays (for volumes)."""
+    from .interpolate import MeshArrays
+    return MeshArrays(vertices=pip.positions(t), face_sizes=pip.face_sizes, face_indices=pip.face_indices)

@@ -1,0 +1,147 @@
+"""What a PIP object remembers about how it was made (PIP_PG_settings on Object.pip) and its part pairs."""
+import bpy
+
+from .core.alignment import METHODS as ALIGNMENTS
+from .core.motion import KINDS as MOTIONS
+
+METHODS = [
+    ("auto", "Automatic", "Convex method when both shapes are convex, otherwise the general method"),
+    ("convex", "Convex", "Exact PIP of two convex shapes; fails if either shape is not convex"),
+    ("general", "General", "Locally supporting faces of the paper's section 4; works for non-convex shapes"),
+]
+
+EASINGS = [
+    ("LINEAR", "Constant Speed", "t grows linearly with the frame"),
+    ("EASE_IN_OUT", "Ease In-Out", "Starts and ends slowly (Bézier with flat ends)"),
+    ("EASE_IN", "Ease In", "Starts slowly (sine)"),
+    ("EASE_OUT", "Ease Out", "Ends slowly (sine)"),
+]
+
+EE_MATERIALS = [
+    ("A", "From A", "Edge-edge faces take the material of a face of A next to their edge"),
+    ("B", "From B", "Edge-edge faces take the material of a face of B next to their edge"),
+    ("SLOT", "Slot", "Edge-edge faces take the material slot chosen below"),
+]
+
+#: Set while the add-on writes settings itself, so update callbacks do not react to their own writes.
+_quiet = [False]
+
+
+class quiet:
+    """Context manager: settings written inside do not trigger rebuilds or retiming."""
+
+    def __enter__(self):
+        self.before, _quiet[0] = _quiet[0], True
+
+    def __exit__(self, *exc):
+        _quiet[0] = self.before
+
+
+def _rebuild_if_live(settings, context):
+    """Update callback of what changes the geometry: rebuild (debounced) when live update is on."""
+    if not _quiet[0] and settings.is_pip and settings.live_update:
+        from . import live
+        live.schedule(settings.id_data)
+
+
+def _retime(settings, context):
+    """Update callback of frames and easing: rewrite the key-value keyframes, then the motion."""
+    if not _quiet[0] and settings.is_pip:
+        from . import pipobject
+        pipobject.retime(settings.id_data)
+
+
+def _rebake(settings, context):
+    """Update callback of the motion kind: rewrite the motion only (the user's keyframes on t stay)."""
+    if not _quiet[0] and settings.is_pip:
+        from . import pipobject
+        pipobject.bake_motion(settings.id_data)
+
+
+def _pair_edited(pair, context):
+    """Update callback of a part pair: the user now owns the pairing."""
+    if not _quiet[0]:
+        settings = pair.id_data.pip
+        with quiet():
+            settings.custom_pairs = True
+        _rebuild_if_live(settings, context)
+
+
+def _is_other_mesh(settings, obj):
+    """Pointer poll: a mesh object other than the PIP itself."""
+    return obj.type == 'MESH' and obj != settings.id_data
+
+
+class PIP_PG_pair(bpy.types.PropertyGroup):
+    """One pair of loose parts: part of A and part of B whose PIP is built (-1: a point)."""
+    part_a: bpy.props.IntProperty(name="Part of A", description="Loose part of A (-1: grows from a point)",
+                                  min=-1, default=-1, update=_pair_edited)
+    part_b: bpy.props.IntProperty(name="Part of B", description="Loose part of B (-1: shrinks to a point)",
+                                  min=-1, default=-1, update=_pair_edited)
+
+
+class PIP_PG_settings(bpy.types.PropertyGroup):
+    """How a PIP object was made, so it can be rebuilt; figures of the last build."""
+    is_pip: bpy.props.BoolProperty(name="Is PIP", description="This object was made by Create PIP")
+    source_a: bpy.props.PointerProperty(name="Source A", description="Mesh the PIP starts as (t = 0)",
+                                        type=bpy.types.Object, poll=_is_other_mesh, update=_rebuild_if_live)
+    source_b: bpy.props.PointerProperty(name="Source B", description="Mesh the PIP ends as (t = 1)",
+                                        type=bpy.types.Object, poll=_is_other_mesh, update=_rebuild_if_live)
+    method: bpy.props.EnumProperty(name="Method", description="How the interpolating polyhedron is computed",
+                                   items=METHODS, default="auto", update=_rebuild_if_live)
+    alignment: bpy.props.EnumProperty(name="Alignment", description="How B is placed onto A before the sum",
+                                      items=ALIGNMENTS, default="NONE", update=_rebuild_if_live)
+    motion: bpy.props.EnumProperty(name="Motion", description="How the object moves from A's place to B's",
+                                   items=MOTIONS, default="RIGID", update=_rebake)
+    frame_start: bpy.props.IntProperty(name="Start", description="Frame where the PIP is A (t = 0)",
+                                       default=1, update=_retime)
+    frame_end: bpy.props.IntProperty(name="End", description="Frame where the PIP is B (t = 1)",
+                                     default=250, update=_retime)
+    easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame", items=EASINGS,
+                                   default="LINEAR", update=_retime)
+    ee_material: bpy.props.EnumProperty(name="Edge-Edge Material", items=EE_MATERIALS, default="A",
+                                        description="Material of faces made of an edge of A and an edge of B",
+                                        update=_rebuild_if_live)
+    ee_slot: bpy.props.IntProperty(name="Slot", description="Material slot of edge-edge faces (Slot choice)",
+                                   min=0, default=0, update=_rebuild_if_live)
+    live_update: bpy.props.BoolProperty(name="Live Update", default=True, update=_rebuild_if_live,
+                                        description="Rebuild when a source's geometry, modifiers or "
+                                                    "transform change (debounced)")
+    custom_pairs: bpy.props.BoolProperty(name="Custom Pairs", update=_rebuild_if_live,
+                                         description="Use the part pairs of the list instead of the automatic "
+                                                     "assignment")
+    pairs: bpy.props.CollectionProperty(name="Pairs", type=PIP_PG_pair,
+                                        description="Which loose part of A morphs into which part of B")
+    pair_index: bpy.props.IntProperty(name="Active Pair", description="Pair selected in the list")
+    material_offset_b: bpy.props.IntProperty(name="First Slot of B", min=0,
+                                             description="Material slot where B's materials start")
+    alignment_matrix: bpy.props.FloatVectorProperty(name="Alignment Matrix", size=16,
+                                                    description="M of the last build (B' = M·B), row major")
+    pivot: bpy.props.FloatVectorProperty(name="Pivot", size=3, subtype='TRANSLATION',
+                                         description="A's centroid: the point the motion rotates about")
+    stat_vertices: bpy.props.IntProperty(name="Vertices", description="Vertices of the last build")
+    stat_faces: bpy.props.IntProperty(name="Faces", description="Faces of the last build")
+    stat_exact: bpy.props.BoolProperty(name="Exact", description="Faces are exactly the boundary "
+                                                                 "(otherwise a superset with inner faces)")
+    stat_build_ms: bpy.props.FloatProperty(name="Build Time", description="Time of the last build (ms)")
+    stat_mid_volume: bpy.props.FloatProperty(name="Mid Volume", description="Volume at t = 0.5")
+    stat_parts: bpy.props.IntVectorProperty(name="Parts", size=2, description="Loose parts of A and of B")
+    status: bpy.props.StringProperty(name="Status", description="Result of the last build or its error")
+
+
+CLASSES = (PIP_PG_pair, PIP_PG_settings)
+
+
+def register():
+    """Register the property groups and attach the settings to every Object as Object.pip."""
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Object.pip = bpy.props.PointerProperty(type=PIP_PG_settings, name="PIP",
+                                                     description="PIP settings of this object")
+
+
+def unregister():
+    """Remove Object.pip and the property groups."""
+    del bpy.types.Object.pip
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
