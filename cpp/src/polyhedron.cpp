@@ -85,6 +85,20 @@ glm::dvec3 newell(const std::vector<glm::dvec3>& p, const int* loop, int n) {
   return sum;
 }
 
+// Some corner of the polygon lies off its Newell plane by more than sin_tol times the polygon's size.
+bool bent(const std::vector<glm::dvec3>& p, const int* v, int n, double sin_tol) {
+  const glm::dvec3 normal = newell(p, v, n);
+  const double area2 = glm::length(normal);
+  if (area2 == 0) return false;
+  const glm::dvec3 unit = normal / area2;
+  double size = 0, off = 0;
+  for (int k = 0; k < n; ++k) {
+    size = std::max(size, glm::distance(p[v[k]], p[v[0]]));
+    off = std::max(off, std::abs(glm::dot(p[v[k]] - p[v[0]], unit)));
+  }
+  return off > sin_tol * size;
+}
+
 std::vector<glm::dvec3> read_points(const std::vector<double>& xyz) {
   if (xyz.empty() || xyz.size() % 3 != 0) fail(GeometryProblem::kEmpty, "the polyhedron has no vertices");
   std::vector<glm::dvec3> p(xyz.size() / 3);
@@ -222,6 +236,33 @@ Polygons apply_weld(const std::vector<int>& sizes, const std::vector<int>& indic
     }
   }
   return welded;
+}
+
+// A polygon whose corners stray from its plane by more than `angle` (relative to its size) is not one face:
+// it is split into triangles, so that each face has a normal that fits it. A bent quad is split along the
+// diagonal that folds outward (the convex fold: a convex solid stays convex); a longer bent polygon is split
+// as a fan from its first corner. `kept` follows the faces. O(sum of face sizes).
+Polygons split_bent(const std::vector<glm::dvec3>& p, const Polygons& in, std::vector<int>& kept, double angle) {
+  const double sin_tol = std::sin(std::max(angle, 1e-12));
+  Polygons out;
+  std::vector<int> out_kept;
+  out.index.reserve(in.index.size());
+  for (int f = 0; f < in.size(); ++f) {
+    const int* v = in.begin(f);
+    const int n = in.count(f);
+    if (n > 3 && bent(p, v, n, sin_tol)) {
+      int a = 0;  // the quad a, a+1, a+2, a+3 folds along a - a+2
+      if (n == 4 && glm::dot(glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]), p[v[3]] - p[v[0]]) > 0) a = 1;
+      for (int k = 1; k + 1 < n; ++k) {
+        const int tri[3] = {v[a], v[(a + k) % n], v[(a + k + 1) % n]};
+        out.append(tri, tri + 3), out_kept.push_back(kept[f]);
+      }
+    } else {
+      out.append(v, v + n), out_kept.push_back(kept[f]);
+    }
+  }
+  kept.swap(out_kept);
+  return out;
 }
 
 // 0 .. n-1 stably sorted by key(i) in [0, n_keys): one pass of a radix sort (counting sort). O(n + n_keys).
@@ -584,7 +625,7 @@ Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<in
                       const std::vector<int>& indices, const PolyhedronOptions& options, double diagonal) {
   Conditioned c;
   c.rep = weld(input, options.weld_distance * diagonal);
-  const Polygons welded = apply_weld(sizes, indices, c.rep, c.kept);
+  const Polygons welded = split_bent(input, apply_weld(sizes, indices, c.rep, c.kept), c.kept, options.coplanar_angle);
   if (welded.empty()) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
   const HalfEdges he = check_edges(welded, input.size());
   check_fans(welded, he, input.size());

@@ -31,6 +31,13 @@ struct Pair {
   Shape a, b;
 };
 
+/// A cube whose corner (1,1,1) is pulled out along the diagonal: its three quads there are bent.
+Shape pulled_corner_cube() {
+  Shape s = box();
+  for (int k = 0; k < 3; ++k) s.xyz[3 * 7 + k] = 1.4;
+  return s;
+}
+
 std::vector<Pair> pairs() {
   return {
       {"cube+cube", box(), box()},
@@ -49,6 +56,7 @@ std::vector<Pair> pairs() {
       {"octahedron+tetrahedron", octahedron(), tetrahedron()},
       // Side edges parallel to the cube's y faces, side faces planar only up to double rounding.
       {"cube+prism rotated about y", box(), rotated(cylinder(3), 1.0, {0, 1, 0}, false)},
+      {"cube with a pulled corner (bent quads)+cone", pulled_corner_cube(), cone(12)},
       {"far from the origin", translated(box(), {1e6, 1e6, -1e6}), translated(rotated(box(), 0.6, {1, 2, 3}, false), {1e6, 0, 1e6})},
   };
 }
@@ -176,6 +184,15 @@ TEST(ConvexCounts, EdgeParallelToFaceGivesOneFaceEdgeFace) {
       ++fe;
     }
   EXPECT_EQ(fe, 2);
+}
+
+TEST(ConvexCounts, BentQuadsAreSplitAlongTheConvexFold) {
+  const Polyhedron p = pulled_corner_cube().build();
+  EXPECT_TRUE(p.is_convex());
+  EXPECT_EQ(p.num_faces(), 3 + 6);  // three flat quads, three bent quads split in two
+  // 9.6: the volume of the convex hull of the eight corners (Qhull gives the same). A quad split along the
+  // other diagonal would fold inward and the solid would be smaller and not convex.
+  EXPECT_NEAR(p.volume(), 9.6, 1e-12);
 }
 
 TEST(ConvexCounts, BoxBoxIsBox) {
