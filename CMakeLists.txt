@@ -5,6 +5,7 @@ project(pip_for_blender VERSION 0.1.0 LANGUAGES CXX)
 option(PIP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PIP_BUILD_PYTHON "Build the pybind11 module pipcore" ON)
 option(PIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PIP_BUILD_FUZZ "Build the libFuzzer target fuzz_pip (clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

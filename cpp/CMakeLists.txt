@@ -34,3 +34,11 @@ if(PIP_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(pip_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# libFuzzer target (clang only): cmake -B build-fuzz -DPIP_BUILD_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
+if(PIP_BUILD_FUZZ)
+  add_executable(fuzz_pip fuzz/fuzz_pip.cpp tests/shapes.cpp)
+  target_link_libraries(fuzz_pip PRIVATE pip_kernel)
+  target_compile_options(fuzz_pip PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_pip PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -89,6 +89,16 @@ Operand add(const Operand& a, const Operand& b_in) {
   return c;
 }
 
+/// A halfedge out of u on a face of m that also has vertex w, or -1. O(degree of u · face sizes).
+int halfedge_of_face_with(const GaussMap& m, int u, int w) {
+  const int h0 = m.vertex_out[u];
+  for (int h = h0;;) {
+    for (int g = m.next[h]; g != h; g = m.next[g])
+      if (m.to[g] == w) return h;
+    if ((h = m.rotate(h)) == h0) return -1;
+  }
+}
+
 /// Operand i's feature behind one face of the sum, from the labels of the face's vertices: one distinct
 /// label is a vertex, two an edge, more a face (the sum's boundary runs along the operand's face boundary
 /// in the same direction, so any two consecutive distinct labels are a halfedge of that face).
@@ -102,14 +112,16 @@ void face_feature(const GaussMap& m, const int* loop, int n, const std::vector<i
     if (std::find(seen.begin(), seen.end(), u) == seen.end()) seen.push_back(u);
   }
   const int distinct = static_cast<int>(seen.size()), first = seen[0];
+  dim = static_cast<std::int8_t>(std::min(distinct, 3) - 1);
   if (distinct == 1) {
-    dim = 0, feature = first;
-  } else {
-    const int h = find_halfedge(m, hu, hw);
-    if (h < 0) throw std::logic_error("combine: a face of the sum has no feature of an operand behind it");
-    dim = distinct == 2 ? 1 : 2;
-    feature = distinct == 2 ? GaussMap::edge(h) : m.face[h];
+    feature = first;
+    return;
   }
+  // Where a sum's conditioning dissolved a vertex, consecutive labels may skip an operand vertex: then
+  // the feature is found as the operand's face around hu that also holds hw, and is -1 if there is none.
+  int h = find_halfedge(m, hu, hw);
+  if (h < 0) h = halfedge_of_face_with(m, hu, hw);
+  feature = h < 0 ? -1 : distinct == 2 ? GaussMap::edge(h) : m.face[h];
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ struct Combination {
   std::vector<int> face_indices;           ///< sum(face_sizes), counter-clockwise seen from outside
   std::vector<glm::dvec3> face_normals;    ///< #F unit outward normals, the same for all weights
   std::vector<std::int8_t> face_dims;      ///< #F by k: dimension of operand i's feature (0, 1 or 2)
-  std::vector<int> face_features;          ///< #F by k: its vertex, edge or face id in operand i
+  std::vector<int> face_features;          ///< #F by k: its vertex, edge or face id in operand i (-1 where
+                                           ///< merging coplanar faces of a partial sum blurred it)
   int num_vertices() const { return k ? static_cast<int>(controls.size()) / k : 0; }
 };
 

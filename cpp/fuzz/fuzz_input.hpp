@@ -1,0 +1,131 @@
+// Structure-aware decoding of fuzz bytes into pairs of polyhedra, and the invariants every result must
+// have. Shared by the libFuzzer target (fuzz_pip.cpp) and the deterministic randomised test
+// (tests/test_fuzz.cpp), so that what the fuzzer finds can be replayed as an ordinary test.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "pip/combine.hpp"
+#include "pip/pip.hpp"
+#include "../tests/shapes.hpp"
+
+namespace pip::fuzz {
+
+/// Reads bytes one at a time; past the end it yields zeros, so every byte string decodes.
+class Bytes {
+ public:
+  Bytes(const std::uint8_t* data, size_t size) : data_(data), size_(size) {}
+  std::uint8_t next() { return at_ < size_ ? data_[at_++] : 0; }
+  double unit() { return next() / 255.0; }
+  double real() {  // raw float bits now and then, so NaN, infinities and huge values come up too
+    if (next() % 8) return (static_cast<int>(next()) - 128) / 32.0;
+    float f;
+    std::uint8_t b[4] = {next(), next(), next(), next()};
+    std::memcpy(&f, b, 4);
+    return f;
+  }
+
+ private:
+  const std::uint8_t* data_;
+  size_t size_, at_ = 0;
+};
+
+/// A base shape, moved by a rotation (a multiple of π/8 about an axis, or any angle), a scale and a
+/// translation (on the lattice or not), then possibly damaged: the damage covers every validation path.
+inline test::Shape decode_shape(Bytes& in) {
+  using namespace test;
+  Shape s;
+  switch (in.next() % 8) {
+    case 0: s = box(); break;
+    case 1: s = box({-1, -0.5, -0.25}, {1, 0.5, 0.25}); break;
+    case 2: s = cylinder(3 + in.next() % 30); break;
+    case 3: s = cone(3 + in.next() % 30); break;
+    case 4: s = octahedron(); break;
+    case 5: s = tetrahedron(); break;
+    case 6: s = uv_sphere(3 + in.next() % 12, 2 + in.next() % 8); break;
+    default: s = triangulated(box()); break;
+  }
+  const std::uint8_t how = in.next();
+  if (how & 1) {
+    const glm::dvec3 axes[4] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 2, 3}};
+    const double angle = how & 2 ? M_PI / 8 * (in.next() % 16) : 6.3 * in.unit();
+    s = rotated(s, angle, axes[in.next() % 4], how & 4);
+  }
+  if (how & 8) s = scaled(s, std::ldexp(1.0, static_cast<int>(in.next() % 40) - 20));
+  if (how & 16) s = translated(s, {in.real(), in.real(), in.real()});
+  if (how & 32) s = translated(s, {1e6 * in.unit(), -3e5 * in.unit(), 0});
+  // Damage: 1 in 4 shapes.
+  if (in.next() % 4 == 0 && !s.sizes.empty()) {
+    const size_t v = in.next() % (s.xyz.size() / 3), f = in.next() % s.sizes.size();
+    size_t at = 0;
+    for (size_t k = 0; k < f; ++k) at += s.sizes[k];
+    switch (in.next() % 7) {
+      case 0: s.xyz[3 * v] = std::numeric_limits<double>::quiet_NaN(); break;
+      case 1: s.indices[at] = static_cast<int>(s.xyz.size() / 3 + in.next()); break;  // out of range
+      case 2: std::swap(s.indices[at], s.indices[at + 1]); break;                    // flip one face
+      case 3: s.indices.erase(s.indices.begin() + at, s.indices.begin() + at + s.sizes[f]), s.sizes.erase(s.sizes.begin() + f); break;
+      case 4: s.indices[at + 1] = s.indices[at]; break;                              // degenerate face
+      case 5: for (int k = 0; k < 3; ++k) s.xyz[3 * v + k] += 1e-9 * (in.next() - 128); break;  // nudge
+      default: for (size_t k = 0; k < s.xyz.size(); k += 3) s.xyz[k + 2] = 0; break;  // flatten
+    }
+  }
+  return s;
+}
+
+[[noreturn]] inline void violated(const char* what) {
+  std::fprintf(stderr, "invariant violated: %s\n", what);
+  std::abort();
+}
+
+/// Closed, Euler characteristic 2, each pair once, and support functions that add up.
+inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
+  std::set<std::pair<int, int>> directed;
+  size_t at = 0;
+  for (int n : p.face_sizes) {
+    if (n < 3) violated("face with fewer than 3 vertices");
+    for (int k = 0; k < n; ++k)
+      if (!directed.insert({p.face_indices[at + k], p.face_indices[at + (k + 1) % n]}).second) violated("edge used twice");
+    at += n;
+  }
+  for (auto [u, v] : directed)
+    if (!directed.count({v, u})) violated("open edge");
+  if (static_cast<long>(p.v0.size()) - static_cast<long>(directed.size() / 2) + static_cast<long>(p.face_sizes.size()) != 2)
+    violated("Euler characteristic is not 2");
+  if (std::set<std::array<int, 2>>(p.sources.begin(), p.sources.end()).size() != p.sources.size()) violated("duplicate pair");
+  double scale = 1;
+  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  const glm::dvec3 dirs[4] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}, {-1, -1, 0.25}};
+  const auto x = positions(p, 0.5);
+  for (const auto& d : dirs) {
+    double hc = -1e300, ha = -1e300, hb = -1e300;
+    for (const auto& q : x) hc = std::max(hc, glm::dot(q, d));
+    for (int v = 0; v < a.num_vertices(); ++v) ha = std::max(ha, glm::dot(a.vertex(v), d));
+    for (int v = 0; v < b.num_vertices(); ++v) hb = std::max(hb, glm::dot(b.vertex(v), d));
+    if (std::abs(hc - 0.5 * (ha + hb)) > 1e-9 * scale) violated("support functions do not add");
+  }
+}
+
+/// Decodes two shapes, builds them and their PIP (and a 3-way combination), and checks the result.
+/// Bad geometry must end in GeometryError; nothing else may escape.
+inline void run_one(const std::uint8_t* data, size_t size) {
+  Bytes in(data, size);
+  const test::Shape sa = decode_shape(in), sb = decode_shape(in);
+  try {
+    const Polyhedron a = sa.build(), b = sb.build();
+    if (!a.is_convex() || !b.is_convex()) return;
+    check_pip(interpolate(a, b), a, b);
+    if (in.next() % 4 == 0) combine({&a, &b, &a});
+  } catch (const GeometryError&) {
+  }
+}
+
+}  // namespace pip::fuzz
