@@ -6,6 +6,7 @@ add_library(pip_kernel STATIC
   src/convex_pip.cpp
   src/split_faces.cpp
   src/combine.cpp
+  src/general_pip.cpp
   src/interpolate.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

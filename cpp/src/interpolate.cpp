@@ -4,12 +4,7 @@ namespace pip {
 
 Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method) {
   const bool convex = a.is_convex() && b.is_convex();
-  if (method == Method::kGeneral || (method == Method::kAuto && !convex)) {
-    std::string which = !a.is_convex() && !b.is_convex() ? "A and B are" : !a.is_convex() ? "A is" : "B is";
-    throw NotImplemented(method == Method::kGeneral
-                             ? "the general (non-convex) PIP method is not implemented yet"
-                             : which + " not convex, and the general (non-convex) PIP method is not implemented yet");
-  }
+  if (method == Method::kGeneral || (method == Method::kAuto && !convex)) return interpolate_general(a, b);
   return interpolate_convex(a, b);
 }
 

@@ -287,26 +287,6 @@ FaceKind kind_of(int dim_a, int dim_b) { return static_cast<FaceKind>(3 * dim_a 
 int dim_of(Location::Type t) { return t == Location::kRegion ? 0 : t == Location::kArc ? 1 : 2; }
 int feature_id(const Location& l) { return l.type == Location::kArc ? GaussMap::edge(l.id) : l.id; }
 
-/// For each normal of b, the index of a normal of a within `angle` of it (the nearest), or -1.
-/// Expected O(F_A + F_B) by hashing the unit normals on a grid of the angle's chord.
-std::vector<int> parallel_to(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double angle) {
-  const double cell = 2 * std::sin(angle / 2);
-  std::unordered_multimap<std::uint64_t, int> grid;
-  for (size_t i = 0; i < a.size(); ++i) grid.emplace(cell_key(a[i], cell, 0, 0, 0), static_cast<int>(i));
-  std::vector<int> pick(b.size(), -1);
-  for (size_t j = 0; j < b.size(); ++j) {
-    double best = cell;
-    for_neighbour_cells(b[j], cell, [&](std::uint64_t key) {
-      auto range = grid.equal_range(key);
-      for (auto it = range.first; it != range.second; ++it) {
-        const double dist = glm::distance(a[it->second], b[j]);
-        if (dist <= best) best = dist, pick[j] = it->second;
-      }
-    });
-  }
-  return pick;
-}
-
 }  // namespace
 
 Overlay overlay(const GaussMap& ma, const GaussMap& mb) {
@@ -330,6 +310,24 @@ Overlay overlay(const GaussMap& ma, const GaussMap& mb) {
   }
   for (const Crossing& c : crossings) out.add_edge_edge(ma, mb, c);
   return out.take();
+}
+
+std::vector<int> parallel_to(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double angle) {
+  const double cell = 2 * std::sin(angle / 2);
+  std::unordered_multimap<std::uint64_t, int> grid;
+  for (size_t i = 0; i < a.size(); ++i) grid.emplace(cell_key(a[i], cell, 0, 0, 0), static_cast<int>(i));
+  std::vector<int> pick(b.size(), -1);
+  for (size_t j = 0; j < b.size(); ++j) {
+    double best = cell;
+    for_neighbour_cells(b[j], cell, [&](std::uint64_t key) {
+      auto range = grid.equal_range(key);
+      for (auto it = range.first; it != range.second; ++it) {
+        const double dist = glm::distance(a[it->second], b[j]);
+        if (dist <= best) best = dist, pick[j] = it->second;
+      }
+    });
+  }
+  return pick;
 }
 
 GaussMap weld_parallel(const GaussMap& a, GaussMap b, double angle) {

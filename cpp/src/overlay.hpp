@@ -32,6 +32,10 @@ Overlay overlay(const GaussMap& a, const GaussMap& b);
 /// map that way; b unchanged otherwise. Expected O(F_A + F_B).
 GaussMap weld_parallel(const GaussMap& a, GaussMap b, double angle);
 
+/// For each unit normal of b, the index of the nearest unit normal of a within `angle`, or -1. Expected
+/// O(F_A + F_B) by hashing the normals on a grid of the angle's chord.
+std::vector<int> parallel_to(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b, double angle);
+
 /// Throws GeometryError(kUnresolvable) naming `what` when m is not a valid map.
 void require_valid(const GaussMap& m, const std::string& what);
 

@@ -116,8 +116,9 @@ TEST(PolyhedronErrors, ConvexMethodOnNonConvex) {
   EXPECT_FALSE(p.is_convex());
   EXPECT_DOUBLE_EQ(p.volume(), 3.0);
   EXPECT_THROW(interpolate_convex(p, box().build()), GeometryError);
-  EXPECT_THROW(interpolate(p, box().build()), NotImplemented);
-  EXPECT_THROW(interpolate(box().build(), box().build(), Method::kGeneral), NotImplemented);
+  const Pip general = interpolate(p, box().build());  // auto picks the general method
+  EXPECT_EQ(general.method, Method::kGeneral);
+  EXPECT_FALSE(general.exact);
 }
 
 TEST(PolyhedronConditioning, WeldsCoincidentVertices) {

@@ -317,16 +317,14 @@ def test_interpolate_needs_polyhedra():
 
 # ---------------------------------------------------------------------------------------------- non-convex
 
-def test_non_convex_auto_raises_clearly():
+def test_non_convex_auto_takes_the_general_method():
     l_prism, cube = poly(S.l_prism()), poly(S.cube())
     for a, b in ((l_prism, cube), (cube, l_prism)):
-        with pytest.raises((NotImplementedError, GeometryError), match=r"(?i)convex|general|implement"):
-            pipcore.interpolate(a, b)
-
-
-def test_non_convex_general_not_implemented():
-    with pytest.raises(NotImplementedError):
-        pipcore.interpolate(poly(S.l_prism()), poly(S.cube()), method="general")
+        pip = pipcore.interpolate(a, b)
+        assert (pip.method, pip.exact) == ("general", False)
+    # Both convex: auto takes the exact method, and "general" may be asked for explicitly.
+    assert pipcore.interpolate(cube, cube).method == "convex"
+    assert pipcore.interpolate(cube, cube, method="general").method == "general"
 
 
 def test_convex_method_on_non_convex_raises_geometry_error():

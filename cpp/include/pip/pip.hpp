@@ -53,8 +53,14 @@ inline constexpr double kParallelAngle = kCoplanarAngle;
 /// the number of arcs around output face f; no enumeration of vertex or edge pairs.
 Pip interpolate_convex(const Polyhedron& a, const Polyhedron& b);
 
-/// Picks the algorithm: kAuto is kConvex when both are convex. kGeneral is not implemented yet and throws
-/// NotImplemented, as does kAuto on non-convex input.
+/// The locally supporting tentative faces of PIP(A, B) for any closed oriented 2-manifolds A and B (paper
+/// section 4.1, in any position): for every t in [0, 1] the faces lie in C(t) and cover its boundary; the
+/// extra faces lie inside, so a depth buffer draws the right picture. exact is false. See general_pip.cpp.
+/// Complexity: O(F_A·(V_B + E_B + F_B)·d + F_B·(V_A + E_A)·d + E_A·E_B): every candidate pair is tested
+/// (no Gauss-sphere index yet), d the largest vertex degree.
+Pip interpolate_general(const Polyhedron& a, const Polyhedron& b);
+
+/// Picks the algorithm: kAuto is kConvex when both are convex, else kGeneral.
 Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method = Method::kAuto);
 
 /// Positions at t: (1-t)·v0 + t·v1.
