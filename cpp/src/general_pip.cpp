@@ -34,7 +34,9 @@ IVec3 ivec(const ICross& c) {
 /// What of a polyhedron can support a direction locally.
 struct Features {
   std::vector<char> convex_edge;    // per edge: its two faces bend outward (and are not parallel)
-  std::vector<char> convex_corner;  // per vertex: every face corner at it is convex, so its cone may be open
+  std::vector<char> flat_edge;      // per edge: its two faces have one normal (a flat annulus left unmerged)
+  std::vector<char> convex_corner;  // per vertex: every face corner at it is convex
+  std::vector<char> convex_vertex;  // per vertex: locally convex (convex edges and corners, normals wind once)
   std::vector<char> convex_face;    // per face: every corner is convex (a convex polygon)
 };
 
@@ -43,44 +45,62 @@ bool corner_convex(const GaussMap& m, int h) {
   return sign_dot(ivec(cross(m.dir[m.prev[h]], m.dir[h])), m.normal[m.face[h]]) > 0;
 }
 
+/// All edges at v convex (or flat) and the face normals around v turning once, counter-clockwise, about their mean
+/// (the turning is an integer number of turns: double angles decide it safely).
+bool normals_wind_once(const GaussMap& m, const Features& f, int v) {
+  glm::dvec3 mean(0.0);
+  const int h0 = m.vertex_out[v];
+  for (int h = h0;;) {
+    if (!f.convex_edge[h / 2] && !f.flat_edge[h / 2]) return false;
+    mean += m.unit[m.face[h]];
+    if ((h = m.rotate(h)) == h0) break;
+  }
+  if (glm::length(mean) == 0) return false;
+  mean = glm::normalize(mean);
+  double turn = 0;
+  for (int h = h0;;) {
+    const int g = m.rotate(h);
+    const glm::dvec3 a = m.unit[m.face[h]] - glm::dot(m.unit[m.face[h]], mean) * mean;
+    const glm::dvec3 b = m.unit[m.face[g]] - glm::dot(m.unit[m.face[g]], mean) * mean;
+    turn += std::atan2(glm::dot(glm::cross(a, b), mean), glm::dot(a, b));
+    if ((h = g) == h0) break;
+  }
+  return std::abs(turn - 2 * M_PI) < 1.0;
+}
+
 Features classify(const GaussMap& m) {
   Features f;
   f.convex_edge.resize(m.num_halfedges() / 2);
+  f.flat_edge.resize(m.num_halfedges() / 2);
   for (int h = 0; h < m.num_halfedges(); h += 2) {
     const IVec3 &nf = m.normal[m.face[h]], &ng = m.normal[m.across(h)];
     const ICross c = cross(nf, ng);
     f.convex_edge[h / 2] = !is_zero(c) && exact_sign_dot(m.dir[h], c) > 0;
+    f.flat_edge[h / 2] = same_point(nf, ng);
   }
   f.convex_corner.assign(m.num_vertices(), 1);
   f.convex_face.assign(m.num_faces(), 1);
   for (int h = 0; h < m.num_halfedges(); ++h)
     if (!corner_convex(m, h)) f.convex_corner[m.from(h)] = 0, f.convex_face[m.face[h]] = 0;
+  f.convex_vertex.resize(m.num_vertices());
+  for (int v = 0; v < m.num_vertices(); ++v) f.convex_vertex[v] = f.convex_corner[v] && normals_wind_once(m, f, v);
   return f;
 }
 
-/// n lies in the open locally supporting cone of vertex v: every edge leaves v strictly below the plane
-/// with normal n, and the star winds counter-clockwise about n seen from outside, so that the solid is
-/// below (a pit's star winds the other way). The winding is an integer: double angles decide it safely.
+/// n lies in the open locally supporting cone of vertex v. Only a locally convex vertex has one (a reflex
+/// edge or a reflex corner at v puts more than a half-space of solid around some direction), and then it
+/// is the convex spherical polygon of the normals of the faces around v: n must lie strictly left of each
+/// arc between consecutive normals. Deciding with the same normals as the arcs keeps the vertex and edge
+/// tests consistent where rounding left faces a hair off planar.
 bool in_open_cone(const GaussMap& m, const Features& f, int v, const IVec3& n) {
-  if (!f.convex_corner[v]) return false;
+  if (!f.convex_vertex[v]) return false;
   const int h0 = m.vertex_out[v];
   for (int h = h0;;) {
-    if (sign_dot(n, m.dir[h]) >= 0) return false;
-    if ((h = m.rotate(h)) == h0) break;
-  }
-  const glm::dvec3 axis = glm::normalize(glm::dvec3(double(n.x), double(n.y), double(n.z)));
-  auto flat = [&](int h) {
-    const glm::dvec3 d(double(m.dir[h].x), double(m.dir[h].y), double(m.dir[h].z));
-    return d - glm::dot(d, axis) * axis;
-  };
-  double turn = 0;
-  for (int h = h0;;) {
     const int g = m.rotate(h);
-    const glm::dvec3 a = flat(h), b = flat(g);
-    turn += std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
-    if ((h = g) == h0) break;
+    const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
+    if (!same_point(a, b) && orient(a, b, n) <= 0) return false;  // a flat edge is no side of the cone
+    if ((h = g) == h0) return true;
   }
-  return turn > M_PI;  // +2π: the solid is inside the cone
 }
 
 /// n lies inside the open arc of convex edge e.
@@ -155,12 +175,14 @@ class Builder {
     emit(kind, src, normal);
   }
 
-  /// A parallelogram a_edge ⊕ b_edge (positive area), oriented to agree with `toward`.
+  /// A parallelogram a_edge ⊕ b_edge, oriented to agree with `toward`. Edges parallel within
+  /// kParallelAngle (a model and its copy turned by 90° in float32) make a sliver of no area, which adds
+  /// nothing to the covering: none is made.
   void add_parallelogram(int fa, int ta, int fb, int tb, FaceKind kind, std::array<int, 2> src,
                          const glm::dvec3& toward) {
     const glm::dvec3 da = a_.vertex(ta) - a_.vertex(fa), db = b_.vertex(tb) - b_.vertex(fb);
     glm::dvec3 n = glm::cross(da, db);
-    if (glm::length(n) == 0) return;
+    if (glm::length(n) <= std::sin(kParallelAngle) * glm::length(da) * glm::length(db)) return;
     n = glm::normalize(n);
     if (glm::dot(n, toward) >= 0) loop_ = {vertex(fa, fb), vertex(ta, fb), vertex(ta, tb), vertex(fa, tb)};
     else loop_ = {vertex(fa, fb), vertex(fa, tb), vertex(ta, tb), vertex(ta, fb)}, n = -n;
