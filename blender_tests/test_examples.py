@@ -11,6 +11,8 @@ from helpers import foreground
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 PANELS = 5  # the strip shows t = 0, 0.25, 0.5, 0.75, 1
+#: The interpreter Debian's Blender runs on: the glTF check script runs outside Blender, with PIL.
+SYSTEM_PYTHON = "/usr/bin/python3"
 
 
 def run_example(script, out_dir):
@@ -54,3 +56,104 @@ def assert_blend_plays_morph(blend):
     assert driver.is_simple_expression  # evaluated without Python: plays with auto-run off
     fac = next(node for node in material.node_tree.nodes if node.bl_idname == "ShaderNodeMixRGB").inputs["Fac"]
     assert fac.default_value == pytest.approx(0.5)
+
+
+def run_figure(script, tmp_path):
+    """Run examples/<script>.py into tmp_path, check its strip; returns the path of its .blend."""
+    finished = run_example(f"{script}.py", tmp_path)
+    assert finished.returncode == 0, finished.stdout[-2000:] + finished.stderr[-2000:]
+    assert_strip_shows_morph(tmp_path / f"{script}.png")
+    return tmp_path / f"{script}.blend"
+
+
+def open_at_half(blend):
+    """Open the saved example at its middle frame (t = 0.5); returns the scene."""
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    scene = bpy.context.scene
+    scene.frame_set((scene.frame_start + scene.frame_end) // 2)
+    return scene
+
+
+def strip_rows(strip, rows=2):
+    """The strip's foreground masks as rows[r][panel] (row 0 at the top)."""
+    image = bpy.data.images.load(str(strip))
+    width, height = image.size
+    pixels = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    bands = np.split(pixels.reshape(height, width, 4), rows, axis=0)[::-1]  # Blender's rows run bottom-up
+    return [[foreground(panel) for panel in np.split(band, PANELS, axis=1)] for band in bands]
+
+
+def test_fig2_minkowski_row_differs_from_union_row(tmp_path):
+    blend = run_figure("fig2_square_triangle", tmp_path)
+    pip_row, union_row = strip_rows(tmp_path / "fig2_square_triangle.png")
+    middle_pip, middle_union = pip_row[2], union_row[2]
+    # at t = 0.5 the sum is a big pentagon, the union a small square under a small triangle: far apart
+    assert middle_pip.sum() > 2.0 * middle_union.sum()
+    scene = open_at_half(blend)
+    assert bpy.data.objects["PIP_Square_Triangle"].data.shape_keys.key_blocks["PIP"].value == pytest.approx(0.5)
+    for name in ("Union square", "Union triangle"):
+        assert tuple(bpy.data.objects[name].scale)[:2] == pytest.approx((0.5, 0.5))
+    assert scene.camera.data.type == 'ORTHO'
+
+
+def test_fig9_10_motion_keeps_the_middle_thin(tmp_path):
+    blend = run_figure("fig9_10_block_cone_motion", tmp_path)
+    open_at_half(blend)
+    still, moving = bpy.data.objects["PIP_Block_Cone"], bpy.data.objects["PIP_Block moved_Cone moved"]
+    assert moving.pip.alignment == 'PRINCIPAL' and still.pip.alignment == 'NONE'
+    assert moving.pip.stat_mid_volume < 0.7 * still.pip.stat_mid_volume  # measured 0.53: figure 10 is thinner
+    np.testing.assert_allclose(np.array(still.matrix_world), np.eye(4))
+    assert not np.allclose(np.array(moving.matrix_world)[:3, :3], np.eye(3), atol=1e-3)  # turning at t = 0.5
+
+
+def test_sec51_rounded_block_has_the_ball_faces(tmp_path):
+    blend = run_figure("sec51_rounded_block", tmp_path)
+    open_at_half(blend)
+    pip = bpy.data.objects["PIP_Block_Ball"]
+    assert pip.pip.stat_faces > len(bpy.data.objects["Ball"].data.polygons)  # every ball face, plus the block's
+
+
+def test_fig1_pairs_the_parts_of_lamp_and_clock(tmp_path):
+    blend = run_figure("fig1_lamp_clock", tmp_path)
+    open_at_half(blend)
+    pip = bpy.data.objects["PIP_Lamp_Clock"]
+    assert tuple(pip.pip.stat_parts) == (3, 5)
+    assert len(pip.pip.pairs) == 5 and sum(1 for p in pip.pip.pairs if p.part_a == -1) == 2
+
+
+def general_method_available():
+    """Whether pipcore has the non-convex method (the guard of examples/fig7_tori.py)."""
+    import sys
+    sys.path.insert(0, str(EXAMPLES))
+    import fig7_tori
+    return fig7_tori.general_method_available(sys.modules["pip_addon"].pipcore)
+
+
+@pytest.mark.skipif("not general_method_available()",
+                    reason="fig7_tori needs the general (non-convex) PIP method, which pipcore does not have yet")
+def test_fig7_tori(tmp_path):
+    blend = run_figure("fig7_tori", tmp_path)
+    open_at_half(blend)
+    assert not bpy.data.objects["PIP_Torus A_Torus B"].pip.stat_exact  # general method: a superset of faces
+
+
+def test_fig7_tori_exits_cleanly_without_the_general_method(tmp_path):
+    if general_method_available():
+        pytest.skip("the general method exists: test_fig7_tori runs the example")
+    finished = run_example("fig7_tori.py", tmp_path)
+    assert finished.returncode == 0 and "needs the general" in finished.stdout
+    assert not list(tmp_path.iterdir())
+
+
+def test_gltf_export_plays_in_a_browser(tmp_path):
+    command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+               "--python", str(EXAMPLES / "gltf_viewer" / "export_glb.py"), "--", str(tmp_path)]
+    finished = subprocess.run(command, env=os.environ.copy(), capture_output=True, text=True, timeout=600)
+    assert finished.returncode == 0, finished.stdout[-2000:] + finished.stderr[-2000:]
+    check = [SYSTEM_PYTHON, str(EXAMPLES / "gltf_viewer" / "check_viewer.py"), str(tmp_path / "pip.glb"),
+             str(tmp_path / "screenshot.png")]
+    finished = subprocess.run(check, capture_output=True, text=True, timeout=600)
+    if finished.returncode == 77:
+        pytest.skip(finished.stdout.strip())
+    assert finished.returncode == 0, finished.stdout[-2000:] + finished.stderr[-2000:]

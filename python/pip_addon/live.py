@@ -20,9 +20,9 @@ _building = [False]    # True while flush() rebuilds: its own depsgraph updates 
 
 
 def users_of(changed_names):
-    """PIP objects with live update whose source A or B is named in ``changed_names``."""
+    """PIP objects with live update one of whose sources (A, B or a control shape) is in ``changed_names``."""
     def uses(obj):
-        return any(src is not None and src.name in changed_names for src in (obj.pip.source_a, obj.pip.source_b))
+        return any(src is not None and src.name in changed_names for src in pipobject.sources_of(obj.pip))
 
     return [obj for obj in bpy.data.objects if obj.pip.is_pip and obj.pip.live_update and uses(obj)]
 

@@ -111,6 +111,36 @@ def _add_keys(obj, end_positions, value, action):
     obj.data.update()
 
 
+def replace_keyed_mesh(obj, basis, keys, face_sizes, face_indices, materials=()):
+    """Give ``obj`` a new mesh: polygons over ``basis`` (M,3) and one relative shape key per (name, (M,3)).
+
+    For extended PIPs: basis = control 0, keys = the further controls. Kept from the old mesh: its name,
+    the materials (or ``materials`` when given, for a new object) and the shape-key action (baked key
+    values); drivers are not kept (the caller adds them). Returns the new mesh.
+    """
+    old = obj.data
+    old_key = old.shape_keys
+    action = old_key.animation_data.action if old_key and old_key.animation_data else None
+    mesh = bpy.data.meshes.new(old.name)
+    _fill_mesh(mesh, basis, face_sizes, face_indices)
+    for material in (materials or old.materials):
+        mesh.materials.append(material)
+    obj.data = mesh
+    obj.shape_key_add(name="Basis", from_mix=False)
+    for name, positions in keys:
+        block = obj.shape_key_add(name=name, from_mix=False)
+        block.data.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
+        block.slider_min, block.slider_max = 0.0, 1.0  # a weight; Bernstein and bilinear ones stay in [0, 1]
+    if action is not None and mesh.shape_keys is not None:
+        mesh.shape_keys.animation_data_create().action = action
+    mesh.update()
+    if old.users == 0:
+        name = old.name
+        bpy.data.meshes.remove(old)
+        mesh.name = name
+    return mesh
+
+
 def set_face_ints(mesh, name, values):
     """Write the integer face attribute ``name`` (created if missing) from ``values`` (F,)."""
     attribute = mesh.attributes.get(name) or mesh.attributes.new(name, 'INT', 'FACE')

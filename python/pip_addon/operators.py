@@ -1,9 +1,10 @@
-"""Operators: Create PIP, Rebuild PIP, Automatic Pairs; their entries in the 3D viewport's Object menu."""
+"""Operators: Create PIP, Bézier PIP, PIP Patch, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, the
+control list's Add / Remove / Move; their entries in the 3D viewport's Object menu."""
 import traceback
 
 import bpy
 
-from . import pipobject, preferences, properties
+from . import extended, pipobject, preferences, properties
 from .core import NativeModuleError
 
 #: What a build may raise for bad input; anything else is a bug, reported with a pointer to the console.
@@ -39,9 +40,64 @@ def rebuild_problem(context):
         return "Switch to Object Mode to rebuild a PIP"
     if obj is None or not obj.pip.is_pip:
         return "The active object is not a PIP (make one with Create PIP)"
+    if obj.pip.kind != "PIP":
+        return controls_problem(obj)
     for label, source in (("A", obj.pip.source_a), ("B", obj.pip.source_b)):
         if source is None:
             return f"PIP '{obj.name}' has no source {label}: choose one in the PIP panel"
+    return None
+
+
+def controls_problem(obj):
+    """Why the extended PIP ``obj`` cannot be built from its control list (one sentence), or None."""
+    settings = obj.pip
+    count = len(settings.controls)
+    if settings.kind == "BEZIER" and count < 2:
+        return f"Bézier PIP '{obj.name}' needs at least two control shapes ({count} in its list)"
+    if settings.kind == "PATCH" and count != 4:
+        return f"PIP patch '{obj.name}' needs four shapes ({count} in its list)"
+    for i, control in enumerate(settings.controls):
+        if control.shape is None:
+            return f"Control {extended.role(settings.kind, i)} of '{obj.name}' is empty: choose a shape"
+    return None
+
+
+def extended_selection_problem(context, kind):
+    """Why Bézier PIP (kind "BEZIER") or PIP Patch ("PATCH") cannot run in ``context``, or None."""
+    from . import NATIVE_ERROR
+    if NATIVE_ERROR:
+        return NATIVE_ERROR
+    if context.mode != 'OBJECT':
+        return "Switch to Object Mode to create a PIP"
+    selected = context.selected_objects
+    if kind == "BEZIER" and len(selected) < 2:
+        return f"Select at least two mesh objects, the active one being the last control ({len(selected)} selected)"
+    if kind == "PATCH" and len(selected) != 4:
+        return f"Select exactly four mesh objects for a patch ({len(selected)} selected)"
+    for obj in selected:
+        if obj.type != 'MESH':
+            return f"'{obj.name}' is a {obj.type.lower()}, not a mesh: select mesh objects only"
+    if context.active_object not in selected:
+        return "Make one of the selected meshes active: it becomes the last control"
+    return None
+
+
+def extended_pip_problem(context, baked=None):
+    """Why a weight operator cannot run on the active object (one sentence), or None.
+
+    baked: True / False to require the object's weights to be baked / driven; None for either.
+    """
+    obj = context.active_object
+    if context.mode != 'OBJECT':
+        return "Switch to Object Mode"
+    if obj is None or not obj.pip.is_pip or obj.pip.kind == "PIP":
+        return "The active object is not a Bézier PIP or PIP patch"
+    if obj.data.shape_keys is None:
+        return f"'{obj.name}' has no shape keys: rebuild it"
+    if baked is True and not obj.pip.baked:
+        return f"The weights of '{obj.name}' are driven, not baked"
+    if baked is False and obj.pip.baked:
+        return f"The weights of '{obj.name}' are already baked (Unbake restores the drivers)"
     return None
 
 
@@ -176,7 +232,7 @@ class PIP_OT_rebuild(bpy.types.Operator):
             with properties.quiet():
                 obj.pip.status = f"Rebuild failed: {exc}"
             return failure(self, f"Cannot rebuild '{obj.name}'", exc)
-        self.report({'INFO'}, f"Rebuilt '{obj.name}': {len(result.pip.face_sizes)} faces "
+        self.report({'INFO'}, f"Rebuilt '{obj.name}': {obj.pip.stat_faces} faces "
                               f"in {result.build_ms:.0f} ms")
         return {'FINISHED'}
 
@@ -197,13 +253,221 @@ class PIP_OT_auto_pairs(bpy.types.Operator):
         return bpy.ops.pip.rebuild('EXEC_DEFAULT')
 
 
-CLASSES = (PIP_OT_interpolate, PIP_OT_rebuild, PIP_OT_auto_pairs)
+def create_extended(operator, context, kind):
+    """execute() of Bézier PIP and PIP Patch: build from the ordered selection, hide the controls."""
+    objects = extended.ordered_selection(context)
+    try:
+        obj, result = extended.create(context, kind, objects, easing=operator.easing)
+    except Exception as exc:  # Blender must never show a traceback for a user action
+        names = ", ".join(f"'{o.name}'" for o in objects)
+        return failure(operator, f"Cannot create a {operator.bl_label} of {names}", exc)
+    for source in objects:
+        source.hide_set(True)
+        source.hide_render = True
+    for selected in context.selected_objects:
+        selected.select_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+    operator.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
+                              f"{obj.pip.stat_faces} faces from {len(objects)} shapes")
+    return {'FINISHED'}
+
+
+def invoke_extended(operator, context, event):
+    """invoke() of Bézier PIP and PIP Patch: confirm first when the estimate is large."""
+    from .core.estimate import estimated_faces_of
+    from . import mesh_io
+    try:
+        depsgraph = context.evaluated_depsgraph_get()
+        guess = estimated_faces_of([mesh_io.read_world_mesh(o, depsgraph) for o in context.selected_objects])
+    except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports
+        print(f"PIP: no size estimate ({exc})")
+        guess = 0
+    return confirm_if_large(operator, context, event, guess)
+
+
+class PIP_OT_bezier(bpy.types.Operator):
+    """Create a Bézier PIP of the selected meshes: controls ordered by name, the active one last; \
+reorder them in the PIP panel. Key values are driven by the object's property t"""
+    bl_idname = "pip.bezier"
+    bl_label = "Bézier PIP"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame",
+                                   items=properties.EASINGS, default="LINEAR")
+    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
+                                    description="Face count estimated by invoke (for the confirmation)")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_selection_problem(context, "BEZIER"))
+
+    def invoke(self, context, event):
+        return invoke_extended(self, context, event)
+
+    def execute(self, context):
+        return create_extended(self, context, "BEZIER")
+
+
+class PIP_OT_patch(bpy.types.Operator):
+    """Create a PIP patch of four selected meshes: S(0,0), S(0,1), S(1,0) by name, the active one S(1,1); \
+rearrange them in the PIP panel. Key values are driven by the object's properties u and v"""
+    bl_idname = "pip.patch"
+    bl_label = "PIP Patch"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    easing: bpy.props.EnumProperty(name="Easing", description="How u and v follow the frame",
+                                   items=properties.EASINGS, default="LINEAR")
+    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
+                                    description="Face count estimated by invoke (for the confirmation)")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_selection_problem(context, "PATCH"))
+
+    def invoke(self, context, event):
+        return invoke_extended(self, context, event)
+
+    def execute(self, context):
+        return create_extended(self, context, "PATCH")
+
+
+class PIP_OT_bake_weights(bpy.types.Operator):
+    """Turn the driven shape-key values into keyframes at every frame (for glTF export), removing the drivers"""
+    bl_idname = "pip.bake_weights"
+    bl_label = "Bake Weights"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_pip_problem(context, baked=False))
+
+    def execute(self, context):
+        obj = context.active_object
+        extended.bake_weights(obj)
+        frames = extended.bake_frames(obj)
+        self.report({'INFO'}, f"Baked the weights of '{obj.name}' at frames {frames[0]}-{frames[-1]}")
+        return {'FINISHED'}
+
+
+class PIP_OT_unbake_weights(bpy.types.Operator):
+    """Remove the baked shape-key keyframes and drive the values by t (or u and v) again"""
+    bl_idname = "pip.unbake_weights"
+    bl_label = "Unbake Weights"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_pip_problem(context, baked=True))
+
+    def execute(self, context):
+        extended.unbake_weights(context.active_object)
+        return {'FINISHED'}
+
+
+def bezier_list_problem(context):
+    """Why the control list of the active object cannot be edited, or None."""
+    obj = context.active_object
+    if obj is None or not obj.pip.is_pip or obj.pip.kind != "BEZIER":
+        return "The active object is not a Bézier PIP"
+    return None
+
+
+def controls_changed(obj):
+    """After an edit of the control list: rebuild (debounced) when live update is on and the list is usable."""
+    if obj.pip.live_update and controls_problem(obj) is None:
+        from . import live
+        live.schedule(obj)
+
+
+class PIP_OT_control_add(bpy.types.Operator):
+    """Add a control shape after the active one (a selected mesh not yet in the list, else an empty slot)"""
+    bl_idname = "pip.control_add"
+    bl_label = "Add Control"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, bezier_list_problem(context))
+
+    def execute(self, context):
+        obj = context.active_object
+        settings = obj.pip
+        used = {c.shape for c in settings.controls}
+        candidates = sorted((o for o in context.selected_objects if o.type == 'MESH' and o != obj
+                             and o not in used), key=lambda o: o.name)
+        with properties.quiet():
+            control = settings.controls.add()
+            control.shape = candidates[0] if candidates else None
+            position = min(settings.control_index + 1, len(settings.controls) - 1)
+            settings.controls.move(len(settings.controls) - 1, position)
+            settings.control_index = position
+        extended.adopt_materials(obj, control)
+        controls_changed(obj)
+        return {'FINISHED'}
+
+
+class PIP_OT_control_remove(bpy.types.Operator):
+    """Remove the active control shape from the list"""
+    bl_idname = "pip.control_remove"
+    bl_label = "Remove Control"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        problem = bezier_list_problem(context)
+        if problem is None and len(context.active_object.pip.controls) == 0:
+            problem = "The control list is empty"
+        return polled(cls, problem)
+
+    def execute(self, context):
+        obj = context.active_object
+        settings = obj.pip
+        with properties.quiet():
+            settings.controls.remove(min(settings.control_index, len(settings.controls) - 1))
+            settings.control_index = max(0, min(settings.control_index, len(settings.controls) - 1))
+        controls_changed(obj)
+        return {'FINISHED'}
+
+
+class PIP_OT_control_move(bpy.types.Operator):
+    """Move the active control shape up or down in the list (the order is the Bézier order)"""
+    bl_idname = "pip.control_move"
+    bl_label = "Move Control"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    direction: bpy.props.EnumProperty(name="Direction", description="Where the active control moves",
+                                      items=[("UP", "Up", "Towards P0"), ("DOWN", "Down", "Towards Pn")])
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, bezier_list_problem(context))
+
+    def execute(self, context):
+        obj = context.active_object
+        settings = obj.pip
+        index = settings.control_index
+        target = index - 1 if self.direction == "UP" else index + 1
+        if not (0 <= index < len(settings.controls) and 0 <= target < len(settings.controls)):
+            return {'CANCELLED'}
+        with properties.quiet():
+            settings.controls.move(index, target)
+            settings.control_index = target
+        controls_changed(obj)
+        return {'FINISHED'}
+
+
+CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
+           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_control_add, PIP_OT_control_remove,
+           PIP_OT_control_move)
 
 
 def menu_func(self, context):
     """Entries in View3D > Object (also found by F3 menu search)."""
     self.layout.separator()
     self.layout.operator(PIP_OT_interpolate.bl_idname, icon='SHAPEKEY_DATA')
+    self.layout.operator(PIP_OT_bezier.bl_idname, icon='IPO_BEZIER')
+    self.layout.operator(PIP_OT_patch.bl_idname, icon='MESH_GRID')
     self.layout.operator(PIP_OT_rebuild.bl_idname, icon='FILE_REFRESH')
 
 

@@ -11,6 +11,15 @@ class PIP_UL_pairs(bpy.types.UIList):
         row.prop(item, "part_b", text="B")
 
 
+class PIP_UL_controls(bpy.types.UIList):
+    """Control shapes of a Bézier PIP in order, P0 first (reorder with the arrows)"""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        row = layout.row(align=True)
+        row.label(text=f"P{index}")
+        row.prop(item, "shape", text="")
+
+
 class VIEW3D_PT_pip(bpy.types.Panel):
     """Settings and figures of the active PIP object"""
     bl_space_type = 'VIEW_3D'
@@ -23,9 +32,13 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         return context.active_object is not None and context.active_object.pip.is_pip
 
     def draw(self, context):
-        settings = context.active_object.pip
+        obj = context.active_object
+        settings = obj.pip
         layout = self.layout
         layout.use_property_split = True
+        if settings.kind != "PIP":
+            self.draw_extended(layout, obj)
+            return
         for name in ("source_a", "source_b", "method", "alignment", "motion"):
             layout.prop(settings, name)
         column = layout.column(align=True)
@@ -39,6 +52,60 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
         self.draw_pairs(layout, settings)
         self.draw_figures(layout.box(), settings)
+
+    def draw_extended(self, layout, obj):
+        """A Bézier PIP's control list or a patch's 2 × 2 grid, its parameters, frames and bake buttons."""
+        from .core.combine import parameters_of
+        settings = obj.pip
+        if settings.kind == "BEZIER":
+            self.draw_control_list(layout, settings)
+        else:
+            self.draw_patch_grid(layout, settings)
+        column = layout.column(align=True)
+        for name in parameters_of(settings.kind):
+            if name in obj.keys():
+                column.prop(obj, f'["{name}"]', text=name)
+        column = layout.column(align=True)
+        column.prop(settings, "frame_start", text="Frames")
+        column.prop(settings, "frame_end", text="End")
+        layout.prop(settings, "easing")
+        layout.prop(settings, "live_update")
+        layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        if settings.baked:
+            layout.operator("pip.unbake_weights", icon='DRIVER')
+        else:
+            layout.operator("pip.bake_weights", icon='KEYFRAME')
+        self.draw_figures(layout.box(), settings)
+
+    @staticmethod
+    def draw_control_list(layout, settings):
+        """The ordered control list with add, remove and move buttons beside it."""
+        layout.label(text=f"Control Shapes (degree {max(len(settings.controls) - 1, 0)})")
+        row = layout.row()
+        row.template_list("PIP_UL_controls", "", settings, "controls", settings, "control_index", rows=4)
+        buttons = row.column(align=True)
+        buttons.operator("pip.control_add", icon='ADD', text="")
+        buttons.operator("pip.control_remove", icon='REMOVE', text="")
+        buttons.separator()
+        buttons.operator("pip.control_move", icon='TRIA_UP', text="").direction = "UP"
+        buttons.operator("pip.control_move", icon='TRIA_DOWN', text="").direction = "DOWN"
+
+    @staticmethod
+    def draw_patch_grid(layout, settings):
+        """The four shapes as a grid: rows u = 0, 1 and columns v = 0, 1 (S(u, v))."""
+        from .core.combine import PATCH_CORNERS
+        grid = layout.grid_flow(row_major=True, columns=3, even_columns=False, align=True)
+        grid.use_property_split = False
+        for text in ("", "v = 0", "v = 1"):
+            grid.label(text=text)
+        for u in (0, 1):
+            grid.label(text=f"u = {u}")
+            for v in (0, 1):
+                index = PATCH_CORNERS.index((u, v))
+                if index < len(settings.controls):
+                    grid.prop(settings.controls[index], "shape", text="")
+                else:
+                    grid.label(text="(missing)")
 
     @staticmethod
     def draw_pairs(layout, settings):
@@ -57,12 +124,13 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         box.label(text=f"{settings.stat_vertices} vertices, {settings.stat_faces} faces")
         box.label(text="Exact boundary" if settings.stat_exact else "Superset (inner faces hidden by depth)")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
-        box.label(text=f"Volume at t = 0.5: {settings.stat_mid_volume:.4g}")
+        middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
+        box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
         if settings.status:
             box.label(text=settings.status)
 
 
-CLASSES = (PIP_UL_pairs, VIEW3D_PT_pip)
+CLASSES = (PIP_UL_pairs, PIP_UL_controls, VIEW3D_PT_pip)
 
 
 def register():

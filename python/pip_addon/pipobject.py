@@ -16,6 +16,13 @@ MOTION_GROUP = "PIP Motion"
 IDENTITY_TOLERANCE = 1e-9
 
 
+def sources_of(settings):
+    """The source objects of a PIP object's settings, in order (None for an empty slot)."""
+    if settings.kind == "PIP":
+        return [settings.source_a, settings.source_b]
+    return [control.shape for control in settings.controls]
+
+
 def read_sources(settings, depsgraph):
     """(mesh A, material indices A, mesh B, material indices B) of the settings' sources in world space."""
     return read_objects(settings.source_a, settings.source_b, depsgraph)
@@ -38,6 +45,9 @@ def options_of(settings):
 def estimate(settings, depsgraph):
     """Estimated face count of the PIP these settings build (see core.estimate)."""
     from .core.estimate import estimated_faces
+    if settings.kind != "PIP":
+        from . import extended
+        return extended.estimate(settings, depsgraph)
     mesh_a, _, mesh_b, _ = read_sources(settings, depsgraph)
     return estimated_faces(mesh_a, mesh_b)
 
@@ -55,7 +65,7 @@ def create(context, a, b, **choices):
     obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
     (context.collection or context.scene.collection).objects.link(obj)
     _store_choices(obj.pip, a, b, context.scene, choices)
-    slots_a, slots_b = _slots(a), _slots(b)
+    slots_a, slots_b = slot_materials(a), slot_materials(b)
     with properties.quiet():
         obj.pip.material_offset_b = len(slots_a)
     apply(obj, result, sources, materials=slots_a + slots_b if (a.data.materials or b.data.materials) else ())
@@ -63,7 +73,7 @@ def create(context, a, b, **choices):
     return obj, result
 
 
-def _slots(obj):
+def slot_materials(obj):
     """The materials of obj's slots (at least one entry, None for none), as a list."""
     return [slot.material for slot in obj.material_slots] or [None]
 
@@ -93,8 +103,12 @@ def build(options, sources, window_manager=None):
 def rebuild(obj, depsgraph, window_manager=None):
     """Rebuild the PIP object ``obj`` from its sources in place, keeping keyframes, materials, modifiers.
 
-    Raises like create(); the object is unchanged then. Returns the pipeline.BuildResult.
+    Raises like create(); the object is unchanged then. Returns the pipeline.BuildResult (for a Bézier
+    PIP or patch: extended.rebuild's core.combine.CombinationResult).
     """
+    if obj.pip.kind != "PIP":
+        from . import extended
+        return extended.rebuild(obj, depsgraph, window_manager)
     sources = read_sources(obj.pip, depsgraph)
     result = build(options_of(obj.pip), sources, window_manager)
     apply(obj, result, sources)
@@ -147,6 +161,10 @@ def _store_result(settings, result):
 def retime(obj):
     """Rewrite the key value's keyframes from the settings' frames and easing, then the motion."""
     settings = obj.pip
+    if settings.kind != "PIP":
+        from . import extended
+        extended.retime(obj)
+        return
     key = obj.data.shape_keys
     if key is None or mesh_io.PIP_KEY_NAME not in key.key_blocks:
         return
@@ -166,14 +184,18 @@ def keyframe_value(key_block, frame_start, frame_end, easing="LINEAR"):
     for frame, value in ((frame_start, 0.0), (frame_end, 1.0)):
         key_block.value = value
         key_block.keyframe_insert("value", frame=frame)
-    fcurve = key.animation_data.action.fcurves.find(VALUE_PATH)
+    set_easing(key.animation_data.action.fcurves.find(VALUE_PATH), easing)
+    key_block.value = 0.0
+
+
+def set_easing(fcurve, easing="LINEAR"):
+    """Give the keyframes of ``fcurve`` the interpolation of ``easing`` (properties.EASINGS)."""
     interpolation, ease = {"LINEAR": ('LINEAR', 'AUTO'), "EASE_IN_OUT": ('BEZIER', 'AUTO'),
                            "EASE_IN": ('SINE', 'EASE_IN'), "EASE_OUT": ('SINE', 'EASE_OUT')}[easing]
     for point in fcurve.keyframe_points:
         point.interpolation, point.easing = interpolation, ease
         point.handle_left_type = point.handle_right_type = 'AUTO_CLAMPED'  # flat ends: ease in-out
     fcurve.update()
-    key_block.value = 0.0
 
 
 def value_curve(obj):
@@ -234,12 +256,12 @@ def _write_curves(obj, frames, transforms):
     obj.animation_data.action = action
     for path, values in (("location", locations), ("rotation_quaternion", quats)):
         for index in range(values.shape[1]):
-            _curve(action, path, index, frames, values[:, index])
+            linear_curve(action, path, index, frames, values[:, index], MOTION_GROUP)
 
 
-def _curve(action, path, index, frames, values):
-    """A new LINEAR fcurve path[index] in ``action`` with points (frames, values)."""
-    fcurve = action.fcurves.new(path, index=index, action_group=MOTION_GROUP)
+def linear_curve(action, path, index, frames, values, group):
+    """A new LINEAR fcurve path[index] in ``action`` (in ``group``) with points (frames, values)."""
+    fcurve = action.fcurves.new(path, index=index, action_group=group)
     fcurve.keyframe_points.add(len(frames))
     fcurve.keyframe_points.foreach_set("co", np.column_stack([frames, values]).astype(np.float32).ravel())
     for point in fcurve.keyframe_points:

@@ -1,4 +1,8 @@
-"""What a PIP object remembers about how it was made (PIP_PG_settings on Object.pip) and its part pairs."""
+"""What a PIP object remembers about how it was made (PIP_PG_settings on Object.pip) and its part pairs.
+
+A plain PIP (kind "PIP") uses source_a and source_b; a Bézier PIP and a patch (kinds "BEZIER", "PATCH")
+use the ordered list ``controls`` (a patch's four are S(0,0), S(0,1), S(1,0), S(1,1), drawn as a grid).
+"""
 import bpy
 
 from .core.alignment import METHODS as ALIGNMENTS
@@ -15,6 +19,12 @@ EASINGS = [
     ("EASE_IN_OUT", "Ease In-Out", "Starts and ends slowly (Bézier with flat ends)"),
     ("EASE_IN", "Ease In", "Starts slowly (sine)"),
     ("EASE_OUT", "Ease Out", "Ends slowly (sine)"),
+]
+
+KINDS = [
+    ("PIP", "PIP", "(1-t)·A ⊕ t·B of two shapes, key value keyframed"),
+    ("BEZIER", "Bézier PIP", "Σ Bernstein weight · control shape, key values driven by the property t"),
+    ("PATCH", "PIP Patch", "Bilinear patch of four shapes, key values driven by the properties u and v"),
 ]
 
 EE_MATERIALS = [
@@ -80,9 +90,39 @@ class PIP_PG_pair(bpy.types.PropertyGroup):
                                   min=-1, default=-1, update=_pair_edited)
 
 
+def _control_edited(control, context):
+    """Update callback of a control shape: find its materials among the PIP's, then rebuild if live."""
+    if not _quiet[0]:
+        from . import extended
+        extended.adopt_materials(control.id_data, control)
+    _rebuild_if_live(control.id_data.pip, context)
+
+
+def _is_control_candidate(control, obj):
+    """Pointer poll of a control: a mesh object other than the PIP itself."""
+    return obj.type == 'MESH' and obj != control.id_data
+
+
+class PIP_PG_control(bpy.types.PropertyGroup):
+    """One control shape of a Bézier PIP or patch, in order."""
+    shape: bpy.props.PointerProperty(name="Shape", description="Mesh object used as this control shape",
+                                     type=bpy.types.Object, poll=_is_control_candidate, update=_control_edited)
+    material_offset: bpy.props.IntProperty(name="First Slot", min=0,
+                                           description="Material slot where this shape's materials start")
+
+
 class PIP_PG_settings(bpy.types.PropertyGroup):
     """How a PIP object was made, so it can be rebuilt; figures of the last build."""
-    is_pip: bpy.props.BoolProperty(name="Is PIP", description="This object was made by Create PIP")
+    is_pip: bpy.props.BoolProperty(name="Is PIP", description="This object was made by Create PIP, "
+                                                               "Bézier PIP or PIP Patch")
+    kind: bpy.props.EnumProperty(name="Kind", description="Which family of shapes this object holds",
+                                 items=KINDS, default="PIP")
+    controls: bpy.props.CollectionProperty(name="Controls", type=PIP_PG_control,
+                                           description="Control shapes of a Bézier PIP or patch, in order")
+    control_index: bpy.props.IntProperty(name="Active Control", description="Control selected in the list",
+                                         min=0)
+    baked: bpy.props.BoolProperty(name="Baked", description="The key values are keyframes (Bake Weights), "
+                                                            "not drivers")
     source_a: bpy.props.PointerProperty(name="Source A", description="Mesh the PIP starts as (t = 0)",
                                         type=bpy.types.Object, poll=_is_other_mesh, update=_rebuild_if_live)
     source_b: bpy.props.PointerProperty(name="Source B", description="Mesh the PIP ends as (t = 1)",
@@ -93,9 +133,11 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
                                       items=ALIGNMENTS, default="NONE", update=_rebuild_if_live)
     motion: bpy.props.EnumProperty(name="Motion", description="How the object moves from A's place to B's",
                                    items=MOTIONS, default="RIGID", update=_rebake)
-    frame_start: bpy.props.IntProperty(name="Start", description="Frame where the PIP is A (t = 0)",
+    frame_start: bpy.props.IntProperty(name="Start", description="Frame where t = 0: the PIP is A (its first "
+                                                                   "control; for a patch u = v = 0)",
                                        default=1, update=_retime)
-    frame_end: bpy.props.IntProperty(name="End", description="Frame where the PIP is B (t = 1)",
+    frame_end: bpy.props.IntProperty(name="End", description="Frame where t = 1: the PIP is B (its last "
+                                                                 "control; for a patch u = v = 1)",
                                      default=250, update=_retime)
     easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame", items=EASINGS,
                                    default="LINEAR", update=_retime)
@@ -129,7 +171,7 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
     status: bpy.props.StringProperty(name="Status", description="Result of the last build or its error")
 
 
-CLASSES = (PIP_PG_pair, PIP_PG_settings)
+CLASSES = (PIP_PG_pair, PIP_PG_control, PIP_PG_settings)
 
 
 def register():

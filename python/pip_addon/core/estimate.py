@@ -45,3 +45,14 @@ def estimated_faces(mesh_a, mesh_b):
     """Estimated face count of PIP(A, B): F_A + F_B + L_A·L_B / (2π²) (see the module docstring)."""
     crossings = gauss_arc_length(mesh_a) * gauss_arc_length(mesh_b) / (2.0 * np.pi ** 2)
     return int(round(len(mesh_a.face_sizes) + len(mesh_b.face_sizes) + crossings))
+
+
+def estimated_faces_of(meshes):
+    """Estimated face count of Σ wᵢ·Pᵢ of convex meshes: Σ Fᵢ + Σ_{i<j} Lᵢ·Lⱼ / (2π²).
+
+    The Gauss map of the sum is the overlay of all k arc networks, whose crossings come in pairs of
+    networks, each pair crossing L_i·L_j / (2π²) times on average (as for two operands above).
+    """
+    lengths = [gauss_arc_length(mesh) for mesh in meshes]
+    crossings = sum(lengths[i] * lengths[j] for i in range(len(lengths)) for j in range(i))
+    return int(round(sum(len(mesh.face_sizes) for mesh in meshes) + crossings / (2.0 * np.pi ** 2)))
