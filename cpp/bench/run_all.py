@@ -1,0 +1,218 @@
+#!/usr/bin/python3
+"""Run every benchmark and write the performance report: docs/performance.md and its plots in docs/img/.
+
+    /usr/bin/python3 cpp/bench/run_all.py [--quick] [--out docs]
+
+1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in).
+2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
+   same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex.
+3. matplotlib plots (Debian python3-matplotlib): perf_construction.png and perf_playback.png.
+
+--quick runs smaller sizes and fewer repeats (a minute or two) to check the pipeline; the committed report comes
+from a full run. pipcore is found as the tests find it ($PIPCORE_PATH, else build/cpp); Blender uses the
+installed add-on unless PIP_ADDON_PATH is set (see blender_tests/run.py).
+"""
+import argparse
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+BLENDER = ["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python"]
+
+
+def run(command, what):
+    """Run ``command``, pass its stderr through, return its stdout; stop with a message if it fails."""
+    print(f"[run_all] {what}: {' '.join(map(str, command))}", file=sys.stderr, flush=True)
+    finished = subprocess.run(command, stdout=subprocess.PIPE, text=True, cwd=REPO)
+    if finished.returncode != 0:
+        sys.exit(f"[run_all] {what} failed (exit {finished.returncode})")
+    return finished.stdout
+
+
+def machine():
+    """Lines describing the machine: CPU, cores, memory, OS, Python, Blender."""
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), "unknown CPU")
+    memory_kb = int(re.search(r"MemTotal:\s+(\d+)", Path("/proc/meminfo").read_text()).group(1))
+    debian = Path("/etc/debian_version").read_text().strip() if Path("/etc/debian_version").exists() else "?"
+    blender = subprocess.run(["blender", "--version"], capture_output=True, text=True).stdout.splitlines()
+    return [f"CPU: {cpu}, {os.cpu_count()} logical cores (shared with other jobs while this ran)",
+            f"memory: {memory_kb / 2**20:.1f} GiB; OS: Debian {debian}, Linux {platform.release()}",
+            f"Python {platform.python_version()} ({sys.executable}); {blender[0] if blender else 'Blender ?'}"]
+
+
+def seconds(cell):
+    """A time cell of bench_convex_vs_qhull.py ('12.3 ms', '1.2 s') in seconds, or None."""
+    match = re.fullmatch(r"([\d.]+) (ms|s)", cell.strip())
+    if not match:
+        return None
+    return float(match.group(1)) * (1e-3 if match.group(2) == "ms" else 1.0)
+
+
+def qhull_rows(markdown):
+    """(A faces, PIP faces, interpolate s, build s, Qhull s or None) per data row of the Qhull table."""
+    rows = []
+    for line in markdown.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 9 and cells[0].isdigit():
+            rows.append((int(cells[1]), int(cells[6]), seconds(cells[4]), seconds(cells[3]), seconds(cells[8])))
+    return rows
+
+
+def qhull_section(markdown):
+    """The Qhull benchmark's output without its title line (its bullet points and table)."""
+    return "\n".join(line for line in markdown.splitlines() if not line.startswith("# ")).strip()
+
+
+def playback_table(playback):
+    """Markdown table of the per-frame costs."""
+    lines = ["| icosphere k | PIP vertices | PIP faces | play the PIP | plain mesh | rebuild every frame "
+             "| rebuild / play |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    for row in playback["playback"]:
+        lines.append(f"| {row['k']} | {row['vertices']:,} | {row['faces']:,} | {row['pip_s'] * 1e3:.3f} ms "
+                     f"| {row['plain_s'] * 1e3:.4f} ms | {row['rebuild_s'] * 1e3:.1f} ms "
+                     f"| {row['rebuild_s'] / row['pip_s']:.0f}× |")
+    return "\n".join(lines)
+
+
+def memory_table(memory):
+    """Markdown table of the RSS deltas per stage, per output vertex."""
+    m = memory["memory"]
+    lines = [f"PIP of icosphere({memory['k']}) ⊕ UV sphere 64×32: {m['vertices']:,} vertices, "
+             f"{m['faces']:,} faces, {m['loops']:,} face corners.", "",
+             "| what (each kept alive while the next is made) | RSS delta | bytes per output vertex |",
+             "|---|---:|---:|"]
+    for name, value in m["bytes"].items():
+        lines.append(f"| {name} | {value / 2**20:.1f} MiB | {value / m['vertices']:.0f} |")
+    return "\n".join(lines)
+
+
+def plot_construction(rows, target):
+    """Log-log plot: pipcore build + interpolate and Qhull time against PIP faces."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    faces = [r[1] for r in rows]
+    figure, axes = plt.subplots(figsize=(5.5, 3.6), dpi=100)
+    axes.loglog(faces, [r[2] for r in rows], "o-", label="pipcore.interpolate")
+    axes.loglog(faces, [r[2] + r[3] for r in rows], "s--", label="Polyhedron build + interpolate")
+    qhull = [(f, r[4]) for f, r in zip(faces, rows) if r[4] is not None]
+    if qhull:
+        axes.loglog(*zip(*qhull), "^-", label="Qhull of all pairwise sums")
+    axes.set_xlabel("PIP faces (output size)")
+    axes.set_ylabel("seconds")
+    axes.set_title("Convex PIP: icosphere(k) ⊕ UV sphere 64×32")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(target)
+    plt.close(figure)
+
+
+def plot_playback(playback, target):
+    """Log-log plot of the per-frame cost against vertex count for the three ways to play."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = playback["playback"]
+    vertices = [r["vertices"] for r in rows]
+    figure, axes = plt.subplots(figsize=(5.5, 3.6), dpi=100)
+    for key, label, style in (("rebuild_s", "rebuild the sum every frame", "^-"),
+                              ("pip_s", "play the PIP (shape key)", "o-"),
+                              ("plain_s", "plain mesh, same size", "s--")):
+        axes.loglog(vertices, [r[key] * 1e3 for r in rows], style, label=label)
+    axes.axhline(1000 / 24, color="grey", linestyle=":", label="24 fps budget")
+    axes.set_xlabel("vertices")
+    axes.set_ylabel("ms per frame (frame_set + depsgraph)")
+    axes.set_title(f"Playback in Blender {playback['blender']} (background)")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(target)
+    plt.close(figure)
+
+
+def report(machine_lines, qhull_markdown, playback, memory, quick):
+    """The text of docs/performance.md."""
+    return f"""# Performance
+
+Made by `/usr/bin/python3 cpp/bench/run_all.py{' --quick' if quick else ''}`, which runs every benchmark
+below and rewrites this file and its plots. Machine:
+
+{chr(10).join('- ' + line for line in machine_lines)}
+
+Timings on a shared machine move by ±20 % from run to run; the ratios and the growth with size are what
+these tables show.
+
+## Building a PIP: pipcore against Qhull
+
+From `cpp/bench/bench_convex_vs_qhull.py`. Qhull of the |A|·|B| pairwise sums is the brute-force way to
+get the same convex shape at one t (and only its triangles, without the pairs that make it a PIP).
+
+{qhull_section(qhull_markdown)}
+
+![Construction time against output size](img/perf_construction.png)
+
+## Playing a PIP in Blender
+
+From `cpp/bench/bench_blender_playback.py`: median wall time of `scene.frame_set()` (frame-change handlers,
+animation, depsgraph evaluation) over {playback['frames']} consecutive frames ({playback['rebuild_frames']}
+for the rebuild), Blender in background mode. Same operands as above; *plain mesh* is a static mesh with
+the PIP's vertices and polygons (the frame change has nothing to evaluate for it: the floor); *rebuild every
+frame* runs `pipcore.interpolate` on the two prebuilt polyhedra and rewrites the whole mesh in a
+`frame_change_pre` handler, which is what a PIP would cost if it did not store its structure. Playing the PIP
+is Blender's own relative shape-key mix (one key at weight t), with no add-on code at playback.
+
+{playback_table(playback)}
+
+![Per-frame cost against vertex count](img/perf_playback.png)
+
+## Memory per output vertex
+
+From `bench_blender_playback.py --memory`, in a fresh Blender: growth of the resident set size (after
+`malloc_trim`) as each stage is made and kept. RSS moves in pages and glibc keeps some freed memory, so the
+figures are good to about ±10 %. What the Blender PIP mesh has over a plain mesh of the same size: its two
+shape keys (Basis and PIP, 12 bytes per vertex each) and the four integer face attributes the add-on writes
+(`pip_kind`, `pip_source_a`, `pip_source_b`, `pip_pair`: 16 bytes per face). The evaluated copy at t = 0.5 is
+what playing adds on top; it is near the resolution of this method and varies most between runs. "numpy arrays" is the add-on's own `PipMesh` of the same sum (its own
+`pipcore.interpolate` call, kept with its arrays).
+
+{memory_table(memory)}
+"""
+
+
+def main():
+    """Run the benchmarks, write the plots and the report."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes, few repeats (checks the pipeline)")
+    parser.add_argument("--out", default=str(REPO / "docs"), help="folder of performance.md (plots in img/)")
+    args = parser.parse_args()
+    out = Path(args.out)
+    (out / "img").mkdir(parents=True, exist_ok=True)
+    qhull_args = ["--max-subdiv", "3", "--repeat", "1"] if args.quick else \
+        ["--max-subdiv", "6", "--repeat", "3", "--max-points", "6e6"]
+    playback_args = ["--ks", "2,3,4", "--frames", "10", "--rebuild-frames", "3"] if args.quick else \
+        ["--ks", "3,4,5,6,7", "--frames", "60", "--rebuild-frames", "10"]
+    memory_k = "5" if args.quick else "7"
+    qhull_markdown = run([sys.executable, HERE / "bench_convex_vs_qhull.py", *qhull_args], "Qhull benchmark")
+    with tempfile.TemporaryDirectory() as folder:
+        playback_json, memory_json = Path(folder) / "playback.json", Path(folder) / "memory.json"
+        script = HERE / "bench_blender_playback.py"
+        run([*BLENDER, script, "--", playback_json, *playback_args], "Blender playback benchmark")
+        run([*BLENDER, script, "--", memory_json, "--memory", memory_k], "Blender memory benchmark")
+        playback, memory = json.loads(playback_json.read_text()), json.loads(memory_json.read_text())
+    plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
+    plot_playback(playback, out / "img" / "perf_playback.png")
+    (out / "performance.md").write_text(report(machine(), qhull_markdown, playback, memory, args.quick))
+    print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
