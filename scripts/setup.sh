@@ -12,7 +12,8 @@ set -euo pipefail
 # shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-# What the build, the tests and the add-on need. The last four let Blender render with Eevee in background mode
+# What the build, the tests and the add-on need (python3-matplotlib for the benchmark plots, chromium for the
+# glTF viewer's browser test). The last four let Blender render with Eevee in background mode
 # (-b) with no display: Blender falls back to surfaceless EGL on Mesa's software rasteriser.
 PACKAGES=(
   build-essential cmake pkg-config
@@ -20,6 +21,7 @@ PACKAGES=(
   python3-numpy python3-scipy python3-pytest
   blender
   libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri
+  python3-matplotlib chromium
 )
 
 sanitize=${PIP_SANITIZE_BUILD:-0}
@@ -100,6 +102,19 @@ check_module_imports() {
   log "pipcore imports in $SYSTEM_PYTHON"
 }
 
+# three.js for examples/gltf_viewer, from the npm registry, pinned by its package-lock.json. Without it the
+# viewer's test skips, so a failure here is a warning.
+install_viewer_deps() {
+  local dir="$REPO/examples/gltf_viewer"
+  [[ -f $dir/package-lock.json && ! -d $dir/node_modules ]] || return 0
+  if ! command -v npm >/dev/null; then
+    warn "npm not found: the glTF viewer test will skip"
+    return 0
+  fi
+  log "npm ci in examples/gltf_viewer"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) || warn "npm ci failed: the glTF viewer test will skip"
+}
+
 main() {
   parse_args "$@"
   local start=$SECONDS
@@ -112,6 +127,7 @@ main() {
   check_module_imports
   if ((sanitize)); then build_sanitized; fi
   bash "$REPO/scripts/install_addon.sh" "$REPO/build"
+  install_viewer_deps
   log "done in $((SECONDS - start)) s"
 }
 

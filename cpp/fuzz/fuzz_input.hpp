@@ -114,6 +114,30 @@ inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   }
 }
 
+/// The general method's faces: polygons of at least 3 distinct pairs, finite unit normals, and the support
+/// functions of a superset of the boundary still add up (its faces lie in C(t) and cover its boundary).
+inline void check_general(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
+  size_t at = 0;
+  for (size_t f = 0; f < p.face_sizes.size(); ++f) {
+    if (p.face_sizes[f] < 3) violated("general: face with fewer than 3 vertices");
+    if (!(std::abs(glm::length(p.face_normals[f]) - 1) < 1e-9)) violated("general: normal not unit");
+    at += p.face_sizes[f];
+  }
+  if (at != p.face_indices.size()) violated("general: face arrays disagree");
+  double scale = 1;
+  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  const glm::dvec3 dirs[3] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}};
+  const auto x = positions(p, 0.5);
+  for (const auto& d : dirs) {
+    double hc = -1e300, ha = -1e300, hb = -1e300;
+    for (const auto& q : x) hc = std::max(hc, glm::dot(q, d));
+    for (int v = 0; v < a.num_vertices(); ++v) ha = std::max(ha, glm::dot(a.vertex(v), d));
+    for (int v = 0; v < b.num_vertices(); ++v) hb = std::max(hb, glm::dot(b.vertex(v), d));
+    if (!x.empty() && std::abs(hc - 0.5 * (ha + hb)) > 1e-9 * scale) violated("general: support functions do not add");
+  }
+}
+
 /// Decodes two shapes, builds them and their PIP (and a 3-way combination), and checks the result.
 /// Bad geometry must end in GeometryError; nothing else may escape.
 inline void run_one(const std::uint8_t* data, size_t size) {
@@ -121,7 +145,7 @@ inline void run_one(const std::uint8_t* data, size_t size) {
   const test::Shape sa = decode_shape(in), sb = decode_shape(in);
   try {
     const Polyhedron a = sa.build(), b = sb.build();
-    if (!a.is_convex() || !b.is_convex()) return;
+    if (!a.is_convex() || !b.is_convex() || in.next() % 4 == 0) return check_general(interpolate_general(a, b), a, b);
     check_pip(interpolate(a, b), a, b);
     if (in.next() % 4 == 0) combine({&a, &b, &a});
   } catch (const GeometryError&) {

@@ -625,7 +625,8 @@ Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<in
                       const std::vector<int>& indices, const PolyhedronOptions& options, double diagonal) {
   Conditioned c;
   c.rep = weld(input, options.weld_distance * diagonal);
-  const Polygons welded = split_bent(input, apply_weld(sizes, indices, c.rep, c.kept), c.kept, options.coplanar_angle);
+  Polygons welded = apply_weld(sizes, indices, c.rep, c.kept);
+  if (options.split_bent_faces) welded = split_bent(input, welded, c.kept, options.coplanar_angle);
   if (welded.empty()) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
   const HalfEdges he = check_edges(welded, input.size());
   check_fans(welded, he, input.size());

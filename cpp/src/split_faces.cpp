@@ -42,7 +42,8 @@ std::optional<Polyhedron> merge_split_faces(const std::vector<glm::dvec3>& point
   std::vector<double> xyz;
   xyz.reserve(3 * points.size());
   for (const auto& q : points) xyz.insert(xyz.end(), {q.x, q.y, q.z});
-  return Polyhedron(xyz, face_sizes, face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0});
+  // No welding (close vertices are distinct pairs) and no splitting: every face keeps one preimage.
+  return Polyhedron(xyz, face_sizes, face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0, false});
 }
 
 }  // namespace pip::detail

@@ -33,6 +33,8 @@ struct PolyhedronOptions {
   /// Radians. Faces coplanar up to double rounding (1e-12 rad) are merged even at 0: one plane, one face.
   double coplanar_angle = kCoplanarAngle;
   double weld_distance = kWeldDistance;  ///< fraction of the bounding-box diagonal; 0 turns welding off
+  /// Split faces bent beyond coplanar_angle into triangles (then face_map names one of the triangles).
+  bool split_bent_faces = true;
 };
 
 /// A validated polyhedron. Construction welds coincident vertices, merges neighbouring faces that are
