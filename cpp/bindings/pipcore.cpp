@@ -362,6 +362,21 @@ The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive 
   }, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"),
      "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d (convex shapes).");
 
+  m.def("interpolate_indexed", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b) {
+    if (!a || !b) throw py::value_error("interpolate_indexed needs two Polyhedron objects");
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Pip>(pip::interpolate_general_indexed(*a, *b));
+  }, py::arg("a"), py::arg("b"),
+     "The general method through its index on the sphere of directions, whatever the size (interpolate picks\n"
+     "this or interpolate_brute_force by the number of candidate pairs; both give the same faces).");
+  m.def("interpolate_brute_force", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b) {
+    if (!a || !b) throw py::value_error("interpolate_brute_force needs two Polyhedron objects");
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Pip>(pip::interpolate_general_brute_force(*a, *b));
+  }, py::arg("a"), py::arg("b"),
+     "The general method's faces found by testing every candidate pair: the test oracle of interpolate(method=\"general\"),\n"
+     "which finds the same faces, in the same order, through an index on the sphere of directions.");
+
   m.def("interpolate", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
                           const std::string& method) {
     if (!a || !b) throw py::value_error("interpolate needs two Polyhedron objects");

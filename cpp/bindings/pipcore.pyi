@@ -98,6 +98,12 @@ def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
     general (non-convex) method until it exists. Releases the GIL while building.
     """
 
+def interpolate_indexed(a: Polyhedron, b: Polyhedron) -> PIP:
+    """The general method through its index on the sphere of directions, whatever the size."""
+
+def interpolate_brute_force(a: Polyhedron, b: Polyhedron) -> PIP:
+    """The general method's faces by testing every candidate pair (the test oracle of method="general")."""
+
 class Combination:
     """The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive weights.
 

@@ -11,13 +11,16 @@
 // Faces of two parallel polygons, or of a polygon and a parallel edge, are one polygon (a 2D Minkowski sum)
 // when both are convex, and a covering set of pieces otherwise (translated copies and edge parallelograms).
 // All decisions are exact predicates on the snapped normals and edge directions (exact.hpp).
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
 
 #include "exact.hpp"
 #include "gauss_map.hpp"
+#include "grid.hpp"
 #include "overlay.hpp"
 #include "pip/pip.hpp"
 
@@ -233,37 +236,162 @@ void add_parallel_sum(Builder& out, const IVec3& n, const Loop& p, bool p_convex
     }
 }
 
-/// Faces of one side: every face f of `m` (side `is_a`) with the features of `o` that support N_f.
-/// Brute force over o's features: O(F · (V + E + F) · d).
+/// Every feature of the other side is a candidate: the brute-force enumeration, kept as the test oracle of
+/// SphereIndex. O(V + E + F) per query.
+class AllCandidates {
+ public:
+  explicit AllCandidates(const GaussMap& m) : m_(m) {}
+  void vertices_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_vertices(), out); }
+  void edges_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
+  void faces_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_faces(), out); }
+  void edges_along(const glm::dvec3&, const glm::dvec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
+
+ private:
+  static void all(int n, std::vector<int>& out) {
+    out.resize(n);
+    for (int i = 0; i < n; ++i) out[i] = i;
+  }
+  const GaussMap& m_;
+};
+
+/// The locally supporting sets of one polyhedron's features hashed on a grid over the unit sphere, so
+/// that a query only tests the features near a direction. A vertex cone goes into every cell of the box
+/// around its bounding cap (cones much larger than a cell go on a short list tested always), an edge's arc
+/// into the cells of points sampled along it every half cell, a face's point into its cell. A direction on
+/// an arc is within a quarter cell of a sample, and two crossing arcs have samples within half a cell of
+/// each other, so the 27 cells around a query hold every feature the exact test could accept. Candidates
+/// come out sorted, so the faces are made in the same order as by AllCandidates.
+class SphereIndex {
+ public:
+  SphereIndex(const GaussMap& m, const Features& f, double cell) : cell_(cell) {
+    for (int v = 0; v < m.num_vertices(); ++v)
+      if (f.convex_vertex[v]) insert_cone(m, v);
+    for (int e = 0; e < m.num_halfedges() / 2; ++e)
+      if (f.convex_edge[e]) for_samples(m.unit[m.face[2 * e]], m.unit[m.across(2 * e)], [&](const glm::dvec3& x) {
+          auto& bucket = arcs_[cell_key(x, cell_, 0, 0, 0)];
+          if (bucket.empty() || bucket.back() != e) bucket.push_back(e);
+        });
+    for (int g = 0; g < m.num_faces(); ++g) points_[cell_key(m.unit[g], cell_, 0, 0, 0)].push_back(g);
+  }
+
+  void vertices_near(const glm::dvec3& n, std::vector<int>& out) const {
+    out = big_cones_;
+    if (auto it = cones_.find(cell_key(n, cell_, 0, 0, 0)); it != cones_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+    tidy(out);
+  }
+  void edges_near(const glm::dvec3& n, std::vector<int>& out) const { around(arcs_, n, out), tidy(out); }
+  void faces_near(const glm::dvec3& n, std::vector<int>& out) const { around(points_, n, out), tidy(out); }
+  void edges_along(const glm::dvec3& p, const glm::dvec3& q, std::vector<int>& out) const {
+    out.clear();
+    std::vector<int> here;
+    std::uint64_t last = 0;
+    bool first = true;
+    for_samples(p, q, [&](const glm::dvec3& x) {
+      const std::uint64_t key = cell_key(x, cell_, 0, 0, 0);
+      if (!first && key == last) return;  // same cell, same neighbourhood
+      first = false, last = key;
+      around(arcs_, x, here);
+      out.insert(out.end(), here.begin(), here.end());
+    });
+    tidy(out);
+  }
+
+ private:
+  using Buckets = std::unordered_map<std::uint64_t, std::vector<int>>;
+
+  // The cone of v lies in the cap around the mean of its corner normals that reaches the farthest corner.
+  void insert_cone(const GaussMap& m, int v) {
+    glm::dvec3 centre(0.0);
+    const int h0 = m.vertex_out[v];
+    for (int h = h0;;) {
+      centre += m.unit[m.face[h]];
+      if ((h = m.rotate(h)) == h0) break;
+    }
+    centre = glm::normalize(centre);
+    double reach = 0;
+    for (int h = h0;;) {
+      reach = std::max(reach, glm::distance(centre, m.unit[m.face[h]]));
+      if ((h = m.rotate(h)) == h0) break;
+    }
+    reach += 1e-9;  // rounding of the unit normals
+    if (reach > 4 * cell_) return big_cones_.push_back(v);
+    const auto lo = [&](double c) { return cell_index(c - reach, cell_); };
+    const auto hi = [&](double c) { return cell_index(c + reach, cell_); };
+    for (auto x = lo(centre.x); x <= hi(centre.x); ++x)
+      for (auto y = lo(centre.y); y <= hi(centre.y); ++y)
+        for (auto z = lo(centre.z); z <= hi(centre.z); ++z)
+          cones_[cell_key(glm::dvec3((x + 0.5) * cell_, (y + 0.5) * cell_, (z + 0.5) * cell_), cell_, 0, 0, 0)].push_back(v);
+  }
+
+  // Points along the great arc p -> q (unit vectors, less than a half circle apart), half a cell apart.
+  template <class Visit>
+  void for_samples(const glm::dvec3& p, const glm::dvec3& q, Visit&& visit) const {
+    const double angle = std::acos(std::clamp(glm::dot(p, q), -1.0, 1.0));
+    const int steps = std::max(1, static_cast<int>(std::ceil(angle / (0.5 * cell_))));
+    const glm::dvec3 side = glm::length(q - glm::dot(p, q) * p) > 0 ? glm::normalize(q - glm::dot(p, q) * p) : p;
+    for (int i = 0; i <= steps; ++i) {
+      const double a = angle * i / steps;
+      visit(std::cos(a) * p + std::sin(a) * side);
+    }
+  }
+
+  void around(const Buckets& b, const glm::dvec3& n, std::vector<int>& out) const {
+    out.clear();
+    for_neighbour_cells(n, cell_, [&](std::uint64_t key) {
+      if (auto it = b.find(key); it != b.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+    });
+  }
+
+  static void tidy(std::vector<int>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+
+  double cell_;
+  Buckets cones_, arcs_, points_;
+  std::vector<int> big_cones_;
+};
+
+/// Faces of one side: every face f of `m` (side `is_a`) with the features of `o` that support N_f, among
+/// the candidates `near` gives.
+template <class Candidates>
 void faces_of_side(Builder& out, const GaussMap& m, const Features& fm, const GaussMap& o, const Features& fo,
-                   bool is_a) {
+                   const Candidates& near, bool is_a) {
+  std::vector<int> found;
   for (int f = 0; f < m.num_faces(); ++f) {
     const IVec3& n = m.normal[f];
     const glm::dvec3& unit = m.unit[f];
     const Loop lf = face_loop(m, f);
     auto src = [&](int other) { return is_a ? std::array<int, 2>{f, other} : std::array<int, 2>{other, f}; };
-    for (int v = 0; v < o.num_vertices(); ++v)
+    near.vertices_near(unit, found);
+    for (int v : found)
       if (in_open_cone(o, fo, v, n))
         out.add_convex_sum(n, lf, point_loop(v), is_a, is_a ? FaceKind::kFV : FaceKind::kVF, src(v), unit);
-    for (int e = 0; e < o.num_halfedges() / 2; ++e)
+    near.edges_near(unit, found);
+    for (int e : found)
       if (on_open_arc(o, fo, e, n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], edge_loop(o, e), true, is_a, is_a ? FaceKind::kFE : FaceKind::kEF,
                          src(e), unit);
     if (!is_a) continue;  // F⊕F once, from A's side
-    for (int g = 0; g < o.num_faces(); ++g)
+    near.faces_near(unit, found);
+    for (int g : found)
       if (same_point(o.normal[g], n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], face_loop(o, g), fo.convex_face[g], true, FaceKind::kFF, src(g), unit);
   }
 }
 
-/// E⊕E faces of convex edges whose arcs cross. Brute force: O(E_A · E_B).
-void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const GaussMap& mb, const Features& fb) {
+/// E⊕E faces of convex edges whose arcs cross, among the candidates `near` gives.
+template <class Candidates>
+void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const GaussMap& mb, const Features& fb,
+                     const Candidates& near) {
+  std::vector<int> found;
   for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
     if (!fa.convex_edge[ea]) continue;
     const int ha = 2 * ea;
     const IVec3 &p = ma.normal[ma.face[ha]], &q = ma.normal[ma.across(ha)];
     const glm::dvec3 mid = ma.unit[ma.face[ha]] + ma.unit[ma.across(ha)];
-    for (int eb = 0; eb < mb.num_halfedges() / 2; ++eb) {
+    near.edges_along(ma.unit[ma.face[ha]], ma.unit[ma.across(ha)], found);
+    for (int eb : found) {
       if (!fb.convex_edge[eb]) continue;
       const int hb = 2 * eb;
       if (!proper_crossing(p, q, mb.normal[mb.face[hb]], mb.normal[mb.across(hb)])) continue;
@@ -271,6 +399,20 @@ void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const
       out.add_parallelogram(ma.from(ha), ma.to[ha], mb.from(hb), mb.to[hb], FaceKind::kEE, {ea, eb}, mid);
     }
   }
+}
+
+/// The grid's cell: the median chord of the convex edges' arcs of both maps, so that an arc spans a few
+/// cells and a query a few features; at least 1e-3 (chords below that are rare and only cost samples).
+double cell_size(const GaussMap& a, const Features& fa, const GaussMap& b, const Features& fb) {
+  std::vector<double> chords;
+  for (const auto* side : {&a, &b}) {
+    const Features& f = side == &a ? fa : fb;
+    for (int e = 0; e < side->num_halfedges() / 2; ++e)
+      if (f.convex_edge[e]) chords.push_back(glm::distance(side->unit[side->face[2 * e]], side->unit[side->across(2 * e)]));
+  }
+  if (chords.empty()) return 0.25;
+  std::nth_element(chords.begin(), chords.begin() + chords.size() / 2, chords.end());
+  return std::clamp(chords[chords.size() / 2], 1e-3, 0.5);
 }
 
 /// B's normals within kParallelAngle of one of A's take A's exactly, so that faces meant to be parallel
@@ -284,20 +426,50 @@ void weld_to(const GaussMap& a, GaussMap& b) {
 }  // namespace
 }  // namespace detail
 
-Pip interpolate_general(const Polyhedron& a, const Polyhedron& b) {
+namespace {
+
+template <class Index>
+Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
   using namespace detail;
   const GaussMap ma = build_gauss_map(a);
   GaussMap mb = build_gauss_map(b);
   weld_to(ma, mb);
   const Features fa = classify(ma), fb = classify(mb);
   Builder out(a, b);
-  faces_of_side(out, ma, fa, mb, fb, true);
-  faces_of_side(out, mb, fb, ma, fa, false);
-  edge_edge_faces(out, ma, fa, mb, fb);
+  if constexpr (std::is_same_v<Index, SphereIndex>) {
+    const double cell = cell_size(ma, fa, mb, fb);
+    const SphereIndex in_a(ma, fa, cell), in_b(mb, fb, cell);
+    faces_of_side(out, ma, fa, mb, fb, in_b, true);
+    faces_of_side(out, mb, fb, ma, fa, in_a, false);
+    edge_edge_faces(out, ma, fa, mb, fb, in_b);
+  } else {
+    faces_of_side(out, ma, fa, mb, fb, AllCandidates(mb), true);
+    faces_of_side(out, mb, fb, ma, fa, AllCandidates(ma), false);
+    edge_edge_faces(out, ma, fa, mb, fb, AllCandidates(mb));
+  }
+  (void)indexed;
   Pip pip = out.take();
   pip.exact = false;
   pip.method = Method::kGeneral;
   return pip;
+}
+
+}  // namespace
+
+Pip interpolate_general(const Polyhedron& a, const Polyhedron& b) {
+  // Below a few million candidate pairs, testing them all is faster than building the index (torus 24×12
+  // ⊕ torus: 6 ms against 16 ms); above, the index wins (10,000 ⊕ 250 faces: 97 ms against 210 ms).
+  const double pairs = double(a.num_faces()) * (b.num_vertices() + b.num_edges() + b.num_faces()) +
+                       double(b.num_faces()) * (a.num_vertices() + a.num_edges()) + double(a.num_edges()) * b.num_edges();
+  return pairs < kIndexAbovePairs ? interpolate_general_brute_force(a, b) : interpolate_general_indexed(a, b);
+}
+
+Pip interpolate_general_indexed(const Polyhedron& a, const Polyhedron& b) {
+  return general_with<detail::SphereIndex>(a, b, true);
+}
+
+Pip interpolate_general_brute_force(const Polyhedron& a, const Polyhedron& b) {
+  return general_with<detail::AllCandidates>(a, b, false);
 }
 
 }  // namespace pip

@@ -504,3 +504,17 @@ def test_non_manifold_mesh_raises_geometry_error():
     f = [[remap.get(i, i) for i in face] for face in f]
     with pytest.raises(pipcore.GeometryError):
         pipcore.interpolate(pipcore.Polyhedron(v, f), pipcore.Polyhedron(*S.cube()), method="general")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_index_finds_what_brute_force_finds(name):
+    """The Gauss-sphere index is an optimisation only: the same faces, in the same order, as testing every
+    candidate pair."""
+    a, b = polyhedra(name)
+    fast, brute = pipcore.interpolate_indexed(a, b), pipcore.interpolate_brute_force(a, b)
+    # interpolate() itself is one of the two (by size), so it agrees as well.
+    np.testing.assert_array_equal(general(name).face_indices, brute.face_indices)
+    assert fast.num_faces == brute.num_faces
+    np.testing.assert_array_equal(fast.face_indices, brute.face_indices)
+    np.testing.assert_array_equal(fast.sources, brute.sources)
+    np.testing.assert_array_equal(fast.face_kinds, brute.face_kinds)

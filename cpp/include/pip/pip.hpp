@@ -56,9 +56,24 @@ Pip interpolate_convex(const Polyhedron& a, const Polyhedron& b);
 /// The locally supporting tentative faces of PIP(A, B) for any closed oriented 2-manifolds A and B (paper
 /// section 4.1, in any position): for every t in [0, 1] the faces lie in C(t) and cover its boundary; the
 /// extra faces lie inside, so a depth buffer draws the right picture. exact is false. See general_pip.cpp.
-/// Complexity: O(F_A·(V_B + E_B + F_B)·d + F_B·(V_A + E_A)·d + E_A·E_B): every candidate pair is tested
-/// (no Gauss-sphere index yet), d the largest vertex degree.
+/// Large inputs (kIndexAbovePairs candidate pairs or more) find their candidates on a grid over the sphere of
+/// directions (interpolate_general_indexed), small ones test them all (interpolate_general_brute_force):
+/// both give the same faces in the same order.
 Pip interpolate_general(const Polyhedron& a, const Polyhedron& b);
+
+/// Candidate pairs from which interpolate_general uses the index: testing every pair is faster below.
+inline constexpr double kIndexAbovePairs = 4e6;
+
+/// Candidates are found on a grid over the sphere of directions (SphereIndex in general_pip.cpp): each
+/// face normal is tested against the features whose locally supporting sets pass near it, each arc
+/// against the arcs near it. Complexity: O((V + E + F)·s + K·d) expected for K candidates found, with s
+/// the samples per arc (a few) and d the largest vertex degree, plus the cones larger than four cells
+/// (few: the grid's cell is the median arc length) tested against every face normal of the other side.
+Pip interpolate_general_indexed(const Polyhedron& a, const Polyhedron& b);
+
+/// The same faces, in the same order, by testing every candidate pair: O(F_A·(V_B + E_B + F_B)·d +
+/// F_B·(V_A + E_A)·d + E_A·E_B). The test oracle of the index.
+Pip interpolate_general_brute_force(const Polyhedron& a, const Polyhedron& b);
 
 /// Picks the algorithm: kAuto is kConvex when both are convex, else kGeneral.
 Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method = Method::kAuto);
