@@ -22,9 +22,10 @@ What it does:
    counter-clockwise polygons are reversed.
 3. Runs `openscad -o out.stl openscad_torus_cube.scad` and stores the result.
 
-Storage decision: the STL itself, not masks. OpenSCAD writes an ASCII STL (about 1.7 MB here); it is converted
-to a binary STL (84 + 50 bytes per triangle) and gzip-compressed: blender_tests/data/openscad_torus_cube.stl.gz,
-well under the 1 MB budget. Storing the mesh keeps the test independent of render settings (any view,
+Storage decision: the STL itself, not masks. OpenSCAD 2021.01 writes an ASCII STL (3,012 triangles here, 38 s
+on a shared 2-core EPYC); it is converted to a binary STL (84 + 50 bytes per triangle, 150 kB; float32, which
+holds OpenSCAD's 6 printed digits exactly enough) and gzip-compressed: blender_tests/data/openscad_torus_cube.stl.gz,
+55 kB, well under the 1 MB budget. Storing the mesh keeps the test independent of render settings (any view,
 resolution or camera can be compared later) at the cost of a few hundred kB; masks would be smaller but frozen
 to one camera. The parameters used are written next to it, in openscad_torus_cube.json, which the test reads to
 build the same scene, so test and reference cannot drift apart.

@@ -259,7 +259,8 @@ class AllCandidates {
 /// around its bounding cap (cones much larger than a cell go on a short list tested always), an edge's arc
 /// into the cells of points sampled along it every half cell, a face's point into its cell. A direction on
 /// an arc is within a quarter cell of a sample, and two crossing arcs have samples within half a cell of
-/// each other, so the 27 cells around a query hold every feature the exact test could accept. Candidates
+/// each other, so the (at most 8) cells within half a cell of a query hold every feature the exact test
+/// could accept. Candidates
 /// come out sorted, so the faces are made in the same order as by AllCandidates.
 class SphereIndex {
  public:
@@ -337,7 +338,7 @@ class SphereIndex {
 
   void around(const Buckets& b, const glm::dvec3& n, std::vector<int>& out) const {
     out.clear();
-    for_neighbour_cells(n, cell_, [&](std::uint64_t key) {
+    for_box_cells(n, 0.5 * cell_ + 1e-9, cell_, [&](std::uint64_t key) {
       if (auto it = b.find(key); it != b.end()) out.insert(out.end(), it->second.begin(), it->second.end());
     });
   }
@@ -401,15 +402,12 @@ void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const
   }
 }
 
-/// The grid's cell: the median chord of the convex edges' arcs of both maps, so that an arc spans a few
-/// cells and a query a few features; at least 1e-3 (chords below that are rare and only cost samples).
-double cell_size(const GaussMap& a, const Features& fa, const GaussMap& b, const Features& fb) {
+/// An index's cell: the median chord of its own convex edges' arcs, so that its arcs span a few cells
+/// and its cones a few more; at least 1e-3 (shorter chords are rare and only cost samples).
+double cell_size(const GaussMap& m, const Features& f) {
   std::vector<double> chords;
-  for (const auto* side : {&a, &b}) {
-    const Features& f = side == &a ? fa : fb;
-    for (int e = 0; e < side->num_halfedges() / 2; ++e)
-      if (f.convex_edge[e]) chords.push_back(glm::distance(side->unit[side->face[2 * e]], side->unit[side->across(2 * e)]));
-  }
+  for (int e = 0; e < m.num_halfedges() / 2; ++e)
+    if (f.convex_edge[e]) chords.push_back(glm::distance(m.unit[m.face[2 * e]], m.unit[m.across(2 * e)]));
   if (chords.empty()) return 0.25;
   std::nth_element(chords.begin(), chords.begin() + chords.size() / 2, chords.end());
   return std::clamp(chords[chords.size() / 2], 1e-3, 0.5);
@@ -437,8 +435,7 @@ Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
   const Features fa = classify(ma), fb = classify(mb);
   Builder out(a, b);
   if constexpr (std::is_same_v<Index, SphereIndex>) {
-    const double cell = cell_size(ma, fa, mb, fb);
-    const SphereIndex in_a(ma, fa, cell), in_b(mb, fb, cell);
+    const SphereIndex in_a(ma, fa, cell_size(ma, fa)), in_b(mb, fb, cell_size(mb, fb));
     faces_of_side(out, ma, fa, mb, fb, in_b, true);
     faces_of_side(out, mb, fb, ma, fa, in_a, false);
     edge_edge_faces(out, ma, fa, mb, fb, in_b);

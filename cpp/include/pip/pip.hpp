@@ -68,7 +68,7 @@ inline constexpr double kIndexAbovePairs = 4e6;
 /// face normal is tested against the features whose locally supporting sets pass near it, each arc
 /// against the arcs near it. Complexity: O((V + E + F)·s + K·d) expected for K candidates found, with s
 /// the samples per arc (a few) and d the largest vertex degree, plus the cones larger than four cells
-/// (few: the grid's cell is the median arc length) tested against every face normal of the other side.
+/// (few: each side's cell is its median arc length) tested against every face normal of the other side.
 Pip interpolate_general_indexed(const Polyhedron& a, const Polyhedron& b);
 
 /// The same faces, in the same order, by testing every candidate pair: O(F_A·(V_B + E_B + F_B)·d +
