@@ -85,6 +85,23 @@ inline test::Shape decode_shape(Bytes& in) {
   std::abort();
 }
 
+/// The support function of C(1/2) in a few directions, from the PIP's vertices, is the mean of A's and B's:
+/// for an exact boundary and for a covering superset alike (its faces lie in C and cover its boundary).
+inline void check_support(const Pip& p, const Polyhedron& a, const Polyhedron& b, const char* what) {
+  double scale = 1;  // sums of coordinates this large are exact up to a few roundings of their ulp
+  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  const glm::dvec3 dirs[4] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}, {-1, -1, 0.25}};
+  const auto x = positions(p, 0.5);
+  for (const auto& d : dirs) {
+    double hc = -1e300, ha = -1e300, hb = -1e300;
+    for (const auto& q : x) hc = std::max(hc, glm::dot(q, d));
+    for (int v = 0; v < a.num_vertices(); ++v) ha = std::max(ha, glm::dot(a.vertex(v), d));
+    for (int v = 0; v < b.num_vertices(); ++v) hb = std::max(hb, glm::dot(b.vertex(v), d));
+    if (!x.empty() && std::abs(hc - 0.5 * (ha + hb)) > 1e-9 * scale) violated(what);
+  }
+}
+
 /// Closed, Euler characteristic 2, each pair once, and support functions that add up.
 inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   std::set<std::pair<int, int>> directed;
@@ -100,18 +117,7 @@ inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   if (static_cast<long>(p.v0.size()) - static_cast<long>(directed.size() / 2) + static_cast<long>(p.face_sizes.size()) != 2)
     violated("Euler characteristic is not 2");
   if (std::set<std::array<int, 2>>(p.sources.begin(), p.sources.end()).size() != p.sources.size()) violated("duplicate pair");
-  double scale = 1;
-  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  const glm::dvec3 dirs[4] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}, {-1, -1, 0.25}};
-  const auto x = positions(p, 0.5);
-  for (const auto& d : dirs) {
-    double hc = -1e300, ha = -1e300, hb = -1e300;
-    for (const auto& q : x) hc = std::max(hc, glm::dot(q, d));
-    for (int v = 0; v < a.num_vertices(); ++v) ha = std::max(ha, glm::dot(a.vertex(v), d));
-    for (int v = 0; v < b.num_vertices(); ++v) hb = std::max(hb, glm::dot(b.vertex(v), d));
-    if (std::abs(hc - 0.5 * (ha + hb)) > 1e-9 * scale) violated("support functions do not add");
-  }
+  check_support(p, a, b, "support functions do not add");
 }
 
 /// The general method's faces: polygons of at least 3 distinct pairs, finite unit normals, and the support
@@ -124,18 +130,7 @@ inline void check_general(const Pip& p, const Polyhedron& a, const Polyhedron& b
     at += p.face_sizes[f];
   }
   if (at != p.face_indices.size()) violated("general: face arrays disagree");
-  double scale = 1;
-  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  const glm::dvec3 dirs[3] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}};
-  const auto x = positions(p, 0.5);
-  for (const auto& d : dirs) {
-    double hc = -1e300, ha = -1e300, hb = -1e300;
-    for (const auto& q : x) hc = std::max(hc, glm::dot(q, d));
-    for (int v = 0; v < a.num_vertices(); ++v) ha = std::max(ha, glm::dot(a.vertex(v), d));
-    for (int v = 0; v < b.num_vertices(); ++v) hb = std::max(hb, glm::dot(b.vertex(v), d));
-    if (!x.empty() && std::abs(hc - 0.5 * (ha + hb)) > 1e-9 * scale) violated("general: support functions do not add");
-  }
+  check_support(p, a, b, "general: support functions do not add");
 }
 
 /// Decodes two shapes, builds them and their PIP (and a 3-way combination), and checks the result.

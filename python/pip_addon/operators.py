@@ -286,50 +286,45 @@ def invoke_extended(operator, context, event):
     return confirm_if_large(operator, context, event, guess)
 
 
-class PIP_OT_bezier(bpy.types.Operator):
+class _ExtendedPipOperator:
+    """What the Bézier PIP and PIP Patch operators share; `kind` says which one a subclass makes."""
+    bl_options = {'REGISTER', 'UNDO'}
+    kind = ""
+
+    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
+                                    description="Face count estimated by invoke (for the confirmation)")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_selection_problem(context, cls.kind))
+
+    def invoke(self, context, event):
+        return invoke_extended(self, context, event)
+
+    def execute(self, context):
+        return create_extended(self, context, self.kind)
+
+
+class PIP_OT_bezier(_ExtendedPipOperator, bpy.types.Operator):
     """Create a Bézier PIP of the selected meshes: controls ordered by name, the active one last; \
 reorder them in the PIP panel. Key values are driven by the object's property t"""
     bl_idname = "pip.bezier"
     bl_label = "Bézier PIP"
-    bl_options = {'REGISTER', 'UNDO'}
+    kind = "BEZIER"
 
     easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame",
                                    items=properties.EASINGS, default="LINEAR")
-    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
-                                    description="Face count estimated by invoke (for the confirmation)")
-
-    @classmethod
-    def poll(cls, context):
-        return polled(cls, extended_selection_problem(context, "BEZIER"))
-
-    def invoke(self, context, event):
-        return invoke_extended(self, context, event)
-
-    def execute(self, context):
-        return create_extended(self, context, "BEZIER")
 
 
-class PIP_OT_patch(bpy.types.Operator):
+class PIP_OT_patch(_ExtendedPipOperator, bpy.types.Operator):
     """Create a PIP patch of four selected meshes: S(0,0), S(0,1), S(1,0) by name, the active one S(1,1); \
 rearrange them in the PIP panel. Key values are driven by the object's properties u and v"""
     bl_idname = "pip.patch"
     bl_label = "PIP Patch"
-    bl_options = {'REGISTER', 'UNDO'}
+    kind = "PATCH"
 
     easing: bpy.props.EnumProperty(name="Easing", description="How u and v follow the frame",
                                    items=properties.EASINGS, default="LINEAR")
-    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
-                                    description="Face count estimated by invoke (for the confirmation)")
-
-    @classmethod
-    def poll(cls, context):
-        return polled(cls, extended_selection_problem(context, "PATCH"))
-
-    def invoke(self, context, event):
-        return invoke_extended(self, context, event)
-
-    def execute(self, context):
-        return create_extended(self, context, "PATCH")
 
 
 class PIP_OT_bake_weights(bpy.types.Operator):
