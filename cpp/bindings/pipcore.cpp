@@ -386,6 +386,7 @@ The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive 
   }, py::arg("a"), py::arg("b"), py::arg("method") = "auto", R"doc(
 PIP(A, B) of two Polyhedron objects. method: "auto" (convex when both are convex), "convex", or "general".
 
-Raises GeometryError if method="convex" and an input is not convex, NotImplementedError for the general
-(non-convex) method until it exists. Releases the GIL while building.)doc");
+"convex" is exact (pip.exact True) and raises GeometryError if an input is not convex; "general" (and "auto"
+on non-convex input) gives the locally supporting tentative faces: they lie in C(t) and cover its boundary
+for every t (pip.exact False). Releases the GIL while building.)doc");
 }

@@ -94,8 +94,9 @@ class PIP:
 def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
     """PIP(A, B). method: "auto" (convex when both are convex), "convex", or "general".
 
-    Raises GeometryError if method="convex" and an input is not convex, NotImplementedError for the
-    general (non-convex) method until it exists. Releases the GIL while building.
+    "convex" is exact (pip.exact True) and raises GeometryError if an input is not convex; "general" (and
+    "auto" on non-convex input) gives the locally supporting tentative faces: they lie in C(t) and cover
+    its boundary for every t (pip.exact False). Releases the GIL while building.
     """
 
 def interpolate_indexed(a: Polyhedron, b: Polyhedron) -> PIP:
