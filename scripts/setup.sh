@@ -13,7 +13,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 # What the build, the tests and the add-on need (python3-matplotlib for the benchmark plots, chromium for the
-# glTF viewer's browser test). The last four let Blender render with Eevee in background mode
+# glTF viewer's browser test, openscad for the general-method benchmark). The last four let Blender render with Eevee in background mode
 # (-b) with no display: Blender falls back to surfaceless EGL on Mesa's software rasteriser.
 PACKAGES=(
   build-essential cmake pkg-config
@@ -21,7 +21,7 @@ PACKAGES=(
   python3-numpy python3-scipy python3-pytest
   blender
   libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri
-  python3-matplotlib chromium
+  python3-matplotlib chromium openscad
 )
 
 sanitize=${PIP_SANITIZE_BUILD:-0}

@@ -15,8 +15,10 @@ Polyhedron construction excluded and shown apart), its output face count; one ru
 pipcore.interpolate_brute_force (the test oracle; in a child process, stopped after --timeout seconds); one run
 of `openscad -o out.stl` on a .scad file with minkowski() { scale(0.5) polyhedron(A); scale(0.5) polyhedron(B); }
 (C(0.5); the wall time of the whole process, stopped after --timeout seconds), the number of facets OpenSCAD
-reports for the result (coplanar triangles merged: the true boundary of C(0.5), up to its own merging), and the
-ratio OpenSCAD / ours. OpenSCAD computes one sum at one t; our PIP is valid for every t.
+reports for the result, and the ratio OpenSCAD / ours. The facet count is not the true face count of ∂C(0.5):
+OpenSCAD's exact arithmetic finds the float32 quads of a Blender torus not quite planar ("PolySet has nonplanar
+faces") and triangulates them, and the triangles of one near-planar quad never merge again, so most of its facets
+are triangles (3,012 STL triangles for 2,437 facets on case 1). OpenSCAD computes one sum at one t; our PIP is valid for every t.
 
 Run:  /usr/bin/python3 cpp/bench/bench_general.py [--repeat 5] [--timeout 180] [--skip-openscad]
 pipcore is found like the tests find it: $PIPCORE_PATH, else <repo>/build/cpp. Needs the Debian package openscad.

@@ -90,20 +90,47 @@ Features classify(const GaussMap& m) {
   return f;
 }
 
-/// n lies in the open locally supporting cone of vertex v. Only a locally convex vertex has one (a reflex
-/// edge or a reflex corner at v puts more than a half-space of solid around some direction), and then it
-/// is the convex spherical polygon of the normals of the faces around v: n must lie strictly left of each
-/// arc between consecutive normals. Deciding with the same normals as the arcs keeps the vertex and edge
-/// tests consistent where rounding left faces a hair off planar.
+/// n lies in the locally supporting cone of vertex v. For a locally convex vertex that is the convex
+/// spherical polygon of the normals of its faces, and n must lie strictly inside it: decided with the same
+/// normals as the edges' arcs, so that vertex and edge tests agree where rounding left faces a hair off
+/// planar. A vertex with a reflex edge can still support an open set of directions (the top ring of a
+/// torus supports up, tilted outward); there no edge may leave v above the plane with normal n (edges in
+/// the plane are allowed: the ring's own edges are horizontal) and the star must wind counter-clockwise
+/// about n seen from outside, so that the solid is below (a pit's star winds the other way). The winding
+/// is an integer, so double angles decide it safely; an edge along n projects to nothing and is left out.
 bool in_open_cone(const GaussMap& m, const Features& f, int v, const IVec3& n) {
-  if (!f.convex_vertex[v]) return false;
+  if (!f.convex_corner[v]) return false;
   const int h0 = m.vertex_out[v];
-  for (int h = h0;;) {
-    const int g = m.rotate(h);
-    const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
-    if (!same_point(a, b) && orient(a, b, n) <= 0) return false;  // a flat edge is no side of the cone
-    if ((h = g) == h0) return true;
+  if (f.convex_vertex[v]) {
+    for (int h = h0;;) {
+      const int g = m.rotate(h);
+      const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
+      if (!same_point(a, b) && orient(a, b, n) <= 0) return false;  // a flat edge is no side of the cone
+      if ((h = g) == h0) return true;
+    }
   }
+  bool below = false;
+  for (int h = h0;;) {
+    const int s = sign_dot(n, m.dir[h]);
+    if (s > 0) return false;
+    below = below || s < 0;
+    if ((h = m.rotate(h)) == h0) break;
+  }
+  if (!below) return false;  // the whole star in the plane: its faces cover it
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(double(n.x), double(n.y), double(n.z)));
+  std::vector<glm::dvec3> flat;
+  for (int h = h0;;) {
+    const glm::dvec3 d(double(m.dir[h].x), double(m.dir[h].y), double(m.dir[h].z));
+    const glm::dvec3 q = d - glm::dot(d, axis) * axis;
+    if (glm::length(q) > 1e-12 * glm::length(d)) flat.push_back(q);
+    if ((h = m.rotate(h)) == h0) break;
+  }
+  double turn = 0;
+  for (size_t i = 0; i < flat.size(); ++i) {
+    const glm::dvec3 &a = flat[i], &b = flat[(i + 1) % flat.size()];
+    turn += std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
+  }
+  return turn > M_PI;  // +2π: the solid is inside the cone
 }
 
 /// n lies inside the open arc of convex edge e.
@@ -255,8 +282,9 @@ class AllCandidates {
 };
 
 /// The locally supporting sets of one polyhedron's features hashed on a grid over the unit sphere, so
-/// that a query only tests the features near a direction. A vertex cone goes into every cell of the box
-/// around its bounding cap (cones much larger than a cell go on a short list tested always), an edge's arc
+/// that a query only tests the features near a direction. A convex vertex's cone goes into every cell of
+/// the box around its bounding cap (cones much larger than a cell, and the cones of vertices with a reflex
+/// edge, go on a list tested always), an edge's arc
 /// into the cells of points sampled along it every half cell, a face's point into its cell. A direction on
 /// an arc is within a quarter cell of a sample, and two crossing arcs have samples within half a cell of
 /// each other, so the (at most 8) cells within half a cell of a query hold every feature the exact test
@@ -267,6 +295,7 @@ class SphereIndex {
   SphereIndex(const GaussMap& m, const Features& f, double cell) : cell_(cell) {
     for (int v = 0; v < m.num_vertices(); ++v)
       if (f.convex_vertex[v]) insert_cone(m, v);
+      else if (f.convex_corner[v]) big_cones_.push_back(v);  // no cap bounds its cone cheaply: always tested
     for (int e = 0; e < m.num_halfedges() / 2; ++e)
       if (f.convex_edge[e]) for_samples(m.unit[m.face[2 * e]], m.unit[m.across(2 * e)], [&](const glm::dvec3& x) {
           auto& bucket = arcs_[cell_key(x, cell_, 0, 0, 0)];
