@@ -26,6 +26,9 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import load_pixels, save_image  # noqa: E402  (the examples' shared image helpers)
+
 NAME = "fig11_patch"
 VALUES = (0.0, 0.5, 1.0)
 #: (u, v) of every cell in the order the animation visits them (a serpentine, so neighbours are adjacent).
@@ -143,16 +146,6 @@ def render_cells(scene, patch, folder):
     return paths
 
 
-def load_pixels(path):
-    """The PNG at path as a (height, width, 4) float array (Blender's bottom-up row order)."""
-    image = bpy.data.images.load(str(path))
-    pixels = np.empty(len(image.pixels), dtype=np.float32)
-    image.pixels.foreach_get(pixels)
-    shape = (image.size[1], image.size[0], 4)
-    bpy.data.images.remove(image)
-    return pixels.reshape(shape)
-
-
 def save_grid(paths, target):
     """Lay the cells out as rows u = 0, 0.5, 1 (top to bottom), columns v = 0, 0.5, 1, with thin lines."""
     size = 3 * CELL + 4 * BORDER
@@ -164,11 +157,7 @@ def save_grid(paths, target):
             left = BORDER + column * (CELL + BORDER)
             bottom = size - top - CELL  # pixel rows are stored bottom-up
             grid[bottom:bottom + CELL, left:left + CELL] = load_pixels(paths[(u, v)])
-    image = bpy.data.images.new(NAME, width=size, height=size, alpha=True)
-    image.pixels.foreach_set(grid.ravel())
-    image.filepath_raw, image.file_format = str(target), 'PNG'
-    image.save()
-    bpy.data.images.remove(image)
+    save_image(grid, target)
 
 
 def main(out_dir):

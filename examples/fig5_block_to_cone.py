@@ -19,6 +19,9 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import load_pixels, save_image  # noqa: E402  (the examples' shared image helpers)
+
 NAME = "fig5_block_to_cone"
 T_VALUES = (0.0, 0.25, 0.5, 0.75, 1.0)
 FRAME_START, FRAME_END = 1, 121  # so that t = (frame - 1) / 120 and every T_VALUES entry is a whole frame
@@ -117,24 +120,9 @@ def render_frames(scene, folder):
     return paths
 
 
-def load_pixels(path):
-    """The PNG at path as a (height, width, 4) float array (Blender's bottom-up row order)."""
-    image = bpy.data.images.load(str(path))
-    pixels = np.empty(len(image.pixels), dtype=np.float32)
-    image.pixels.foreach_get(pixels)
-    shape = (image.size[1], image.size[0], 4)
-    bpy.data.images.remove(image)
-    return pixels.reshape(shape)
-
-
 def save_strip(paths, target):
     """Put the images side by side, left to right, and save them as one PNG at target."""
-    strip = np.concatenate([load_pixels(path) for path in paths], axis=1)
-    image = bpy.data.images.new(NAME, width=strip.shape[1], height=strip.shape[0], alpha=True)
-    image.pixels.foreach_set(strip.ravel())
-    image.filepath_raw, image.file_format = str(target), 'PNG'
-    image.save()
-    bpy.data.images.remove(image)
+    save_image(np.concatenate([load_pixels(path) for path in paths], axis=1), target)
 
 
 def main(out_dir):
