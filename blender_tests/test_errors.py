@@ -78,6 +78,8 @@ def test_open_mesh_is_reported_and_cancelled(open_operand):
     result, reports = execute_directly()
     assert result == {'CANCELLED'}
     assert [kinds for kinds, _ in reports] == [{'ERROR'}]
+    # The report says how many boundary edges and how to close them in Blender.
+    assert "boundary edges" in reports[0][1] and "Fill Holes" in reports[0][1]
     assert_nothing_changed(a, b)
 
 

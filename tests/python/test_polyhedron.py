@@ -346,3 +346,24 @@ def test_from_arrays_matches_nested_faces():
     assert b.volume == pytest.approx(8.0, rel=1e-12)
     with pytest.raises(pipcore.GeometryError, match="range"):
         pipcore.Polyhedron.from_arrays(vertices, sizes, indices + 100)
+
+
+def test_add_on_error_hints_name_a_blender_fix():
+    """The add-on's core turns each kind of GeometryError into a message with a fix (no bpy needed)."""
+    import pathlib
+    import sys
+    root = pathlib.Path(__file__).resolve().parents[2] / "python"
+    sys.path.insert(0, str(root))
+    try:
+        from pip_addon.core.interpolate import invalid_operand
+    finally:
+        sys.path.remove(str(root))
+    cases = {"the polyhedron is not closed: 4 boundary edges": "Fill Holes",
+             "the faces are inconsistently oriented: 2 edges": "Recalculate Outside",
+             "the polyhedron is not 2-manifold: 1 edge shared by more than two faces": "Merge by Distance",
+             "the polyhedron has zero volume (0)": "Solidify"}
+    for message, fix in cases.items():
+        exc = invalid_operand("A", pipcore.GeometryError(message))
+        assert isinstance(exc, pipcore.GeometryError)
+        assert str(exc).startswith("A is not a valid polyhedron: " + message) and fix in str(exc)
+    assert "To fix" not in str(invalid_operand("B", ValueError("something else")))

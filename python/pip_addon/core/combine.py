@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import solids
-from .interpolate import MeshArrays, build_polyhedron, native, source_polygons
+from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, source_polygons
 
 #: The kinds of extended PIP, as stored in PIP_PG_settings.kind (the plain PIP is "PIP").
 KINDS = ("BEZIER", "PATCH")
@@ -166,7 +166,7 @@ def _operand(mesh, label):
     try:
         poly = build_polyhedron(planar)
     except ValueError as exc:
-        raise type(exc)(f"{label} is not a valid polyhedron: {exc}") from exc
+        raise invalid_operand(label, exc) from exc
     if not poly.is_convex:
         raise NotImplementedError(f"{label} is not convex: Bézier PIPs and patches of non-convex shapes are "
                                   f"not supported yet")

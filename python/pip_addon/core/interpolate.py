@@ -110,9 +110,29 @@ def edge_faces(poly):
     return np.repeat(np.arange(len(sizes)), sizes)[found].astype(np.int32)
 
 
+#: What to do in Blender about each kind of invalid mesh, keyed by a phrase of pipcore's message.
+FIX_HINTS = (
+    ("not closed", "in Edit Mode, Select > Select All by Trait > Non Manifold shows the holes; "
+                   "Mesh > Clean Up > Fill Holes closes them"),
+    ("2-manifold", "Mesh > Clean Up > Merge by Distance joins duplicate vertices; parts that touch along an "
+                   "edge or at a vertex must be separated (P > By Loose Parts) or joined by a face"),
+    ("inconsistently oriented", "Mesh > Normals > Recalculate Outside"),
+    ("inside-out", "Mesh > Normals > Recalculate Outside (or Flip)"),
+    ("zero volume", "a PIP needs a solid: give the mesh thickness (Solidify modifier, applied)"),
+)
+
+
+def invalid_operand(where, exc):
+    """The exception for an invalid operand: pipcore's message, prefixed with which operand, and a hint on
+    how to fix the mesh in Blender when there is one."""
+    message = f"{where} is not a valid polyhedron: {exc}"
+    hint = next((h for phrase, h in FIX_HINTS if phrase in str(exc)), None)
+    return type(exc)(f"{message}. To fix: {hint}" if hint else message)
+
+
 def _operand(mesh, label):
     """build_polyhedron(mesh), its error messages prefixed with which operand (label "A" or "B") failed."""
     try:
         return build_polyhedron(mesh)
     except ValueError as exc:
-        raise type(exc)(f"{label} is not a valid polyhedron: {exc}") from exc
+        raise invalid_operand(label, exc) from exc

@@ -11,7 +11,7 @@ from scipy.optimize import linear_sum_assignment
 
 from . import alignment, solids
 from .estimate import estimated_faces
-from .interpolate import PipMesh, build_polyhedron, native, pip_of_polyhedra
+from .interpolate import PipMesh, build_polyhedron, invalid_operand, native, pip_of_polyhedra
 
 
 @dataclass
@@ -99,7 +99,7 @@ def _checked(part, label, index, count):
         return build_polyhedron(part)
     except ValueError as exc:
         where = f"{label} (part {index + 1} of {count})" if count > 1 else label
-        raise type(exc)(f"{where} is not a valid polyhedron: {exc}") from exc
+        raise invalid_operand(where, exc) from exc
 
 
 def _centroid_shift(ops):
