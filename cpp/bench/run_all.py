@@ -3,7 +3,8 @@
 
     /usr/bin/python3 cpp/bench/run_all.py [--quick] [--out docs]
 
-1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in).
+1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in);
+   bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski().
 2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
    same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex.
 3. matplotlib plots (Debian python3-matplotlib): perf_construction.png and perf_playback.png.
@@ -139,7 +140,7 @@ def plot_playback(playback, target):
     plt.close(figure)
 
 
-def report(machine_lines, qhull_markdown, playback, memory, quick):
+def report(machine_lines, qhull_markdown, general_markdown, playback, memory, quick):
     """The text of docs/performance.md."""
     return f"""# Performance
 
@@ -159,6 +160,15 @@ get the same convex shape at one t (and only its triangles, without the pairs th
 {qhull_section(qhull_markdown)}
 
 ![Construction time against output size](img/perf_construction.png)
+
+## Building a general (non-convex) PIP: pipcore against its exhaustive enumeration and OpenSCAD
+
+From `cpp/bench/bench_general.py`: the general method (candidates from its index on the sphere of
+directions, or all of them for small inputs), the same faces by testing every candidate pair
+(`pipcore.interpolate_brute_force`, the test oracle), and OpenSCAD's `minkowski()` of the same two meshes (one
+sum, at one t; stopped after the time-out).
+
+{general_markdown}
 
 ## Playing a PIP in Blender
 
@@ -202,6 +212,8 @@ def main():
         ["--ks", "3,4,5,6,7", "--frames", "60", "--rebuild-frames", "10"]
     memory_k = "5" if args.quick else "7"
     qhull_markdown = run([sys.executable, HERE / "bench_convex_vs_qhull.py", *qhull_args], "Qhull benchmark")
+    general_args = ["--skip-openscad", "--repeat", "1"] if args.quick else ["--repeat", "3", "--timeout", "120"]
+    general_markdown = run([sys.executable, HERE / "bench_general.py", *general_args], "general benchmark")
     with tempfile.TemporaryDirectory() as folder:
         playback_json, memory_json = Path(folder) / "playback.json", Path(folder) / "memory.json"
         script = HERE / "bench_blender_playback.py"
@@ -210,7 +222,8 @@ def main():
         playback, memory = json.loads(playback_json.read_text()), json.loads(memory_json.read_text())
     plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
     plot_playback(playback, out / "img" / "perf_playback.png")
-    (out / "performance.md").write_text(report(machine(), qhull_markdown, playback, memory, args.quick))
+    (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, playback, memory,
+                                               args.quick))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 
