@@ -8,34 +8,23 @@ follows t through a driver made of one variable, so it plays without Python and 
 OUT_DIR/fig5_block_to_cone.png, five Eevee renders at t = 0, 0.25, 0.5, 0.75, 1 side by side.
 Default OUT_DIR: ./out/.
 """
-import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import addon_utils
 import bpy
 import numpy as np
 from mathutils import Vector
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import load_pixels, save_image  # noqa: E402  (the examples' shared image helpers)
+from common import add_morph_material, enable_addon, load_pixels, save_image  # noqa: E402  (shared helpers)
 
 NAME = "fig5_block_to_cone"
 T_VALUES = (0.0, 0.25, 0.5, 0.75, 1.0)
 FRAME_START, FRAME_END = 1, 121  # so that t = (frame - 1) / 120 and every T_VALUES entry is a whole frame
 BROWN, BLUE = (0.30, 0.12, 0.04, 1.0), (0.04, 0.16, 0.65, 1.0)  # linear RGBA
 WIDTH, HEIGHT, SAMPLES = 320, 240, 16
-
-
-def enable_addon():
-    """Enable pip_addon (from PIP_ADDON_PATH when set) and fail with its message if pipcore is missing."""
-    if os.environ.get("PIP_ADDON_PATH"):
-        sys.path.insert(0, os.environ["PIP_ADDON_PATH"])
-    module = addon_utils.enable("pip_addon", default_set=True)
-    if module is None or module.NATIVE_ERROR:
-        sys.exit(module.NATIVE_ERROR if module else "pip_addon is not installed (see blender_tests/run.py)")
 
 
 def build_operands():
@@ -59,27 +48,6 @@ def create_pip(block, cone):
     if bpy.ops.pip.interpolate() != {'FINISHED'}:
         sys.exit("pip.interpolate did not finish")
     return bpy.context.active_object
-
-
-def add_morph_material(obj):
-    """A material whose base colour mixes brown → blue by the PIP key's value (a one-variable driver)."""
-    material = bpy.data.materials.new("Brown to blue")
-    material.use_nodes = True
-    nodes = material.node_tree.nodes
-    mix = nodes.new("ShaderNodeMixRGB")
-    mix.inputs["Color1"].default_value, mix.inputs["Color2"].default_value = BROWN, BLUE
-    bsdf = nodes["Principled BSDF"]
-    bsdf.inputs["Roughness"].default_value = 0.6
-    material.node_tree.links.new(mix.outputs["Color"], bsdf.inputs["Base Color"])
-    driver = mix.inputs["Fac"].driver_add("default_value").driver
-    driver.type = 'SCRIPTED'
-    variable = driver.variables.new()
-    variable.name, variable.type = "t", 'SINGLE_PROP'
-    variable.targets[0].id_type = 'KEY'
-    variable.targets[0].id = obj.data.shape_keys
-    variable.targets[0].data_path = 'key_blocks["PIP"].value'
-    driver.expression = "t"
-    obj.data.materials.append(material)
 
 
 def add_camera_and_light(scene):
@@ -133,7 +101,7 @@ def main(out_dir):
     scene = bpy.context.scene
     set_up_render(scene)
     pip = create_pip(*build_operands())
-    add_morph_material(pip)
+    add_morph_material(pip, BROWN, BLUE)
     add_camera_and_light(scene)
     scene.frame_set(FRAME_START)
     bpy.ops.wm.save_as_mainfile(filepath=str(out_dir / f"{NAME}.blend"), copy=True)
