@@ -6,6 +6,8 @@ add_library(pip_kernel STATIC
   src/convex_pip.cpp
   src/split_faces.cpp
   src/combine.cpp
+  src/local_support.cpp
+  src/sphere_index.cpp
   src/general_pip.cpp
   src/interpolate.cpp
 )

@@ -1,0 +1,61 @@
+// What of a polyhedron supports a direction locally (paper section 4.1), decided by exact predicates on
+// the snapped normals and edge directions of its Gauss map: the shared vocabulary of the general PIP
+// (general_pip.cpp) and of general combinations of k shapes (general_combine.cpp).
+//
+// A feature x (face, edge or vertex) supports direction n locally when n lies in the relative interior of
+// x's locally supporting set: the point N_f of a face, the open arc between the two face normals of a
+// convex edge, the open normal cone of a vertex whose star bends outward.
+#pragma once
+
+#include <vector>
+
+#include "exact.hpp"
+#include "gauss_map.hpp"
+
+namespace pip::detail {
+
+inline IVec3 neg(const IVec3& v) { return {-v.x, -v.y, -v.z}; }
+
+/// What of a polyhedron can support a direction locally.
+struct Features {
+  std::vector<char> convex_edge;    // per edge: its two faces bend outward (and are not parallel)
+  std::vector<char> flat_edge;      // per edge: its two faces have one normal (a flat annulus left unmerged)
+  std::vector<char> convex_corner;  // per vertex: every face corner at it is convex
+  std::vector<char> convex_vertex;  // per vertex: locally convex (convex edges and corners, normals wind once)
+  std::vector<char> convex_face;    // per face: every corner is convex (a convex polygon)
+};
+
+/// Classifies every edge, corner, vertex and face of m. O(V + E + F).
+Features classify(const GaussMap& m);
+
+/// n lies in the locally supporting cone of vertex v. For a locally convex vertex that is the convex
+/// spherical polygon of the normals of its faces, and n must lie strictly inside it: decided with the same
+/// normals as the edges' arcs, so that vertex and edge tests agree where rounding left faces a hair off
+/// planar. A vertex with a reflex edge can still support an open set of directions (the top ring of a
+/// torus supports up, tilted outward); there no edge may leave v above the plane with normal n (edges in
+/// the plane are allowed: the ring's own edges are horizontal) and the star must wind counter-clockwise
+/// about n seen from outside, so that the solid is below (a pit's star winds the other way). The winding
+/// is an integer, so double angles decide it safely; an edge along n projects to nothing and is left out.
+bool in_open_cone(const GaussMap& m, const Features& f, int v, const IVec3& n);
+
+/// n lies inside the open arc of convex edge e.
+bool on_open_arc(const GaussMap& m, const Features& f, int e, const IVec3& n);
+
+/// A convex polygon (or a segment, or a point) in a plane with normal n, as vertex ids with the exact
+/// direction of each edge (empty for a point).
+struct Loop {
+  std::vector<int> ids;
+  std::vector<IVec3> dirs;  // dirs[i] runs from ids[i] to ids[i + 1]
+};
+
+/// Face f's boundary counter-clockwise seen from outside.
+Loop face_loop(const GaussMap& m, int f);
+/// Edge e as a two-vertex loop (there and back).
+Loop edge_loop(const GaussMap& m, int e);
+inline Loop point_loop(int v) { return {{v}, {}}; }
+
+/// B's normals within kParallelAngle of one of A's take A's exactly, so that faces meant to be parallel
+/// give one F⊕F face (no validity check: the maps of non-convex polyhedra overlap themselves anyway).
+void weld_to(const GaussMap& a, GaussMap& b);
+
+}  // namespace pip::detail
