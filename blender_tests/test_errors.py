@@ -92,16 +92,13 @@ def test_non_convex_with_convex_method_is_reported_and_cancelled():
     assert_nothing_changed(a, b)
 
 
-def test_non_convex_with_auto_method_builds_or_reports_cleanly():
-    """Until the general method exists pipcore raises NotImplementedError: that must become a report."""
+def test_non_convex_with_auto_method_builds():
+    """The Automatic method takes the general method for a non-convex shape: no report, a new PIP."""
     a, b = l_shape("L"), add_primitive("cube", "Cube", **PLACE_B)
     select_pair(a, b)
     result, reports = execute_directly(method="auto")
-    if result == {'CANCELLED'}:
-        assert [kinds for kinds, _ in reports] == [{'ERROR'}]
-        assert_nothing_changed(a, b)
-    else:
-        assert result == {'FINISHED'} and "PIP_L_Cube" in bpy.data.objects
+    assert result == {'FINISHED'} and not [r for r in reports if 'ERROR' in r[0]]
+    assert "PIP_L_Cube" in bpy.data.objects
 
 
 @pytest.mark.parametrize("count", [0, 1, 3])

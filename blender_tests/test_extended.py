@@ -393,26 +393,69 @@ def test_too_few_objects_fail_poll(operator, count, message):
     assert len(bpy.data.objects) == count
 
 
-@pytest.mark.parametrize("bad", ["non-convex", "open"])
-def test_bad_control_is_reported_not_raised(bad):
+def test_bad_control_is_reported_not_raised():
     cube, cone = add_primitive("cube", "Cube", location=(-3, 0, 0)), add_primitive("cone", "Cone", location=(3, 0, 0))
-    odd = l_shape("Odd") if bad == "non-convex" else open_cube("Odd")
+    odd = open_cube("Odd")
     select([cube, odd, cone], cone)
-    message = "is not convex: Bézier PIPs and patches of non-convex" if bad == "non-convex" else \
-        "'Odd' \\(P1\\) is not a valid polyhedron"
-    with pytest.raises(RuntimeError, match=f"Cannot create a Bézier PIP of 'Cube', 'Odd', 'Cone'.*{message}"):
+    with pytest.raises(RuntimeError, match="Cannot create a Bézier PIP of 'Cube', 'Odd', 'Cone'.*'Odd' \\(P1\\) is "
+                                           "not a valid polyhedron"):
         bpy.ops.pip.bezier('EXEC_DEFAULT', True)
     assert sorted(o.name for o in bpy.data.objects) == ["Cone", "Cube", "Odd"]
     assert not any(o.hide_get() for o in bpy.data.objects)
 
 
-def test_non_convex_patch_corner_is_reported():
+def support(points, directions):
+    """(D,) max over points of p·d."""
+    return (np.asarray(points) @ np.asarray(directions).T).max(axis=0)
+
+
+def test_non_convex_bezier_is_the_direct_sum(frames):
+    """A Bézier PIP whose middle control is an L (non-convex) takes the general method. At every checked frame
+    its support function in 300 directions is Σ Bᵢ(t)·h_Pᵢ (support functions add for any shapes: faces missing
+    on the hull, or sticking out of it, would change it), and every vertex and face centre lies in the direct
+    sum (1-t)²·cube ⊕ 2t(1-t)·L ⊕ t²·cone = ∪ⱼ hull(w₀·cube ⊕ w₁·boxⱼ ⊕ w₂·cone) over the L's two boxes."""
+    cube = add_primitive("cube", "P0", location=(-3, 0, 0), rotation=(0.3, 0.2, 0.1))
+    odd = l_shape("P1")
+    odd.location = (0, 1, 0.5)
+    cone = add_primitive("cone", "P2", location=(3, 0, 0))
+    controls = [cube, odd, cone]
+    select(controls, cone)
+    assert bpy.ops.pip.bezier('EXEC_DEFAULT', True) == {'FINISHED'}
+    obj = bpy.context.active_object
+    assert [b.name for b in obj.data.shape_keys.key_blocks] == ["Basis", "P1", "P2"]
+    meshes = [world_mesh(c) for c in controls]
+    corners = np.array([(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+    boxes = [corners * (2, 1, 1) + (0, 1, 0.5), corners + (0, 2, 0.5)]  # the L of test_errors.l_shape, moved
+    directions = np.random.default_rng(3).normal(size=(300, 3))
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    for frame in (6, 11, 16):
+        t = (frame - 1) / 20
+        w = bernstein(2, t)
+        frames.frame_set(frame)
+        vertices, polygons = world_mesh(obj)
+        expected = sum(wi * support(m[0], directions) for wi, m in zip(w, meshes))
+        np.testing.assert_allclose(support(vertices, directions), expected, atol=POSITION_ATOL)
+        hulls = [hull_of_weighted_sums([meshes[0][0], box, meshes[2][0]], w) for box in boxes]
+        centres = np.array([vertices[list(p)].mean(axis=0) for p in polygons])
+        points = np.vstack([vertices, centres])
+        depth = np.min([(points @ h.equations[:, :3].T + h.equations[:, 3]).max(axis=1) for h in hulls], axis=0)
+        assert depth.max() < POSITION_ATOL, f"t={t}: a point {depth.max():.2e} outside the direct sum"
+
+
+def test_non_convex_patch_corner_builds_and_the_convex_method_reports():
+    """A patch with an L corner builds (Automatic method); asking for the Convex method names the shape and
+    leaves the object as it was."""
     controls = patch_controls()
     odd = l_shape("S12")
     select(controls[:3] + [odd], odd)
-    with pytest.raises(RuntimeError, match=r"'S12' \(S\(1,1\)\) is not convex"):
-        bpy.ops.pip.patch('EXEC_DEFAULT', True)
-    assert len(bpy.data.objects) == 5
+    assert bpy.ops.pip.patch('EXEC_DEFAULT', True) == {'FINISHED'}
+    obj = bpy.context.active_object
+    faces_before = len(obj.data.polygons)
+    from pip_addon import extended
+    obj.pip.method = "convex"
+    with pytest.raises(ValueError, match=r"'S12' \(S\(1,1\)\) is not convex: the Convex method needs convex"):
+        extended.rebuild(obj, bpy.context.evaluated_depsgraph_get())
+    assert len(obj.data.polygons) == faces_before and len(bpy.data.objects) == 6
 
 
 def test_empty_control_slot_fails_rebuild_poll_and_live_update_reports(frames):

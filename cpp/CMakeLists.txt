@@ -9,6 +9,7 @@ add_library(pip_kernel STATIC
   src/local_support.cpp
   src/sphere_index.cpp
   src/general_pip.cpp
+  src/general_combine.cpp
   src/interpolate.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

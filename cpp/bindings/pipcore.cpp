@@ -285,9 +285,12 @@ oriented, inside-out, NaN or infinite coordinates, index out of range, degenerat
       });
 
   py::class_<pip::Combination, std::shared_ptr<pip::Combination>>(m, "Combination", py::module_local(), R"doc(
-The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive weights. Vertex v sits at
-Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i.)doc")
+The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights. Vertex v sits at
+Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i. exact: the faces are the boundary
+(convex shapes); else they are the locally supporting tentative faces, a superset whose extra faces lie inside.)doc")
       .def_property_readonly("k", [](const pip::Combination& c) { return c.k; }, "number of shapes")
+      .def_property_readonly("exact", [](const pip::Combination& c) { return c.exact; },
+                             "True when the faces are exactly the boundary of Σ wᵢ·Pᵢ for all positive weights")
       .def_property_readonly("controls", [](py::object self) {
         const auto& c = self.cast<const pip::Combination&>();
         return view_shaped(&c.controls[0].x, {c.k, c.num_vertices(), 3}, self);
@@ -325,7 +328,7 @@ The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive 
       }, py::arg("weights"), "(M, 3) float64: Σ weights[i]·controls[i]")
       .def("__repr__", [](const pip::Combination& c) {
         return "<pipcore.Combination of " + std::to_string(c.k) + " shapes: " + std::to_string(c.num_vertices()) +
-               " vertices, " + std::to_string(c.face_sizes.size()) + " faces>";
+               " vertices, " + std::to_string(c.face_sizes.size()) + " faces, " + (c.exact ? "exact" : "superset") + ">";
       });
 
   py::class_<BezierPip, pip::Combination, std::shared_ptr<BezierPip>>(m, "BezierPIP", py::module_local(),
@@ -339,28 +342,45 @@ The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive 
       .def("positions", [](const BilinearPatch& c, double u, double v) { return positions_array(c, pip::bilinear_weights(u, v)); },
            py::arg("u"), py::arg("v"), "(M, 3) float64: the vertices at (u, v), weights (1-u)(1-v), (1-u)v, u(1-v), uv");
 
-  m.def("combine", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+  m.def("combine", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method) {
+    const auto list = shape_list(shapes);
+    const pip::Method how = parse_method(method);
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Combination>(pip::combine(list, how));
+  }, py::arg("shapes"), py::arg("method") = "auto", R"doc(
+The structure of Σ wᵢ·Pᵢ of Polyhedron objects. method: "auto" (convex when every shape is convex),
+"convex" (exact; GeometryError if a shape is not convex) or "general" (the locally supporting tentative
+faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and cover its boundary).)doc");
+  m.def("combine_indexed", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
     const auto list = shape_list(shapes);
     py::gil_scoped_release release;
-    return std::make_shared<pip::Combination>(pip::combine(list));
-  }, py::arg("shapes"), "The structure of Σ wᵢ·Pᵢ of convex Polyhedron objects (GeometryError if one is not convex).");
-  m.def("bezier", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+    return std::make_shared<pip::Combination>(pip::combine_general(list, pip::Search::kIndex));
+  }, py::arg("shapes"), "The general method through its index on the sphere of directions, whatever the size.");
+  m.def("combine_brute_force", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+    const auto list = shape_list(shapes);
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Combination>(pip::combine_general(list, pip::Search::kAll));
+  }, py::arg("shapes"), "The general method testing every candidate: the test oracle of combine_indexed.");
+  m.def("bezier", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method) {
     if (shapes.size() < 2) throw py::value_error("a Bézier PIP needs at least two shapes");
     const auto list = shape_list(shapes);
+    const pip::Method how = parse_method(method);
     py::gil_scoped_release release;
     auto out = std::make_shared<BezierPip>();
-    static_cast<pip::Combination&>(*out) = pip::combine(list);
+    static_cast<pip::Combination&>(*out) = pip::combine(list, how);
     return out;
-  }, py::arg("shapes"), "The Bézier PIP through control shapes P₀..Pₙ (convex): degree n = len(shapes) - 1.");
+  }, py::arg("shapes"), py::arg("method") = "auto",
+     "The Bézier PIP through control shapes P₀..Pₙ: degree n = len(shapes) - 1. method as for combine.");
   m.def("bilinear", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
-                       std::shared_ptr<pip::Polyhedron> c, std::shared_ptr<pip::Polyhedron> d) {
+                       std::shared_ptr<pip::Polyhedron> c, std::shared_ptr<pip::Polyhedron> d, const std::string& method) {
     const auto list = shape_list({a, b, c, d});
+    const pip::Method how = parse_method(method);
     py::gil_scoped_release release;
     auto out = std::make_shared<BilinearPatch>();
-    static_cast<pip::Combination&>(*out) = pip::combine(list);
+    static_cast<pip::Combination&>(*out) = pip::combine(list, how);
     return out;
-  }, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"),
-     "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d (convex shapes).");
+  }, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"), py::arg("method") = "auto",
+     "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d. method as for combine.");
 
   m.def("interpolate_indexed", [](std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b) {
     if (!a || !b) throw py::value_error("interpolate_indexed needs two Polyhedron objects");

@@ -106,12 +106,16 @@ def interpolate_brute_force(a: Polyhedron, b: Polyhedron) -> PIP:
     """The general method's faces by testing every candidate pair (the test oracle of method="general")."""
 
 class Combination:
-    """The structure of Σ wᵢ·Pᵢ of k convex polyhedra, the same for all positive weights.
+    """The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights.
 
-    Vertex v sits at Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i.
+    Vertex v sits at Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i. exact: the faces
+    are the boundary (convex shapes, method "convex"); else the locally supporting tentative faces, a superset
+    whose extra faces lie inside.
     """
     @property
     def k(self) -> int: ...
+    @property
+    def exact(self) -> bool: ...
     @property
     def controls(self) -> np.ndarray: ...      # (k, M, 3) float64
     @property
@@ -142,11 +146,19 @@ class BilinearPatch(Combination):
     """S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d."""
     def positions(self, u: float, v: float) -> np.ndarray: ...  # type: ignore[override]
 
-def combine(shapes: Sequence[Polyhedron]) -> Combination:
-    """Σ wᵢ·Pᵢ of convex shapes (GeometryError if one is not convex). Releases the GIL."""
+def combine(shapes: Sequence[Polyhedron], method: str = "auto") -> Combination:
+    """Σ wᵢ·Pᵢ. method: "auto" (convex when every shape is convex), "convex" (exact; GeometryError if a shape
+    is not convex) or "general" (the direct sum's locally supporting tentative faces, any closed shapes: they
+    lie in Σ wᵢ·Pᵢ and cover its boundary for all positive weights). Releases the GIL."""
 
-def bezier(shapes: Sequence[Polyhedron]) -> BezierPIP:
-    """The Bézier PIP through control shapes P₀..Pₙ (convex), n = len(shapes) - 1 >= 1."""
+def combine_indexed(shapes: Sequence[Polyhedron]) -> Combination:
+    """The general method through its index on the sphere of directions, whatever the size."""
 
-def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron) -> BilinearPatch:
-    """The bilinear patch of four convex shapes."""
+def combine_brute_force(shapes: Sequence[Polyhedron]) -> Combination:
+    """The general method testing every candidate feature (the test oracle of combine_indexed)."""
+
+def bezier(shapes: Sequence[Polyhedron], method: str = "auto") -> BezierPIP:
+    """The Bézier PIP through control shapes P₀..Pₙ, n = len(shapes) - 1 >= 1; method as for combine."""
+
+def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron, method: str = "auto") -> BilinearPatch:
+    """The bilinear patch of four shapes; method as for combine."""

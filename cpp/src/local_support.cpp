@@ -64,46 +64,6 @@ Features classify(const GaussMap& m) {
   return f;
 }
 
-bool in_open_cone(const GaussMap& m, const Features& f, int v, const IVec3& n) {
-  if (!f.convex_corner[v]) return false;
-  const int h0 = m.vertex_out[v];
-  if (f.convex_vertex[v]) {
-    for (int h = h0;;) {
-      const int g = m.rotate(h);
-      const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
-      if (!same_point(a, b) && orient(a, b, n) <= 0) return false;  // a flat edge is no side of the cone
-      if ((h = g) == h0) return true;
-    }
-  }
-  bool below = false;
-  for (int h = h0;;) {
-    const int s = sign_dot(n, m.dir[h]);
-    if (s > 0) return false;
-    below = below || s < 0;
-    if ((h = m.rotate(h)) == h0) break;
-  }
-  if (!below) return false;  // the whole star in the plane: its faces cover it
-  const glm::dvec3 axis = glm::normalize(glm::dvec3(double(n.x), double(n.y), double(n.z)));
-  std::vector<glm::dvec3> flat;
-  for (int h = h0;;) {
-    const glm::dvec3 d(double(m.dir[h].x), double(m.dir[h].y), double(m.dir[h].z));
-    const glm::dvec3 q = d - glm::dot(d, axis) * axis;
-    if (glm::length(q) > 1e-12 * glm::length(d)) flat.push_back(q);
-    if ((h = m.rotate(h)) == h0) break;
-  }
-  double turn = 0;
-  for (size_t i = 0; i < flat.size(); ++i) {
-    const glm::dvec3 &a = flat[i], &b = flat[(i + 1) % flat.size()];
-    turn += std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
-  }
-  return turn > M_PI;  // +2π: the solid is inside the cone
-}
-
-bool on_open_arc(const GaussMap& m, const Features& f, int e, const IVec3& n) {
-  const int h = 2 * e;
-  return f.convex_edge[e] && strictly_between(m.normal[m.face[h]], m.normal[m.across(h)], n);
-}
-
 Loop face_loop(const GaussMap& m, int f) {
   Loop l;
   const int h0 = m.face_first[f];

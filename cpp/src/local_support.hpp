@@ -7,9 +7,13 @@
 // convex edge, the open normal cone of a vertex whose star bends outward.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
+#include <glm/geometric.hpp>
+
 #include "exact.hpp"
+#include "exact_big.hpp"
 #include "gauss_map.hpp"
 
 namespace pip::detail {
@@ -36,10 +40,13 @@ Features classify(const GaussMap& m);
 /// the plane are allowed: the ring's own edges are horizontal) and the star must wind counter-clockwise
 /// about n seen from outside, so that the solid is below (a pit's star winds the other way). The winding
 /// is an integer, so double angles decide it safely; an edge along n projects to nothing and is left out.
-bool in_open_cone(const GaussMap& m, const Features& f, int v, const IVec3& n);
+/// Dir is an IVec3 (a face normal) or a BigDir (a crossing of two arcs, exact_big.hpp).
+template <class Dir>
+bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n);
 
 /// n lies inside the open arc of convex edge e.
-bool on_open_arc(const GaussMap& m, const Features& f, int e, const IVec3& n);
+template <class Dir>
+bool on_open_arc(const GaussMap& m, const Features& f, int e, const Dir& n);
 
 /// A convex polygon (or a segment, or a point) in a plane with normal n, as vertex ids with the exact
 /// direction of each edge (empty for a point).
@@ -57,5 +64,47 @@ inline Loop point_loop(int v) { return {{v}, {}}; }
 /// B's normals within kParallelAngle of one of A's take A's exactly, so that faces meant to be parallel
 /// give one F⊕F face (no validity check: the maps of non-convex polyhedra overlap themselves anyway).
 void weld_to(const GaussMap& a, GaussMap& b);
+
+template <class Dir>
+bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
+  if (!f.convex_corner[v]) return false;
+  const int h0 = m.vertex_out[v];
+  if (f.convex_vertex[v]) {
+    for (int h = h0;;) {
+      const int g = m.rotate(h);
+      const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
+      if (!same_point(a, b) && orient(a, b, n) <= 0) return false;  // a flat edge is no side of the cone
+      if ((h = g) == h0) return true;
+    }
+  }
+  bool below = false;
+  for (int h = h0;;) {
+    const int s = sign_dot(n, m.dir[h]);
+    if (s > 0) return false;
+    below = below || s < 0;
+    if ((h = m.rotate(h)) == h0) break;
+  }
+  if (!below) return false;  // the whole star in the plane: its faces cover it
+  const glm::dvec3 axis = glm::normalize(to_dvec(n));
+  std::vector<glm::dvec3> flat;
+  for (int h = h0;;) {
+    const glm::dvec3 d = to_dvec(m.dir[h]);
+    const glm::dvec3 q = d - glm::dot(d, axis) * axis;
+    if (glm::length(q) > 1e-12 * glm::length(d)) flat.push_back(q);
+    if ((h = m.rotate(h)) == h0) break;
+  }
+  double turn = 0;
+  for (size_t i = 0; i < flat.size(); ++i) {
+    const glm::dvec3 &a = flat[i], &b = flat[(i + 1) % flat.size()];
+    turn += std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
+  }
+  return turn > M_PI;  // +2π: the solid is inside the cone
+}
+
+template <class Dir>
+bool on_open_arc(const GaussMap& m, const Features& f, int e, const Dir& n) {
+  const int h = 2 * e;
+  return f.convex_edge[e] && strictly_between(m.normal[m.face[h]], m.normal[m.across(h)], n);
+}
 
 }  // namespace pip::detail

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "exact.hpp"
+#include "exact_big.hpp"
 
 namespace pip::detail {
 namespace {
@@ -66,6 +67,40 @@ TEST(Exact, BetweenAndCrossing) {
   EXPECT_FALSE(proper_crossing(x, y, z, xy));  // touches at xy only
   EXPECT_TRUE(same_point(IVec3{2, 4, 6}, IVec3{1, 2, 3}));
   EXPECT_FALSE(same_point(IVec3{-1, -2, -3}, IVec3{1, 2, 3}));
+}
+
+// The crossing point of two arcs, exactly: on both arcs, on the side of the arcs and not its antipode, and
+// exactly on a third arc through it (three concurrent arcs, as three copies of one edge direction give),
+// with 56-bit normals where the double filter cannot decide.
+TEST(Exact, CrossingPointOfArcs) {
+  const IVec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  const BigDir n = crossing_point(x, y, z, IVec3{1, 1, -1});
+  EXPECT_TRUE(strictly_between(x, y, n));
+  EXPECT_TRUE(strictly_between(z, IVec3{1, 1, -1}, n));
+  EXPECT_TRUE(same_point(IVec3{1, 1, 0}, n));
+  EXPECT_FALSE(same_point(IVec3{-1, -1, 0}, n));
+  EXPECT_GT(n.approx.x, 0);
+  // Arcs m - u -> m + u and m - v -> m + v cross exactly at m (their midpoint), with 55-bit normals.
+  Random r;
+  int crossed = 0;
+  for (int i = 0; i < 300; ++i) {
+    const IVec3 m = r.vec(), u{r.big() / 4, r.big() / 4, r.big() / 4}, v{r.big() / 4, r.big() / 4, r.big() / 4};
+    const IVec3 a{m.x - u.x, m.y - u.y, m.z - u.z}, b{m.x + u.x, m.y + u.y, m.z + u.z};
+    const IVec3 c{m.x - v.x, m.y - v.y, m.z - v.z}, d{m.x + v.x, m.y + v.y, m.z + v.z};
+    ASSERT_TRUE(proper_crossing(a, b, c, d) || proper_crossing(a, b, d, c)) << i;
+    const BigDir n = proper_crossing(a, b, c, d) ? crossing_point(a, b, c, d) : crossing_point(a, b, d, c);
+    ASSERT_TRUE(same_point(m, n)) << i;
+    ASSERT_TRUE(strictly_between(a, b, n)) << i;
+    ASSERT_TRUE(strictly_between(c, d, n)) << i;
+    // A third arc through m (three concurrent arcs): exactly on it; a hair off m: on neither side exactly 0.
+    const IVec3 w{r.big() / 4, r.big() / 4, r.big() / 4};
+    ASSERT_EQ(orient(IVec3{m.x - w.x, m.y - w.y, m.z - w.z}, IVec3{m.x + w.x, m.y + w.y, m.z + w.z}, n), 0) << i;
+    ASSERT_NE(orient(IVec3{m.x - w.x + 1, m.y - w.y, m.z - w.z}, IVec3{m.x + w.x, m.y + w.y, m.z + w.z}, n), 0) << i;
+    ASSERT_FALSE(same_point(IVec3{m.x + 1, m.y, m.z}, n)) << i;
+    ASSERT_FALSE(same_point(IVec3{-m.x, -m.y, -m.z}, n)) << i;
+    ++crossed;
+  }
+  EXPECT_EQ(crossed, 300);
 }
 
 }  // namespace

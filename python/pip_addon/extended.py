@@ -58,7 +58,7 @@ def read_controls(kind, objects, depsgraph):
     return [mesh for mesh, _ in read], [materials for _, materials in read]
 
 
-def build(kind, objects, depsgraph, window_manager=None):
+def build(kind, objects, depsgraph, window_manager=None, method="auto"):
     """(core.combine.CombinationResult, material index per polygon of each control) of ``objects``."""
     meshes, materials = read_controls(kind, objects, depsgraph)
     labels = [f"'{obj.name}' ({role(kind, i)})" for i, obj in enumerate(objects)]
@@ -66,7 +66,7 @@ def build(kind, objects, depsgraph, window_manager=None):
     if window_manager:
         window_manager.progress_begin(0.0, 1.0)
     try:
-        return combine.build(kind, meshes, labels, progress), materials
+        return combine.build(kind, meshes, labels, progress, method), materials
     finally:
         if window_manager:
             window_manager.progress_end()
@@ -133,7 +133,7 @@ def rebuild(obj, depsgraph, window_manager=None):
     """
     settings = obj.pip
     result, polygon_materials = build(settings.kind, [c.shape for c in settings.controls], depsgraph,
-                                      window_manager)
+                                      window_manager, settings.method)
     apply(obj, result, polygon_materials)
     return result
 

@@ -9,8 +9,8 @@ from .core.alignment import METHODS as ALIGNMENTS
 from .core.motion import KINDS as MOTIONS
 
 METHODS = [
-    ("auto", "Automatic", "Convex method when both shapes are convex, otherwise the general method"),
-    ("convex", "Convex", "Exact PIP of two convex shapes; fails if either shape is not convex"),
+    ("auto", "Automatic", "Convex method when every shape is convex, otherwise the general method"),
+    ("convex", "Convex", "Exact result for convex shapes; fails if a shape is not convex"),
     ("general", "General", "Locally supporting faces of the paper's section 4; works for non-convex shapes"),
 ]
 

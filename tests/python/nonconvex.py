@@ -206,16 +206,21 @@ def monte_carlo_volume(pieces, rng, n=200_000):
 # ---------------------------------------------------------------------------------------------- oracle
 
 class SumOracle:
-    """C(t) = ∪ᵢⱼ hull((1-t)·Aᵢ ⊕ t·Bⱼ) of convex pieces, as half-spaces; independent of pipcore."""
+    """C(t) = ∪ᵢⱼ hull((1-t)·Aᵢ ⊕ t·Bⱼ) of convex pieces, as half-spaces; independent of pipcore.
+    ``CombinationOracle`` is the same for Σ wₖ·Pₖ of any number of shapes."""
 
     def __init__(self, a_pieces, b_pieces, t):
         self.t = float(t)
+        self._build([a_pieces, b_pieces], [1.0 - t, t])
+
+    def _build(self, piece_lists, weights):
+        """One hull per choice of a piece of every shape: hull(Σ wₖ·piece) = Σ wₖ·piece (each piece convex)."""
         self.hulls = []
-        for pa in a_pieces:
-            for pb in b_pieces:
-                pts = ((1.0 - t) * np.asarray(pa, dtype=np.float64)[:, None, :]
-                       + t * np.asarray(pb, dtype=np.float64)[None, :, :]).reshape(-1, 3)
-                self.hulls.append(ConvexHull(pts))
+        for choice in itertools.product(*piece_lists):
+            pts = np.zeros((1, 3))
+            for w, piece in zip(weights, choice):
+                pts = (pts[:, None, :] + w * np.asarray(piece, dtype=np.float64)[None, :, :]).reshape(-1, 3)
+            self.hulls.append(ConvexHull(pts))
         eqs = [h.equations for h in self.hulls]
         self.normals = np.vstack([e[:, :3] for e in eqs])          # unit outward
         self.offsets = np.concatenate([e[:, 3] for e in eqs])       # n·x + d <= 0 inside
@@ -280,6 +285,15 @@ class SumOracle:
         p, nn, hh = np.concatenate(kept_p)[:n], np.concatenate(kept_n)[:n], np.concatenate(kept_h)[:n]
         assert len(p) == n, f"only {len(p)} of {n} boundary points after {max_rounds} rounds"
         return p, nn, hh
+
+
+class CombinationOracle(SumOracle):
+    """Σ wₖ·Pₖ = ∪ hull(Σ wₖ·Pₖ,ⱼₖ) over one convex piece of every shape (a Bézier PIP of degree n at t has the
+    Bernstein weights); independent of pipcore."""
+
+    def __init__(self, piece_lists, weights):
+        self.weights = [float(w) for w in weights]
+        self._build(piece_lists, self.weights)
 
 
 # ---------------------------------------------------------------------------------------------- polygons

@@ -111,8 +111,11 @@ def test_face_dims_name_each_shapes_feature():
 def test_errors():
     cube = poly(S.cube())
     l_shape = poly(S.l_prism())
-    with pytest.raises(pipcore.GeometryError, match="convex"):
-        pipcore.combine([cube, l_shape])
+    with pytest.raises(pipcore.GeometryError, match="shape 1 is not convex"):
+        pipcore.combine([cube, l_shape], method="convex")
+    assert pipcore.combine([cube, l_shape]).exact is False  # "auto": the general method
+    with pytest.raises(ValueError, match="method"):
+        pipcore.combine([cube, cube], method="exactly")
     with pytest.raises(ValueError):
         pipcore.bezier([cube])
     with pytest.raises(ValueError):

@@ -7,6 +7,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
 
 namespace pip {
@@ -23,6 +24,7 @@ struct Combination {
   std::vector<std::int8_t> face_dims;      ///< #F by k: dimension of operand i's feature (0, 1 or 2)
   std::vector<int> face_features;          ///< #F by k: its vertex, edge or face id in operand i (-1 where
                                            ///< merging coplanar faces of a partial sum blurred it)
+  bool exact = true;                       ///< the faces are exactly the boundary (convex operands)
   int num_vertices() const { return k ? static_cast<int>(controls.size()) / k : 0; }
 };
 
@@ -32,6 +34,25 @@ struct Combination {
 /// @pre every shape is convex (GeometryError kNotConvex otherwise), 1 <= shapes.size()
 /// Complexity: Σ over the k-1 overlays of O(input + output) as for interpolate_convex (pip.hpp).
 Combination combine(const std::vector<const Polyhedron*>& shapes);
+
+/// How combine_general finds the candidate features: through a grid over the sphere of directions
+/// (SphereIndex), by testing them all (the test oracle), or by the number of candidate pairs.
+enum class Search { kAuto, kIndex, kAll };
+
+/// The locally supporting tentative faces of Σ wᵢ·Pᵢ for any closed oriented 2-manifolds (the direct
+/// form: for a Bézier PIP of degree 2, (1-t)²A ⊕ 2t(1-t)B ⊕ t²C, not the nested PIP(PIP(A,B), PIP(B,C)),
+/// which differs when B is not convex). Every face is a sum of one feature per shape, each supporting the
+/// face's normal locally, with dimensions summing to 2 or more. For all positive weights the faces lie in
+/// the combination and cover its boundary; the extra faces lie inside (exact is false). On convex shapes
+/// the faces are the exact boundary, split where the sum of two faces was triangulated: none is.
+/// Complexity: every face of every shape and every crossing of two shapes' edge arcs (found as in
+/// interpolate_general) is completed with the locally supporting features of the other shapes at its
+/// normal: O(Σ F_i · q + X · q + output) with q the cost of a candidate query, X the number of crossings.
+Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search = Search::kAuto);
+
+/// kConvex: combine(shapes) (GeometryError if a shape is not convex); kGeneral: combine_general(shapes);
+/// kAuto: kConvex when every shape is convex, else kGeneral.
+Combination combine(const std::vector<const Polyhedron*>& shapes, Method method);
 
 /// Σ weights[i]·controls[i]. @pre weights.size() == c.k
 std::vector<glm::dvec3> positions(const Combination& c, const std::vector<double>& weights);

@@ -1,6 +1,6 @@
-"""Extended PIPs of convex shapes: Bézier PIPs of any degree and bilinear patches (no bpy).
+"""Extended PIPs: Bézier PIPs of any degree and bilinear patches (no bpy).
 
-Σ wᵢ·Pᵢ of k convex shapes has one structure for all positive weights (DESIGN.md section 2), so one mesh
+Σ wᵢ·Pᵢ of k shapes has one structure for all positive weights (DESIGN.md section 2), so one mesh
 with k control position arrays (pipcore.Combination.controls) serves every t, or every (u, v). In Blender
 (DESIGN.md section 4) control 0 is the Basis and every further control a relative shape key whose value is
 that control's weight: Basis + Σₖ wₖ(keyₖ − Basis) = Σᵢ wᵢ·Pᵢ because the weights sum to 1.
@@ -9,7 +9,8 @@ The weights are WeightTerms: products of a parameter or its complement raised to
 The same terms give the driver expressions (plain arithmetic that Blender's simple-expression evaluator runs
 without Python) and the numbers a bake writes, so the two cannot drift apart.
 
-Non-convex operands are refused with NotImplementedError until pipcore has the general k-way method.
+Non-convex shapes take the general method (pipcore.combine method "general"): the direct form Σ wᵢ·Pᵢ, e.g.
+(1-t)²A ⊕ 2t(1-t)B ⊕ t²C for degree 2, as locally supporting faces whose extra faces lie inside the solid.
 """
 import math
 import time
@@ -121,20 +122,21 @@ def material_shapes(face_dims):
     return first.astype(np.int32)
 
 
-def build(kind, meshes, labels=None, progress=None):
+def build(kind, meshes, labels=None, progress=None, method="auto"):
     """CombinationResult of the extended PIP ``kind`` ("BEZIER" or "PATCH") of ``meshes`` (MeshArrays).
 
-    labels name the shapes in messages (default "shape 1", ...). Raises ValueError (pipcore.GeometryError)
-    for a missing, open or multi-part shape, NotImplementedError for a non-convex one; nothing is partial.
+    labels name the shapes in messages (default "shape 1", ...). method: "auto" (exact when every shape is
+    convex, else general), "convex" or "general", as for a plain PIP. Raises ValueError (pipcore.GeometryError)
+    for a missing, open or multi-part shape, or a non-convex one with method "convex"; nothing is partial.
     """
     started = time.perf_counter()
     report = progress or (lambda fraction: None)
     labels = labels or [f"shape {i + 1}" for i in range(len(meshes))]
     _check_count(kind, len(meshes))
-    operands = [_operand(mesh, label) for mesh, label in zip(meshes, labels)]
+    operands = [_operand(mesh, label, method) for mesh, label in zip(meshes, labels)]
     report(0.3)
     polys = [poly for poly, _ in operands]
-    combo = native().bezier(polys) if kind == "BEZIER" else native().bilinear(*polys)
+    combo = native().bezier(polys, method) if kind == "BEZIER" else native().bilinear(*polys, method)
     report(0.9)
     mesh = _mesh_of(kind, combo, operands)
     mid = MeshArrays(vertices=mesh.positions(middle(kind)), face_sizes=mesh.face_sizes,
@@ -153,8 +155,8 @@ def _check_count(kind, count):
         raise ValueError(f"a PIP patch needs exactly four shapes ({count} given)")
 
 
-def _operand(mesh, label):
-    """(pipcore.Polyhedron, input polygon id of each of its input polygons) of one closed convex shape."""
+def _operand(mesh, label, method):
+    """(pipcore.Polyhedron, input polygon id of each of its input polygons) of one closed shape."""
     parts = solids.split_parts(mesh)
     if not parts:
         raise ValueError(f"{label} has no faces")
@@ -167,9 +169,9 @@ def _operand(mesh, label):
         poly = build_polyhedron(planar)
     except ValueError as exc:
         raise invalid_operand(label, exc) from exc
-    if not poly.is_convex:
-        raise NotImplementedError(f"{label} is not convex: Bézier PIPs and patches of non-convex shapes are "
-                                  f"not supported yet")
+    if method == "convex" and not poly.is_convex:
+        raise ValueError(f"{label} is not convex: the Convex method needs convex shapes; choose Automatic or "
+                         f"General for non-convex ones")
     return poly, np.asarray(ids)[local]
 
 
