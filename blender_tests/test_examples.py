@@ -122,28 +122,20 @@ def test_fig1_pairs_the_parts_of_lamp_and_clock(tmp_path):
     assert len(pip.pip.pairs) == 5 and sum(1 for p in pip.pip.pairs if p.part_a == -1) == 2
 
 
-def general_method_available():
-    """Whether pipcore has the non-convex method (the guard of examples/fig7_tori.py)."""
-    import sys
-    sys.path.insert(0, str(EXAMPLES))
-    import fig7_tori
-    return fig7_tori.general_method_available(sys.modules["pip_addon"].pipcore)
-
-
-@pytest.mark.skipif("not general_method_available()",
-                    reason="fig7_tori needs the general (non-convex) PIP method, which pipcore does not have yet")
 def test_fig7_tori(tmp_path):
     blend = run_figure("fig7_tori", tmp_path)
     open_at_half(blend)
     assert not bpy.data.objects["PIP_Torus A_Torus B"].pip.stat_exact  # general method: a superset of faces
 
 
-def test_fig7_tori_exits_cleanly_without_the_general_method(tmp_path):
-    if general_method_available():
-        pytest.skip("the general method exists: test_fig7_tori runs the example")
-    finished = run_example("fig7_tori.py", tmp_path)
-    assert finished.returncode == 0 and "needs the general" in finished.stdout
-    assert not list(tmp_path.iterdir())
+def test_bezier_torus_is_a_general_bezier_pip(tmp_path):
+    blend = run_figure("bezier_torus", tmp_path)
+    open_at_half(blend)
+    obj = bpy.data.objects["PIP_Bezier_P0 Block_P1 Torus_P2 Cone"]
+    assert obj.pip.kind == "BEZIER" and not obj.pip.stat_exact
+    keys = obj.data.shape_keys.key_blocks
+    assert [k.name for k in keys] == ["Basis", "P1", "P2"]
+    assert (keys[1].value, keys[2].value) == (pytest.approx(0.5), pytest.approx(0.25))  # 2t(1-t), t² at ½
 
 
 def test_gltf_export_plays_in_a_browser(tmp_path):

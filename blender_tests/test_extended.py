@@ -518,11 +518,26 @@ def test_panel_draws_controls_parameters_and_bake(kind):
     fake.draw_extended = partial(panel.draw_extended, fake)
     fake.layout = GridLayout(shown)  # a real UILayout exists only while Blender draws: record instead
     panel.draw(fake, bpy.context)
-    expected = ["frame_start", "easing", "live_update", "pip.rebuild", "pip.bake_weights"]
+    expected = ["frame_start", "easing", "method", "live_update", "pip.rebuild", "pip.bake_weights", "Exact boundary"]
     expected += ['["t"]', "controls", "pip.control_add", "pip.control_move"] if kind == "BEZIER" else \
         ['["u"]', '["v"]', "shape", "v = 0", "u = 1"]
     for name in expected:
         assert name in shown
+    assert any(text.startswith("Volume at ") for text in shown)
+
+
+def test_panel_of_a_non_convex_bezier_says_superset_and_shows_no_volume():
+    """The faces of a superset overlap, so their volume integral is not the solid's: it is not shown."""
+    odd = l_shape("P0")
+    cube = add_primitive("cube", "P1", location=(-3, 0, 0))  # added last: the view layer knows both
+    select([odd, cube], cube)
+    assert bpy.ops.pip.bezier('EXEC_DEFAULT', True) == {'FINISHED'}
+    obj = bpy.context.active_object
+    assert obj.pip.stat_exact is False
+    shown = []
+    bpy.types.VIEW3D_PT_pip.draw_figures(GridLayout(shown), obj.pip)
+    assert "Superset (inner faces hidden by depth)" in shown
+    assert not any(text.startswith("Volume at ") for text in shown)
 
 
 def test_frames_setting_retimes_the_parameters(frames):

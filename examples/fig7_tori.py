@@ -6,8 +6,6 @@ A = a torus lying flat, B = a thinner torus standing up (turned 90° about x). C
 method picks the general method, whose faces are a superset of the boundary of C(t); the extra faces lie
 inside C(t), so a depth buffer (Eevee) draws the right image.
 Writes OUT_DIR/fig7_tori.blend and OUT_DIR/fig7_tori.png (t = 0, 0.25, 0.5, 0.75, 1).
-Until pipcore has the general method this prints that it needs it, writes nothing and exits 0 (the smoke test
-skips with the same reason); general_method_available() is the guard to remove then.
 Default OUT_DIR: ./out/.
 """
 import math
@@ -21,21 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
 
 NAME = "fig7_tori"
-NEEDS = "fig7_tori needs the general (non-convex) PIP method, which this pipcore does not have yet"
 GOLD, RED = (0.45, 0.25, 0.04, 1.0), (0.45, 0.04, 0.05, 1.0)  # linear RGBA
 PANEL_WIDTH, PANEL_HEIGHT = 320, 240
-
-
-def general_method_available(pipcore):
-    """Whether pipcore.interpolate(method="general") is implemented (tried on two tetrahedra)."""
-    vertices = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]
-    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
-    tetrahedron = pipcore.Polyhedron(vertices, faces)
-    try:
-        pipcore.interpolate(tetrahedron, tetrahedron, method="general")
-    except NotImplementedError:
-        return False
-    return True
 
 
 def build_tori():
@@ -49,11 +34,8 @@ def build_tori():
 
 
 def main(out_dir):
-    """The two tori, their PIP, camera and light; the .blend and the strip (or the message, see above)."""
+    """The two tori, their PIP, camera and light; the .blend and the strip."""
     scene = common.fresh_scene()
-    if not general_method_available(common.enable_addon().pipcore):
-        print(NEEDS)
-        return
     common.set_up_render(scene, PANEL_WIDTH, PANEL_HEIGHT)
     pip = common.create_pip(*build_tori())
     common.add_morph_material(pip, GOLD, RED)

@@ -19,11 +19,11 @@
 // every combination of pieces is summed: their union is the sum of the faces.
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <memory>
-#include <set>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_map>
+#include <unordered_set>
 
 #include <glm/geometric.hpp>
 
@@ -107,6 +107,15 @@ struct Operand {
   GaussMap map;
   Features features;
   std::unique_ptr<Candidates> near;
+};
+
+/// FNV-1a over the ints of a tuple.
+struct TupleHash {
+  size_t operator()(const std::vector<int>& v) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (int x : v) h = (h ^ static_cast<std::uint32_t>(x)) * 1099511628211ull;
+    return static_cast<size_t>(h);
+  }
 };
 
 class Builder {
@@ -229,8 +238,8 @@ class Builder {
 
   const std::vector<const Polyhedron*>& shapes_;
   const int k_;
-  std::set<std::vector<int>> seen_;
-  std::map<std::vector<int>, int> ids_;
+  std::unordered_set<std::vector<int>, TupleHash> seen_;
+  std::unordered_map<std::vector<int>, int, TupleHash> ids_;
   std::vector<int> tuples_, face_sizes_, face_indices_, face_features_;
   std::vector<glm::dvec3> face_normals_;
   std::vector<std::int8_t> face_dims_;

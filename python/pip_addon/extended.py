@@ -175,7 +175,7 @@ def _store_result(settings, result):
     combo = result.mesh
     with properties.quiet():
         settings.stat_vertices, settings.stat_faces = combo.controls.shape[1], len(combo.face_sizes)
-        settings.stat_exact, settings.stat_build_ms = True, result.build_ms
+        settings.stat_exact, settings.stat_build_ms = result.exact, result.build_ms
         settings.stat_mid_volume, settings.stat_parts = result.mid_volume, (1, 1)
         settings.status = f"Built {len(combo.face_sizes)} faces in {result.build_ms:.0f} ms"
 

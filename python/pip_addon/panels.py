@@ -126,7 +126,8 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         box.label(text="Exact boundary" if settings.stat_exact else "Superset (inner faces hidden by depth)")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
         middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
-        box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
+        if settings.stat_exact:  # a superset's faces overlap: their volume integral is not the solid's
+            box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
         if settings.status:
             box.label(text=settings.status)
 

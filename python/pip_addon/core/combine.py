@@ -112,6 +112,7 @@ class CombinationResult:
     mesh: CombinationMesh
     mid_volume: float
     build_ms: float
+    exact: bool = True  # the faces are exactly the boundary (convex shapes); else a superset
 
 
 def material_shapes(face_dims):
@@ -142,7 +143,7 @@ def build(kind, meshes, labels=None, progress=None, method="auto"):
     mid = MeshArrays(vertices=mesh.positions(middle(kind)), face_sizes=mesh.face_sizes,
                      face_indices=mesh.face_indices)
     return CombinationResult(mesh=mesh, mid_volume=solids.volume(mid),
-                             build_ms=1000.0 * (time.perf_counter() - started))
+                             build_ms=1000.0 * (time.perf_counter() - started), exact=combo.exact)
 
 
 def _check_count(kind, count):
