@@ -42,6 +42,18 @@ inline Shape box(glm::dvec3 lo = glm::dvec3(-1), glm::dvec3 hi = glm::dvec3(1)) 
   return s;
 }
 
+/// An L-shaped prism of volume 3: the union of the boxes [0,2]×[0,1]×[0,1] and [0,1]×[1,2]×[0,1], as one
+/// closed surface whose caps are non-convex hexagons.
+inline Shape l_prism() {
+  Shape l;
+  const double xs[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  for (int z = 0; z < 2; ++z)
+    for (auto& p : xs) l.add_vertex({p[0], p[1], double(z)});
+  l.add_face({5, 4, 3, 2, 1, 0}), l.add_face({6, 7, 8, 9, 10, 11});
+  for (int i = 0; i < 6; ++i) l.add_face({i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6});
+  return l;
+}
+
 /// Every polygon split into a triangle fan.
 inline Shape triangulated(const Shape& in) {
   Shape s;

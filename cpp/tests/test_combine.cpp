@@ -1,6 +1,8 @@
 // k-way combinations: closed forms for degenerate families, the weights, and agreement with the PIP.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "pip/combine.hpp"
@@ -66,6 +68,51 @@ TEST(Combine, Errors) {
   for (int i = 0; i < 6; ++i) l.add_face({i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6});
   const Polyhedron a = box().build(), b = l.build();
   EXPECT_THROW(combine({&a, &b}), GeometryError);
+}
+
+// General combinations: the support function of any set sum is the weighted sum of the shapes' (the faces
+// lie in the sum and cover its boundary, so its extreme points are vertices of the faces); the index finds
+// what testing every candidate finds; on convex shapes the exact structure.
+double support(const std::vector<glm::dvec3>& points, const glm::dvec3& d) {
+  double h = -1e300;
+  for (const auto& p : points) h = std::max(h, glm::dot(p, d));
+  return h;
+}
+
+TEST(CombineGeneral, SupportFunctionsAddOnNonConvexShapes) {
+  const Polyhedron l = l_prism().build(), c = rotated(box(), 0.7, {0.3, -0.5, 0.8}).build();
+  const Polyhedron m = translated(rotated(l_prism(), 1.1, {1, 2, 0.5}), {0.5, 0, 0}).build();
+  const std::vector<const Polyhedron*> shapes = {&l, &c, &m};
+  const Combination s = combine_general(shapes, Search::kAll);
+  EXPECT_FALSE(s.exact);
+  const Combination indexed = combine_general(shapes, Search::kIndex);
+  EXPECT_EQ(indexed.face_indices, s.face_indices);
+  EXPECT_EQ(indexed.sources, s.sources);
+  for (double t : {0.25, 0.5, 0.8}) {
+    const auto w = bernstein_weights(2, t);
+    const auto x = positions(s, w);
+    for (int i = 0; i < 200; ++i) {
+      const glm::dvec3 d = glm::normalize(glm::dvec3(std::sin(1.3 * i), std::cos(2.1 * i + 0.4), std::sin(0.7 * i + 1)));
+      double expected = 0;
+      for (int k = 0; k < 3; ++k) {
+        std::vector<glm::dvec3> v;
+        for (int j = 0; j < shapes[k]->num_vertices(); ++j) v.push_back(shapes[k]->vertex(j));
+        expected += w[k] * support(v, d);
+      }
+      EXPECT_NEAR(support(x, d), expected, 1e-12) << "t " << t << " direction " << i;
+    }
+  }
+}
+
+TEST(CombineGeneral, ConvexShapesGiveTheExactStructure) {
+  const Polyhedron a = box().build(), b = octahedron().build(), c = cylinder(12).build();
+  const Combination exact = combine({&a, &b, &c}), general = combine({&a, &b, &c}, Method::kGeneral);
+  EXPECT_TRUE(exact.exact);
+  EXPECT_EQ(general.num_vertices(), exact.num_vertices());
+  EXPECT_EQ(general.face_sizes.size(), exact.face_sizes.size());
+  const Polyhedron l = l_prism().build();
+  EXPECT_THROW(combine({&a, &l}, Method::kConvex), GeometryError);
+  EXPECT_FALSE(combine({&a, &l}, Method::kAuto).exact);
 }
 
 }  // namespace

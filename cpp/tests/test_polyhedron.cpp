@@ -105,14 +105,7 @@ TEST(PolyhedronErrors, ZeroVolume) {
 }
 
 TEST(PolyhedronErrors, ConvexMethodOnNonConvex) {
-  // An L-shaped prism: the union of two boxes, modelled as one closed surface.
-  Shape l;
-  const double xs[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
-  for (int z = 0; z < 2; ++z)
-    for (auto& p : xs) l.add_vertex({p[0], p[1], double(z)});
-  l.add_face({5, 4, 3, 2, 1, 0}), l.add_face({6, 7, 8, 9, 10, 11});
-  for (int i = 0; i < 6; ++i) l.add_face({i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6});
-  const Polyhedron p = l.build();
+  const Polyhedron p = l_prism().build();
   EXPECT_FALSE(p.is_convex());
   EXPECT_DOUBLE_EQ(p.volume(), 3.0);
   EXPECT_THROW(interpolate_convex(p, box().build()), GeometryError);
