@@ -396,10 +396,17 @@ Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search
 
 Combination combine(const std::vector<const Polyhedron*>& shapes, Method method) {
   if (method == Method::kGeneral) return combine_general(shapes);
-  if (method == Method::kAuto)
-    for (const Polyhedron* p : shapes)
-      if (!p->is_convex()) return combine_general(shapes);
-  return combine(shapes);
+  if (method == Method::kConvex) return combine(shapes);
+  for (const Polyhedron* p : shapes)
+    if (!p->is_convex()) return combine_general(shapes);
+  try {
+    return combine(shapes);
+  } catch (const GeometryError& e) {
+    // A partial sum with faces too thin for its normals ("convex only within tolerance"): the general
+    // method needs no partial sum, so it still finds the faces, as a superset.
+    if (e.problem() != GeometryProblem::kUnresolvable) throw;
+    return combine_general(shapes);
+  }
 }
 
 }  // namespace pip

@@ -122,3 +122,38 @@ def test_errors():
         pipcore.combine([])
     with pytest.raises(ValueError, match="weights"):
         pipcore.combine([cube, cube]).positions([1.0])
+
+
+def test_auto_falls_back_to_the_general_method_where_a_partial_sum_is_unresolvable():
+    """Random float32 triples of primitives, half of them turned: where the exact method finds a partial sum
+    convex only within tolerance (thin faces whose rounded normals make a cone non-convex), "auto" takes the
+    general method instead of failing, and its faces still enclose the hull of all weighted sums."""
+    rng = np.random.default_rng(1)
+    prims = [lambda: S.cube(), lambda: S.cylinder(16), lambda: S.octahedron(), lambda: S.icosphere(1),
+             lambda: S.box((1, 0.5, 0.3)), lambda: S.cylinder(5)]
+    unresolved = 0
+    for _ in range(600):
+        ps = []
+        for _ in range(3):
+            v, f = prims[rng.integers(len(prims))]()
+            if rng.random() < 0.5:
+                v = np.asarray(v) @ S.random_rotation(rng).T
+            ps.append(pipcore.Polyhedron(S.to_float32(np.asarray(v)), f))
+        try:
+            pipcore.combine(ps, method="convex")
+            continue
+        except pipcore.GeometryError as e:
+            assert "convex only within tolerance" in str(e)
+        unresolved += 1
+        c = pipcore.combine(ps)
+        assert c.exact is False
+        w = [0.2, 0.5, 0.3]
+        sums = np.zeros((1, 3))
+        for wi, p in zip(w, ps):
+            sums = (sums[:, None, :] + wi * np.asarray(p.vertices)[None]).reshape(-1, 3)
+        x = c.positions(w)
+        faces = np.split(np.asarray(c.face_indices), np.cumsum(c.face_sizes)[:-1])
+        volume = sum(np.dot(x[f[0]], np.cross(x[f[j]], x[f[j + 1]])) for f in faces for j in range(1, len(f) - 1)) / 6
+        # 1e-8: normals within kParallelAngle are welded, leaving faces ~1e-9 of the size off planar
+        assert volume == pytest.approx(ref.hull_volume(sums), rel=1e-8)
+    assert unresolved >= 1, "no unresolvable triple: this test no longer tests the fallback"

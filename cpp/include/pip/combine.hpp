@@ -51,7 +51,8 @@ enum class Search { kAuto, kIndex, kAll };
 Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search = Search::kAuto);
 
 /// kConvex: combine(shapes) (GeometryError if a shape is not convex); kGeneral: combine_general(shapes);
-/// kAuto: kConvex when every shape is convex, else kGeneral.
+/// kAuto: kConvex when every shape is convex, else kGeneral; and kGeneral where kConvex finds a partial sum
+/// convex only within tolerance (GeometryProblem::kUnresolvable), so that the result is then not exact.
 Combination combine(const std::vector<const Polyhedron*>& shapes, Method method);
 
 /// Σ weights[i]·controls[i]. @pre weights.size() == c.k
