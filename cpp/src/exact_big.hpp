@@ -56,6 +56,9 @@ inline int sign_dot(const ICross& c, const BigDir& n) {
   return sign(i512(c.x) * n.x + i512(c.y) * n.y + i512(c.z) * n.z);
 }
 
+/// sign(c · n) for a normal n (exact, 256 bits).
+inline int sign_dot(const ICross& c, const IVec3& n) { return exact_sign_dot(n, c); }
+
 /// sign(n · d).
 inline int sign_dot(const BigDir& n, const IVec3& d) {
   return sign_dot(ICross{d.x, d.y, d.z}, n);

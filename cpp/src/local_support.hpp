@@ -36,10 +36,13 @@ Features classify(const GaussMap& m);
 /// spherical polygon of the normals of its faces, and n must lie strictly inside it: decided with the same
 /// normals as the edges' arcs, so that vertex and edge tests agree where rounding left faces a hair off
 /// planar. A vertex with a reflex edge can still support an open set of directions (the top ring of a
-/// torus supports up, tilted outward); there no edge may leave v above the plane with normal n (edges in
-/// the plane are allowed: the ring's own edges are horizontal) and the star must wind counter-clockwise
-/// about n seen from outside, so that the solid is below (a pit's star winds the other way). The winding
-/// is an integer, so double angles decide it safely; an edge along n projects to nothing and is left out.
+/// torus supports up, tilted outward; the tip of a dented spike sideways); there no edge may leave v above
+/// the plane with normal n (edges in the plane are allowed: the ring's own edges are horizontal), and the
+/// solid's cone at v must be the side of the star below the plane, not the side that reaches above it (a
+/// pit, or a spike-shaped hole): the star's link, projected on the plane, then runs counter-clockwise about
+/// n, which the sign of its projected area (an exact integer) says whether or not the projection goes
+/// around v. (A winding number about v, used before, misses spikes that point sideways: their link
+/// projects beside v, winding 0; the fuzzer found one.)
 /// Dir is an IVec3 (a face normal) or a BigDir (a crossing of two arcs, exact_big.hpp).
 template <class Dir>
 bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n);
@@ -85,20 +88,17 @@ bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
     if ((h = m.rotate(h)) == h0) break;
   }
   if (!below) return false;  // the whole star in the plane: its faces cover it
-  const glm::dvec3 axis = glm::normalize(to_dvec(n));
-  std::vector<glm::dvec3> flat;
+  // The solid is below when the star's link, seen from n, runs counter-clockwise around the solid's cone:
+  // the vector area Σ dᵢ × dᵢ₊₁ of the link (edge directions in rotate order) points along n. (Its
+  // projection on the plane of n is the link's projected area: the parts along n drop out.)
+  ICross area{0, 0, 0};
   for (int h = h0;;) {
-    const glm::dvec3 d = to_dvec(m.dir[h]);
-    const glm::dvec3 q = d - glm::dot(d, axis) * axis;
-    if (glm::length(q) > 1e-12 * glm::length(d)) flat.push_back(q);
-    if ((h = m.rotate(h)) == h0) break;
+    const int g = m.rotate(h);
+    const ICross c = cross(m.dir[h], m.dir[g]);
+    area.x += c.x, area.y += c.y, area.z += c.z;
+    if ((h = g) == h0) break;
   }
-  double turn = 0;
-  for (size_t i = 0; i < flat.size(); ++i) {
-    const glm::dvec3 &a = flat[i], &b = flat[(i + 1) % flat.size()];
-    turn += std::atan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
-  }
-  return turn > M_PI;  // +2π: the solid is inside the cone
+  return sign_dot(area, n) > 0;
 }
 
 template <class Dir>

@@ -20,5 +20,16 @@ TEST(Fuzz, RandomShapePairsKeepTheInvariants) {
   }
 }
 
+// Inputs the coverage-guided fuzzer found, kept so they stay fixed.
+TEST(Fuzz, FoundByTheFuzzer) {
+  // A triangulated box ~1e-6 across with one corner pulled out sideways (a spike whose tip has a reflex
+  // edge) ⊕ the box with that corner pushed in: the tip supports directions whose projected star does not
+  // go around it, which a winding-number test rejected, leaving the general PIP without the faces at the
+  // tip (support functions off by 18% of the size).
+  const std::uint8_t sideways_spike[] = {0xaf, 0x4d, 0x11, 0x00, 0x00, 0x08, 0x91, 0x6e, 0x9f, 0x6e, 0x11, 0x00, 0x00,
+                                         0x4d, 0x11, 0x00, 0x00, 0x08, 0x91, 0x6e, 0x6e, 0x6e, 0x96, 0x96, 0x96};
+  EXPECT_NO_THROW(run_one(sideways_spike, sizeof sideways_spike));
+}
+
 }  // namespace
 }  // namespace pip::fuzz
