@@ -139,17 +139,17 @@ void faces_of_side(Builder& out, const GaussMap& m, const Features& fm, const Ga
     const glm::dvec3& unit = m.unit[f];
     const Loop lf = face_loop(m, f);
     auto src = [&](int other) { return is_a ? std::array<int, 2>{f, other} : std::array<int, 2>{other, f}; };
-    near.vertices_near(unit, found);
+    near.vertices_near(n, found);
     for (int v : found)
       if (in_open_cone(o, fo, v, n))
         out.add_convex_sum(n, lf, point_loop(v), is_a, is_a ? FaceKind::kFV : FaceKind::kVF, src(v), unit);
-    near.edges_near(unit, found);
+    near.edges_near(n, found);
     for (int e : found)
       if (on_open_arc(o, fo, e, n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], edge_loop(o, e), true, is_a, is_a ? FaceKind::kFE : FaceKind::kEF,
                          src(e), unit);
     if (!is_a) continue;  // F⊕F once, from A's side
-    near.faces_near(unit, found);
+    near.faces_near(n, found);
     for (int g : found)
       if (same_point(o.normal[g], n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], face_loop(o, g), fo.convex_face[g], true, FaceKind::kFF, src(g), unit);
@@ -166,7 +166,7 @@ void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const
     const int ha = 2 * ea;
     const IVec3 &p = ma.normal[ma.face[ha]], &q = ma.normal[ma.across(ha)];
     const glm::dvec3 mid = ma.unit[ma.face[ha]] + ma.unit[ma.across(ha)];
-    near.edges_along(ma.unit[ma.face[ha]], ma.unit[ma.across(ha)], found);
+    near.edges_along(p, q, found);
     for (int eb : found) {
       if (!fb.convex_edge[eb]) continue;
       const int hb = 2 * eb;

@@ -1,20 +1,18 @@
 // Candidate features near a direction: the grid over the sphere of directions that lets the general PIP
-// test only the features whose locally supporting sets pass near a face normal or an arc, and the
-// exhaustive enumeration kept as its test oracle. Both give candidates sorted, so the faces come out in
-// the same order whichever is used.
+// test only the features whose locally supporting sets pass through a face normal or cross an arc, and the
+// exhaustive enumeration kept as its test oracle. Both give candidates sorted ascending without duplicates,
+// so the faces come out in the same order whichever is used.
 #pragma once
 
-#include <cstdint>
-#include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "exact.hpp"
 #include "gauss_map.hpp"
-#include "grid.hpp"
 #include "local_support.hpp"
 
 namespace pip::detail {
@@ -24,10 +22,10 @@ namespace pip::detail {
 class AllCandidates {
  public:
   explicit AllCandidates(const GaussMap& m) : m_(m) {}
-  void vertices_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_vertices(), out); }
-  void edges_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
-  void faces_near(const glm::dvec3&, std::vector<int>& out) const { all(m_.num_faces(), out); }
-  void edges_along(const glm::dvec3&, const glm::dvec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
+  void vertices_near(const IVec3&, std::vector<int>& out) const { all(m_.num_vertices(), out); }
+  void edges_near(const IVec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
+  void faces_near(const IVec3&, std::vector<int>& out) const { all(m_.num_faces(), out); }
+  void edges_along(const IVec3&, const IVec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
 
  private:
   static void all(int n, std::vector<int>& out) {
@@ -37,109 +35,105 @@ class AllCandidates {
   const GaussMap& m_;
 };
 
-/// The locally supporting sets of one polyhedron's features hashed on a grid over the unit sphere, so
-/// that a query only tests the features near a direction. A convex vertex's cone goes into every cell of
-/// the box around its bounding cap (cones much larger than a cell, and the cones of vertices with a reflex
-/// edge, go on a list tested always), an edge's arc
-/// into the cells of points sampled along it every half cell, a face's point into its cell. A direction on
-/// an arc is within a quarter cell of a sample, and two crossing arcs have samples within half a cell of
-/// each other, so the (at most 8) cells within half a cell of a query hold every feature the exact test
-/// could accept. Candidates
-/// come out sorted, so the faces are made in the same order as by AllCandidates.
-class SphereIndex {
+/// Sorted lists of ids per cell of a grid, in one flat array, found by an open-addressing hash of the cell
+/// key: one probe (usually one cache line) per look-up, no allocation per cell.
+class CellLists {
  public:
-  SphereIndex(const GaussMap& m, const Features& f, double cell) : cell_(cell) {
-    for (int v = 0; v < m.num_vertices(); ++v)
-      if (f.convex_vertex[v]) insert_cone(m, v);
-      else if (f.convex_corner[v]) big_cones_.push_back(v);  // no cap bounds its cone cheaply: always tested
-    for (int e = 0; e < m.num_halfedges() / 2; ++e)
-      if (f.convex_edge[e]) for_samples(m.unit[m.face[2 * e]], m.unit[m.across(2 * e)], [&](const glm::dvec3& x) {
-          auto& bucket = arcs_[cell_key(x, cell_, 0, 0, 0)];
-          if (bucket.empty() || bucket.back() != e) bucket.push_back(e);
-        });
-    for (int g = 0; g < m.num_faces(); ++g) points_[cell_key(m.unit[g], cell_, 0, 0, 0)].push_back(g);
-  }
-
-  void vertices_near(const glm::dvec3& n, std::vector<int>& out) const {
-    out = big_cones_;
-    if (auto it = cones_.find(cell_key(n, cell_, 0, 0, 0)); it != cones_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-    tidy(out);
-  }
-  void edges_near(const glm::dvec3& n, std::vector<int>& out) const { around(arcs_, n, out), tidy(out); }
-  void faces_near(const glm::dvec3& n, std::vector<int>& out) const { around(points_, n, out), tidy(out); }
-  void edges_along(const glm::dvec3& p, const glm::dvec3& q, std::vector<int>& out) const {
-    out.clear();
-    std::vector<int> here;
-    std::uint64_t last = 0;
-    bool first = true;
-    for_samples(p, q, [&](const glm::dvec3& x) {
-      const std::uint64_t key = cell_key(x, cell_, 0, 0, 0);
-      if (!first && key == last) return;  // same cell, same neighbourhood
-      first = false, last = key;
-      around(arcs_, x, here);
-      out.insert(out.end(), here.begin(), here.end());
-    });
-    tidy(out);
+  /// During the build: id goes into cell key. Ids must come in ascending order (each id's keys distinct),
+  /// so that every cell's list comes out ascending.
+  void add(std::uint64_t key, int id) { keys_.push_back(key), ids_.push_back(id); }
+  /// Ends the build. O(number of adds).
+  void finish();
+  /// The ids in cell key, ascending, as [first, last).
+  std::pair<const int*, const int*> find(std::uint64_t key) const {
+    for (std::size_t s = slot(key);; s = (s + 1) & mask_) {
+      if (slot_key_[s] == key) return {ids_.data() + start_[slot_cell_[s]], ids_.data() + start_[slot_cell_[s] + 1]};
+      if (slot_key_[s] == kEmpty) return {nullptr, nullptr};
+    }
   }
 
  private:
-  using Buckets = std::unordered_map<std::uint64_t, std::vector<int>>;
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no key has its top bit set
+  std::size_t slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_); }
 
-  // The cone of v lies in the cap around the mean of its corner normals that reaches the farthest corner.
-  void insert_cone(const GaussMap& m, int v) {
-    glm::dvec3 centre(0.0);
-    const int h0 = m.vertex_out[v];
-    for (int h = h0;;) {
-      centre += m.unit[m.face[h]];
-      if ((h = m.rotate(h)) == h0) break;
-    }
-    centre = glm::normalize(centre);
-    double reach = 0;
-    for (int h = h0;;) {
-      reach = std::max(reach, glm::distance(centre, m.unit[m.face[h]]));
-      if ((h = m.rotate(h)) == h0) break;
-    }
-    reach += 1e-9;  // rounding of the unit normals
-    if (reach > 4 * cell_) return big_cones_.push_back(v);
-    const auto lo = [&](double c) { return cell_index(c - reach, cell_); };
-    const auto hi = [&](double c) { return cell_index(c + reach, cell_); };
-    for (auto x = lo(centre.x); x <= hi(centre.x); ++x)
-      for (auto y = lo(centre.y); y <= hi(centre.y); ++y)
-        for (auto z = lo(centre.z); z <= hi(centre.z); ++z)
-          cones_[cell_key(glm::dvec3((x + 0.5) * cell_, (y + 0.5) * cell_, (z + 0.5) * cell_), cell_, 0, 0, 0)].push_back(v);
-  }
-
-  // Points along the great arc p -> q (unit vectors, less than a half circle apart), half a cell apart.
-  template <class Visit>
-  void for_samples(const glm::dvec3& p, const glm::dvec3& q, Visit&& visit) const {
-    const double angle = std::acos(std::clamp(glm::dot(p, q), -1.0, 1.0));
-    const int steps = std::max(1, static_cast<int>(std::ceil(angle / (0.5 * cell_))));
-    const glm::dvec3 side = glm::length(q - glm::dot(p, q) * p) > 0 ? glm::normalize(q - glm::dot(p, q) * p) : p;
-    for (int i = 0; i <= steps; ++i) {
-      const double a = angle * i / steps;
-      visit(std::cos(a) * p + std::sin(a) * side);
-    }
-  }
-
-  void around(const Buckets& b, const glm::dvec3& n, std::vector<int>& out) const {
-    out.clear();
-    for_box_cells(n, 0.5 * cell_ + 1e-9, cell_, [&](std::uint64_t key) {
-      if (auto it = b.find(key); it != b.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-    });
-  }
-
-  static void tidy(std::vector<int>& v) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-
-  double cell_;
-  Buckets cones_, arcs_, points_;
-  std::vector<int> big_cones_;
+  std::vector<std::uint64_t> keys_;  // during the build only
+  std::vector<int> ids_;             // during the build: per add; then: the lists, cell after cell
+  std::vector<int> start_;           // per cell: its list is ids_[start_[c], start_[c + 1])
+  std::vector<std::uint64_t> slot_key_{kEmpty};
+  std::vector<int> slot_cell_{0};
+  std::size_t mask_ = 0;
+  int shift_ = 63;
 };
 
-/// An index's cell: the median chord of its own convex edges' arcs, so that its arcs span a few cells
-/// and its cones a few more; at least 1e-3 (shorter chords are rare and only cost samples).
+/// The locally supporting sets of one polyhedron's features rasterised on a grid of cubes of side `cell`
+/// over the unit sphere, so that a query tests only the features whose sets can contain its direction.
+///
+/// Every set is put into every cell that meets a region provably containing it (below), widened by
+/// kMargin for rounding; a query direction, the double unit vector of an exact normal (error ~1e-16), then
+/// finds every feature the exact test could accept in its own cell: one look-up, already sorted.
+///  - Face g: the point N_g. Only faces with exactly the same direction pass same_point.
+///  - Convex edge: its arc, sampled at most one cell apart; the arc between two samples lies in their
+///    bounding box widened by the sagitta h²/8 (h the angle between samples).
+///  - Locally convex vertex: the convex spherical polygon of its corner normals, inside the cap around their
+///    mean that reaches the farthest (a convex cap: less than 90° wide, else always tested).
+///  - Vertex with convex corners and a reflex edge: in_open_cone accepts only n with n·d <= 0 for every edge
+///    direction d at v, the polar cone P. If the edge directions span space, P is pointed and is generated
+///    by its extreme rays, each the cross product of two edge directions (two independent active
+///    constraints), so P is the cone of the cross products ±d_i×d_j that satisfy every n·d_k <= 0 (decided
+///    exactly in integers). No such product: P = {0} and the vertex never passes, it is left out. Else P
+///    lies in the cap around the mean of those rays that reaches the farthest (convex when under 90°, else
+///    the vertex is always tested); edge directions in one plane (P holds a line) also: always tested.
+///  Cones wider than kMaxReachCells cells are always tested too (big_cones_), and merged into the cell's
+///  list in order.
+/// A crossing of two arcs lies on both: its double rounding is in a cell of each arc's rasterisation, so
+/// edges_along rasterises the query arc with the same cells and takes the union of their arcs.
+///
+/// Build O((V + E + F)·c) for c cells per feature (a few: the cell is about one arc long); queries
+/// O(1 + k) for k candidates, edges_along O(s·(1 + k) + k log k) for s cells along the query arc.
+class SphereIndex {
+ public:
+  SphereIndex(const GaussMap& m, const Features& f, double cell);
+
+  /// Vertices whose cone may contain n, ascending.
+  void vertices_near(const IVec3& n, std::vector<int>& out) const;
+  /// Convex edges whose arc may pass through n, ascending.
+  void edges_near(const IVec3& n, std::vector<int>& out) const;
+  /// Faces whose normal may be n's direction, ascending.
+  void faces_near(const IVec3& n, std::vector<int>& out) const;
+  /// Convex edges whose arc may cross the arc p -> q (distinct, not antipodal), ascending.
+  void edges_along(const IVec3& p, const IVec3& q, std::vector<int>& out) const;
+
+  /// Margin added to every region, far above the rounding of the unit vectors (~1e-15).
+  static constexpr double kMargin = 1e-9;
+  /// Cones reaching farther than this many cells from their centre are tested against every direction.
+  static constexpr double kMaxReachCells = 6.0;
+
+ private:
+  std::uint64_t key_of(const glm::dvec3& x) const;
+  std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
+  /// Keys of the cells that meet the box [lo, hi] and the unit sphere's shell, appended to keys.
+  void box_cells(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<std::uint64_t>& keys) const;
+  /// Keys of the cells the arc p -> q passes through (sorted, distinct).
+  void arc_cells(const IVec3& p, const IVec3& q, std::vector<std::uint64_t>& keys) const;
+  /// Keys of the cells that meet the cap of chord radius `reach` around the unit vector c (sorted, distinct).
+  void cap_cells(const glm::dvec3& c, double reach, std::vector<std::uint64_t>& keys) const;
+  /// Adds vertex v's cone: to the cells of its bounding cap, to big_cones_, or nowhere (P = {0}).
+  void insert_cone(const GaussMap& m, const Features& f, int v, std::vector<std::uint64_t>& keys);
+
+  double cell_;
+  CellLists cones_, arcs_, points_;
+  std::vector<int> big_cones_;  // ascending
+  mutable std::vector<std::uint64_t> scratch_;  // edges_along's cells (single-threaded use)
+};
+
+/// The unit vector of an exact normal, rounded (relative error ~1e-16).
+inline glm::dvec3 unit_of(const IVec3& n) {
+  const glm::dvec3 d(static_cast<double>(n.x), static_cast<double>(n.y), static_cast<double>(n.z));
+  return d / std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+}
+
+/// An index's cell: the median chord of its own convex edges' arcs, so that its arcs span a cell or two
+/// and its cones a few; at least 1e-3 (shorter chords are rare and only cost cells) and at most 0.5.
 double cell_size(const GaussMap& m, const Features& f);
 
 }  // namespace pip::detail
