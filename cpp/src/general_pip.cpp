@@ -191,7 +191,7 @@ Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
   const Features fa = classify(ma), fb = classify(mb);
   Builder out(a, b);
   if constexpr (std::is_same_v<Index, SphereIndex>) {
-    const SphereIndex in_a(ma, fa, cell_size(ma, fa)), in_b(mb, fb, cell_size(mb, fb));
+    const SphereIndex in_a(ma, fa, cell_size(ma, fa), false), in_b(mb, fb, cell_size(mb, fb));
     faces_of_side(out, ma, fa, mb, fb, in_b, true);
     faces_of_side(out, mb, fb, ma, fa, in_a, false);
     edge_edge_faces(out, ma, fa, mb, fb, in_b);

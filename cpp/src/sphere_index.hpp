@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "exact.hpp"
 #include "gauss_map.hpp"
@@ -39,10 +40,31 @@ class AllCandidates {
 /// key: one probe (usually one cache line) per look-up, no allocation per cell.
 class CellLists {
  public:
+  CellLists() { rehash(6); }
   /// During the build: id goes into cell key. Ids must come in ascending order (each id's keys distinct),
   /// so that every cell's list comes out ascending.
-  void add(std::uint64_t key, int id) { keys_.push_back(key), ids_.push_back(id); }
-  /// Ends the build. O(number of adds).
+  void add(std::uint64_t key, int id) {
+    std::size_t s = slot(key);
+    while (slot_key_[s] != kEmpty && slot_key_[s] != key) s = (s + 1) & mask_;
+    int c;
+    if (slot_key_[s] == key) {
+      c = slot_cell_[s];
+    } else {
+      c = static_cast<int>(cell_key_.size());
+      cell_key_.push_back(key), start_.push_back(0);
+      if (2 * cell_key_.size() > mask_ + 1) rehash(64 - shift_ + 1);  // at most half full: short probes
+      else slot_key_[s] = key, slot_cell_[s] = c;
+    }
+    cell_of_.push_back(c), ids_.push_back(id), ++start_[c];
+  }
+  /// A guess of the adds to come: room for them, and a table for a cell per 8 of them (it grows if not).
+  void reserve(std::size_t adds) {
+    cell_of_.reserve(adds), ids_.reserve(adds);
+    int bits = 6;
+    while ((std::size_t{1} << bits) < adds / 4 && bits < 40) ++bits;
+    if (cell_key_.empty() && bits > 64 - shift_) rehash(bits);
+  }
+  /// Ends the build: the lists, cell after cell, in one array. O(number of adds).
   void finish();
   /// The ids in cell key, ascending, as [first, last).
   std::pair<const int*, const int*> find(std::uint64_t key) const {
@@ -51,18 +73,22 @@ class CellLists {
       if (slot_key_[s] == kEmpty) return {nullptr, nullptr};
     }
   }
+  std::size_t entries() const { return ids_.size(); }
+  std::size_t cells() const { return cell_key_.size(); }
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no key has its top bit set
   std::size_t slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_); }
+  void rehash(int bits);
 
-  std::vector<std::uint64_t> keys_;  // during the build only
-  std::vector<int> ids_;             // during the build: per add; then: the lists, cell after cell
-  std::vector<int> start_;           // per cell: its list is ids_[start_[c], start_[c + 1])
-  std::vector<std::uint64_t> slot_key_{kEmpty};
-  std::vector<int> slot_cell_{0};
+  std::vector<std::uint64_t> cell_key_;  // per cell
+  std::vector<int> start_;               // during the build: per cell its count; then its list is ids_[start_[c], start_[c + 1])
+  std::vector<int> cell_of_;             // during the build only: per add, its cell
+  std::vector<int> ids_;                 // during the build: per add; then the lists, cell after cell
+  std::vector<std::uint64_t> slot_key_;
+  std::vector<int> slot_cell_;
   std::size_t mask_ = 0;
-  int shift_ = 63;
+  int shift_ = 64;
 };
 
 /// The locally supporting sets of one polyhedron's features rasterised on a grid of cubes of side `cell`
@@ -92,7 +118,8 @@ class CellLists {
 /// O(1 + k) for k candidates, edges_along O(s·(1 + k) + k log k) for s cells along the query arc.
 class SphereIndex {
  public:
-  SphereIndex(const GaussMap& m, const Features& f, double cell);
+  /// Without faces, faces_near finds nothing (the F⊕F faces are made from A's side only).
+  SphereIndex(const GaussMap& m, const Features& f, double cell, bool with_faces = true);
 
   /// Vertices whose cone may contain n, ascending.
   void vertices_near(const IVec3& n, std::vector<int>& out) const;
@@ -103,27 +130,46 @@ class SphereIndex {
   /// Convex edges whose arc may cross the arc p -> q (distinct, not antipodal), ascending.
   void edges_along(const IVec3& p, const IVec3& q, std::vector<int>& out) const;
 
+  const CellLists& cones() const { return cones_; }
+  const CellLists& arcs() const { return arcs_; }
+  std::size_t big() const { return big_cones_.size(); }
   /// Margin added to every region, far above the rounding of the unit vectors (~1e-15).
   static constexpr double kMargin = 1e-9;
   /// Cones reaching farther than this many cells from their centre are tested against every direction.
   static constexpr double kMaxReachCells = 6.0;
 
  private:
+  /// The cell of coordinate t: floor(t / cell), as floor(t · (1 / cell)), which is monotone in t as well
+  /// and within ~1e-16 of it (covered by kMargin); clamped so that NaN cannot reach the conversion.
+  std::int64_t index(double t) const {
+    double c = std::floor(t * inverse_);
+    if (!(c > -1e6)) c = -1e6;
+    if (!(c < 1e6)) c = 1e6;
+    return static_cast<std::int64_t>(c);
+  }
   std::uint64_t key_of(const glm::dvec3& x) const;
   std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
-  /// Keys of the cells that meet the box [lo, hi] and the unit sphere's shell, appended to keys.
-  void box_cells(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<std::uint64_t>& keys) const;
+  /// Keys of the cells that meet the box [lo, hi], the unit sphere's shell and (if ball_r2 >= 0) the ball
+  /// of squared radius ball_r2 around ball, appended to keys (distinct, ascending).
+  void box_cells(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<std::uint64_t>& keys,
+                 const glm::dvec3& ball = glm::dvec3(0.0), double ball_r2 = -1) const;
   /// Keys of the cells the arc p -> q passes through (sorted, distinct).
   void arc_cells(const IVec3& p, const IVec3& q, std::vector<std::uint64_t>& keys) const;
-  /// Keys of the cells that meet the cap of chord radius `reach` around the unit vector c (sorted, distinct).
-  void cap_cells(const glm::dvec3& c, double reach, std::vector<std::uint64_t>& keys) const;
   /// Adds vertex v's cone: to the cells of its bounding cap, to big_cones_, or nowhere (P = {0}).
   void insert_cone(const GaussMap& m, const Features& f, int v, std::vector<std::uint64_t>& keys);
 
-  double cell_;
+  const GaussMap& m_;
+  double cell_, inverse_;
+  std::vector<glm::dvec3> unit_;    // per face: its exact normal's unit vector
+  std::vector<glm::dvec3> circle_;  // per convex edge: the unit normal of its arc's great circle
+  std::vector<glm::dvec4> cap_;     // per vertex in cones_: its cap's centre and squared chord radius
   CellLists cones_, arcs_, points_;
   std::vector<int> big_cones_;  // ascending
   mutable std::vector<std::uint64_t> scratch_;  // edges_along's cells (single-threaded use)
+  mutable std::vector<unsigned> seen_;          // per edge: the last edges_along call that met it
+  mutable unsigned stamp_ = 0;
+  std::vector<glm::dvec3> rays_;                // insert_cone's scratch
+  std::vector<IVec3> dirs_, extreme_;
 };
 
 /// The unit vector of an exact normal, rounded (relative error ~1e-16).
