@@ -210,8 +210,9 @@ Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
 }  // namespace
 
 Pip interpolate_general(const Polyhedron& a, const Polyhedron& b) {
-  // Below a few million candidate pairs, testing them all is faster than building the index (torus 24×12
-  // ⊕ torus: 6 ms against 16 ms); above, the index wins (10,000 ⊕ 250 faces: 97 ms against 210 ms).
+  // Below some 30,000 candidate pairs, testing them all is faster than building the index (torus 24×12 ⊕
+  // cube: 0.35 ms against 0.42 ms); above, the index wins, more and more (torus 24×12 ⊕ torus 24×12: 1.4 ms
+  // against 6.6 ms; 10,000 ⊕ 504 faces: 21 ms against 470 ms).
   const double pairs = double(a.num_faces()) * (b.num_vertices() + b.num_edges() + b.num_faces()) +
                        double(b.num_faces()) * (a.num_vertices() + a.num_edges()) + double(a.num_edges()) * b.num_edges();
   return pairs < kIndexAbovePairs ? interpolate_general_brute_force(a, b) : interpolate_general_indexed(a, b);

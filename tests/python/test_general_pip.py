@@ -518,3 +518,30 @@ def test_index_finds_what_brute_force_finds(name):
     np.testing.assert_array_equal(fast.face_indices, brute.face_indices)
     np.testing.assert_array_equal(fast.sources, brute.sources)
     np.testing.assert_array_equal(fast.face_kinds, brute.face_kinds)
+
+
+#: Large pairs for the index against brute force, so that its regions are exercised at scale: the caps of convex
+#: vertices, the polar cones of the tori's reflex vertices (saddles, which support nothing, and the top and bottom
+#: rings, which do), arcs over several cells, and a copy of one model (parallel faces and overlapping arcs).
+LARGE = {
+    "torus48x24+torus50x40_generic": lambda: (
+        N.round_torus(48, 24, float32=True),
+        N.round_torus(50, 40, 0.5, 0.2, R_GENERIC, float32=True).transformed(translation=(0.2, -0.1, 0.15))),
+    "torus48x24+copy_rot90z_rounded": lambda: N.two_copies(
+        N.round_torus(48, 24, float32=True), ROUNDED_QUARTER_Z, (0.5, 0.0, 0.25)),
+    "torus100x100+uv_sphere24x21": lambda: (
+        N.round_torus(100, 100, float32=True),
+        N.convex_shape("uv_sphere", S.uv_sphere(24, 21, radius=0.3)).transformed(R_GENERIC, (0.2, -0.1, 0.15))),
+}
+
+
+@pytest.mark.parametrize("name", list(LARGE))
+def test_index_finds_what_brute_force_finds_at_scale(name):
+    sa, sb = LARGE[name]()
+    a, b = pipcore.Polyhedron(*sa.mesh), pipcore.Polyhedron(*sb.mesh)
+    for x, y in ((a, b), (b, a)):
+        fast, brute = pipcore.interpolate_indexed(x, y), pipcore.interpolate_brute_force(x, y)
+        assert fast.num_faces == brute.num_faces > 1000
+        np.testing.assert_array_equal(fast.face_indices, brute.face_indices)
+        np.testing.assert_array_equal(fast.sources, brute.sources)
+        np.testing.assert_array_equal(fast.face_kinds, brute.face_kinds)

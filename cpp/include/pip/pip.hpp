@@ -61,14 +61,19 @@ Pip interpolate_convex(const Polyhedron& a, const Polyhedron& b);
 /// both give the same faces in the same order.
 Pip interpolate_general(const Polyhedron& a, const Polyhedron& b);
 
-/// Candidate pairs from which interpolate_general uses the index: testing every pair is faster below.
-inline constexpr double kIndexAbovePairs = 4e6;
+/// Candidate pairs from which interpolate_general uses the index: testing every pair is faster below
+/// (torus 24×12 ⊕ cube, 20,000 pairs: 0.35 ms against 0.42 ms; torus 12×8 ⊕ torus 8×6, 51,000 pairs:
+/// 0.44 ms against 0.26 ms).
+inline constexpr double kIndexAbovePairs = 3e4;
 
-/// Candidates are found on a grid over the sphere of directions (SphereIndex in general_pip.cpp): each
-/// face normal is tested against the features whose locally supporting sets pass near it, each arc
-/// against the arcs near it. Complexity: O((V + E + F)·s + K·d) expected for K candidates found, with s
-/// the samples per arc (a few) and d the largest vertex degree, plus the cones larger than four cells
-/// (few: each side's cell is its median arc length) tested against every face normal of the other side.
+/// Candidates are found on a grid over the sphere of directions (SphereIndex in src/sphere_index.hpp):
+/// every locally supporting set is put into the cells its bounding region meets, so each face normal reads
+/// the one cell it falls in and each arc the few cells along it, and a candidate reaches the exact test
+/// only if its region passes a double-precision check. Complexity: O((V + E + F)·c + K·d) expected, with c
+/// the cells per feature (a few: each side's cell is its median arc chord), K the candidates that pass the
+/// check (about the output size) and d the largest vertex degree; plus, for the rare vertices whose cone
+/// no cap under 90° and six cells bounds (edges all in one plane, degree above 32, very wide cones), a
+/// test against every face normal of the other side.
 Pip interpolate_general_indexed(const Polyhedron& a, const Polyhedron& b);
 
 /// The same faces, in the same order, by testing every candidate pair: O(F_A·(V_B + E_B + F_B)·d +
