@@ -2,11 +2,8 @@
 #include "sphere_index.hpp"
 
 #include <algorithm>
-#include <array>
-#include <iterator>
 
 #include <glm/geometric.hpp>
-
 
 namespace pip::detail {
 namespace {
