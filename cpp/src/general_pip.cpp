@@ -139,17 +139,17 @@ void faces_of_side(Builder& out, const GaussMap& m, const Features& fm, const Ga
     const glm::dvec3& unit = m.unit[f];
     const Loop lf = face_loop(m, f);
     auto src = [&](int other) { return is_a ? std::array<int, 2>{f, other} : std::array<int, 2>{other, f}; };
-    near.vertices_near(unit, found);
+    near.vertices_near(n, found);
     for (int v : found)
       if (in_open_cone(o, fo, v, n))
         out.add_convex_sum(n, lf, point_loop(v), is_a, is_a ? FaceKind::kFV : FaceKind::kVF, src(v), unit);
-    near.edges_near(unit, found);
+    near.edges_near(n, found);
     for (int e : found)
       if (on_open_arc(o, fo, e, n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], edge_loop(o, e), true, is_a, is_a ? FaceKind::kFE : FaceKind::kEF,
                          src(e), unit);
     if (!is_a) continue;  // F⊕F once, from A's side
-    near.faces_near(unit, found);
+    near.faces_near(n, found);
     for (int g : found)
       if (same_point(o.normal[g], n))
         add_parallel_sum(out, n, lf, fm.convex_face[f], face_loop(o, g), fo.convex_face[g], true, FaceKind::kFF, src(g), unit);
@@ -166,7 +166,7 @@ void edge_edge_faces(Builder& out, const GaussMap& ma, const Features& fa, const
     const int ha = 2 * ea;
     const IVec3 &p = ma.normal[ma.face[ha]], &q = ma.normal[ma.across(ha)];
     const glm::dvec3 mid = ma.unit[ma.face[ha]] + ma.unit[ma.across(ha)];
-    near.edges_along(ma.unit[ma.face[ha]], ma.unit[ma.across(ha)], found);
+    near.edges_along(p, q, found);
     for (int eb : found) {
       if (!fb.convex_edge[eb]) continue;
       const int hb = 2 * eb;
@@ -191,7 +191,7 @@ Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
   const Features fa = classify(ma), fb = classify(mb);
   Builder out(a, b);
   if constexpr (std::is_same_v<Index, SphereIndex>) {
-    const SphereIndex in_a(ma, fa, cell_size(ma, fa)), in_b(mb, fb, cell_size(mb, fb));
+    const SphereIndex in_a(ma, fa, cell_size(ma, fa), false), in_b(mb, fb, cell_size(mb, fb));
     faces_of_side(out, ma, fa, mb, fb, in_b, true);
     faces_of_side(out, mb, fb, ma, fa, in_a, false);
     edge_edge_faces(out, ma, fa, mb, fb, in_b);
@@ -210,8 +210,9 @@ Pip general_with(const Polyhedron& a, const Polyhedron& b, bool indexed) {
 }  // namespace
 
 Pip interpolate_general(const Polyhedron& a, const Polyhedron& b) {
-  // Below a few million candidate pairs, testing them all is faster than building the index (torus 24×12
-  // ⊕ torus: 6 ms against 16 ms); above, the index wins (10,000 ⊕ 250 faces: 97 ms against 210 ms).
+  // Below some 30,000 candidate pairs, testing them all is faster than building the index (torus 24×12 ⊕
+  // cube: 0.35 ms against 0.42 ms); above, the index wins, more and more (torus 24×12 ⊕ torus 24×12: 1.4 ms
+  // against 6.6 ms; 10,000 ⊕ 504 faces: 21 ms against 470 ms).
   const double pairs = double(a.num_faces()) * (b.num_vertices() + b.num_edges() + b.num_faces()) +
                        double(b.num_faces()) * (a.num_vertices() + a.num_edges()) + double(a.num_edges()) * b.num_edges();
   return pairs < kIndexAbovePairs ? interpolate_general_brute_force(a, b) : interpolate_general_indexed(a, b);
