@@ -247,18 +247,17 @@ class Builder {
   std::vector<int> loop_;  // the k-tuples of the corners of the face being made, one after the other
 };
 
-/// Every feature of operand o that supports n locally, among its candidates near `unit`.
+/// Every feature of operand o that supports n locally, among its candidates near n.
 template <class Candidates, class Dir>
-void supporting(const Operand<Candidates>& o, const Dir& n, const glm::dvec3& unit, std::vector<Feature>& out,
-                std::vector<int>& scratch) {
+void supporting(const Operand<Candidates>& o, const Dir& n, std::vector<Feature>& out, std::vector<int>& scratch) {
   out.clear();
-  o.near->faces_near(unit, scratch);
+  o.near->faces_near(n, scratch);
   for (int g : scratch)
     if (same_point(o.map.normal[g], n)) out.push_back({2, g});
-  o.near->edges_near(unit, scratch);
+  o.near->edges_near(n, scratch);
   for (int e : scratch)
     if (on_open_arc(o.map, o.features, e, n)) out.push_back({1, e});
-  o.near->vertices_near(unit, scratch);
+  o.near->vertices_near(n, scratch);
   for (int v : scratch)
     if (in_open_cone(o.map, o.features, v, n)) out.push_back({0, v});
 }
@@ -283,15 +282,14 @@ class Events {
   Events(std::vector<Operand<Candidates>>& ops, Builder& out) : ops_(ops), out_(out), k_(static_cast<int>(ops.size())) {}
 
   /// Completes the features fixed by an event (dims >= 0 at the operands in `fixed`) with every choice of
-  /// locally supporting features of the other operands at n (`unit` in double), and adds their sums, which
-  /// lie in the plane with exact normal `plane` and unit normal `normal`.
+  /// locally supporting features of the other operands at n, and adds their sums, which lie in the plane
+  /// with exact normal `plane` and unit normal `normal`.
   template <class Dir>
-  void complete(const std::vector<Feature>& fixed, const Dir& n, const glm::dvec3& unit, const IVec3& plane,
-                const glm::dvec3& normal) {
+  void complete(const std::vector<Feature>& fixed, const Dir& n, const IVec3& plane, const glm::dvec3& normal) {
     lists_.assign(k_, {});
     for (int i = 0; i < k_; ++i) {
       if (fixed[i].dim >= 0) lists_[i] = {fixed[i]};
-      else supporting(ops_[i], n, unit, lists_[i], scratch_);
+      else supporting(ops_[i], n, lists_[i], scratch_);
       if (lists_[i].empty()) return;  // operand i has no locally supporting feature at n
     }
     std::vector<size_t> pick(k_, 0);
@@ -335,7 +333,7 @@ Combination general_with(const std::vector<const Polyhedron*>& shapes) {
     for (int f = 0; f < m.num_faces(); ++f) {
       std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
       fixed[i] = {2, f};
-      events.complete(fixed, m.normal[f], m.unit[f], m.normal[f], m.unit[f]);
+      events.complete(fixed, m.normal[f], m.normal[f], m.unit[f]);
     }
   }
   std::vector<int> found;
@@ -345,7 +343,7 @@ Combination general_with(const std::vector<const Polyhedron*>& shapes) {
       for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
         if (!ops[i].features.convex_edge[ea]) continue;
         const IVec3 &p = ma.normal[ma.face[2 * ea]], &q = ma.normal[ma.across(2 * ea)];
-        ops[j].near->edges_along(ma.unit[ma.face[2 * ea]], ma.unit[ma.across(2 * ea)], found);
+        ops[j].near->edges_along(p, q, found);
         for (int eb : found) {
           if (!ops[j].features.convex_edge[eb]) continue;
           const IVec3 &r = mb.normal[mb.face[2 * eb]], &s = mb.normal[mb.across(2 * eb)];
@@ -369,7 +367,7 @@ Combination general_with(const std::vector<const Polyhedron*>& shapes) {
           if (glm::dot(normal, unit) < 0) normal = -normal;
           std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
           fixed[i] = {1, ea}, fixed[j] = {1, eb};
-          events.complete(fixed, n, unit, plane, normal);
+          events.complete(fixed, n, plane, normal);
         }
       }
     }

@@ -201,10 +201,9 @@ void SphereIndex::insert_cone(const GaussMap& m, const Features& f, int v, std::
   for (std::uint64_t k : keys) cones_.add(k, v);
 }
 
-// Each list is filtered by the region it was rasterised from, in double: n̂ is within ~1e-15 of the exact
+// Each list is filtered by the region it was rasterised from, in double: x is within ~1e-15 of the exact
 // direction and the regions carry kMargin, so nothing the exact tests can accept is dropped.
-void SphereIndex::vertices_near(const IVec3& n, std::vector<int>& out) const {
-  const glm::dvec3 x = unit_of(n);
+void SphereIndex::vertices_near_unit(const glm::dvec3& x, std::vector<int>& out) const {
   const auto [first, last] = cones_.find(key_of(x));
   out.clear();
   auto in_cap = [&](int v) {
@@ -221,8 +220,7 @@ void SphereIndex::vertices_near(const IVec3& n, std::vector<int>& out) const {
 }
 
 // on_open_arc needs orient(p, q, n) == 0: n on the great circle with normal p × q.
-void SphereIndex::edges_near(const IVec3& n, std::vector<int>& out) const {
-  const glm::dvec3 x = unit_of(n);
+void SphereIndex::edges_near_unit(const glm::dvec3& x, std::vector<int>& out) const {
   const auto [first, last] = arcs_.find(key_of(x));
   out.clear();
   for (const int* it = first; it != last; ++it)
@@ -230,8 +228,7 @@ void SphereIndex::edges_near(const IVec3& n, std::vector<int>& out) const {
 }
 
 // same_point needs the same direction.
-void SphereIndex::faces_near(const IVec3& n, std::vector<int>& out) const {
-  const glm::dvec3 x = unit_of(n);
+void SphereIndex::faces_near_unit(const glm::dvec3& x, std::vector<int>& out) const {
   const auto [first, last] = points_.find(key_of(x));
   out.clear();
   for (const int* it = first; it != last; ++it) {

@@ -9,10 +9,12 @@
 #include <utility>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
 #include "exact.hpp"
+#include "exact_big.hpp"
 #include "gauss_map.hpp"
 #include "local_support.hpp"
 
@@ -23,9 +25,12 @@ namespace pip::detail {
 class AllCandidates {
  public:
   explicit AllCandidates(const GaussMap& m) : m_(m) {}
-  void vertices_near(const IVec3&, std::vector<int>& out) const { all(m_.num_vertices(), out); }
-  void edges_near(const IVec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
-  void faces_near(const IVec3&, std::vector<int>& out) const { all(m_.num_faces(), out); }
+  template <class Dir>
+  void vertices_near(const Dir&, std::vector<int>& out) const { all(m_.num_vertices(), out); }
+  template <class Dir>
+  void edges_near(const Dir&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
+  template <class Dir>
+  void faces_near(const Dir&, std::vector<int>& out) const { all(m_.num_faces(), out); }
   void edges_along(const IVec3&, const IVec3&, std::vector<int>& out) const { all(m_.num_halfedges() / 2, out); }
 
  private:
@@ -128,12 +133,15 @@ class SphereIndex {
   /// Without faces, faces_near finds nothing (the F⊕F faces are made from A's side only).
   SphereIndex(const GaussMap& m, const Features& f, double cell, bool with_faces = true);
 
-  /// Vertices whose cone may contain n, ascending.
-  void vertices_near(const IVec3& n, std::vector<int>& out) const;
+  /// Vertices whose cone may contain n (a face normal, or a crossing of two arcs), ascending.
+  template <class Dir>
+  void vertices_near(const Dir& n, std::vector<int>& out) const { vertices_near_unit(unit_of(n), out); }
   /// Convex edges whose arc may pass through n, ascending.
-  void edges_near(const IVec3& n, std::vector<int>& out) const;
+  template <class Dir>
+  void edges_near(const Dir& n, std::vector<int>& out) const { edges_near_unit(unit_of(n), out); }
   /// Faces whose normal may be n's direction, ascending.
-  void faces_near(const IVec3& n, std::vector<int>& out) const;
+  template <class Dir>
+  void faces_near(const Dir& n, std::vector<int>& out) const { faces_near_unit(unit_of(n), out); }
   /// Convex edges whose arc may cross the arc p -> q (distinct, not antipodal), ascending.
   void edges_along(const IVec3& p, const IVec3& q, std::vector<int>& out) const;
 
@@ -151,6 +159,10 @@ class SphereIndex {
     if (!(c < 1e6)) c = 1e6;
     return static_cast<std::int64_t>(c);
   }
+  // The queries for x, the direction rounded to a unit vector (within ~1e-15, far inside kMargin).
+  void vertices_near_unit(const glm::dvec3& x, std::vector<int>& out) const;
+  void edges_near_unit(const glm::dvec3& x, std::vector<int>& out) const;
+  void faces_near_unit(const glm::dvec3& x, std::vector<int>& out) const;
   std::uint64_t key_of(const glm::dvec3& x) const;
   std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
   /// Keys of the cells that meet the box [lo, hi], the unit sphere's shell and (if ball_r2 >= 0) the ball
@@ -181,6 +193,9 @@ inline glm::dvec3 unit_of(const IVec3& n) {
   const glm::dvec3 d(static_cast<double>(n.x), static_cast<double>(n.y), static_cast<double>(n.z));
   return d / std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
 }
+
+/// The unit vector of a crossing of two arcs (each component rounded once, relative error ~1e-16).
+inline glm::dvec3 unit_of(const BigDir& n) { return n.approx / std::sqrt(glm::dot(n.approx, n.approx)); }
 
 /// An index's cell: the median chord of its own convex edges' arcs, so that its arcs span a cell or two
 /// and its cones a few; at least 1e-3 (shorter chords are rare and only cost cells) and at most 0.5.
