@@ -133,20 +133,13 @@ inline void check_general(const Pip& p, const Polyhedron& a, const Polyhedron& b
   check_support(p, a, b, "general: support functions do not add");
 }
 
-/// A general combination of (a, b, a) at weights (1/4, 1/2, 1/4): faces of at least 3 vertices, unit normals,
-/// and the support function of its vertices is that of (a ⊕ b) / 2, as for a PIP at t = 1/2.
+/// A general combination of (a, b, a) at weights (1/4, 1/2, 1/4) is checked as the general PIP whose
+/// positions at t = 1/2 are its vertices: the support function of (a ⊕ b) / 2 is the same.
 inline void check_general_combination(const Combination& c, const Polyhedron& a, const Polyhedron& b) {
-  Pip p;  // the same vertices as a PIP whose positions at 1/2 are those of the combination
-  const auto x = positions(c, {0.25, 0.5, 0.25});
-  for (size_t v = 0; v < x.size(); ++v) p.v0.push_back(x[v]), p.v1.push_back(x[v]);
-  size_t at = 0;
-  for (size_t f = 0; f < c.face_sizes.size(); ++f) {
-    if (c.face_sizes[f] < 3) violated("combination: face with fewer than 3 vertices");
-    if (!(std::abs(glm::length(c.face_normals[f]) - 1) < 1e-9)) violated("combination: normal not unit");
-    at += c.face_sizes[f];
-  }
-  if (at != c.face_indices.size()) violated("combination: face arrays disagree");
-  check_support(p, a, b, "combination: support functions do not add");
+  Pip p;
+  p.v0 = p.v1 = positions(c, {0.25, 0.5, 0.25});
+  p.face_sizes = c.face_sizes, p.face_indices = c.face_indices, p.face_normals = c.face_normals;
+  check_general(p, a, b);
 }
 
 /// Decodes two shapes, builds them and their PIP (and a 3-way combination), and checks the result.
