@@ -19,6 +19,7 @@
 #include <unordered_set>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 
 #include "grid.hpp"
 
@@ -238,10 +239,49 @@ Polygons apply_weld(const std::vector<int>& sizes, const std::vector<int>& indic
   return welded;
 }
 
+// Triangles of the polygon v[0..n) seen along its Newell normal, by ear clipping, each corner tried from the
+// second on, so that a convex polygon gives the fan from its first corner. A non-convex polygon gets no
+// triangle outside it (a fan would give one, turned over, where a corner was pushed across its neighbours'
+// chord). Corners on a line are clipped without a triangle when no ear is left, and a polygon whose
+// projection is not simple ends as a fan of what is left. O(n³) for n corners; bent long faces are rare.
+void ear_clip(const std::vector<glm::dvec3>& p, const int* v, int n, std::vector<int>& out) {
+  const glm::dvec3 normal = newell(p, v, n);
+  const glm::dvec3 u = glm::normalize(glm::abs(normal.x) < 0.6 * glm::length(normal) ? glm::cross(normal, {1, 0, 0})
+                                                                                      : glm::cross(normal, {0, 1, 0}));
+  const glm::dvec3 w = glm::normalize(glm::cross(normal, u));
+  std::vector<glm::dvec2> q(n);
+  for (int k = 0; k < n; ++k) q[k] = {glm::dot(p[v[k]] - p[v[0]], u), glm::dot(p[v[k]] - p[v[0]], w)};
+  auto turn = [&](int a, int b, int c) {
+    const glm::dvec2 x = q[b] - q[a], y = q[c] - q[b];
+    return x.x * y.y - x.y * y.x;
+  };
+  std::vector<int> left(n);
+  for (int k = 0; k < n; ++k) left[k] = k;
+  while (left.size() > 3) {
+    const int s = static_cast<int>(left.size());
+    int ear = -1;
+    for (int t = 1; t <= s && ear < 0; ++t) {
+      const int i = t % s, a = left[(i + s - 1) % s], b = left[i], c = left[(i + 1) % s];
+      if (turn(a, b, c) <= 0) continue;
+      bool empty = true;
+      for (int j : left)
+        if (j != a && j != b && j != c && q[j] != q[a] && q[j] != q[b] && q[j] != q[c] && turn(a, b, j) >= 0 &&
+            turn(b, c, j) >= 0 && turn(c, a, j) >= 0)
+          empty = false;
+      if (empty) ear = i;
+    }
+    if (ear < 0) break;  // no ear: not simple in projection
+    out.insert(out.end(), {v[left[(ear + s - 1) % s]], v[left[ear]], v[left[(ear + 1) % s]]});
+    left.erase(left.begin() + ear);
+  }
+  for (size_t k = 1; k + 1 < left.size(); ++k) out.insert(out.end(), {v[left[0]], v[left[k]], v[left[k + 1]]});
+}
+
 // A polygon whose corners stray from its plane by more than `angle` (relative to its size) is not one face:
 // it is split into triangles, so that each face has a normal that fits it. A bent quad is split along the
-// diagonal that folds outward (the convex fold: a convex solid stays convex); a longer bent polygon is split
-// as a fan from its first corner. `kept` follows the faces. O(sum of face sizes).
+// diagonal that folds outward (the convex fold: a convex solid stays convex) unless that diagonal runs outside
+// it (a reflex corner in its plane); a longer bent polygon is clipped into ears (a fan from its first corner
+// when it is convex). `kept` follows the faces. O(sum of face sizes) for quads and convex polygons.
 Polygons split_bent(const std::vector<glm::dvec3>& p, const Polygons& in, std::vector<int>& kept, double angle) {
   const double sin_tol = std::sin(std::max(angle, 1e-12));
   Polygons out;
@@ -251,12 +291,20 @@ Polygons split_bent(const std::vector<glm::dvec3>& p, const Polygons& in, std::v
     const int* v = in.begin(f);
     const int n = in.count(f);
     if (n > 3 && bent(p, v, n, sin_tol)) {
-      int a = 0;  // the quad a, a+1, a+2, a+3 folds along a - a+2
-      if (n == 4 && glm::dot(glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]), p[v[3]] - p[v[0]]) > 0) a = 1;
-      for (int k = 1; k + 1 < n; ++k) {
-        const int tri[3] = {v[a], v[(a + k) % n], v[(a + k + 1) % n]};
-        out.append(tri, tri + 3), out_kept.push_back(kept[f]);
+      std::vector<int> tris;
+      if (n == 4) {
+        int a = 0;  // the quad a, a+1, a+2, a+3 folds along a - a+2
+        if (glm::dot(glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]), p[v[3]] - p[v[0]]) > 0) a = 1;
+        const glm::dvec3 normal = newell(p, v, n);
+        auto facing = [&](int i, int j, int k) {  // triangle v[i] v[j] v[k] turns with the quad
+          return glm::dot(glm::cross(p[v[j]] - p[v[i]], p[v[k]] - p[v[i]]), normal) > 0;
+        };
+        if (!facing(a, a + 1, (a + 2) % 4) || !facing(a, (a + 2) % 4, (a + 3) % 4)) a = 1 - a;
+        tris = {v[a], v[a + 1], v[(a + 2) % 4], v[a], v[(a + 2) % 4], v[(a + 3) % 4]};
+      } else {
+        ear_clip(p, v, n, tris);
       }
+      for (size_t k = 0; k < tris.size(); k += 3) out.append(&tris[k], &tris[k] + 3), out_kept.push_back(kept[f]);
     } else {
       out.append(v, v + n), out_kept.push_back(kept[f]);
     }

@@ -114,6 +114,27 @@ TEST(PolyhedronErrors, ConvexMethodOnNonConvex) {
   EXPECT_FALSE(general.exact);
 }
 
+// A bent cap whose corner was pushed inward across its neighbours' chord (and lifted off the plane): split
+// into triangles inside the polygon, none turned over (a fan from the first corner made one, facing into the
+// solid, and the general PIP then lost the faces at that corner: found by the fuzzer).
+TEST(PolyhedronConditioning, SplitsABentNonConvexCapInsideIt) {
+  Shape s = cylinder(14);
+  // The top cap is polygon 1: move its second corner toward the axis, past the chord of its two neighbours,
+  // and up off the cap's plane (the fan from the first corner ran through the notch).
+  const int corner = s.indices[s.sizes[0] + 1];
+  s.xyz[3 * corner] *= 0.9, s.xyz[3 * corner + 1] *= 0.9, s.xyz[3 * corner + 2] += 0.05;
+  const Polyhedron p = s.build();
+  int pieces = 0, at = 0;
+  for (int f = 0; f < p.num_faces(); at += p.face_sizes()[f++]) {
+    bool top = true;  // every corner on the top cap (z near h = 1)
+    for (int k = 0; k < p.face_sizes()[f]; ++k) top = top && p.vertex(p.face_indices()[at + k]).z > 0.5;
+    if (!top) continue;
+    ++pieces;
+    EXPECT_GT(p.face_normal(f).z, 0.0) << "piece " << f << " of the top cap turned over";
+  }
+  EXPECT_GE(pieces, 2);  // the cap was split (its flat part merged back into one polygon)
+}
+
 TEST(PolyhedronConditioning, WeldsCoincidentVertices) {
   // Every face with its own copy of its vertices, as an STL file stores them.
   const Shape b = box();
