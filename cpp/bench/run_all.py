@@ -4,7 +4,8 @@
     /usr/bin/python3 cpp/bench/run_all.py [--quick] [--out docs]
 
 1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in);
-   bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski().
+   bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski();
+   superset_size.py: how many of its faces lie on the true boundary.
 2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
    same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex.
 3. matplotlib plots (Debian python3-matplotlib): perf_construction.png and perf_playback.png.
@@ -140,7 +141,7 @@ def plot_playback(playback, target):
     plt.close(figure)
 
 
-def report(machine_lines, qhull_markdown, general_markdown, playback, memory, quick):
+def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick):
     """The text of docs/performance.md."""
     return f"""# Performance
 
@@ -169,6 +170,16 @@ directions, or all of them for small inputs), the same faces by testing every ca
 sum, at one t; stopped after the time-out).
 
 {general_markdown}
+
+## How large is the general PIP's superset
+
+From `cpp/bench/superset_size.py`: the same cases at t = ½, each output face classified by sampling it
+against an independent inside test (the union of the convex piece sums' hulls, as in the tests): on the true
+boundary ∂C(½), inside C(½), or outside (which would be a bug). "Boundary planes" counts the distinct planes of
+the boundary faces: a lower bound on the true boundary's face count, equal to it where no two boundary faces
+are coplanar.
+
+{superset_markdown}
 
 ## Playing a PIP in Blender
 
@@ -214,6 +225,8 @@ def main():
     qhull_markdown = run([sys.executable, HERE / "bench_convex_vs_qhull.py", *qhull_args], "Qhull benchmark")
     general_args = ["--skip-openscad", "--repeat", "1"] if args.quick else ["--repeat", "3", "--timeout", "120"]
     general_markdown = run([sys.executable, HERE / "bench_general.py", *general_args], "general benchmark")
+    superset_args = ["--cases", "1,2"] if args.quick else ["--check"]
+    superset_markdown = run([sys.executable, HERE / "superset_size.py", *superset_args], "superset size")
     with tempfile.TemporaryDirectory() as folder:
         playback_json, memory_json = Path(folder) / "playback.json", Path(folder) / "memory.json"
         script = HERE / "bench_blender_playback.py"
@@ -222,8 +235,8 @@ def main():
         playback, memory = json.loads(playback_json.read_text()), json.loads(memory_json.read_text())
     plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
     plot_playback(playback, out / "img" / "perf_playback.png")
-    (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, playback, memory,
-                                               args.quick))
+    (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, superset_markdown,
+                                               playback, memory, args.quick))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 

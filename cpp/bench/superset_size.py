@@ -10,7 +10,12 @@ every output face at t = 0.5 and measures, against the independent oracle of tes
 - output faces: F, pip.num_faces;
 - on ∂C: faces with at least one sample on the true boundary (|depth| <= tol), and how many of them have every
   sample there ("entirely");
-- inside: faces whose every sample is deeper than tol inside C(0.5): the superset's surplus;
+- inside: faces whose every sample is deeper than tol inside C(0.5): the superset's surplus. Sampling can miss
+  a small part of a face on ∂C (a few faces have 1-10 % of their area there), so faces found inside are sampled
+  again REFINE = 8 times as densely; in parentheses, how many of them that moved to "on ∂C". Sampling only
+  ever errs one way, so "on ∂C" is a lower bound and "inside" an upper bound (and "entirely" an upper bound);
+  the number in parentheses says how far off the first pass was, the refined counts are off by less (on case 3,
+  32 times as densely instead of 8 moves ~5 more faces of 2,220; the boundary area does not move);
 - outside: faces with a sample more than tol outside C(0.5). Guarantee (a) says there are none; any is a bug
   (the worst one is printed under the table);
 - boundary area: the fraction of the total output face area on ∂C, area-weighted over the random samples
@@ -21,8 +26,9 @@ every output face at t = 0.5 and measures, against the independent oracle of tes
   it bridges two coplanar ones through the interior, so true faces <= boundary faces as a rule. The planes are a
   lower bound on the true face count, not the count: coplanar true faces (the flat annulus a cube's top face
   sweeps over a torus' top ring, say) are one plane, and a face that only grazes ∂C within tol along a crease
-  could add a spurious plane. The exact count would need the boundary's arrangement, which is what the superset
-  avoids computing;
+  could add a spurious plane. When planes = boundary faces (no two boundary faces share a plane) the bracket
+  closes and the boundary faces are the true face count, up to sampling; when not (the cube case), the true
+  count lies between. The exact count would need the boundary's arrangement, which the superset avoids computing;
 - "step-out confirmed": boundary samples x whose point x + s·n (n the face's outward normal, s = 1e-4·diag) is
   more than s/2 outside C. A sample of an interior face that passes within tol of a crossing of two piece hulls'
   boundaries inside C fails this; so does a true boundary sample within ~s of a reflex crease. A count close to
@@ -30,11 +36,14 @@ every output face at t = 0.5 and measures, against the independent oracle of tes
 
 Sampling: on every face its area centroid (when inside the polygon) plus clip(32·area/mean area, 16, 512)
 uniform random points (rejection sampling in the polygon's plane, at the plane's offset; fixed seed).
-depth(x) = min over piece hulls of max over their facets of n·x + d (<= 0 inside; inside, minus the distance to
-the nearest piece boundary of the deepest hull, so |depth| <= distance to ∂C; outside, a lower bound on the
-distance to C). Each hull also gets its bounding box's six planes (valid supporting planes, so depth is unchanged
-inside and only a better lower bound outside), which lets hulls whose box is more than tol away be skipped.
-The pruned evaluation is compared with SumOracle.depth on a random subset (the "oracle cross-check" line).
+depth(x) = SumOracle.depth: min over piece hulls of max over their facets of n·x + d (<= 0 inside; inside, minus
+the distance to the boundary of the deepest hull, so |depth| <= distance to ∂C; outside, a lower bound on the
+distance to C). It is evaluated hull by hull (PrunedDepth): a hull is skipped at a point its k-DOP (102
+supporting planes) puts more than tol outside, and a point is dropped once it is 1e-4·diag deep in some hull, so
+the value is exact wherever the classification and the depth table look (between -1e-4·diag and tol). That
+makes case 4's 2,400 hulls (~1.9 M facets) affordable; the pruned depth is compared with SumOracle.depth on a
+random subset of the samples (the "oracle cross-check" after the tables: the three classes must agree).
+Faces are not sub-sampled: every output face of every case is measured.
 
 Tolerance: tol = 1e-6·diag (diag: the bounding-box diagonal of C(0.5), ~4 here). The pieces are rebuilt from
 the same float32-rounded vertices as the meshes (not the float64 pieces of nonconvex.round_torus, which differ
@@ -43,8 +52,10 @@ to float32 are non-planar by up to ~1 float32 ulp (1.2e-7 at coordinate 1.35), s
 triangulated one way by Qhull and sampled on its mean plane here: ~1e-7 absolute, ~3e-8·diag, plus Qhull's and
 the PIP's float64 rounding (~1e-15). 1e-6·diag is 30× that noise, and 3 decades below the smallest feature of
 these sums (a 100×100 torus' minor edge at t = 0.5 is 0.011, 2.7e-3·diag), so a face sitting measurably inside
-C cannot hide under it. The depth-band table printed below the main one shows the gap: boundary samples sit at
-|depth| < ~1e-7·diag, and the band between 1e-6 and 1e-4 holds only samples near creases.
+C cannot hide under it. The depth-band table printed below the main one shows the gap: almost every boundary
+sample sits at |depth| < 1e-8·diag (no sample is more than ~1e-8·diag outside), and the bands from 1e-7 to 1e-4
+hold the samples near a crease, where a face leaves ∂C, in numbers proportional to the band's width. Checked on
+cases 1 and 3 (one seed): tol = 1e-7·diag gives the same face classes, 1e-5·diag moves one face of case 1.
 
 --check runs self-checks of the classification first: on a convex pair (cube ⊕ rotated cube, whose general PIP
 is the exact boundary) every face must be on ∂C and the boundary area ~1.0; samples pushed 10·tol out along
@@ -57,7 +68,6 @@ pipcore is found like the tests find it: $PIPCORE_PATH, else <repo>/build/cpp. N
 import argparse
 import math
 import platform
-import sys
 import time
 
 import numpy as np
@@ -79,6 +89,8 @@ PLANE_ANGLE = 1e-6
 #: Step out along the face normal for the step-out confirmation (fraction of diag): 100·tol, out of the band.
 STEP = 1e-4
 MIN_SAMPLES, MEAN_SAMPLES, MAX_SAMPLES = 16, 32, 512
+#: Faces found inside are sampled again, this many times as densely.
+REFINE = 8
 #: Points deeper than this (fraction of diag) inside a hull are not evaluated further (their depth is only known
 #: to be below -DEEP); the depth table's last band.
 DEEP = 1e-4
@@ -192,19 +204,22 @@ class PrunedDepth:
 
 # ---------------------------------------------------------------------------------------------- faces
 
-def face_samples(faces, rng):
-    """Points on every face: (points, face id, is_random). The area centroid first when it is inside the
-    polygon, then clip(MEAN_SAMPLES·area/mean area, MIN, MAX) uniform points by rejection in the 2D bounds."""
+def face_samples(faces, rng, which=None, scale=1, centroid=True):
+    """Points on the faces ``which`` (default all): (points, face id, is_random). The area centroid first when it
+    is inside the polygon, then scale·clip(MEAN_SAMPLES·area/mean area, MIN, MAX) uniform points by rejection in
+    the 2D bounds."""
     mean_area = float(faces.areas.mean())
-    counts = np.clip(np.ceil(MEAN_SAMPLES * faces.areas / mean_area), MIN_SAMPLES, MAX_SAMPLES).astype(int)
-    pts, ids, rand = [], [], []
-    for i, c in enumerate(counts):
+    which = np.arange(len(faces)) if which is None else np.asarray(which)
+    counts = scale * np.clip(np.ceil(MEAN_SAMPLES * faces.areas[which] / mean_area), MIN_SAMPLES,
+                             MAX_SAMPLES).astype(int)
+    pts, ids, rand = [np.zeros((0, 3))], [np.zeros(0, dtype=int)], [np.zeros(0, dtype=bool)]
+    for i, c in zip(which, counts):
         poly = faces.polys2d[i]
         lo, hi = poly.min(axis=0), poly.max(axis=0)
         a2 = 0.5 * (poly[:, 0] * np.roll(poly[:, 1], -1) - np.roll(poly[:, 0], -1) * poly[:, 1])
         cen = ((poly + np.roll(poly, -1, axis=0)) * a2[:, None]).sum(axis=0) / (3.0 * a2.sum()) \
             if abs(a2.sum()) > 0 else poly.mean(axis=0)
-        got = [cen[None]] if N.point_polygon_2d(cen[None], poly)[0][0] else []
+        got = [cen[None]] if centroid and N.point_polygon_2d(cen[None], poly)[0][0] else []
         have = len(got)
         frac = faces.areas[i] / max(float(np.prod(hi - lo)), 1e-300)
         random_got = 0
@@ -249,20 +264,27 @@ def measure(sa, sb, rng, cross_check=2000):
     tol = TOL * orc.diag
     pruned = PrunedDepth(orc, tol, DEEP * orc.diag)
     t_oracle = time.perf_counter() - start
-    faces = N.FaceSet(pip.positions(T), G_faces(pip), pip.face_normals)
+    faces = N.FaceSet(pip.positions(T), polygons(pip), pip.face_normals)
     start = time.perf_counter()
     pts, ids, rand = face_samples(faces, rng)
     t_sample = time.perf_counter() - start
     start = time.perf_counter()
     depth = pruned.depth(pts)
-    t_depth = time.perf_counter() - start
     F = len(faces)
+    # Refinement: a face with a small part on ∂C (a few % of its area) can have no sample there. The faces found
+    # inside get REFINE times as many random samples again; "refined" counts those that turn out on ∂C after all.
+    first_inside = np.flatnonzero(np.bincount(ids[depth < -tol], minlength=F) == np.bincount(ids, minlength=F))
+    more_pts, more_ids, more_rand = face_samples(faces, rng, first_inside, REFINE, centroid=False)
+    pts, ids, rand = np.vstack([pts, more_pts]), np.concatenate([ids, more_ids]), np.concatenate([rand, more_rand])
+    depth = np.concatenate([depth, pruned.depth(more_pts)])
+    t_depth = time.perf_counter() - start
     on = np.abs(depth) <= tol
     outside = depth > tol
     on_face = np.bincount(ids[on], minlength=F) > 0
     all_on = np.bincount(ids[on], minlength=F) == np.bincount(ids, minlength=F)
     out_face = np.bincount(ids[outside], minlength=F) > 0
     inside_face = np.bincount(ids[depth < -tol], minlength=F) == np.bincount(ids, minlength=F)
+    refined = len(first_inside) - int(inside_face.sum())
     n_rand = np.bincount(ids[rand], minlength=F)
     n_rand_on = np.bincount(ids[rand & on], minlength=F)
     area_on = float((faces.areas * n_rand_on / np.maximum(n_rand, 1)).sum() / faces.areas.sum())
@@ -290,7 +312,7 @@ def measure(sa, sb, rng, cross_check=2000):
     rel = np.abs(depth) / orc.diag
     bands = np.histogram(np.where(depth < -DEEP * orc.diag, np.inf, rel)[depth <= tol],
                          bins=(0.0,) + BANDS + (np.inf,))[0]
-    return dict(F=F, on=int(on_face.sum()), all_on=int(all_on.sum()), inside=int(inside_face.sum()),
+    return dict(F=F, refined=refined, on=int(on_face.sum()), all_on=int(all_on.sum()), inside=int(inside_face.sum()),
                 outside=int(out_face.sum()), out_samples=int(outside.sum()), area_on=area_on, planes=planes,
                 samples=len(pts), on_samples=int(on.sum()), confirmed=confirmed, hulls=orc.num_hulls,
                 facets=pruned.num_facets, diag=orc.diag, tol=tol, disagree=disagree, checked=len(sub),
@@ -299,7 +321,7 @@ def measure(sa, sb, rng, cross_check=2000):
                 times=dict(pip=t_pip, oracle=t_oracle, sample=t_sample, depth=t_depth))
 
 
-def G_faces(pip):
+def polygons(pip):
     sizes = np.asarray(pip.face_sizes)
     return [list(map(int, f)) for f in np.split(np.asarray(pip.face_indices), np.cumsum(sizes)[:-1])]
 
@@ -341,15 +363,23 @@ def self_check(rng):
     report(f"{name}: no face outside C(0.5)", m["outside"] == 0, f"{m['outside']} outside")
     report(f"{name}: pruned depth agrees with SumOracle.depth", m["disagree"] == 0,
            f"{m['disagree']}/{m['checked']} class disagreements, inside |Δ| {m['inside_err']:.1e}")
-    # A face of the output moved outward by 100·tol must be found outside, a copy of an interior face moved to
-    # the boundary... (here: a boundary face pushed out) — the classification must see the push.
-    on_ids = np.unique(ids_on := m["ids"][np.abs(m["depth"]) <= m["tol"]])
-    i = int(on_ids[0])
+    # A boundary face pushed out by 100·tol (a broken PIP) must be seen outside C, an interior one must not.
+    on = np.abs(m["depth"]) <= m["tol"]
+    i = int(m["ids"][on][0])
     sel = m["ids"] == i
     pushed = m["pruned"].depth(m["pts"][sel] + 100.0 * m["tol"] * m["faces"].normals[i])
     report(f"{name}: a boundary face pushed out by 100·tol has samples outside", bool((pushed > m["tol"]).any()),
-           f"{int((pushed > m['tol']).sum())}/{int(sel.sum())} samples of face {i} outside; {len(ids_on)} boundary "
-           f"samples")
+           f"{int((pushed > m['tol']).sum())}/{int(sel.sum())} samples of face {i} outside")
+    # ... and the interior face farthest inside, pushed out by 10·tol, must stay inside.
+    shallowest = np.full(m["F"], -np.inf)
+    np.maximum.at(shallowest, m["ids"], m["depth"])
+    j = int(np.argmin(shallowest))
+    sel = m["ids"] == j
+    pushed = m["pruned"].depth(m["pts"][sel] + 10.0 * m["tol"] * m["faces"].normals[j])
+    report(f"{name}: the deepest interior face pushed out by 10·tol stays inside",
+           bool(shallowest[j] < -11.0 * m["tol"] and (pushed < -m["tol"]).all()),
+           f"face {j}, at least {-shallowest[j] / m['tol']:.0f}·tol deep: {int((pushed < -m['tol']).sum())}/"
+           f"{int(sel.sum())} samples still inside")
     print(f"\nSelf-check: {'all passed' if all(results) else 'FAILURES'}\n", flush=True)
     return all(results)
 
@@ -374,9 +404,10 @@ def main():
     print(f"Meshes vs bench_general.cases(): max |Δ| {mesh_diff:g}; piece points off mesh vertices by at most "
           f"{piece_gap:g}. t = {T}, tol = {TOL:g}·diag.\n")
     wanted = [int(c) for c in args.cases.split(",")]
-    rows, extra = [], []
-    print("| case | output faces F | on ∂C (entirely) | inside | outside C | boundary area | boundary planes "
-          "| samples (on ∂C, step-out confirmed) | piece hulls (facets) | oracle build | depth eval |")
+    rows = []
+    print("| case | output faces F | on ∂C (entirely) | inside (to ∂C on resampling) | outside C | boundary area "
+          "| boundary planes | samples (on ∂C, step-out confirmed) | piece hulls (facets) | oracle build "
+          "| depth eval |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for k, (name, sa, sb) in enumerate(ours, start=1):
         if k not in wanted:
@@ -385,7 +416,7 @@ def main():
         m = measure(sa, sb, rng)
         total = time.perf_counter() - start
         tm = m["times"]
-        print(f"| {name} | {m['F']} | {m['on']} ({m['all_on']}) | {m['inside']} | {m['outside']} | "
+        print(f"| {name} | {m['F']} | {m['on']} ({m['all_on']}) | {m['inside']} ({m['refined']}) | {m['outside']} | "
               f"{100 * m['area_on']:.1f} % | {m['planes']} | {m['samples']:,} ({m['on_samples']:,}, "
               f"{m['confirmed']:,}) | {m['hulls']:,} ({m['facets']:,}) | {fmt(tm['oracle'])} | "
               f"{fmt(tm['depth'])} |", flush=True)
