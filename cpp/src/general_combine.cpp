@@ -122,12 +122,16 @@ class Builder {
  public:
   Builder(const std::vector<const Polyhedron*>& shapes) : shapes_(shapes), k_(static_cast<int>(shapes.size())) {}
 
-  /// The sum of one feature per operand, all supporting the plane with normal n (`unit` in double).
-  /// Made once per tuple of features, however many events find it.
-  void add(const std::vector<Feature>& tuple, const std::vector<Pieces>& pieces, const IVec3& n, const glm::dvec3& unit) {
+  /// Whether no event has found this tuple of features before (a face is made once, however many find it).
+  bool first_time(const std::vector<Feature>& tuple) {
     std::vector<int> key(2 * k_);
     for (int i = 0; i < k_; ++i) key[2 * i] = tuple[i].dim, key[2 * i + 1] = tuple[i].id;
-    if (!seen_.insert(std::move(key)).second) return;
+    return seen_.insert(std::move(key)).second;
+  }
+
+  /// The sum of one feature per operand (their pieces), all supporting the plane with normal n, whose unit
+  /// normal is `unit`.
+  void add(const std::vector<Feature>& tuple, const std::vector<Pieces>& pieces, const IVec3& n, const glm::dvec3& unit) {
     int with_edges = 0;
     for (const Pieces& p : pieces) with_edges += p.has_edges;
     if (with_edges == 1)  // a polygon and points: a translated copy, of the whole face if it is not convex
@@ -296,8 +300,11 @@ class Events {
     std::vector<Feature> tuple(k_);
     std::vector<Pieces> pieces(k_);
     for (;;) {
-      for (int i = 0; i < k_; ++i) tuple[i] = lists_[i][pick[i]], pieces[i] = pieces_of(ops_[i], tuple[i], plane);
-      out_.add(tuple, pieces, plane, normal);
+      for (int i = 0; i < k_; ++i) tuple[i] = lists_[i][pick[i]];
+      if (out_.first_time(tuple)) {
+        for (int i = 0; i < k_; ++i) pieces[i] = pieces_of(ops_[i], tuple[i], plane);
+        out_.add(tuple, pieces, plane, normal);
+      }
       int i = 0;
       while (i < k_ && ++pick[i] == lists_[i].size()) pick[i++] = 0;
       if (i == k_) break;

@@ -61,6 +61,18 @@ Features classify(const GaussMap& m) {
     if (!corner_convex(m, h)) f.convex_corner[m.from(h)] = 0, f.convex_face[m.face[h]] = 0;
   f.convex_vertex.resize(m.num_vertices());
   for (int v = 0; v < m.num_vertices(); ++v) f.convex_vertex[v] = f.convex_corner[v] && normals_wind_once(m, f, v);
+  f.link_area.assign(m.num_vertices(), ICross{0, 0, 0});
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (f.convex_vertex[v] || !f.convex_corner[v]) continue;  // only the second branch of in_open_cone asks
+    ICross& area = f.link_area[v];
+    const int h0 = m.vertex_out[v];
+    for (int h = h0;;) {
+      const int g = m.rotate(h);
+      const ICross c = cross(m.dir[h], m.dir[g]);
+      area.x += c.x, area.y += c.y, area.z += c.z;
+      if ((h = g) == h0) break;
+    }
+  }
   return f;
 }
 

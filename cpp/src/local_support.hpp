@@ -27,6 +27,7 @@ struct Features {
   std::vector<char> convex_corner;  // per vertex: every face corner at it is convex
   std::vector<char> convex_vertex;  // per vertex: locally convex (convex edges and corners, normals wind once)
   std::vector<char> convex_face;    // per face: every corner is convex (a convex polygon)
+  std::vector<ICross> link_area;    // per vertex: Σ dᵢ × dᵢ₊₁ of its edge directions in rotate order (in_open_cone)
 };
 
 /// Classifies every edge, corner, vertex and face of m. O(V + E + F).
@@ -91,14 +92,7 @@ bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
   // The solid is below when the star's link, seen from n, runs counter-clockwise around the solid's cone:
   // the vector area Σ dᵢ × dᵢ₊₁ of the link (edge directions in rotate order) points along n. (Its
   // projection on the plane of n is the link's projected area: the parts along n drop out.)
-  ICross area{0, 0, 0};
-  for (int h = h0;;) {
-    const int g = m.rotate(h);
-    const ICross c = cross(m.dir[h], m.dir[g]);
-    area.x += c.x, area.y += c.y, area.z += c.z;
-    if ((h = g) == h0) break;
-  }
-  return sign_dot(area, n) > 0;
+  return sign_dot(f.link_area[v], n) > 0;
 }
 
 template <class Dir>
