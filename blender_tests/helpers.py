@@ -175,3 +175,73 @@ def join(objects, name):
     joined = bpy.context.active_object
     joined.name = name
     return joined
+
+
+#: Relative volume tolerance for "a PIP end is its source" (both meshes are stored in float32).
+END_VOLUME_RTOL = 1e-6
+
+
+def blender_triangles(obj):
+    """(world vertices (N,3), loop triangles (T,3)) of obj's evaluated mesh, as Blender tessellates it."""
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    if hasattr(mesh, "calc_loop_triangles"):
+        mesh.calc_loop_triangles()
+    matrix = evaluated.matrix_world
+    vertices = np.array([tuple(matrix @ Vector(v.co)) for v in mesh.vertices], dtype=np.float64)
+    triangles = np.array([tuple(t.vertices) for t in mesh.loop_triangles], dtype=np.int64).reshape(-1, 3)
+    evaluated.to_mesh_clear()
+    if matrix.determinant() < 0:
+        triangles = triangles[:, ::-1]
+    return vertices, triangles
+
+
+def tetra_volume(vertices, triangles):
+    """Signed volume of the closed triangles, by signed tetrahedra from the vertex mean."""
+    p = vertices - vertices.mean(axis=0)
+    return float(np.einsum("ij,ij->i", p[triangles[:, 0]], np.cross(p[triangles[:, 1]], p[triangles[:, 2]])).sum()
+                 / 6.0)
+
+
+def pip_end(obj, t):
+    """(world positions, distinct polygons of non-zero area) of the PIP object at t = 0 or 1."""
+    blocks = obj.data.shape_keys.key_blocks
+    block = blocks[0] if t == 0 else blocks[1]
+    matrix = obj.matrix_world
+    positions = np.array([tuple(matrix @ Vector(p.co)) for p in block.data], dtype=np.float64)
+    scale = np.ptp(positions, axis=0).max()
+    seen, polygons = set(), []
+    for polygon in obj.data.polygons:
+        corners = list(polygon.vertices)
+        q = positions[corners]
+        area = np.linalg.norm(sum(np.cross(q[i], q[(i + 1) % len(q)]) for i in range(len(q))))
+        if area <= 1e-10 * scale * scale:
+            continue  # an edge ⊕ edge or vertex ⊕ face feature, a segment or a point at this end
+        normal = tuple(np.sign(np.round(sum(np.cross(q[i], q[(i + 1) % len(q)]) for i in range(len(q))) / area, 3)))
+        key = (frozenset(map(tuple, np.round(q, 6))), normal)  # a wall between two parts: both sides stay
+        if key not in seen:
+            seen.add(key)
+            polygons.append(corners)
+    return positions, polygons
+
+
+def polygon_volume(positions, polygons):
+    """Signed volume bounded by ``polygons`` (lists of indices into positions), each fanned from its first corner."""
+    triangles = np.array([(p[0], p[i], p[i + 1]) for p in polygons for i in range(1, len(p) - 1)])
+    return tetra_volume(positions, triangles)
+
+
+def assert_end_is(pip, t, source):
+    """The PIP object at t (0 or 1) is ``source`` as Blender draws it: the same volume, no vertex that is not
+    one of the source's, the same support function in 200 directions (#11)."""
+    positions, polygons = pip_end(pip, t)
+    vertices, triangles = blender_triangles(source)
+    expected = tetra_volume(vertices, triangles)
+    assert abs(polygon_volume(positions, polygons) - expected) <= END_VOLUME_RTOL * abs(expected), (t, expected)
+    size = np.ptp(vertices, axis=0).max()
+    used = np.unique([i for p in polygons for i in p])
+    distance = np.min(np.linalg.norm(positions[used][:, None, :] - vertices[None, :, :], axis=2), axis=1)
+    assert distance.max() <= 1e-6 * size, f"a PIP vertex at t={t} is {distance.max():.3g} from every vertex"
+    directions = fibonacci_directions()
+    np.testing.assert_allclose(support(positions[used], directions), support(vertices, directions),
+                               atol=1e-6 * size)

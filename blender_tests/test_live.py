@@ -9,8 +9,9 @@ import bmesh
 import bpy
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
-from helpers import addon_part
+from helpers import addon_part, assert_end_is
 from helpers import PLACE_A, PLACE_B, add_primitive, hull_of_sums, pip_object, run_pip, select_pair, world_mesh
 
 VOLUME_RTOL = 1e-6  # float32 input to a double core (see test_geometry)
@@ -36,6 +37,16 @@ def made(empty_scene, live):
     return a, b, pip_object()
 
 
+def drawn_volume(obj):
+    """World volume of obj's mesh (no modifiers) as Blender tessellates it: its loop triangles."""
+    mesh = obj.data
+    if hasattr(mesh, "calc_loop_triangles"):
+        mesh.calc_loop_triangles()
+    p = world_mesh(obj)[0]
+    t = np.array([tuple(tri.vertices) for tri in mesh.loop_triangles])
+    return float(np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum() / 6.0)
+
+
 def mid_reference(a, b):
     """Volume of hull((A + B)/2) from world vertices (scipy)."""
     return hull_of_sums(world_mesh(a)[0], world_mesh(b)[0], 0.5).volume
@@ -59,14 +70,21 @@ def test_geometry_and_modifier_edits_are_followed(made, live, edit):
         for vertex in a.data.vertices:  # stretch: stays convex with planar faces
             vertex.co.x *= 1.5
         a.data.update()
-    elif edit == "corner":  # drag one corner outward: three quads stop being planar (still convex)
+    elif edit == "corner":  # drag one corner outward: three quads stop being planar
         a.data.vertices[0].co *= 1.5
         a.data.update()
     else:
         a.modifiers.new("Bevel", 'BEVEL').width = 0.2
     bpy.context.view_layer.update()
     assert live.flush() == [obj.name], obj.pip.status
-    assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+    if edit != "corner":
+        assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+        return
+    # Blender folds each bent quad along one diagonal, and on a cube some of a dragged corner's three quads
+    # always fold as valleys: the solid it draws is not convex, so the PIP starts on it, not on its hull (#11)
+    assert drawn_volume(a) < ConvexHull(world_mesh(a)[0]).volume - 1e-3
+    assert_end_is(obj, 0, a)
+    assert_end_is(obj, 1, b)
 
 
 def test_many_events_one_rebuild_and_no_recursion(made, live):

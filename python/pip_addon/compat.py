@@ -10,6 +10,8 @@ that backports or renames something takes the right branch by itself:
 - Animation: 4.4 made actions layered ("slotted"): an action's F-curves belong to a slot of a strip of a layer,
   and 5.0 removed the flat ``Action.fcurves``; an action assigned to a new datablock needs its slot too.
 - glTF export: options that some exporter versions lack are left out by name, never silently renamed.
+- Tessellation: 3.x fills ``Mesh.loop_triangles`` only on ``calc_loop_triangles()``; later versions keep it
+  up to date and may drop the call.
 - Extensions: from 4.2 an add-on installed as an extension is the module ``bl_ext.<repository>.pip_addon``,
   so nothing may hard-code ``pip_addon``; ``__package__`` is always the right name.
 
@@ -47,6 +49,13 @@ def _try_set(owner, attribute, value):
     except TypeError:  # bpy's error for an enum identifier it does not know
         return False
     return True
+
+
+def calc_loop_triangles(mesh):
+    """Make sure ``mesh.loop_triangles`` holds the mesh's current tessellation."""
+    calc = getattr(mesh, "calc_loop_triangles", None)
+    if calc is not None:
+        calc()
 
 
 def has_operator(idname):

@@ -21,9 +21,24 @@ def _world_arrays(mesh, matrix):
     local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3)
     world = local.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
     sizes, indices = _polygon_loops(mesh)
+    triangles, owners = _loop_triangles(mesh)
     if np.linalg.det(matrix[:3, :3]) < 0.0:
         indices = _reverse_each(sizes, indices)
-    return MeshArrays(vertices=world, face_sizes=sizes, face_indices=indices)
+        triangles = triangles[:, ::-1]
+    return MeshArrays(vertices=world, face_sizes=sizes, face_indices=indices,
+                      triangles=np.ascontiguousarray(triangles), triangle_polygons=owners)
+
+
+def _loop_triangles(mesh):
+    """(triangles (T,3) vertex indices, polygon of each (T,)): the tessellation Blender draws ``mesh`` with,
+    grouped by polygon. A bent polygon is split into exactly these, so the PIP starts on the solid Blender shows.
+    """
+    compat.calc_loop_triangles(mesh)
+    count = len(mesh.loop_triangles)
+    triangles = _get(mesh.loop_triangles, "vertices", np.int32, 3 * count).reshape(-1, 3)
+    owners = _get(mesh.loop_triangles, "polygon_index", np.int32, count)
+    order = np.argsort(owners, kind="stable")
+    return triangles[order], owners[order]
 
 
 def _polygon_loops(mesh):
@@ -60,6 +75,39 @@ def read_world_source(obj, depsgraph):
         return arrays, _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))
     finally:
         evaluated.to_mesh_clear()
+
+
+def read_world_source_at(obj, depsgraph, frame):
+    """read_world_source of ``obj`` as it is at ``frame`` (None: the current frame).
+
+    An animated source (keyframes or drivers on it, its parents, its mesh or its shape keys) is read at that
+    frame, with the scene's frame put back afterwards, so a PIP built at any frame starts on A as it is at the
+    first frame and ends on B as it is at the last; anything else is read as it is now, with no frame change.
+    """
+    scene = depsgraph.scene
+    if frame is None or int(frame) == scene.frame_current or not is_animated(obj):
+        return read_world_source(obj, depsgraph)
+    current, subframe = scene.frame_current, scene.frame_subframe
+    scene.frame_set(int(frame))
+    try:
+        return read_world_source(obj, bpy.context.evaluated_depsgraph_get())
+    finally:
+        scene.frame_set(current, subframe=subframe)
+
+
+def is_animated(obj):
+    """True when obj's shape or place changes with the frame: keyframes or drivers on obj or a parent, on its
+    mesh or on its shape keys."""
+    def driven(datablock):
+        data = getattr(datablock, "animation_data", None)
+        return data is not None and (data.action is not None or len(data.drivers) > 0)
+
+    while obj is not None:
+        key = getattr(obj.data, "shape_keys", None)
+        if driven(obj) or driven(obj.data) or (key is not None and driven(key)):
+            return True
+        obj = obj.parent
+    return False
 
 
 def replace_family_mesh(obj, family, key_names, materials=()):

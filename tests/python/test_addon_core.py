@@ -8,6 +8,7 @@ import itertools
 import math
 import os
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -210,29 +211,101 @@ def test_split_parts_of_two_disjoint_cubes():
     assert solids.split_parts(MeshArrays(np.zeros((0, 3)), np.zeros(0, np.int32), np.zeros(0, np.int32))) == []
 
 
-def test_split_nonplanar_splits_bent_quads_convexly():
-    angle = native().COPLANAR_TOLERANCE
+def tessellated(arrays, apexes=None, triangles_of=None):
+    """``arrays`` with a tessellation as Blender gives it: each polygon fanned from its corner ``apexes[f]``
+    (default 0), or the explicit triangles ``triangles_of[f]`` (vertex index triples) where given."""
+    triangles, owners = [], []
+    for f, polygon in enumerate(arrays.faces()):
+        if triangles_of and f in triangles_of:
+            tris = triangles_of[f]
+        else:
+            p = np.roll(polygon, -(apexes or {}).get(f, 0))
+            tris = [(p[0], p[i], p[i + 1]) for i in range(1, len(p) - 1)]
+        triangles += [tuple(t) for t in tris]
+        owners += [f] * len(tris)
+    return MeshArrays(arrays.vertices, arrays.face_sizes, arrays.face_indices,
+                      triangles=np.array(triangles, np.int32), triangle_polygons=np.array(owners, np.int32))
+
+
+def triangle_volume(vertices, triangles):
+    """Signed volume of a closed triangle soup, by signed tetrahedra from the vertex mean (the closed form)."""
+    p = np.asarray(vertices, np.float64) - np.mean(vertices, axis=0)
+    t = np.asarray(triangles)
+    return float(np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum() / 6.0)
+
+
+def test_split_bent_leaves_meshes_without_a_tessellation_to_pipcore():
     v, f = shapes.cube()
-    cube = mesh((v, f))
-    same, ids = solids.split_nonplanar(cube, angle)
-    assert same is cube and list(ids) == list(range(6))
+    v = v.copy()
+    v[int(np.flatnonzero((v == 1).all(axis=1))[0])] *= 1.3
+    bent = mesh((v, f))
+    same, ids = solids.split_bent(bent, native().COPLANAR_TOLERANCE)
+    assert same is bent and list(ids) == list(range(6))
+
+
+@pytest.mark.parametrize("ridge", [True, False])
+def test_split_bent_follows_the_given_tessellation_either_way_it_folds(ridge):
+    # a cube corner dragged outward bends its three quads; Blender may fold each along either diagonal, and the
+    # solid is the one it draws: the diagonal through the corner makes a ridge (the convex hull), the other one
+    # a valley (less volume)
+    v, f = shapes.cube()
     v = v.copy()
     corner = int(np.flatnonzero((v == 1).all(axis=1))[0])
-    v[corner] *= 1.3  # dragged outward along the diagonal: its three quads bend, the solid stays convex
-    split, ids = solids.split_nonplanar(mesh((v, f)), angle)
+    v[corner] *= 1.3
     bent = [k for k, face in enumerate(f) if corner in face]
+    apexes = {k: f[k].index(corner) + (0 if ridge else 1) for k in bent}
+    arrays = tessellated(mesh((v, f)), apexes=apexes)
+    split, ids = solids.split_bent(arrays, native().COPLANAR_TOLERANCE)
     assert sorted(split.face_sizes.tolist()) == [3] * 6 + [4] * 3
-    assert sorted(ids.tolist()) == sorted(list(range(6)) + bent)
-    assert abs(solids.volume(split) - ConvexHull(v).volume) < TOL  # the convex diagonal, not the valley
-    build_polyhedron(split)  # and pipcore takes it as a valid polyhedron
+    assert ids.tolist() == sorted(list(range(6)) + bent)  # polygon order kept
+    expected = triangle_volume(v, arrays.triangles)
+    assert (abs(expected - ConvexHull(v).volume) < TOL) == ridge and expected <= ConvexHull(v).volume + TOL
+    assert abs(solids.volume(split) - expected) < TOL
+    polyhedron = build_polyhedron(split)  # pipcore keeps the fold it is given
+    assert abs(polyhedron.volume - expected) < TOL and polyhedron.is_convex == ridge
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: a planar concave polygon is taken for a bent one and fanned "
-                                       "from a vertex that does not see it all, leaving a flipped triangle")
-def test_split_nonplanar_keeps_planar_concave_polygons():
-    l_prism = mesh(shapes.l_prism())  # every face planar; the caps are L-shaped hexagons
-    split, ids = solids.split_nonplanar(l_prism, native().COPLANAR_TOLERANCE)
+def test_split_bent_keeps_planar_concave_polygons():
+    # the L-shaped caps are flat: no fan from any corner may cut them (a fan from a reflex corner turns over)
+    l_prism = mesh(shapes.l_prism())
+    arrays = tessellated(l_prism, apexes={k: 3 for k in range(8)})
+    split, ids = solids.split_bent(arrays, native().COPLANAR_TOLERANCE)
     assert split.face_sizes.tolist() == l_prism.face_sizes.tolist() and list(ids) == list(range(8))
+    np.testing.assert_array_equal(split.face_indices, l_prism.face_indices)
+
+
+def test_split_bent_l_prism_with_a_lifted_corner_has_the_volume_blender_draws():
+    # the issue's case: one top corner of the L prism lifted by 1e-3 bends the top cap and two side quads; the
+    # old fan split turned a cap triangle over (volume 3.0010 against 3.00033)
+    v, f = shapes.l_prism()
+    v = np.array(v, np.float64)
+    top = [k for k, face in enumerate(f) if all(v[i, 2] == 1.0 for i in face)][0]
+    lifted = f[top][2]  # a convex corner of the cap
+    v[lifted, 2] += 1e-3
+    cap = f[top]
+    # a triangulation of the L-shaped cap with no triangle outside it: ears at the convex corners
+    reflex = [i for i in cap if tuple(v[i, :2]) == (1.0, 1.0)][0]
+    k = cap.index(reflex)
+    c = cap[k:] + cap[:k]  # the cap from its reflex corner: fans from a reflex corner see the whole L
+    cap_triangles = [(c[0], c[i], c[i + 1]) for i in range(1, len(c) - 1)]
+    arrays = tessellated(mesh((v, f)), triangles_of={top: cap_triangles})
+    split, ids = solids.split_bent(arrays, native().COPLANAR_TOLERANCE)
+    expected = triangle_volume(v, arrays.triangles)
+    assert 3.0 < expected < 3.001  # a lift of 1e-3 over part of the unit-height L
+    assert abs(solids.volume(split) - expected) < TOL
+    assert abs(build_polyhedron(split).volume - expected) < TOL
+    assert (ids == top).sum() == 4  # the cap as its four triangles
+
+
+def test_split_parts_carries_the_tessellation_of_each_part():
+    small, big = shapes.cube(1.0, (5, 0, 0)), shapes.cube(2.0)
+    arrays = tessellated(mesh(big, small), apexes={k: 1 for k in range(12)})
+    for part, ids in solids.split_parts(arrays):
+        assert len(part.triangles) == 12 and sorted(set(part.triangle_polygons.tolist())) == list(range(6))
+        np.testing.assert_allclose(triangle_volume(part.vertices, part.triangles), solids.volume(part), atol=TOL)
+        # each part's triangles are the whole mesh's triangles of its polygons, renumbered
+        whole = arrays.triangles[np.isin(arrays.triangle_polygons, ids)]
+        np.testing.assert_allclose(part.vertices[part.triangles], arrays.vertices[whole])
 
 
 # ---------------------------------------------------------------------------------------------- weights
@@ -531,3 +604,55 @@ def test_blended_motion_of_k_controls(rng):
     np.testing.assert_allclose(Rotation.from_matrix(mean[:3, :3]).as_rotvec(), [0, 0, 0.5 * 0.6 + 0.25 * 1.5],
                                atol=1e-9)
     assert np.array_equal(motion.blended_motion("NONE", ends, pivot, weights), np.eye(4))
+
+
+# ---------------------------------------------------------------------------------------------- walls
+def _glued_cubes():
+    """Two unit cubes sharing the face x = 1 (one vertex set, as an Array modifier with Merge makes them):
+    each cube keeps its own face there, the two in opposite order."""
+    v0, f0 = shapes.cube(2.0, (1.0, 0.0, 0.0))
+    v1, f1 = shapes.cube(2.0, (3.0, 0.0, 0.0))
+    vertices = np.vstack([v0, v1])
+    # the second cube's x = 2 corners are the first's: renumber them onto the first cube's vertices
+    same = {j + len(v0): int(np.flatnonzero((v0 == v1[j]).all(axis=1))[0])
+            for j in range(len(v1)) if (v0 == v1[j]).all(axis=1).any()}
+    faces = f0 + [[same.get(i + len(v0), i + len(v0)) for i in f] for f in f1]
+    return vertices, faces
+
+
+def test_cancel_opposite_faces_removes_the_wall_between_glued_cubes():
+    vertices, faces = _glued_cubes()
+    arrays = mesh((vertices, faces))
+    with pytest.raises(ValueError, match="2-manifold"):
+        build_polyhedron(arrays)  # the wall: four edges with four faces each
+    walled, kept = solids.cancel_opposite_faces(arrays)
+    wall = [k for k, f in enumerate(faces) if all(vertices[i][0] == 2.0 for i in f)]
+    assert len(wall) == 2 and sorted(set(range(12)) - set(kept.tolist())) == wall
+    polyhedron = build_polyhedron(walled)
+    assert abs(polyhedron.volume - 16.0) < TOL and polyhedron.is_convex  # the 4 x 2 x 2 box, the union
+
+
+def test_cancel_opposite_faces_keeps_everything_else():
+    for shape in (shapes.cube(), shapes.l_prism(), shapes.icosphere(2), shapes.cylinder(12)):
+        arrays = mesh(shape)
+        same, kept = solids.cancel_opposite_faces(arrays)
+        assert same is arrays and kept.tolist() == list(range(len(shape[1])))
+    # the same face twice in the same order (coincident copies, a centred Mirror) is no wall: left alone
+    v, f = shapes.cube()
+    arrays = mesh((v, f + [f[0]]))
+    assert solids.cancel_opposite_faces(arrays)[0] is arrays
+
+
+def test_errors_use_the_source_meshs_numbers():
+    # the second loose part has a hole: its vertex numbers in the message are the whole mesh's, not the part's
+    cube, (v, f) = shapes.cube(), shapes.cube(2.0, (5.0, 0.0, 0.0))
+    arrays = mesh(cube, (v, f[1:]))
+    parts = pipeline.planar_parts(arrays)
+    with pytest.raises(ValueError) as info:
+        pipeline._checked(parts[1], "A", 1, 2)
+    message = str(info.value)
+    numbers = [int(n) for n in re.findall(r"vertices (\d+) and (\d+)", message)[0]]
+    assert message.startswith("A (part 2 of 2) is not a valid polyhedron") and "To fix" in message
+    assert all(n >= 8 for n in numbers)  # the second cube's vertices are 8..15 in the whole mesh
+    hole = set(f[0])
+    assert {n - 8 for n in numbers} <= hole  # an edge of the missing face

@@ -12,7 +12,7 @@ import numpy as np
 from . import alignment, pipeline, solids
 from .family import (EXTENDED_KINDS, KINDS, PATCH_CONTROLS, PATCH_CORNERS, BuildResult, CombinationMesh,  # noqa: F401
                      WeightTerm, material_shapes, middle, parameters_of, weight_terms, weights)
-from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, source_polygons
+from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, no_faces, source_polygons
 
 
 def build(kind, meshes, labels=None, progress=None, method="auto", alignment_method="NONE"):
@@ -74,11 +74,11 @@ class _Control:
         parts = pipeline.planar_parts(solids.transformed(mesh, matrix) if not np.array_equal(matrix, np.eye(4))
                                        else mesh)
         if not parts:
-            raise ValueError(f"{label} has no faces")
+            raise no_faces(label)
         self.label, self.parts = label, parts
         self.arrays = [part for part, _ in parts]
         self.polys = [_operand(part, label if len(parts) == 1 else f"{label} (part {i + 1} of {len(parts)})",
-                               method) for i, (part, _) in enumerate(parts)]
+                               method) for i, part in enumerate(parts)]
 
 
 def part_tuples(controls):
@@ -170,11 +170,13 @@ def _check_count(kind, count):
 
 
 def _operand(part, label, method):
-    """pipcore.Polyhedron of one planar loose part; errors name the shape (and the part)."""
+    """pipcore.Polyhedron of one planar loose part (MeshArrays, polygon ids); errors name the shape (and the
+    part) and use the source mesh's vertex and face numbers."""
+    arrays, ids = part
     try:
-        poly = build_polyhedron(part)
+        poly = build_polyhedron(arrays)
     except ValueError as exc:
-        raise invalid_operand(label, exc) from exc
+        raise invalid_operand(label, exc, arrays, ids) from exc
     if method == "convex" and not poly.is_convex:
         raise ValueError(f"{label} is not convex: the Convex method needs convex shapes; choose Automatic or "
                          f"General for non-convex ones")

@@ -4,6 +4,7 @@ It imports pipcore itself: the module the add-on's import guard loaded (register
 or, outside Blender, the first pipcore on sys.path (the tests put the build's there).
 """
 import importlib
+import re
 import sys
 from dataclasses import dataclass
 
@@ -41,10 +42,18 @@ def native_problem():
 
 @dataclass(frozen=True)
 class MeshArrays:
-    """A polygon mesh as flat arrays: vertices (N,3) float64, face_sizes (F,) int32, face_indices int32."""
+    """A polygon mesh as flat arrays: vertices (N,3) float64, face_sizes (F,) int32, face_indices int32.
+
+    triangles (T,3) int32 and triangle_polygons (T,) int32, when given, are the tessellation the mesh is drawn
+    with (Blender's loop_triangles: the triangles of each polygon, grouped by polygon, in its winding); the
+    add-on splits a bent polygon into these, so the solid is the one Blender shows. None: not known.
+    """
     vertices: np.ndarray
     face_sizes: np.ndarray
     face_indices: np.ndarray
+    triangles: np.ndarray = None
+    triangle_polygons: np.ndarray = None
+    vertex_ids: np.ndarray = None  # (N,) the source mesh's number of each vertex (a loose part's); None: 0..N-1
 
     def faces(self):
         """The polygons as lists of vertex indices (the form pipcore.Polyhedron takes)."""
@@ -115,19 +124,55 @@ FIX_HINTS = (
     ("not closed", "in Edit Mode, Select > Select All by Trait > Non Manifold shows the holes; "
                    "Mesh > Clean Up > Fill Holes closes them"),
     ("2-manifold", "Mesh > Clean Up > Merge by Distance joins duplicate vertices; parts that touch along an "
-                   "edge or at a vertex must be separated (P > By Loose Parts) or joined by a face"),
+                   "edge or at a vertex must be separated (P > By Loose Parts) or joined by a face; a face inside "
+                   "the solid (an Array modifier with Merge leaves one between copies) must be deleted "
+                   "(select it, X > Faces)"),
     ("inconsistently oriented", "Mesh > Normals > Recalculate Outside"),
     ("inside-out", "Mesh > Normals > Recalculate Outside (or Flip)"),
     ("zero volume", "a PIP needs a solid: give the mesh thickness (Solidify modifier, applied)"),
+    ("intersects itself", "move the parts apart (P > By Loose Parts separates them), or unite them with "
+                          "Face > Intersect (Boolean) > Union or a Remesh modifier; a Mirror modifier needs "
+                          "Clipping, or its mesh off the mirror plane"),
+    ("has no faces", "a PIP needs a closed solid: fill the outline (Edit Mode, Face > Fill or F), or give it "
+                     "thickness with a Solidify modifier"),
 )
 
+#: "vertex 3", "vertices 4 and 72", "from vertex 3 to 7", "faces 3 and 17": the numbers pipcore names.
+_NUMBERED = re.compile(r"\b(vertex|vertices|faces?)\s+(\d+(?:\s*(?:,|and|to)\s*\d+)*)")
 
-def invalid_operand(where, exc):
+
+def invalid_operand(where, exc, part=None, polygon_ids=None):
     """The exception for an invalid operand: pipcore's message, prefixed with which operand, and a hint on
-    how to fix the mesh in Blender when there is one."""
-    message = f"{where} is not a valid polyhedron: {exc}"
-    hint = next((h for phrase, h in FIX_HINTS if phrase in str(exc)), None)
+    how to fix the mesh in Blender when there is one.
+
+    part: the MeshArrays pipcore was given, and polygon_ids the source polygon of each of its faces: the
+    vertex and face numbers in the message are then the source mesh's own (what Blender shows in Edit Mode
+    with Indices on), not the numbers inside one loose part.
+    """
+    text = str(exc)
+    if part is not None:
+        text = in_source_numbers(text, part.vertex_ids, polygon_ids)
+    message = f"{where} is not a valid polyhedron: {text}"
+    hint = next((h for phrase, h in FIX_HINTS if phrase in text), None)
     return type(exc)(f"{message}. To fix: {hint}" if hint else message)
+
+
+def in_source_numbers(text, vertex_ids, polygon_ids):
+    """``text`` with every vertex and face number pipcore wrote replaced by the source's (None: unchanged)."""
+    def renumber(match):
+        ids = vertex_ids if match.group(1).startswith("vert") else polygon_ids
+        if ids is None:
+            return match.group(0)
+        numbers = re.sub(r"\d+", lambda n: str(int(ids[int(n.group(0))])) if int(n.group(0)) < len(ids)
+                         else n.group(0), match.group(2))
+        return f"{match.group(1)} {numbers}"
+    return _NUMBERED.sub(renumber, text)
+
+
+def no_faces(label):
+    """The error for an operand with no faces (vertices and edges only, or nothing)."""
+    hint = dict(FIX_HINTS)["has no faces"]
+    return ValueError(f"{label} has no faces. To fix: {hint}")
 
 
 def _operand(mesh, label):

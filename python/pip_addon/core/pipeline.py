@@ -13,7 +13,7 @@ from scipy.optimize import linear_sum_assignment
 from . import alignment, solids
 from .estimate import estimated_faces
 from .family import BuildResult, CombinationMesh
-from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, pip_of_polyhedra
+from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, no_faces, pip_of_polyhedra
 
 
 @dataclass
@@ -33,7 +33,7 @@ class Operands:
     def __init__(self, mesh_a, mesh_b):
         self.mesh_a, self.mesh_b = mesh_a, mesh_b
         self.parts_a, self.parts_b = planar_parts(mesh_a), planar_parts(mesh_b)
-        self.poly_a = [_checked(part, "A", i, len(self.parts_a)) for i, (part, _) in enumerate(self.parts_a)]
+        self.poly_a = [_checked(part, "A", i, len(self.parts_a)) for i, part in enumerate(self.parts_a)]
 
     def moved_b(self, matrix):
         """B's parts moved by ``matrix``, as (MeshArrays, polygon ids) like parts_b."""
@@ -41,12 +41,15 @@ class Operands:
 
 
 def planar_parts(mesh):
-    """solids.split_parts(mesh) with non-planar polygons split (see solids.split_nonplanar)."""
+    """The loose parts of ``mesh`` as pipcore takes them, each (MeshArrays, source polygon of each face):
+    walls between glued copies removed (solids.cancel_opposite_faces), then solids.split_parts, with bent
+    polygons split as Blender draws them (solids.split_bent)."""
     angle = native().COPLANAR_TOLERANCE
+    walled, outer = solids.cancel_opposite_faces(mesh)
     parts = []
-    for part, ids in solids.split_parts(mesh):
-        planar, local = solids.split_nonplanar(part, angle)
-        parts.append((planar, ids[local]))
+    for part, ids in solids.split_parts(walled):
+        planar, local = solids.split_bent(part, angle)
+        parts.append((planar, outer[ids[local]]))
     return parts
 
 
@@ -59,7 +62,7 @@ def build(mesh_a, mesh_b, options, progress=None):
     report = progress or (lambda fraction: None)
     ops = Operands(mesh_a, mesh_b)
     if not ops.parts_a or not ops.parts_b:
-        raise ValueError(f"{'A' if not ops.parts_a else 'B'} has no faces")
+        raise no_faces('A' if not ops.parts_a else 'B')
     auto = auto_pairs([p for p, _ in ops.parts_a], [p for p, _ in ops.moved_b(centroid_shift(ops))])
     pairs = _valid_pairs(options.pairs, len(ops.parts_a), len(ops.parts_b)) or auto
     report(0.1)
@@ -79,12 +82,14 @@ def build(mesh_a, mesh_b, options, progress=None):
 
 
 def _checked(part, label, index, count):
-    """build_polyhedron(part), errors prefixed with the operand (and the part when there are several)."""
+    """build_polyhedron of the (MeshArrays, polygon ids) ``part``; errors say which operand (and part when
+    there are several) and use the source mesh's vertex and face numbers."""
+    arrays, ids = part
     try:
-        return build_polyhedron(part)
+        return build_polyhedron(arrays)
     except ValueError as exc:
         where = f"{label} (part {index + 1} of {count})" if count > 1 else label
-        raise invalid_operand(where, exc) from exc
+        raise invalid_operand(where, exc, arrays, ids) from exc
 
 
 def centroid_shift(ops):
@@ -144,7 +149,7 @@ def _pair_pip(ops, moved_b, i, j, method):
     if i < 0 or j < 0:
         part, ids = ops.parts_a[i] if j < 0 else moved_b[j]
         return _point_pip(part, ids, shrinks=j < 0)
-    pip = pip_of_polyhedra(ops.poly_a[i], _checked(moved_b[j][0], "B", j, len(moved_b)), method)
+    pip = pip_of_polyhedra(ops.poly_a[i], _checked(moved_b[j], "B", j, len(moved_b)), method)
     return _with_polygons(pip, ops.parts_a[i][1], moved_b[j][1])
 
 

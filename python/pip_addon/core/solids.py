@@ -1,4 +1,6 @@
 """Volume integrals, loose parts and sizes of closed polygon meshes given as MeshArrays (no bpy)."""
+import dataclasses
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -72,9 +74,75 @@ def _subset(mesh, face_mask, face_of_loop):
     used = np.unique(mesh.face_indices[loops])
     remap = np.full(len(mesh.vertices), -1, dtype=np.int32)
     remap[used] = np.arange(len(used), dtype=np.int32)
+    triangles = owners = None
+    if mesh.triangles is not None:
+        inside = face_mask[mesh.triangle_polygons]
+        triangles = remap[mesh.triangles[inside]]
+        owners = (np.cumsum(face_mask) - 1)[mesh.triangle_polygons[inside]].astype(np.int32)
+    numbers = used if mesh.vertex_ids is None else mesh.vertex_ids[used]
     part = MeshArrays(vertices=mesh.vertices[used], face_sizes=mesh.face_sizes[face_mask],
-                      face_indices=remap[mesh.face_indices[loops]])
+                      face_indices=remap[mesh.face_indices[loops]], triangles=triangles, triangle_polygons=owners,
+                      vertex_ids=numbers)
     return part, np.flatnonzero(face_mask)
+
+
+def cancel_opposite_faces(mesh):
+    """(mesh', polygon ids): ``mesh`` without the pairs of polygons that have the same vertices in opposite
+    order; polygon ids give the polygon of ``mesh`` each remaining one is.
+
+    Such a pair is a wall inside the solid with nothing on either side of it, such as the faces where an
+    Array modifier with Merge glues copies together, or two cubes joined face to face: the solid is the union
+    and the wall is not part of its boundary. Vertices kept as they are. Cost O(loops log loops).
+    """
+    count = len(mesh.face_sizes)
+    if count < 2:
+        return mesh, np.arange(count)
+    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
+    owner = np.repeat(np.arange(count), mesh.face_sizes)
+    # a polygon's key: its vertices in cyclic order from its lowest one; the opposite polygon's key is the
+    # same cycle reversed, so a polygon and its reversal are told apart by the key of the next corner
+    loops = mesh.face_indices
+    lowest = np.minimum.reduceat(loops, starts)
+    at = np.flatnonzero(loops == lowest[owner])
+    first = np.full(count, -1)
+    first[owner[at[::-1]]] = at[::-1]
+    local = np.arange(len(loops)) - starts[owner]
+    size = mesh.face_sizes[owner]
+    forward = loops[starts[owner] + (first[owner] - starts[owner] + local) % size]
+    backward = loops[starts[owner] + (first[owner] - starts[owner] - local) % size]
+    width = int(mesh.face_sizes.max())
+    keys = np.full((count, width + 1), -1, dtype=np.int64)
+    reverse = keys.copy()
+    keys[:, 0] = reverse[:, 0] = mesh.face_sizes
+    keys[owner, 1 + local] = forward
+    reverse[owner, 1 + local] = backward
+    # hashed rows find the few candidates in O(loops); only those are compared exactly
+    weights = np.random.default_rng(0).integers(1, 2 ** 63, size=width + 1, dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        hash_forward = (keys.astype(np.uint64) * weights).sum(axis=1)
+        hash_reverse = (reverse.astype(np.uint64) * weights).sum(axis=1)
+    candidates = np.flatnonzero(np.isin(hash_reverse, hash_forward))
+    if not len(candidates):
+        return mesh, np.arange(count)
+    table = {}
+    for f in np.flatnonzero(np.isin(hash_forward, hash_reverse[candidates])):
+        table.setdefault(keys[f].tobytes(), []).append(f)
+    dropped = np.zeros(count, dtype=bool)
+    for f in candidates:
+        partner = next((g for g in table.get(reverse[f].tobytes(), ()) if not dropped[g] and g != f), None)
+        if partner is not None and not dropped[f]:
+            dropped[f] = dropped[partner] = True
+    if not dropped.any():
+        return mesh, np.arange(count)
+    kept = np.flatnonzero(~dropped)
+    loop_kept = ~dropped[owner]
+    triangles = owners = None
+    if mesh.triangles is not None:
+        inside = ~dropped[mesh.triangle_polygons]
+        triangles = mesh.triangles[inside]
+        owners = (np.cumsum(~dropped) - 1)[mesh.triangle_polygons[inside]].astype(np.int32)
+    return dataclasses.replace(mesh, face_sizes=mesh.face_sizes[kept], face_indices=loops[loop_kept],
+                               triangles=triangles, triangle_polygons=owners), kept
 
 
 def part_size(mesh):
@@ -86,61 +154,60 @@ def part_size(mesh):
 def transformed(mesh, matrix):
     """``mesh`` with its vertices mapped by the 4×4 affine ``matrix`` (a rotation and translation)."""
     vertices = mesh.vertices @ matrix[:3, :3].T + matrix[:3, 3]
-    return MeshArrays(vertices=vertices, face_sizes=mesh.face_sizes, face_indices=mesh.face_indices)
+    return dataclasses.replace(mesh, vertices=vertices)
 
 
-def split_nonplanar(mesh, angle):
-    """(mesh', polygon ids (F',)): polygons of ``mesh`` that are not planar within ``angle`` radians are
-    fan-triangulated; polygon ids give the polygon of ``mesh`` each polygon of mesh' comes from.
+def split_bent(mesh, angle):
+    """(mesh', polygon ids (F',)): the polygons of ``mesh`` that are bent beyond ``angle`` radians replaced by
+    the triangles ``mesh.triangles`` gives them; polygon ids give the polygon of ``mesh`` each one comes from.
 
-    A non-planar quad (a vertex of a cube dragged outward) is not a face of any polyhedron; given whole,
-    a PIP would treat it as one flat face. ``angle`` should be the core's coplanar tolerance, so the
-    triangles are not merged back. Cost O(loops).
+    A bent polygon (a vertex of a cube dragged, a Displace modifier) is no face of a polyhedron: the solid is
+    the one its tessellation bounds, and Blender draws it with its loop_triangles, which may fold either way.
+    Bent means as in pipcore: a corner lies off the polygon's Newell plane by more than sin(angle) times the
+    polygon's size, so polygons within the tolerance stay whole (pipcore merges those back anyway), and a flat
+    concave polygon is never cut. Without ``mesh.triangles`` the mesh is returned as it is and pipcore splits
+    its bent polygons itself. ``angle`` should be pipcore.COPLANAR_TOLERANCE. Cost O(loops).
     """
-    tri = triangles(mesh)
-    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    owner = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes - 2)
-    polygon_normals = np.zeros((len(mesh.face_sizes), 3))
-    np.add.at(polygon_normals, owner, normals)
-    unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-    reference = polygon_normals / np.maximum(np.linalg.norm(polygon_normals, axis=1, keepdims=True), 1e-300)
-    cosine = np.einsum("ij,ij->i", unit, reference[owner])
-    bent = np.zeros(len(mesh.face_sizes), dtype=bool)
-    np.logical_or.at(bent, owner, (cosine < np.cos(angle)) & (np.linalg.norm(normals, axis=1) > 0))
+    if mesh.triangles is None or not len(mesh.face_sizes):
+        return mesh, np.arange(len(mesh.face_sizes))
+    bent = _bent(mesh, np.sin(max(angle, 1e-12)))
     if not bent.any():
         return mesh, np.arange(len(mesh.face_sizes))
-    return _fan_split(mesh, bent)
-
-
-def _convex_apex(points):
-    """The first corner from which the fan of the (n,3) polygon ``points`` folds convexly (outward), else 0.
-
-    Fan triangles (0,i,i+1) and (0,i+1,i+2) fold convexly when corner i+2 lies below the first one's
-    plane. For a bent quad exactly one of its two diagonals does; a convex solid needs that one.
-    """
-    n = len(points)
-    for apex in range(n):
-        p = np.roll(points, -apex, axis=0)
-        normals = np.cross(p[1:-1] - p[0], p[2:] - p[0])
-        heights = np.einsum("ij,ij->i", normals[:-1], p[3:] - p[0])
-        if np.all(heights <= 0):
-            return apex
-    return 0
-
-
-def _fan_split(mesh, bent):
-    """``mesh`` with the polygons marked ``bent`` replaced by their fan triangles; (mesh', polygon ids)."""
+    whole = np.flatnonzero(~bent)
+    cut = bent[mesh.triangle_polygons]
+    # every polygon kept whole or as its triangles, in polygon order
+    owners = np.concatenate([whole, mesh.triangle_polygons[cut]])
+    sizes = np.concatenate([mesh.face_sizes[whole], np.full(int(cut.sum()), 3, dtype=np.int32)])
     starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
-    sizes, indices, ids = [], [], []
-    for face, (start, size) in enumerate(zip(starts, mesh.face_sizes)):
-        loop = mesh.face_indices[start:start + size]
-        if bent[face]:
-            loop = np.roll(loop, -_convex_apex(mesh.vertices[loop]))
-        pieces = [loop[[0, i, i + 1]] for i in range(1, size - 1)] if bent[face] else [loop]
-        for piece in pieces:
-            sizes.append(len(piece))
-            indices.append(piece)
-            ids.append(face)
-    split = MeshArrays(vertices=mesh.vertices, face_sizes=np.array(sizes, dtype=np.int32),
-                       face_indices=np.concatenate(indices).astype(np.int32))
-    return split, np.array(ids)
+    loops = np.concatenate([mesh.face_indices, mesh.triangles[cut].ravel()])
+    firsts = np.concatenate([starts[whole], len(mesh.face_indices) + 3 * np.arange(int(cut.sum()))])
+    order = np.argsort(owners, kind="stable")
+    sizes, firsts = sizes[order], firsts[order]
+    gather = np.repeat(firsts - (np.cumsum(sizes) - sizes), sizes) + np.arange(int(sizes.sum()))
+    kept = ~cut
+    split = MeshArrays(vertices=mesh.vertices, face_sizes=sizes.astype(np.int32),
+                       face_indices=loops[gather].astype(np.int32),
+                       triangles=mesh.triangles[kept], vertex_ids=mesh.vertex_ids,
+                       triangle_polygons=_renumbered(owners[order], mesh.triangle_polygons[kept]))
+    return split, owners[order]
+
+
+def _bent(mesh, sin_tolerance):
+    """(F,) bool: polygons with a corner off their Newell plane by more than sin_tolerance times their size
+    (their largest distance from their first corner), pipcore's own test."""
+    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
+    owner = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
+    relative = mesh.vertices[mesh.face_indices] - mesh.vertices[mesh.face_indices[starts]][owner]
+    normals = np.add.reduceat(np.cross(relative, relative[_next_loop(mesh.face_sizes)]), starts, axis=0)
+    length = np.linalg.norm(normals, axis=1)
+    unit = normals / np.where(length > 0, length, 1.0)[:, None]
+    off = np.maximum.reduceat(np.abs(np.einsum("ij,ij->i", relative, unit[owner])), starts)
+    size = np.maximum.reduceat(np.linalg.norm(relative, axis=1), starts)
+    return (mesh.face_sizes > 3) & (length > 0) & (off > sin_tolerance * size)
+
+
+def _renumbered(owners, polygons):
+    """The new index of each polygon of ``polygons`` that stays whole, given the owner of every new polygon."""
+    first = np.full(int(owners.max()) + 1 if len(owners) else 0, -1)
+    first[owners[::-1]] = np.arange(len(owners))[::-1]
+    return first[polygons].astype(np.int32)

@@ -23,12 +23,14 @@ def sources(settings):
     return [settings.source_a, settings.source_b]
 
 
-def read_objects(a, b, depsgraph):
-    """(mesh A, material indices A, mesh B, material indices B) of objects a and b in world space."""
+def read_objects(a, b, depsgraph, frames=(None, None)):
+    """(mesh A, material indices A, mesh B, material indices B) of objects a and b in world space, A as it is
+    at frames[0] (the PIP's first frame) and B at frames[1] (its last); None: the current frame."""
     for label, obj in (("A", a), ("B", b)):
         if obj is None or obj.type != 'MESH':
             raise ValueError(f"source {label} is missing or not a mesh")
-    return (*mesh_io.read_world_source(a, depsgraph), *mesh_io.read_world_source(b, depsgraph))
+    return (*mesh_io.read_world_source_at(a, depsgraph, frames[0]),
+            *mesh_io.read_world_source_at(b, depsgraph, frames[1]))
 
 
 def options_of(settings):
@@ -58,7 +60,9 @@ def create(context, pair, **choices):
     """Build PIP(A, B) of ``pair`` (objects A, B) as a new object with settings ``choices`` (PIP_PG_settings
     fields); return (obj, result). Raises ValueError or NativeModuleError before anything is added to the file."""
     a, b = pair
-    read = read_objects(a, b, context.evaluated_depsgraph_get())
+    scene = context.scene
+    frames = (choices.get("frame_start", scene.frame_start), choices.get("frame_end", scene.frame_end))
+    read = read_objects(a, b, context.evaluated_depsgraph_get(), frames)
     options = pipeline.BuildOptions(method=choices.get("method", "auto"), alignment=choices.get("alignment", "NONE"))
     result = build(options, read, context.window_manager)
     obj = objects.new_object(context, f"PIP_{a.name}_{b.name}")
@@ -87,7 +91,7 @@ def rebuild(obj, depsgraph, window_manager=None):
     Raises like create(); the object is unchanged then. Returns the core.family.BuildResult.
     """
     objects.check_sources(obj, (("source A", obj.pip.source_a), ("source B", obj.pip.source_b)))
-    read = read_objects(obj.pip.source_a, obj.pip.source_b, depsgraph)
+    read = read_objects(obj.pip.source_a, obj.pip.source_b, depsgraph, (obj.pip.frame_start, obj.pip.frame_end))
     result = build(options_of(obj.pip), read, window_manager)
     apply(obj, result, read)
     bake_motion(obj)
