@@ -91,9 +91,11 @@ def replace_family_mesh(obj, family, key_names, materials=()):
         compat.assign_action(mesh.shape_keys, *binding)
     mesh.update()
     if old.users == 0:
-        name = old.name
+        name, key_name = old.name, old_key.name if old_key else None
         bpy.data.meshes.remove(old)
         mesh.name = name
+        if key_name and mesh.shape_keys:  # one Key in the Dope Sheet, not Key.001, Key.002... (#14)
+            mesh.shape_keys.name = key_name
     return mesh
 
 
