@@ -90,3 +90,46 @@ def remove_group(animation_data, group):
 def every_frame(keys, first, last):
     """All integer frames from min(keys, first) to max(keys, last): where a bake writes keyframes."""
     return list(range(int(np.floor(min(list(keys) + [first]))), int(np.ceil(max(list(keys) + [last]))) + 1))
+
+
+#: Frames closer than this are the same frame (keyframe frames are float32; a user drags them to whole frames).
+FRAME_TOLERANCE = 1e-4
+
+
+def key_range(fcurves):
+    """(first, last) keyframe frame over ``fcurves`` (None entries skipped), or None when they have no keys."""
+    frames = [p.co[0] for fcurve in fcurves if fcurve for p in fcurve.keyframe_points]
+    return (min(frames), max(frames)) if frames else None
+
+
+def ramp_easing(fcurve):
+    """The EASING_KEYS choice of a curve that is still a ramp as keyframe_ramp writes it (two keys, 0 then 1,
+    one of its interpolations, automatic handles), at whatever frames; None when the user reshaped it."""
+    points = list(fcurve.keyframe_points) if fcurve else []
+    if len(points) != 2 or (points[0].co[1], points[1].co[1]) != (0.0, 1.0):
+        return None
+    if any(p.handle_left_type not in ('AUTO', 'AUTO_CLAMPED') or p.handle_right_type not in ('AUTO', 'AUTO_CLAMPED')
+           for p in points):
+        return None
+    first = points[0]  # the interpolation of the last key shapes nothing
+    for choice, (interpolation, easing) in EASING_KEYS.items():
+        if first.interpolation == interpolation and (interpolation in ('LINEAR', 'BEZIER') or first.easing == easing):
+            return choice  # LINEAR and BEZIER ignore the easing field
+    return None
+
+
+def retime_curve(fcurve, old, new):
+    """Move every keyframe of ``fcurve`` and its handles by the affine map of frame range ``old`` onto ``new``
+    ((first, last) pairs): the user's shape of the curve is kept, only stretched in time."""
+    (a0, a1), (b0, b1) = old, new
+    scale = (b1 - b0) / (a1 - a0) if a1 - a0 > FRAME_TOLERANCE else 1.0
+
+    def moved(x):
+        return b0 + (x - a0) * scale
+
+    for point in fcurve.keyframe_points:
+        left, right = point.handle_left.copy(), point.handle_right.copy()
+        point.co.x = moved(point.co.x)
+        point.handle_left = (moved(left.x), left.y)
+        point.handle_right = (moved(right.x), right.y)
+    fcurve.update()

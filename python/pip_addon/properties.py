@@ -23,6 +23,10 @@ EASINGS = [
     ("EASE_OUT", "Ease Out", "Ends slowly (sine)"),
 ]
 
+#: The settings' Easing: the choices plus what the curves are once the user reshaped them (read only).
+TIMING_EASINGS = EASINGS + [("CUSTOM", "Custom Timing", "The keys were edited in the Graph Editor: Start and End "
+                                                         "stretch them, Reset Timing replaces them by a ramp")]
+
 KINDS = [
     ("PIP", "PIP", "(1-t)·A ⊕ t·B of two shapes, key value keyframed"),
     ("BEZIER", "Bézier PIP", "Σ Bernstein weight · control shape, key values driven by the property t"),
@@ -44,10 +48,55 @@ def _rebuild_if_live(settings, context):
         live.schedule(settings.id_data)
 
 
-def _retime(settings, context):
-    """Update callback of frames and easing: rewrite the key-value keyframes, then the motion."""
-    if not is_quiet() and settings.is_pip:
-        kinds.retime(settings.id_data)
+def _timing(settings):
+    """kinds.timing of the settings' object: what its curves really have (None when not a keyed PIP)."""
+    obj = settings.id_data
+    return kinds.timing(obj) if settings.is_pip and obj.type == 'MESH' else None
+
+
+def _frame_getter(index, default):
+    """get() of Start (index 0) / End (1): the first / last keyframe of the timing curves, else the stored value."""
+    name = ("frame_start", "frame_end")[index]
+
+    def get(settings):
+        now = _timing(settings)
+        return round(now[index]) if now else settings.get(name, default)
+    return get
+
+
+def _frame_setter(index):
+    """set() of Start / End: stretch the user's keys onto the new range (kinds.set_range); quiet: store only."""
+    name = ("frame_start", "frame_end")[index]
+
+    def set_frame(settings, value):
+        settings[name] = value
+        if is_quiet() or not settings.is_pip:
+            return
+        span = [settings.frame_start, settings.frame_end]
+        span[index] = value
+        kinds.set_range(settings.id_data, *span)
+    return set_frame
+
+
+def _get_easing(settings):
+    """get() of Easing: the ramp the timing curves still are, CUSTOM after Graph Editor edits."""
+    now = _timing(settings)
+    names = [item[0] for item in TIMING_EASINGS]
+    return names.index(now[2]) if now else settings.get("easing", 0)
+
+
+def _set_easing(settings, value):
+    """set() of Easing: changes only curves that are still the add-on's ramp; says so in the status otherwise."""
+    easing = TIMING_EASINGS[value][0]
+    if easing == kinds.CUSTOM:
+        return  # what the curves are, not something to set
+    settings["easing"] = value
+    if is_quiet() or not settings.is_pip:
+        return
+    if not kinds.set_easing(settings.id_data, easing):
+        with quiet():
+            settings.status = ("Easing not applied: the timing is custom (keys edited in the Graph Editor); "
+                               "Reset Timing replaces it")
 
 
 def _rebake(settings, context):
@@ -124,13 +173,16 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
     motion: bpy.props.EnumProperty(name="Motion", description="How the object moves from A's place to B's",
                                    items=MOTIONS, default="RIGID", update=_rebake)
     frame_start: bpy.props.IntProperty(name="Start", description="Frame where t = 0: the PIP is A (its first "
-                                                                   "control; for a patch u = v = 0)",
-                                       default=1, update=_retime)
+                                                                   "control; for a patch u = v = 0). Read from the "
+                                                                   "keys; a change stretches them",
+                                       default=1, get=_frame_getter(0, 1), set=_frame_setter(0))
     frame_end: bpy.props.IntProperty(name="End", description="Frame where t = 1: the PIP is B (its last "
-                                                                 "control; for a patch u = v = 1)",
-                                     default=250, update=_retime)
-    easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame", items=EASINGS,
-                                   default="LINEAR", update=_retime)
+                                                                 "control; for a patch u = v = 1). Read from the "
+                                                                 "keys; a change stretches them",
+                                     default=250, get=_frame_getter(1, 250), set=_frame_setter(1))
+    easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame (read from the keys; a "
+                                                              "change applies only to the add-on's own ramp)",
+                                   items=TIMING_EASINGS, default="LINEAR", get=_get_easing, set=_set_easing)
     ee_material: bpy.props.EnumProperty(name="Edge-Edge Material", items=EE_MATERIALS, default="A",
                                         description="Material of faces made of an edge of A and an edge of B",
                                         update=_rebuild_if_live)

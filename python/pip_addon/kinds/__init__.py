@@ -6,15 +6,27 @@ Every kind module has:
   estimate_objects(objects, depsgraph) -> int   the same for objects that have no PIP yet
   create(context, objects, **choices) -> (obj, core.family.BuildResult)
   rebuild(obj, depsgraph, window_manager=None) -> BuildResult   in place; the object is unchanged on error
-  retime(obj)                                   rewrite the keyframes from the settings' frames and easing
+  retime(obj)                                   replace the keyframes by the add-on's ramp (settings' frames,
+                                                easing): at creation and on Reset Timing only
+  write_ramp(obj, frame_start, frame_end, easing)   that ramp, without what follows it
+  timing_curves(obj) -> [F-curves]             the keyed curves that time the morph (t, or u and v)
+  after_timing(obj)                             re-bake what follows those curves (motion, baked weights)
   bake_motion(obj)                              key the object's transform from the sources' alignments
 A kind's mesh is always a core.family.CombinationMesh written by objects.apply_mesh. Live update, the
 properties' callbacks, the operators and the panel reach a kind only through this table.
+
+Keyframes the user made are theirs (issue #14): a new frame range stretches the keys that are there
+(set_range), a new easing changes only a curve that is still the add-on's ramp (set_easing), and only
+retime replaces them.
 """
+from .. import animation
 from . import extended, plain
 
 #: PIP_PG_settings.kind → the module that builds it.
 KINDS = {"PIP": plain, "BEZIER": extended, "PATCH": extended}
+
+#: The easing timing() reports for curves the user reshaped (more keys, other values or handles).
+CUSTOM = "CUSTOM"
 
 
 def of(obj):
@@ -38,5 +50,51 @@ def rebuild(obj, depsgraph, window_manager=None):
 
 
 def retime(obj):
-    """Rewrite the keyframes of ``obj`` from its settings' frames and easing."""
+    """Replace the keyframes of ``obj`` by the add-on's ramp over its settings' frames and easing."""
     of(obj).retime(obj)
+
+
+def reset_timing(obj, frame_start, frame_end, easing):
+    """Replace the timing curves' keys by the add-on's ramp (the one destructive timing change), re-bake."""
+    of(obj).write_ramp(obj, frame_start, frame_end, easing)
+    of(obj).after_timing(obj)
+
+
+def timing(obj):
+    """(first key frame, last key frame, easing) that the timing curves of ``obj`` really have, read from them:
+    easing is an animation.EASING_KEYS choice while every curve is still the add-on's ramp, else CUSTOM.
+    None when nothing is keyed."""
+    curves = of(obj).timing_curves(obj) if obj.data.shape_keys else []
+    span = animation.key_range(curves)
+    if span is None:
+        return None
+    easings = {animation.ramp_easing(curve) for curve in curves}
+    easing = easings.pop() if len(easings) == 1 and None not in easings else CUSTOM
+    return span[0], span[1], easing
+
+
+def set_range(obj, frame_start, frame_end):
+    """Stretch the timing curves' keys (frames and handles) from their range onto frame_start..frame_end; with
+    no keys, write the ramp. The user's interpolation, handles and in-between keys stay."""
+    frame_end = max(frame_end, frame_start + 1)  # two ends on one frame would collapse the morph
+    now = timing(obj)
+    if now is None:
+        of(obj).write_ramp(obj, frame_start, frame_end, obj.pip.easing)
+    else:
+        for curve in of(obj).timing_curves(obj):
+            animation.retime_curve(curve, now[:2], (frame_start, frame_end))
+    of(obj).after_timing(obj)
+
+
+def set_easing(obj, easing):
+    """Give the add-on's ramp ``easing``; False (nothing changed) when the user reshaped the curves."""
+    now = timing(obj)
+    if now is not None and now[2] == CUSTOM:
+        return False
+    if now is None:
+        of(obj).write_ramp(obj, obj.pip.frame_start, obj.pip.frame_end, easing)
+    else:
+        for curve in of(obj).timing_curves(obj):
+            animation.set_easing(curve, easing)
+    of(obj).after_timing(obj)
+    return True

@@ -1,6 +1,6 @@
 """The extended kinds: Bézier PIPs and PIP patches whose shape-key values are driven by t, or u and v.
 
-One of the kinds (kinds/__init__.py): sources, estimate, create, rebuild, retime.
+One of the kinds (kinds/__init__.py): sources, estimate, create, rebuild, retime, timing_curves.
 
 The mesh (core.combine): Basis = control 0 and one relative shape key per further control ("P1".."Pn" for a
 Bézier PIP, "S(0,1)", "S(1,0)", "S(1,1)" for a patch). Each key's value is driven by that control's weight
@@ -89,12 +89,13 @@ def estimate_objects(shapes, depsgraph):
     return estimated_faces_of([mesh_io.read_world_mesh(obj, depsgraph) for obj in shapes])
 
 
-def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", alignment="NONE", motion="RIGID"):
+def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", alignment="NONE", motion="RIGID",
+           frame_start=None, frame_end=None):
     """Build the extended PIP ``kind`` of ``shapes`` (control order) as a new object; return (obj, result).
 
     alignment and motion as for a plain PIP: every shape is aligned onto the first, and the object moves so
-    that the shape is each control in its own place where that control's weight is 1 (bake_motion). Raises
-    ValueError or NativeModuleError before anything is added to the file.
+    that the shape is each control in its own place where that control's weight is 1 (bake_motion); frames
+    default to the scene's range. Raises ValueError or NativeModuleError before anything is added to the file.
     """
     result, polygon_materials = build(kind, shapes, context.evaluated_depsgraph_get(), context.window_manager,
                                       method, alignment)
@@ -104,6 +105,10 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     _store_choices(obj.pip, kind, shapes, [len(s) for s in slots], context.scene, easing)
     with quiet():
         obj.pip.method, obj.pip.alignment, obj.pip.motion = method, alignment, motion
+        if frame_start is not None:
+            obj.pip.frame_start = frame_start
+        if frame_end is not None:
+            obj.pip.frame_end = frame_end
     has_materials = any(source.data.materials for source in shapes)
     apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else ())
     retime(obj)
@@ -191,12 +196,29 @@ def add_drivers(obj):
 
 
 def retime(obj):
-    """Keyframe every parameter 0 at frame_start and 1 at frame_end with the settings' easing (re-bake)."""
+    """Replace the parameters' keyframes by the add-on's ramps (0 at frame_start, 1 at frame_end, the settings'
+    easing), then re-bake (at creation, and on Reset Timing: the one place the user's keys are replaced)."""
     settings = obj.pip
+    write_ramp(obj, settings.frame_start, settings.frame_end, settings.easing)
+    after_timing(obj)
+
+
+def write_ramp(obj, frame_start, frame_end, easing):
+    """Keyframe every parameter (t, or u and v) 0 at frame_start and 1 at frame_end, replacing its keys."""
     ensure_parameters(obj)
-    for name in combine.parameters_of(settings.kind):
-        keyframe_parameter(obj, name, settings.frame_start, settings.frame_end, settings.easing)
-    if settings.baked:
+    for name in combine.parameters_of(obj.pip.kind):
+        keyframe_parameter(obj, name, frame_start, frame_end, easing)
+
+
+def timing_curves(obj):
+    """The F-curves that time the family: the parameters' (t, or u and v) that have keyframes."""
+    return [curve for name in combine.parameters_of(obj.pip.kind) for curve in [parameter_curve(obj, name)]
+            if curve is not None]
+
+
+def after_timing(obj):
+    """What follows the parameters' curves once they changed: the weights' bake (when baked), the motion."""
+    if obj.pip.baked:
         bake_weights(obj)
     bake_motion(obj)
 

@@ -1,9 +1,9 @@
 """The plain PIP: (1-t)·A ⊕ t·B of two source objects, its key value t keyframed 0 → 1, and its motion.
 
-One of the kinds (kinds/__init__.py): sources, estimate, create, rebuild, retime. The mesh is the family
-of k = 2 controls (core.pipeline: loose parts paired, B aligned onto A), Basis = A's end and the key "PIP" =
-B's end. With an alignment, the object's transform is keyed at every frame (bake_motion) so that the shape
-is A in place at the first frame and B in place at the last.
+One of the kinds (kinds/__init__.py): sources, estimate, create, rebuild, retime, timing_curves. The mesh
+is the family of k = 2 controls (core.pipeline: loose parts paired, B aligned onto A), Basis = A's end and
+the key "PIP" = B's end. With an alignment, the object's transform is keyed at every frame (bake_motion) so
+that the shape is A in place at the first frame and B in place at the last.
 """
 import numpy as np
 from .. import animation, compat, materials, mesh_io, objects
@@ -122,12 +122,27 @@ def _store_pairing(settings, result):
 
 
 def retime(obj):
-    """Rewrite the key value's keyframes from the settings' frames and easing, then the motion."""
+    """Replace the key value's keyframes by the add-on's ramp over the settings' frames and easing, then the
+    motion (at creation, and on Reset Timing: the one place the user's keys are replaced)."""
     settings = obj.pip
+    write_ramp(obj, settings.frame_start, settings.frame_end, settings.easing)
+    after_timing(obj)
+
+
+def write_ramp(obj, frame_start, frame_end, easing):
+    """Keyframe the key value 0 at frame_start and 1 at frame_end with ``easing``, replacing its keys."""
     key = obj.data.shape_keys
-    if key is None or KEY_NAME not in key.key_blocks:
-        return
-    keyframe_value(key.key_blocks[KEY_NAME], settings.frame_start, settings.frame_end, settings.easing)
+    if key is not None and KEY_NAME in key.key_blocks:
+        keyframe_value(key.key_blocks[KEY_NAME], frame_start, frame_end, easing)
+
+
+def timing_curves(obj):
+    """The F-curves that time the morph: the key value's (none when it has no keyframes)."""
+    return [curve for curve in [value_curve(obj)] if curve is not None]
+
+
+def after_timing(obj):
+    """What follows the timing curves once they changed: the motion bake."""
     bake_motion(obj)
 
 
