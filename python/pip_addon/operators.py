@@ -1,10 +1,14 @@
-"""Operators: Create PIP, Bézier PIP, PIP Patch, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, the
-control list's Add / Remove / Move; their entries in the 3D viewport's Object menu."""
+"""Operators: Create PIP, Bézier PIP, PIP Patch, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, Reset
+Timing, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in the Object menu.
+
+Each is a thin wrapper over pip_addon.api (one code path for scripts and clicks): it reads the selection and
+the active object, calls the API and turns its PipError into a report.
+"""
 import traceback
 
 import bpy
 
-from . import kinds, live, materials, objects, preferences, properties
+from . import api, kinds, live, materials, objects, preferences, properties
 from .core import NativeModuleError
 from .core.interpolate import native_problem
 from .guard import quiet
@@ -43,32 +47,11 @@ def rebuild_problem(context):
         return "Switch to Object Mode to rebuild a PIP"
     if obj is None or not obj.pip.is_pip:
         return "The active object is not a PIP (make one with Create PIP)"
-    if obj.pip.kind != "PIP":
-        return controls_problem(obj)
-    for label, source in (("A", obj.pip.source_a), ("B", obj.pip.source_b)):
-        if source is None:
-            return f"PIP '{obj.name}' has no source {label}: choose one in the PIP panel"
-        problem = objects.source_problem(obj, f"source {label}", source)
-        if problem:
-            return f"PIP '{obj.name}': {problem}"
-    return None
+    return api.pip_problem(obj)
 
 
-def controls_problem(obj):
-    """Why the extended PIP ``obj`` cannot be built from its control list (one sentence), or None."""
-    settings = obj.pip
-    count = len(settings.controls)
-    if settings.kind == "BEZIER" and count < 2:
-        return f"Bézier PIP '{obj.name}' needs at least two control shapes ({count} in its list)"
-    if settings.kind == "PATCH" and count != 4:
-        return f"PIP patch '{obj.name}' needs four shapes ({count} in its list)"
-    for i, control in enumerate(settings.controls):
-        if control.shape is None:
-            return f"Control {extended.role(settings.kind, i)} of '{obj.name}' is empty: choose a shape"
-        problem = objects.source_problem(obj, f"control {extended.role(settings.kind, i)}", control.shape)
-        if problem:
-            return f"'{obj.name}': {problem}"
-    return None
+#: Why the extended PIP ``obj`` cannot be built from its control list (one sentence), or None.
+controls_problem = api.controls_problem
 
 
 def extended_selection_problem(context, kind):
@@ -101,13 +84,7 @@ def extended_pip_problem(context, baked=None):
         return "Switch to Object Mode"
     if obj is None or not obj.pip.is_pip or obj.pip.kind == "PIP":
         return "The active object is not a Bézier PIP or PIP patch"
-    if obj.data.shape_keys is None:
-        return f"'{obj.name}' has no shape keys: rebuild it"
-    if baked is True and not obj.pip.baked:
-        return f"The weights of '{obj.name}' are driven, not baked"
-    if baked is False and obj.pip.baked:
-        return f"The weights of '{obj.name}' are already baked (Unbake restores the drivers)"
-    return None
+    return api.extended_problem(obj, baked)
 
 
 def operands(context):
@@ -118,11 +95,12 @@ def operands(context):
 
 
 def create_pip(context, method, **choices):
-    """Build PIP(A, B) of the selection as a new object, hide A and B, make the PIP active; (obj, result)."""
+    """Build PIP(A, B) of the selection as a new object (api.create_pip), make it the only selected and the
+    active object; returns it."""
     a, b = operands(context)
-    obj, result = plain.create(context, (a, b), method=method, **choices)
+    obj = api.create_pip(a, b, method=method, **choices)
     objects.show_result(context, obj, (a, b))
-    return obj, result
+    return obj
 
 
 def confirm_if_large(operator, context, event, estimate):
@@ -139,12 +117,14 @@ def ask(operator, context, event):
 
 
 def failure(operator, what, exc):
-    """Report a failed build (one ERROR line, a traceback on the console only if unexpected); CANCELLED."""
+    """Report a failed build (one ERROR line, a traceback on the console only if unexpected); CANCELLED.
+
+    ``what`` names the action for errors the API did not word itself (its PipError messages already do)."""
     if not isinstance(exc, EXPECTED_ERRORS):
         traceback.print_exc()
         operator.report({'ERROR'}, f"PIP failed unexpectedly ({type(exc).__name__}: {exc}); see the console")
     else:
-        operator.report({'ERROR'}, f"{what}: {exc}")
+        operator.report({'ERROR'}, str(exc) if isinstance(exc, api.PipError) else f"{what}: {exc}")
     return {'CANCELLED'}
 
 
@@ -187,13 +167,14 @@ class PIP_OT_interpolate(bpy.types.Operator):
     def execute(self, context):
         a, b = operands(context)
         try:
-            obj, result = create_pip(context, self.method, alignment=self.alignment, motion=self.motion,
-                                     easing=self.easing)
+            obj = create_pip(context, self.method, alignment=self.alignment, motion=self.motion,
+                             easing=self.easing)
         except Exception as exc:  # Blender must never show a traceback for a user action
             return failure(self, f"Cannot create a PIP from '{a.name}' (A) to '{b.name}' (B)", exc)
+        method = "convex" if obj.pip.stat_exact else "general"
         self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
-                              f"{obj.pip.stat_faces} faces ({result.mesh.method} method)")
-        if not result.exact:
+                              f"{obj.pip.stat_faces} faces ({method} method)")
+        if not obj.pip.stat_exact:
             self.report({'WARNING'}, "Non-convex PIP: it contains inner faces, which a depth buffer hides")
         return {'FINISHED'}
 
@@ -221,13 +202,13 @@ class PIP_OT_rebuild(bpy.types.Operator):
     def execute(self, context):
         obj = context.active_object
         try:
-            result = kinds.rebuild(obj, context.evaluated_depsgraph_get(), context.window_manager)
+            api.rebuild(obj)
         except Exception as exc:
             with quiet():
                 obj.pip.status = f"Rebuild failed: {exc}"
             return failure(self, f"Cannot rebuild '{obj.name}'", exc)
         self.report({'INFO'}, f"Rebuilt '{obj.name}': {obj.pip.stat_faces} faces "
-                              f"in {result.build_ms:.0f} ms")
+                              f"in {obj.pip.stat_build_ms:.0f} ms")
         return {'FINISHED'}
 
 
@@ -242,17 +223,24 @@ class PIP_OT_auto_pairs(bpy.types.Operator):
         return polled(cls, rebuild_problem(context))
 
     def execute(self, context):
-        with quiet():
-            context.active_object.pip.custom_pairs = False
-        return bpy.ops.pip.rebuild('EXEC_DEFAULT')
+        obj = context.active_object
+        try:
+            api.auto_pairs(obj)
+        except Exception as exc:
+            return failure(self, f"Cannot rebuild '{obj.name}'", exc)
+        return {'FINISHED'}
 
 
 def create_extended(operator, context, kind):
-    """execute() of Bézier PIP and PIP Patch: build from the ordered selection, hide the controls."""
+    """execute() of Bézier PIP and PIP Patch: api.create_bezier_pip / create_patch of the ordered selection."""
     shapes = extended.ordered_selection(context)
+    choices = {"easing": operator.easing, "method": operator.method, "alignment": operator.alignment,
+               "motion": operator.motion}
     try:
-        obj, result = extended.create(context, shapes, kind=kind, easing=operator.easing, method=operator.method,
-                                      alignment=operator.alignment, motion=operator.motion)
+        if kind == "BEZIER":
+            obj = api.create_bezier_pip(shapes, **choices)
+        else:
+            obj = api.create_patch([shapes[0:2], shapes[2:4]], **choices)  # control order is PATCH_CORNERS'
     except Exception as exc:  # Blender must never show a traceback for a user action
         names = ", ".join(f"'{o.name}'" for o in shapes)
         return failure(operator, f"Cannot create a {operator.bl_label} of {names}", exc)
@@ -331,8 +319,7 @@ class PIP_OT_bake_weights(bpy.types.Operator):
         return polled(cls, extended_pip_problem(context, baked=False))
 
     def execute(self, context):
-        obj = context.active_object
-        extended.bake_weights(obj)
+        obj = api.bake(context.active_object)
         frames = extended.bake_frames(obj)
         self.report({'INFO'}, f"Baked the weights of '{obj.name}' at frames {frames[0]}-{frames[-1]}")
         return {'FINISHED'}
@@ -349,7 +336,63 @@ class PIP_OT_unbake_weights(bpy.types.Operator):
         return polled(cls, extended_pip_problem(context, baked=True))
 
     def execute(self, context):
-        extended.unbake_weights(context.active_object)
+        api.unbake(context.active_object)
+        return {'FINISHED'}
+
+
+def active_pip_problem(context):
+    """Why an operator on the active PIP cannot run (one sentence), or None."""
+    obj = context.active_object
+    if context.mode != 'OBJECT':
+        return "Switch to Object Mode"
+    if obj is None or not obj.pip.is_pip:
+        return "The active object is not a PIP (make one with Create PIP)"
+    return None
+
+
+class PIP_OT_reset_timing(bpy.types.Operator):
+    """Replace the keys that time the active PIP (t, or u and v) by a 0 → 1 ramp over Start / End with the \
+chosen easing. Your own keys are lost: Start, End and Easing never replace them"""
+    bl_idname = "pip.reset_timing"
+    bl_label = "Reset Timing"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame after the reset",
+                                   items=properties.EASINGS, default="LINEAR")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, active_pip_problem(context))
+
+    def invoke(self, context, event):
+        return ask(self, context, event)
+
+    def execute(self, context):
+        obj = context.active_object
+        try:
+            api.reset_timing(obj, easing=self.easing)
+        except api.PipError as exc:
+            return failure(self, f"Cannot reset the timing of '{obj.name}'", exc)
+        self.report({'INFO'}, f"'{obj.name}': keys replaced by a ramp over frames "
+                              f"{obj.pip.frame_start}-{obj.pip.frame_end}")
+        return {'FINISHED'}
+
+
+class PIP_OT_apply_at_frame(bpy.types.Operator):
+    """Make a plain mesh copy of the active PIP as it is at the current frame (no shape keys, no inner faces \
+left to hide), for glass, Booleans or 3D printing"""
+    bl_idname = "pip.apply_at_frame"
+    bl_label = "Apply PIP at Frame"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, active_pip_problem(context))
+
+    def execute(self, context):
+        obj = context.active_object
+        copy = api.apply_at_frame(obj, context.scene.frame_current)
+        self.report({'INFO'}, f"Made '{copy.name}' from '{obj.name}' at frame {context.scene.frame_current}")
         return {'FINISHED'}
 
 
@@ -445,7 +488,7 @@ class PIP_OT_control_move(bpy.types.Operator):
 
 
 CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
-           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_control_add, PIP_OT_control_remove,
+           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame, PIP_OT_control_add, PIP_OT_control_remove,
            PIP_OT_control_move)
 
 

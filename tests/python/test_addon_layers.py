@@ -15,8 +15,9 @@ LAYERS = {
     "kinds": 4,
     "live": 5,
     "properties": 6, "preferences": 6,
-    "operators": 7, "panels": 7,
-    "": 8,  # the package's __init__: registration, above everything
+    "api": 7,  # the scripting API: the operators are thin wrappers over it
+    "operators": 8, "panels": 8,
+    "": 9,  # the package's __init__: registration, above everything
 }
 
 

@@ -1,0 +1,331 @@
+"""The add-on's Python API, for scripts (``blender -b --python script.py``) and for its own operators.
+
+Every function takes the objects it works on as arguments: nothing depends on the selection, the active
+object, a context override or a window. Bad input raises PipError (a ValueError) whose message says what is
+wrong and which object; nothing is changed in the file then. The operators are thin wrappers over these
+functions (one code path), so a script gets what a click gets::
+
+    import pip_addon.api as pip          # bl_ext.user_default.pip_addon.api when installed as an extension
+    obj = pip.create_pip(bpy.data.objects["Cube"], bpy.data.objects["Cone"], frame_start=1, frame_end=121)
+    pip.set_frame_range(obj, 1, 61)      # stretches the keys that are there, never replaces them
+
+Keyframes the user made are theirs (issue #14): set_frame_range stretches them, set_easing changes only the
+add-on's own ramp (PipError on custom timing), and only reset_timing replaces them.
+"""
+from collections import namedtuple
+
+import bpy
+
+from . import kinds, objects, properties
+from .core import NativeModuleError
+from .core.alignment import METHODS as ALIGNMENTS
+from .core.combine import PATCH_CORNERS
+from .core.interpolate import native_problem
+from .core.motion import KINDS as MOTIONS
+from .guard import quiet
+from .kinds import extended, plain
+
+
+class PipError(ValueError):
+    """What the API refuses, or why a build failed: one message that names the object and what to do."""
+
+
+#: What timing() returns: the first and last key frame and the easing (a properties.EASINGS id, or "CUSTOM").
+Timing = namedtuple("Timing", "frame_start frame_end easing")
+
+
+def is_pip(obj):
+    """True for an object made by create_pip, create_bezier_pip or create_patch (or the operators)."""
+    return isinstance(obj, bpy.types.Object) and obj.type == 'MESH' and obj.pip.is_pip
+
+
+def create_pip(a, b, *, method="auto", alignment="NONE", motion="RIGID", frame_start=None, frame_end=None,
+               easing="LINEAR", hide_sources=True):
+    """A new PIP object that morphs mesh object ``a`` (t = 0) into ``b`` (t = 1); returns it.
+
+    method: "auto", "convex" or "general"; alignment: "NONE", "CENTROIDS", "PRINCIPAL" or "OPTIMISE" (how b is
+    placed onto a before the sum); motion: "NONE", "RIGID" or "SCREW" (how the object moves from a's place to
+    b's; nothing moves without an alignment); frame_start, frame_end: where t = 0 and 1 (default: the scene's
+    range); easing: "LINEAR", "EASE_IN_OUT", "EASE_IN" or "EASE_OUT". The sources are hidden (viewport and
+    render) when hide_sources. Raises PipError.
+    """
+    _check_sources([("A", a), ("B", b)])
+    choices = _choices(method, alignment, motion, easing, frame_start, frame_end)
+    try:
+        obj, _ = plain.create(bpy.context, (a, b), **choices)
+    except (ValueError, NativeModuleError) as exc:
+        raise PipError(f"Cannot create a PIP from '{a.name}' (A) to '{b.name}' (B): {exc}") from exc
+    _hide([a, b], hide_sources)
+    return obj
+
+
+def create_bezier_pip(controls, *, method="auto", alignment="NONE", motion="RIGID", frame_start=None,
+                      frame_end=None, easing="LINEAR", hide_sources=True):
+    """A new Bézier PIP through the mesh objects ``controls`` (two or more, in order: P0 at t = 0, the last at
+    t = 1); its key values are driven by the object's property t, keyframed 0 → 1. Options as create_pip."""
+    controls = list(controls)
+    if len(controls) < 2:
+        raise PipError(f"A Bézier PIP needs at least two control shapes ({len(controls)} given)")
+    return _create_extended("BEZIER", controls, hide_sources,
+                            _choices(method, alignment, motion, easing, frame_start, frame_end))
+
+
+def create_patch(corners, *, method="auto", alignment="NONE", motion="RIGID", frame_start=None, frame_end=None,
+                 easing="LINEAR", hide_sources=True):
+    """A new PIP patch S(u, v) over four mesh objects, ``corners[u][v]`` for u, v in 0, 1 (a 2 × 2 nested list:
+    [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]); its key values are driven by the properties u and v, both keyframed
+    0 → 1. Options as create_pip."""
+    rows = [list(row) for row in corners if _is_sequence(row)] if _is_sequence(corners) else []
+    if len(rows) != 2 or len(corners) != 2 or any(len(row) != 2 for row in rows):
+        raise PipError("A PIP patch needs its corners as a 2 × 2 list [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]")
+    shapes = [rows[u][v] for u, v in PATCH_CORNERS]
+    return _create_extended("PATCH", shapes, hide_sources,
+                            _choices(method, alignment, motion, easing, frame_start, frame_end))
+
+
+def rebuild(obj):
+    """Rebuild the PIP ``obj`` from its sources in place (keyframes, materials, modifiers, name and place stay);
+    returns obj. Raises PipError, and obj is unchanged then (its panel status says why)."""
+    _check_pip(obj)
+    problem = pip_problem(obj)
+    if problem:
+        raise PipError(problem)
+    try:
+        kinds.rebuild(obj, bpy.context.evaluated_depsgraph_get())
+    except (ValueError, NativeModuleError) as exc:
+        with quiet():
+            obj.pip.status = f"Rebuild failed: {exc}"
+        raise PipError(f"Cannot rebuild '{obj.name}': {exc}") from exc
+    return obj
+
+
+def auto_pairs(obj):
+    """Pair the loose parts of a PIP's sources automatically again (dropping custom pairs) and rebuild."""
+    _check_pip(obj, kind="PIP")
+    with quiet():
+        obj.pip.custom_pairs = False
+    return rebuild(obj)
+
+
+def bake(obj):
+    """Turn the driven key values of a Bézier PIP or patch into keyframes at every frame (for glTF export)."""
+    _check_extended(obj, baked=False)
+    extended.bake_weights(obj)
+    return obj
+
+
+def unbake(obj):
+    """Remove the baked key-value keyframes of a Bézier PIP or patch and drive the values again."""
+    _check_extended(obj, baked=True)
+    extended.unbake_weights(obj)
+    return obj
+
+
+def timing(obj):
+    """Timing(frame_start, frame_end, easing) the PIP's keys really have, read from its F-curves (t, or u
+    and v): easing is "CUSTOM" once they were reshaped (more keys, other values or handles). None if unkeyed."""
+    _check_pip(obj)
+    now = kinds.timing(obj)
+    return Timing(*now) if now else None
+
+
+def set_frame_range(obj, frame_start, frame_end):
+    """Move the PIP's morph to frame_start..frame_end by stretching the keys it has (frames and handles):
+    interpolation, handles and in-between keys the user made stay."""
+    _check_pip(obj)
+    _check_frames(frame_start, frame_end)
+    kinds.set_range(obj, frame_start, frame_end)
+    with quiet():
+        obj.pip.frame_start, obj.pip.frame_end = frame_start, frame_end
+    return obj
+
+
+def set_easing(obj, easing):
+    """Give the PIP's own 0 → 1 ramp ``easing``; raises PipError when the user reshaped the keys (custom
+    timing), which reset_timing replaces."""
+    _check_pip(obj)
+    _check_choice("easing", easing, properties.EASINGS)
+    if not kinds.set_easing(obj, easing):
+        raise PipError(f"'{obj.name}' has custom timing (keys edited in the Graph Editor): set_easing changes only "
+                       f"the add-on's ramp; reset_timing replaces the keys")
+    return obj
+
+
+def reset_timing(obj, frame_start=None, frame_end=None, easing=None):
+    """Replace the PIP's timing keys by the add-on's ramp 0 → 1 (destructive: the user's keys go); arguments
+    left None keep the present range and easing (LINEAR for custom timing)."""
+    _check_pip(obj)
+    now = timing(obj)
+    start = now.frame_start if frame_start is None and now else frame_start
+    end = now.frame_end if frame_end is None and now else frame_end
+    start, end = (obj.pip.frame_start if start is None else start), (obj.pip.frame_end if end is None else end)
+    _check_frames(round(start), round(end))
+    easing = easing or (now.easing if now and now.easing != kinds.CUSTOM else "LINEAR")
+    _check_choice("easing", easing, properties.EASINGS)
+    with quiet():
+        obj.pip.frame_start, obj.pip.frame_end, obj.pip.easing = round(start), round(end), easing
+    kinds.reset_timing(obj, round(start), round(end), easing)
+    return obj
+
+
+def apply_at_frame(obj, frame, name=None):
+    """A new plain mesh object: the PIP ``obj`` as it is at ``frame`` (its shape, modifiers and place), without
+    shape keys or animation, for Booleans, glass or printing. The scene returns to its current frame."""
+    _check_pip(obj)
+    scene = bpy.context.scene
+    current = scene.frame_current, scene.frame_subframe
+    scene.frame_set(int(frame), subframe=float(frame) - int(frame))
+    try:
+        evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        mesh = bpy.data.meshes.new_from_object(evaluated)
+        matrix = evaluated.matrix_world.copy()
+    finally:
+        scene.frame_set(current[0], subframe=current[1])
+    copy = bpy.data.objects.new(name or f"{obj.name}_frame_{frame:g}", mesh)
+    copy.matrix_world = matrix
+    for collection in obj.users_collection:
+        collection.objects.link(copy)
+    return copy
+
+
+def pip_problem(obj):
+    """Why the PIP ``obj`` cannot be rebuilt from its settings (one sentence naming it), or None."""
+    native_error = native_problem()
+    if native_error:
+        return native_error
+    if obj.pip.kind != "PIP":
+        return controls_problem(obj)
+    for label, source in (("A", obj.pip.source_a), ("B", obj.pip.source_b)):
+        if source is None:
+            return f"PIP '{obj.name}' has no source {label}: choose one in the PIP panel"
+        problem = objects.source_problem(obj, f"source {label}", source)
+        if problem:
+            return f"PIP '{obj.name}': {problem}"
+    return None
+
+
+def controls_problem(obj):
+    """Why the extended PIP ``obj`` cannot be built from its control list (one sentence), or None."""
+    settings = obj.pip
+    count = len(settings.controls)
+    if settings.kind == "BEZIER" and count < 2:
+        return f"Bézier PIP '{obj.name}' needs at least two control shapes ({count} in its list)"
+    if settings.kind == "PATCH" and count != 4:
+        return f"PIP patch '{obj.name}' needs four shapes ({count} in its list)"
+    for i, control in enumerate(settings.controls):
+        if control.shape is None:
+            return f"Control {extended.role(settings.kind, i)} of '{obj.name}' is empty: choose a shape"
+        problem = objects.source_problem(obj, f"control {extended.role(settings.kind, i)}", control.shape)
+        if problem:
+            return f"'{obj.name}': {problem}"
+    return None
+
+
+def extended_problem(obj, baked=None):
+    """Why Bake / Unbake cannot run on ``obj`` (one sentence), or None; baked True / False requires the weights
+    to be baked / driven, None either."""
+    if not is_pip(obj) or obj.pip.kind == "PIP":
+        return f"'{getattr(obj, 'name', obj)}' is not a Bézier PIP or PIP patch"
+    if obj.data.shape_keys is None:
+        return f"'{obj.name}' has no shape keys: rebuild it"
+    if baked is True and not obj.pip.baked:
+        return f"The weights of '{obj.name}' are driven, not baked"
+    if baked is False and obj.pip.baked:
+        return f"The weights of '{obj.name}' are already baked (Unbake restores the drivers)"
+    return None
+
+
+def _create_extended(kind, shapes, hide_sources, choices):
+    """create_bezier_pip / create_patch once their arguments are checked: the build, PipError on failure."""
+    _check_sources([(extended.role(kind, i), shape) for i, shape in enumerate(shapes)])
+    try:
+        obj, _ = extended.create(bpy.context, shapes, kind=kind, **choices)
+    except (ValueError, NativeModuleError) as exc:
+        label = "Bézier PIP" if kind == "BEZIER" else "PIP patch"
+        names = ", ".join(f"'{shape.name}'" for shape in shapes)
+        raise PipError(f"Cannot create a {label} of {names}: {exc}") from exc
+    _hide(shapes, hide_sources)
+    return obj
+
+
+def _choices(method, alignment, motion, easing, frame_start, frame_end):
+    """The checked build choices as PIP_PG_settings fields (frames only when given)."""
+    _check_choice("method", method, properties.METHODS)
+    _check_choice("alignment", alignment, ALIGNMENTS)
+    _check_choice("motion", motion, MOTIONS)
+    _check_choice("easing", easing, properties.EASINGS)
+    choices = {"method": method, "alignment": alignment, "motion": motion, "easing": easing}
+    if frame_start is not None or frame_end is not None:
+        scene = bpy.context.scene
+        choices["frame_start"] = scene.frame_start if frame_start is None else frame_start
+        choices["frame_end"] = scene.frame_end if frame_end is None else frame_end
+        _check_frames(choices["frame_start"], choices["frame_end"])
+    return choices
+
+
+def _check_choice(name, value, items):
+    """PipError unless ``value`` is one of the enum ``items``' identifiers."""
+    names = [item[0] for item in items]
+    if value not in names:
+        raise PipError(f"{name} must be one of {', '.join(map(repr, names))} (got {value!r})")
+
+
+def _check_frames(frame_start, frame_end):
+    """PipError unless both are whole frames and frame_end comes after frame_start."""
+    if not all(isinstance(f, int) and not isinstance(f, bool) for f in (frame_start, frame_end)):
+        raise PipError(f"frame_start and frame_end must be whole frames (got {frame_start!r}, {frame_end!r})")
+    if frame_end <= frame_start:
+        raise PipError(f"frame_end ({frame_end}) must come after frame_start ({frame_start})")
+
+
+def _check_sources(labelled):
+    """PipError for the first (label, object) that is no mesh object in a scene, or for one used twice."""
+    native_error = native_problem()
+    if native_error:
+        raise PipError(native_error)
+    for label, obj in labelled:
+        if not isinstance(obj, bpy.types.Object):
+            raise PipError(f"{label} must be a bpy.types.Object (got {type(obj).__name__})")
+        if obj.type != 'MESH':
+            raise PipError(f"{label} ('{obj.name}') is a {obj.type.lower()}, not a mesh")
+        if not obj.users_scene:
+            raise PipError(f"{label} ('{obj.name}') is in no scene (was it deleted?)")
+    names = [obj.name for _, obj in labelled]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise PipError(f"'{twice[0]}' is given twice: every shape must be a different object")
+
+
+def _check_pip(obj, kind=None):
+    """PipError unless ``obj`` is a PIP object (of ``kind`` when given)."""
+    if not is_pip(obj):
+        raise PipError(f"'{getattr(obj, 'name', obj)}' is not a PIP (make one with create_pip)")
+    if kind and obj.pip.kind != kind:
+        raise PipError(f"'{obj.name}' is a {obj.pip.kind.lower()} PIP, not a plain one")
+
+
+def _check_extended(obj, baked):
+    """PipError with extended_problem's sentence."""
+    problem = extended_problem(obj, baked)
+    if problem:
+        raise PipError(problem)
+
+
+def _hide(sources, hide):
+    """Hide the sources in the viewport (where the view layer has them) and in renders."""
+    if not hide:
+        return
+    layer_objects = bpy.context.view_layer.objects
+    for source in sources:
+        if source.name in layer_objects:
+            source.hide_set(True)
+        source.hide_render = True
+
+
+def _is_sequence(value):
+    """True for a list or tuple (not a string or an object)."""
+    return isinstance(value, (list, tuple))
+
+
+__all__ = ["PipError", "Timing", "apply_at_frame", "auto_pairs", "bake", "create_bezier_pip", "create_patch",
+           "create_pip", "is_pip", "rebuild", "reset_timing", "set_easing", "set_frame_range", "timing", "unbake"]
