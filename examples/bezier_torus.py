@@ -42,14 +42,8 @@ def build_controls():
 
 
 def create_bezier(controls):
-    """Run pip.bezier on the controls (ordered by name, the active one last: P0, P1, P2)."""
-    bpy.ops.object.select_all(action='DESELECT')
-    for obj in controls:
-        obj.select_set(True)
-    bpy.context.view_layer.objects.active = controls[-1]
-    if bpy.ops.pip.bezier() != {'FINISHED'}:
-        sys.exit("pip.bezier did not finish")
-    return bpy.context.active_object
+    """The add-on's API: a Bézier PIP through the controls in order (P0, P1, P2)."""
+    return common.api().create_bezier_pip(controls)
 
 
 def main(out_dir):

@@ -1,9 +1,10 @@
-"""What the figure examples share: enable the add-on, run Create PIP, materials, camera, light, Eevee strips.
+"""What the figure examples share: enable the add-on, its API (create_pip), materials, camera, light, Eevee strips.
 
 Each example is a headless Blender script (``blender -b --factory-startup --python-exit-code 1 --python
 examples/<name>.py -- [OUT_DIR]``) that imports this module from its own folder. The morph of every example
 plays over frames FRAME_START..FRAME_END, so that t = (frame - 1) / 120 and every T_VALUES entry is a whole frame.
 """
+import importlib
 import os
 import sys
 import tempfile
@@ -133,18 +134,17 @@ def join(name, parts):
     return obj
 
 
-def create_pip(a, b, **options):
-    """Run the add-on's Create PIP with A = a and B = b (active), ``options`` as operator properties.
+def api():
+    """The enabled add-on's scripting API (pip_addon.api): no selection or active object needed."""
+    return importlib.import_module(f"{addon_module_name()}.api")
 
-    Returns the new PIP object; exits with a message if the operator did not finish.
-    """
-    bpy.ops.object.select_all(action='DESELECT')
-    a.select_set(True)
-    b.select_set(True)
-    bpy.context.view_layer.objects.active = b
-    if bpy.ops.pip.interpolate(**options) != {'FINISHED'}:
-        sys.exit(f"pip.interpolate({a.name} → {b.name}, {options}) did not finish")
-    return bpy.context.active_object
+
+def create_pip(a, b, **options):
+    """api().create_pip(a, b, **options): the new PIP object; exits with the API's message if it refuses."""
+    try:
+        return api().create_pip(a, b, **options)
+    except api().PipError as exc:
+        sys.exit(f"create_pip({a.name} → {b.name}, {options}): {exc}")
 
 
 def solid_material(name, colour, roughness=0.6):

@@ -25,7 +25,7 @@ import numpy as np
 from mathutils import Vector
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import compat, enable_addon, load_pixels, save_image, set_linear  # noqa: E402  (shared helpers)
+from common import api, compat, enable_addon, load_pixels, save_image, set_linear  # noqa: E402  (shared helpers)
 
 NAME = "fig11_patch"
 VALUES = (0.0, 0.5, 1.0)
@@ -66,21 +66,9 @@ def build_shapes():
 
 
 def create_patch(shapes):
-    """Run pip.patch on the four shapes, then put them into the patch's grid in the paper's order."""
-    for obj in shapes:
-        obj.select_set(True)
-    bpy.context.view_layer.objects.active = shapes[-1]
-    if bpy.ops.pip.patch() != {'FINISHED'}:
-        sys.exit("pip.patch did not finish")
-    patch = bpy.context.active_object
-    settings = patch.pip
-    settings.live_update = False  # the four picks below should rebuild once, at the end
-    for control, shape in zip(settings.controls, shapes):  # the operator ordered them by name (active last):
-        control.shape = shape  # re-pick them as in the panel's grid; each control finds its material slot
-    if bpy.ops.pip.rebuild() != {'FINISHED'}:
-        sys.exit("pip.rebuild did not finish")
-    settings.live_update = True
-    return patch
+    """The add-on's API: the patch over the four shapes in the paper's grid, S(0,0), S(0,1), S(1,0), S(1,1)."""
+    tetrahedron, block, prism, cylinder = shapes
+    return api().create_patch([[tetrahedron, block], [prism, cylinder]])
 
 
 def animate_tour(patch, scene):

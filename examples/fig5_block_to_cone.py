@@ -18,7 +18,7 @@ import numpy as np
 from mathutils import Vector
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import add_morph_material, compat, enable_addon, load_pixels, save_image  # noqa: E402  (shared helpers)
+from common import add_morph_material, api, compat, enable_addon, load_pixels, save_image  # noqa: E402  (shared)
 
 NAME = "fig5_block_to_cone"
 T_VALUES = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -41,13 +41,8 @@ def build_operands():
 
 
 def create_pip(block, cone):
-    """Run the add-on's operator with the cone (end shape) active; returns the new PIP object."""
-    block.select_set(True)
-    cone.select_set(True)
-    bpy.context.view_layer.objects.active = cone
-    if bpy.ops.pip.interpolate() != {'FINISHED'}:
-        sys.exit("pip.interpolate did not finish")
-    return bpy.context.active_object
+    """The add-on's API: a PIP from the block (t = 0) to the cone (t = 1) over the scene's frames."""
+    return api().create_pip(block, cone)
 
 
 def add_camera_and_light(scene):
