@@ -78,9 +78,12 @@ def test_open_mesh_is_reported_and_cancelled(open_operand):
     assert_nothing_changed(a, b)
     result, reports = execute_directly()
     assert result == {'CANCELLED'}
-    assert [kinds for kinds, _ in reports] == [{'ERROR'}]
-    # The report says how many boundary edges and how to close them in Blender.
+    # The popup (ERROR) is one short line naming the operand; the Info editor (INFO, first) has all of it: how
+    # many boundary edges and how to close them in Blender (#14).
+    assert [kinds for kinds, _ in reports] == [{'INFO'}, {'ERROR'}]
     assert "boundary edges" in reports[0][1] and "Fill Holes" in reports[0][1]
+    assert reports[1][1] == (f"Cannot create a PIP from '{a.name}' (A) to '{b.name}' (B): {open_operand} is not a "
+                             f"valid polyhedron (details: Info editor)")
     assert_nothing_changed(a, b)
 
 

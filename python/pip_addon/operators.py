@@ -116,15 +116,36 @@ def ask(operator, context, event):
     return context.window_manager.invoke_confirm(operator, event)
 
 
+#: How many ": "-separated parts of a message the popup keeps: what failed, and what is wrong with which object.
+POPUP_PARTS = 2
+
+
+def short_line(message):
+    """The popup's one line of ``message``: its first POPUP_PARTS parts ("Cannot create a PIP from 'A' (A) to
+    'B' (B): A is not a valid polyhedron"); None when the message is that short already."""
+    parts = message.split(": ")
+    if len(parts) <= POPUP_PARTS:
+        return None
+    return ": ".join(parts[:POPUP_PARTS]) + " (details: Info editor)"
+
+
+def report_error(operator, message):
+    """One short ERROR line for the popup; the whole message first as INFO, for the Info editor."""
+    short = short_line(message)
+    if short:
+        operator.report({'INFO'}, message)
+    operator.report({'ERROR'}, short or message)
+
+
 def failure(operator, what, exc):
-    """Report a failed build (one ERROR line, a traceback on the console only if unexpected); CANCELLED.
+    """Report a failed build (report_error; a traceback on the console only if unexpected); CANCELLED.
 
     ``what`` names the action for errors the API did not word itself (its PipError messages already do)."""
     if not isinstance(exc, EXPECTED_ERRORS):
         traceback.print_exc()
         operator.report({'ERROR'}, f"PIP failed unexpectedly ({type(exc).__name__}: {exc}); see the console")
     else:
-        operator.report({'ERROR'}, str(exc) if isinstance(exc, api.PipError) else f"{what}: {exc}")
+        report_error(operator, str(exc) if isinstance(exc, api.PipError) else f"{what}: {exc}")
     return {'CANCELLED'}
 
 
@@ -175,7 +196,8 @@ class PIP_OT_interpolate(bpy.types.Operator):
         self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
                               f"{obj.pip.stat_faces} faces ({method} method)")
         if not obj.pip.stat_exact:
-            self.report({'WARNING'}, "Non-convex PIP: it contains inner faces, which a depth buffer hides")
+            self.report({'WARNING'}, "Non-convex PIP: inner faces, fine for opaque renders; use Apply PIP at Frame "
+                                     "for glass, Booleans or printing")
         return {'FINISHED'}
 
 

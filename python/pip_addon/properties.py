@@ -17,7 +17,7 @@ METHODS = [
 ]
 
 EASINGS = [
-    ("LINEAR", "Constant Speed", "t grows linearly with the frame"),
+    ("LINEAR", "Linear", "Constant speed: t grows linearly with the frame"),
     ("EASE_IN_OUT", "Ease In-Out", "Starts and ends slowly (Bézier with flat ends)"),
     ("EASE_IN", "Ease In", "Starts slowly (sine)"),
     ("EASE_OUT", "Ease Out", "Ends slowly (sine)"),
@@ -183,7 +183,7 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
     easing: bpy.props.EnumProperty(name="Easing", description="How t follows the frame (read from the keys; a "
                                                               "change applies only to the add-on's own ramp)",
                                    items=TIMING_EASINGS, default="LINEAR", get=_get_easing, set=_set_easing)
-    ee_material: bpy.props.EnumProperty(name="Edge-Edge Material", items=EE_MATERIALS, default="A",
+    ee_material: bpy.props.EnumProperty(name="Edge Faces", items=EE_MATERIALS, default="A",
                                         description="Material of faces made of an edge of A and an edge of B",
                                         update=_rebuild_if_live)
     ee_slot: bpy.props.IntProperty(name="Slot", description="Material slot of edge-edge faces (Slot choice)",

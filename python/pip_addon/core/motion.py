@@ -9,8 +9,10 @@ from scipy.spatial.transform import Rotation
 #: Motion kinds: identifier, label, description.
 KINDS = [
     ("NONE", "None", "The object does not move: the PIP ends as B aligned onto A"),
-    ("RIGID", "Rigid", "Rotate by quaternion slerp about A's centroid while moving it linearly to B's place"),
-    ("SCREW", "Screw", "Rotate about the screw axis of the motion while sliding along it (Chasles)"),
+    ("RIGID", "Rigid", "Undo the alignment over time: rotate by quaternion slerp about A's centroid while moving "
+                       "to B's place. With Alignment None nothing moves: the object stays, the shape travels"),
+    ("SCREW", "Screw", "Undo the alignment over time along the screw axis of the motion (Chasles). With "
+                       "Alignment None nothing moves: the object stays, the shape travels"),
 ]
 
 #: Rotations smaller than this (radians) are treated as pure translations by the screw motion, whose axis is
