@@ -1,5 +1,12 @@
-"""The "PIP" tab of the 3D View sidebar, for the active PIP object."""
+"""The "PIP" tab of the 3D View sidebar: always there with the Create buttons, and the active PIP's settings."""
 import bpy
+
+#: What each Create button needs selected (the line the Create panel shows above the buttons).
+SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2+ shapes, PIP Patch: 4")
+
+#: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
+EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out (Bézier)", "EASE_IN": "ease in (sine)",
+                "EASE_OUT": "ease out (sine)"}
 
 
 class PIP_UL_pairs(bpy.types.UIList):
@@ -18,6 +25,45 @@ class PIP_UL_controls(bpy.types.UIList):
         row = layout.row(align=True)
         row.label(text=f"P{index}")
         row.prop(item, "shape", text="")
+
+
+def draw_timing(layout, obj):
+    """One line read from the keys that time the PIP (kinds.timing): their frames and interpolation, or
+    "custom timing" with Reset Timing once they were edited in the Graph Editor."""
+    from . import kinds
+    now = kinds.timing(obj)
+    if now is None:
+        layout.label(text="No keys: Reset Timing writes them", icon='ERROR')
+    elif now[2] == kinds.CUSTOM:
+        row = layout.row()
+        row.label(text=f"Custom timing, keys {now[0]:g}-{now[1]:g}", icon='GRAPH')
+        row.operator("pip.reset_timing", text="Reset")
+    else:
+        layout.label(text=f"Keys {now[0]:g}-{now[1]:g}, {EASING_NAMES[now[2]]}", icon='KEYFRAME')
+
+
+def draw_motion_note(layout, settings):
+    """Say what Motion does when Alignment is None: nothing moves, the shape itself travels from A to B."""
+    if settings.motion != "NONE" and settings.alignment == "NONE":
+        layout.label(text="No alignment: the object stays, the shape travels", icon='INFO')
+
+
+class VIEW3D_PT_pip_create(bpy.types.Panel):
+    """Create a PIP, a Bézier PIP or a PIP patch from the selected meshes"""
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "PIP"
+    bl_label = "Create"
+
+    def draw(self, context):
+        layout = self.layout
+        column = layout.column(align=True)
+        for line in SELECT_HINT:
+            column.label(text=line)
+        column = layout.column(align=True)
+        column.operator("pip.interpolate", icon='SHAPEKEY_DATA')
+        column.operator("pip.bezier", icon='IPO_BEZIER')
+        column.operator("pip.patch", icon='MESH_GRID')
 
 
 class VIEW3D_PT_pip(bpy.types.Panel):
@@ -42,14 +88,17 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         for name in ("source_a", "source_b", "method", "alignment", "motion"):
             layout.prop(settings, name)
         column = layout.column(align=True)
-        column.prop(settings, "frame_start", text="Frames")
+        column.prop(settings, "frame_start", text="Start")
         column.prop(settings, "frame_end", text="End")
         layout.prop(settings, "easing")
+        draw_timing(layout, obj)
+        draw_motion_note(layout, settings)
         layout.prop(settings, "ee_material")
         if settings.ee_material == "SLOT":
             layout.prop(settings, "ee_slot")
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.apply_at_frame", icon='MESH_DATA')
         self.draw_pairs(layout, settings)
         self.draw_figures(layout.box(), settings)
 
@@ -66,11 +115,13 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             if name in obj.keys():
                 column.prop(obj, f'["{name}"]', text=name)
         column = layout.column(align=True)
-        column.prop(settings, "frame_start", text="Frames")
+        column.prop(settings, "frame_start", text="Start")
         column.prop(settings, "frame_end", text="End")
         layout.prop(settings, "easing")
+        draw_timing(layout, obj)
         for name in ("method", "alignment", "motion"):
             layout.prop(settings, name)
+        draw_motion_note(layout, settings)
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
         if settings.baked:
@@ -133,7 +184,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             box.label(text=settings.status)
 
 
-CLASSES = (PIP_UL_pairs, PIP_UL_controls, VIEW3D_PT_pip)
+CLASSES = (PIP_UL_pairs, PIP_UL_controls, VIEW3D_PT_pip_create, VIEW3D_PT_pip)
 
 
 def register():
