@@ -308,7 +308,7 @@ def test_panel_shows_the_real_timing_and_create_buttons(api, pair):
     panels = addon_part("panels")
     shown = []
     panels.draw_timing(RecordingLayout(shown), obj)
-    assert shown == ["Custom timing, keys 1-100", "pip.reset_timing"]
+    assert shown == ["Custom timing, keys 1-100", "pip.reset_timing"]  # read from the keys, not the settings
     shown = []
     panels.VIEW3D_PT_pip_create.draw(type("Panel", (), {"layout": RecordingLayout(shown)})(), bpy.context)
     assert ["pip.interpolate", "pip.bezier", "pip.patch"] == [s for s in shown if s.startswith("pip.")]
@@ -334,3 +334,25 @@ def test_readme_script_runs(tmp_path):
     assert "Timing(frame_start=1.0, frame_end=96.0, easing='EASE_IN_OUT')" in finished.stdout
     assert "refused: 'Cube' is given twice" in finished.stdout
     assert (tmp_path / "morph.blend").exists()
+
+
+def test_new_operators_have_tooltips_undo_and_a_menu_entry(api, pair, empty_scene):
+    operators = addon_part("operators")
+    for name, cls in (("reset_timing", operators.PIP_OT_reset_timing),
+                      ("apply_at_frame", operators.PIP_OT_apply_at_frame)):
+        rna = getattr(bpy.ops.pip, name).get_rna_type()
+        assert rna.description and "\n" not in rna.description and cls.bl_options == {'REGISTER', 'UNDO'}
+    obj = api.create_pip(*pair)
+    bpy.context.view_layer.objects.active = obj
+    empty_scene.frame_set(51)
+    assert bpy.ops.pip.apply_at_frame('EXEC_DEFAULT', True) == {'FINISHED'}
+    copy = bpy.data.objects[f"{obj.name}_frame_51"]
+    assert signed_volume(*world_mesh(copy)) == pytest.approx(mid_volume(*pair), rel=VOLUME_RTOL)
+
+
+def test_popup_line_keeps_what_and_which_object():
+    short_line = addon_part("operators").short_line
+    assert short_line("Cannot rebuild 'P': source B is empty") is None  # short already: the popup shows it all
+    assert short_line("Cannot create a PIP from 'O' (A) to 'C' (B): A is not a valid polyhedron: not closed: "
+                      "4 boundary edges. To fix: Fill Holes") == ("Cannot create a PIP from 'O' (A) to 'C' (B): A is "
+                                                                 "not a valid polyhedron (details: Info editor)")

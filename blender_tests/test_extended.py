@@ -537,7 +537,7 @@ def test_panel_of_a_non_convex_bezier_says_superset_and_shows_no_volume():
     assert obj.pip.stat_exact is False
     shown = []
     bpy.types.VIEW3D_PT_pip.draw_figures(GridLayout(shown), obj.pip)
-    assert "Superset (inner faces hidden by depth)" in shown
+    assert "Superset: has inner faces" in shown
     assert not any(text.startswith("Volume at ") for text in shown)
 
 

@@ -170,7 +170,7 @@ def reset_timing(obj, frame_start=None, frame_end=None, easing=None):
 
 def apply_at_frame(obj, frame, name=None):
     """A new plain mesh object: the PIP ``obj`` as it is at ``frame`` (its shape, modifiers and place), without
-    shape keys or animation, for Booleans, glass or printing. The scene returns to its current frame."""
+    shape keys or animation (a superset keeps its inner faces). The scene returns to its current frame."""
     _check_pip(obj)
     scene = bpy.context.scene
     current = scene.frame_current, scene.frame_subframe

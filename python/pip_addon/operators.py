@@ -14,6 +14,10 @@ from .core.interpolate import native_problem
 from .guard import quiet
 from .kinds import extended, plain
 
+#: What Create PIP, Bézier PIP and PIP Patch say when the result is a superset (the general method).
+NON_CONVEX_WARNING = ("Superset with inner faces (non-convex shapes): fine for opaque renders, not for glass, "
+                      "Booleans or printing")
+
 #: What a build may raise for bad input; anything else is a bug, reported with a pointer to the console.
 EXPECTED_ERRORS = (ValueError, NativeModuleError)
 
@@ -196,8 +200,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
         self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
                               f"{obj.pip.stat_faces} faces ({method} method)")
         if not obj.pip.stat_exact:
-            self.report({'WARNING'}, "Non-convex PIP: inner faces, fine for opaque renders; use Apply PIP at Frame "
-                                     "for glass, Booleans or printing")
+            self.report({'WARNING'}, NON_CONVEX_WARNING)
         return {'FINISHED'}
 
 
@@ -269,6 +272,8 @@ def create_extended(operator, context, kind):
     objects.show_result(context, obj, shapes)
     operator.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
                               f"{obj.pip.stat_faces} faces from {len(shapes)} shapes")
+    if not obj.pip.stat_exact:
+        operator.report({'WARNING'}, NON_CONVEX_WARNING)
     return {'FINISHED'}
 
 
@@ -401,8 +406,8 @@ chosen easing. Your own keys are lost: Start, End and Easing never replace them"
 
 
 class PIP_OT_apply_at_frame(bpy.types.Operator):
-    """Make a plain mesh copy of the active PIP as it is at the current frame (no shape keys, no inner faces \
-left to hide), for glass, Booleans or 3D printing"""
+    """Make a plain mesh copy of the active PIP as it is at the current frame: no shape keys or animation, \
+to edit, sculpt or export as a still shape"""
     bl_idname = "pip.apply_at_frame"
     bl_label = "Apply PIP at Frame"
     bl_options = {'REGISTER', 'UNDO'}
@@ -510,8 +515,8 @@ class PIP_OT_control_move(bpy.types.Operator):
 
 
 CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
-           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame, PIP_OT_control_add, PIP_OT_control_remove,
-           PIP_OT_control_move)
+           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame,
+           PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
 
 
 def menu_func(self, context):
@@ -521,6 +526,7 @@ def menu_func(self, context):
     self.layout.operator(PIP_OT_bezier.bl_idname, icon='IPO_BEZIER')
     self.layout.operator(PIP_OT_patch.bl_idname, icon='MESH_GRID')
     self.layout.operator(PIP_OT_rebuild.bl_idname, icon='FILE_REFRESH')
+    self.layout.operator(PIP_OT_apply_at_frame.bl_idname, icon='MESH_DATA')
 
 
 def register():

@@ -5,8 +5,7 @@ import bpy
 SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2+ shapes, PIP Patch: 4")
 
 #: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
-EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out (Bézier)", "EASE_IN": "ease in (sine)",
-                "EASE_OUT": "ease out (sine)"}
+EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out", "EASE_IN": "ease in", "EASE_OUT": "ease out"}
 
 
 class PIP_UL_pairs(bpy.types.UIList):
@@ -35,9 +34,8 @@ def draw_timing(layout, obj):
     if now is None:
         layout.label(text="No keys: Reset Timing writes them", icon='ERROR')
     elif now[2] == kinds.CUSTOM:
-        row = layout.row()
-        row.label(text=f"Custom timing, keys {now[0]:g}-{now[1]:g}", icon='GRAPH')
-        row.operator("pip.reset_timing", text="Reset")
+        layout.label(text=f"Custom timing, keys {now[0]:g}-{now[1]:g}", icon='GRAPH')
+        layout.operator("pip.reset_timing", icon='LOOP_BACK')
     else:
         layout.label(text=f"Keys {now[0]:g}-{now[1]:g}, {EASING_NAMES[now[2]]}", icon='KEYFRAME')
 
@@ -45,7 +43,7 @@ def draw_timing(layout, obj):
 def draw_motion_note(layout, settings):
     """Say what Motion does when Alignment is None: nothing moves, the shape itself travels from A to B."""
     if settings.motion != "NONE" and settings.alignment == "NONE":
-        layout.label(text="No alignment: the object stays, the shape travels", icon='INFO')
+        layout.label(text="No alignment: the object stays", icon='INFO')
 
 
 class VIEW3D_PT_pip_create(bpy.types.Panel):
@@ -175,7 +173,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
     def draw_figures(box, settings):
         """Read-only figures of the last build, drawn as labels."""
         box.label(text=f"{settings.stat_vertices} vertices, {settings.stat_faces} faces")
-        box.label(text="Exact boundary" if settings.stat_exact else "Superset (inner faces hidden by depth)")
+        box.label(text="Exact boundary" if settings.stat_exact else "Superset: has inner faces")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
         middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
         if settings.stat_exact:  # a superset's faces overlap: their volume integral is not the solid's

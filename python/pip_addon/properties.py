@@ -24,8 +24,8 @@ EASINGS = [
 ]
 
 #: The settings' Easing: the choices plus what the curves are once the user reshaped them (read only).
-TIMING_EASINGS = EASINGS + [("CUSTOM", "Custom Timing", "The keys were edited in the Graph Editor: Start and End "
-                                                         "stretch them, Reset Timing replaces them by a ramp")]
+TIMING_EASINGS = EASINGS + [("CUSTOM", "Custom", "Custom timing: the keys were edited in the Graph Editor; "
+                                                  "Start and End stretch them, Reset Timing replaces them")]
 
 KINDS = [
     ("PIP", "PIP", "(1-t)·A ⊕ t·B of two shapes, key value keyframed"),
