@@ -146,6 +146,28 @@ def test_patch_takes_corners_by_u_and_v(api, pair, empty_scene):
             api.create_patch(corners)
 
 
+def test_set_controls_rebuilds_and_refuses_bad_lists(api, pair, empty_scene):
+    a, b = pair
+    c = add_primitive("icosphere", "C", location=(0, 3, 0))
+    c.data.materials.append(bpy.data.materials.new("Green"))
+    obj = api.create_bezier_pip([a, b], frame_start=1, frame_end=21)
+    assert api.set_controls(obj, [a, c]) is obj and [ctl.shape for ctl in obj.pip.controls] == [a, c]
+    assert bpy.data.materials["Green"] in list(obj.data.materials)  # the new shape brought its slot
+    empty_scene.frame_set(21)  # t = 1: the new last control
+    assert signed_volume(*world_mesh(obj)) == pytest.approx(signed_volume(*world_mesh(c)), rel=VOLUME_RTOL)
+    for shapes, message in (([a], "at least two"), ([a, obj], "cannot be a control of itself"),
+                            ([a, a], "given twice")):
+        with pytest.raises(api.PipError, match=message):
+            api.set_controls(obj, shapes)
+        assert [ctl.shape for ctl in obj.pip.controls] == [a, c]  # unchanged
+    hole = open_cube("Hole")
+    with pytest.raises(api.PipError, match="Cannot rebuild"):
+        api.set_controls(obj, [a, hole])
+    assert [ctl.shape for ctl in obj.pip.controls] == [a, c]  # the failed build put the old list back
+    with pytest.raises(api.PipError, match="plain PIP"):
+        api.set_controls(api.create_pip(b, add_primitive("cube", "E", location=(0, 5, 0))), [a, b])
+
+
 def test_rebuild_follows_the_source_and_keeps_key_and_action_names(api, pair):
     a, b = pair
     obj = api.create_pip(a, b)

@@ -16,7 +16,7 @@ from collections import namedtuple
 
 import bpy
 
-from . import kinds, objects, properties
+from . import kinds, materials, objects, properties
 from .core import NativeModuleError
 from .core.alignment import METHODS as ALIGNMENTS
 from .core.combine import PATCH_CORNERS
@@ -97,6 +97,46 @@ def rebuild(obj):
             obj.pip.status = f"Rebuild failed: {exc}"
         raise PipError(f"Cannot rebuild '{obj.name}': {exc}") from exc
     return obj
+
+
+def set_controls(obj, shapes):
+    """Give the Bézier PIP or patch ``obj`` new control shapes (a list in order, or a patch's 2 × 2 corners as
+    for create_patch) and rebuild it; materials of new shapes are found among its slots or appended. What the
+    panel's control list and patch grid do. Returns obj; raises PipError and leaves obj unchanged."""
+    _check_pip(obj)
+    kind = obj.pip.kind
+    if kind == "PIP":
+        raise PipError(f"'{obj.name}' is a plain PIP: set obj.pip.source_a and source_b, then rebuild")
+    if kind == "PATCH":
+        rows = [list(row) for row in shapes if _is_sequence(row)] if _is_sequence(shapes) else []
+        if len(rows) != 2 or len(shapes) != 2 or any(len(row) != 2 for row in rows):
+            raise PipError("A PIP patch needs its corners as a 2 × 2 list [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]")
+        shapes = [rows[u][v] for u, v in PATCH_CORNERS]
+    shapes = list(shapes)
+    if kind == "BEZIER" and len(shapes) < 2:
+        raise PipError(f"A Bézier PIP needs at least two control shapes ({len(shapes)} given)")
+    _check_sources([(extended.role(kind, i), shape) for i, shape in enumerate(shapes)])
+    if obj in shapes:
+        raise PipError(f"'{obj.name}' cannot be a control of itself")
+    old = [(control.shape, control.material_offset) for control in obj.pip.controls]
+    _write_controls(obj, [(shape, 0) for shape in shapes], adopt=True)
+    try:
+        return rebuild(obj)
+    except PipError:
+        _write_controls(obj, old, adopt=False)
+        raise
+
+
+def _write_controls(obj, entries, adopt):
+    """Replace obj's control list by (shape, first material slot) entries, quietly; adopt finds the slots."""
+    with quiet():
+        obj.pip.controls.clear()
+        for shape, offset in entries:
+            control = obj.pip.controls.add()
+            control.shape, control.material_offset = shape, offset
+            if adopt:
+                materials.adopt(obj, control)
+        obj.pip.control_index = 0
 
 
 def auto_pairs(obj):
@@ -328,4 +368,5 @@ def _is_sequence(value):
 
 
 __all__ = ["PipError", "Timing", "apply_at_frame", "auto_pairs", "bake", "create_bezier_pip", "create_patch",
-           "create_pip", "is_pip", "rebuild", "reset_timing", "set_easing", "set_frame_range", "timing", "unbake"]
+           "create_pip", "is_pip", "rebuild", "reset_timing", "set_controls", "set_easing", "set_frame_range",
+           "timing", "unbake"]
