@@ -378,3 +378,13 @@ def test_popup_line_keeps_what_and_which_object():
     assert short_line("Cannot create a PIP from 'O' (A) to 'C' (B): A is not a valid polyhedron: not closed: "
                       "4 boundary edges. To fix: Fill Holes") == ("Cannot create a PIP from 'O' (A) to 'C' (B): A is "
                                                                  "not a valid polyhedron (details: Info editor)")
+
+
+@pytest.mark.parametrize("alignment, noted", [("NONE", True), ("CENTROIDS", False)])
+def test_motion_without_alignment_says_the_object_stays(api, pair, alignment, noted):
+    obj = api.create_pip(*pair, alignment=alignment, motion="RIGID")
+    shown = []
+    addon_part("panels").draw_motion_note(RecordingLayout(shown), obj.pip)
+    assert (shown == ["No alignment: the object stays"]) is noted
+    moving = obj.animation_data is not None and compat().fcurves_of(obj.animation_data)
+    assert bool(moving) is not noted  # what the note says: with no alignment the object has no motion keys
