@@ -377,7 +377,8 @@ def test_popup_line_keeps_what_and_which_object():
     assert short_line("Cannot rebuild 'P': source B is empty") is None  # short already: the popup shows it all
     assert short_line("Cannot create a PIP from 'O' (A) to 'C' (B): A is not a valid polyhedron: not closed: "
                       "4 boundary edges. To fix: Fill Holes") == ("Cannot create a PIP from 'O' (A) to 'C' (B): A is "
-                                                                 "not a valid polyhedron (details: Info editor)")
+                                                                 "not a valid polyhedron: not closed "
+                                                                 "(details: Info editor)")
 
 
 @pytest.mark.parametrize("alignment, noted", [("NONE", True), ("CENTROIDS", False)])

@@ -197,3 +197,50 @@ def test_animated_sources_are_read_at_the_first_and_last_frame():
         assert_end_is(pip, 0, a)
         scene.frame_set(100)
         assert_end_is(pip, 1, b)
+
+
+def _open_cube(name):
+    """A cube with its top face deleted (not closed), placed off the origin."""
+    obj = _cube(name)
+    mesh = bmesh.new()
+    mesh.from_mesh(obj.data)
+    top = max(mesh.faces, key=lambda face: face.calc_center_median().z)
+    bmesh.ops.delete(mesh, geom=[top], context='FACES_ONLY')
+    mesh.to_mesh(obj.data)
+    mesh.free()
+    return obj
+
+
+def test_select_problem_selects_the_hole_in_the_sources_own_numbers():
+    # the open cube is the second loose part of B, after a whole cube: the message and the selection must use
+    # B's own vertex numbers, which are past the first cube's
+    from helpers import addon_part
+    a = _partner("A")
+    whole, open_cube = _cube("B"), _open_cube("Open")
+    open_cube.location = (0.0, 0.0, 5.0)
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in (whole, open_cube))
+    bpy.context.view_layer.objects.active = whole
+    bpy.ops.object.join()  # B: the whole cube's vertices 0..7, then the open cube's 8..15
+    b = bpy.context.active_object
+    assert not bpy.ops.pip.select_problem.poll()
+    select_pair(a, b)
+    with pytest.raises(RuntimeError) as info:
+        run_pip()
+    assert "'B'" in str(info.value) and "not closed" in str(info.value)
+    assert bpy.ops.pip.select_problem('EXEC_DEFAULT', True) == {'FINISHED'}
+    assert bpy.context.mode == 'EDIT_MESH' and bpy.context.active_object == b
+    bpy.ops.object.mode_set(mode='OBJECT')
+    chosen = [v.index for v in b.data.vertices if v.select]
+    # the hole's rim: the edges that only one polygon uses (counted here from the polygons themselves)
+    uses = {}
+    for polygon in b.data.polygons:
+        for key in polygon.edge_keys:
+            uses[tuple(sorted(key))] = uses.get(tuple(sorted(key)), 0) + 1
+    rim = {key for key, count in uses.items() if count == 1}
+    assert len(rim) == 4 and all(min(key) >= 8 for key in rim)
+    selected_edges = [tuple(sorted(e.vertices)) for e in b.data.edges if e.select]
+    assert len(chosen) == 2 and selected_edges == [tuple(sorted(chosen))] and selected_edges[0] in rim
+    assert addon_part("problems").last()[0] == "B"
+    select_pair(a, _cube("C"))
+    assert run_pip() == {'FINISHED'} and addon_part("problems").last() is None  # forgotten once a build works

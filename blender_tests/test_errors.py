@@ -83,7 +83,8 @@ def test_open_mesh_is_reported_and_cancelled(open_operand):
     assert [kinds for kinds, _ in reports] == [{'INFO'}, {'ERROR'}]
     assert "boundary edges" in reports[0][1] and "Fill Holes" in reports[0][1]
     assert reports[1][1] == (f"Cannot create a PIP from '{a.name}' (A) to '{b.name}' (B): {open_operand} is not a "
-                             f"valid polyhedron (details: Info editor)")
+                             f"valid polyhedron: the polyhedron is not closed (details: Info editor)")
+    assert "Select Problem" in reports[0][1]  # the hole can be selected: its numbers are the mesh's own
     assert_nothing_changed(a, b)
 
 

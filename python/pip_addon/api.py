@@ -16,7 +16,7 @@ from collections import namedtuple
 
 import bpy
 
-from . import kinds, materials, objects, properties
+from . import kinds, materials, objects, problems, properties
 from .core import NativeModuleError
 from .core.alignment import METHODS as ALIGNMENTS
 from .core.combine import PATCH_CORNERS
@@ -32,6 +32,16 @@ class PipError(ValueError):
 
 #: What timing() returns: the first and last key frame and the easing (a properties.EASINGS id, or "CUSTOM").
 Timing = namedtuple("Timing", "frame_start frame_end easing")
+
+
+def select_problem():
+    """Enter Edit Mode on the source the last failed build named, with the vertices, edges or faces it named
+    selected (their numbers are the mesh's own); returns a one-line summary. Raises PipError when there is
+    no such problem, or the source's modifiers or edits since make its numbers not fit."""
+    try:
+        return problems.select(bpy.context)
+    except ValueError as exc:
+        raise PipError(str(exc)) from exc
 
 
 def is_pip(obj):
@@ -54,7 +64,9 @@ def create_pip(a, b, *, method="auto", alignment="NONE", motion="RIGID", frame_s
     try:
         obj, _ = plain.create(bpy.context, (a, b), **choices)
     except (ValueError, NativeModuleError) as exc:
+        problems.remember(exc, (a, b))
         raise PipError(f"Cannot create a PIP from '{a.name}' (A) to '{b.name}' (B): {exc}") from exc
+    problems.forget()
     _hide([a, b], hide_sources)
     return obj
 
@@ -93,9 +105,11 @@ def rebuild(obj):
     try:
         kinds.rebuild(obj, bpy.context.evaluated_depsgraph_get())
     except (ValueError, NativeModuleError) as exc:
+        problems.remember(exc, kinds.sources(obj.pip))
         with quiet():
             obj.pip.status = f"Rebuild failed: {exc}"
         raise PipError(f"Cannot rebuild '{obj.name}': {exc}") from exc
+    problems.forget()
     return obj
 
 
@@ -281,9 +295,11 @@ def _create_extended(kind, shapes, hide_sources, choices):
     try:
         obj, _ = extended.create(bpy.context, shapes, kind=kind, **choices)
     except (ValueError, NativeModuleError) as exc:
+        problems.remember(exc, shapes)
         label = "Bézier PIP" if kind == "BEZIER" else "PIP patch"
         names = ", ".join(f"'{shape.name}'" for shape in shapes)
         raise PipError(f"Cannot create a {label} of {names}: {exc}") from exc
+    problems.forget()
     _hide(shapes, hide_sources)
     return obj
 

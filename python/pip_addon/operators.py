@@ -8,7 +8,7 @@ import traceback
 
 import bpy
 
-from . import api, kinds, live, materials, objects, preferences, properties
+from . import api, kinds, live, materials, objects, preferences, problems, properties
 from .core import NativeModuleError
 from .core.interpolate import native_problem
 from .guard import quiet
@@ -126,11 +126,13 @@ POPUP_PARTS = 2
 
 def short_line(message):
     """The popup's one line of ``message``: its first POPUP_PARTS parts ("Cannot create a PIP from 'A' (A) to
-    'B' (B): A is not a valid polyhedron"); None when the message is that short already."""
+    'B' (B): A is not a valid polyhedron"), and pipcore's reason after that ("the polyhedron is not closed");
+    None when the message is that short already."""
     parts = message.split(": ")
-    if len(parts) <= POPUP_PARTS:
+    keep = POPUP_PARTS + (len(parts) > POPUP_PARTS and parts[POPUP_PARTS - 1].endswith("not a valid polyhedron"))
+    if len(parts) <= keep:
         return None
-    return ": ".join(parts[:POPUP_PARTS]) + " (details: Info editor)"
+    return ": ".join(parts[:keep]).split(". To fix")[0] + " (details: Info editor)"
 
 
 def report_error(operator, message):
@@ -149,7 +151,10 @@ def failure(operator, what, exc):
         traceback.print_exc()
         operator.report({'ERROR'}, f"PIP failed unexpectedly ({type(exc).__name__}: {exc}); see the console")
     else:
-        report_error(operator, str(exc) if isinstance(exc, api.PipError) else f"{what}: {exc}")
+        message = str(exc) if isinstance(exc, api.PipError) else f"{what}: {exc}"
+        if problems.last():
+            message += ". Select Problem (PIP tab of the sidebar) selects it in Edit Mode"
+        report_error(operator, message)
     return {'CANCELLED'}
 
 
@@ -514,8 +519,30 @@ class PIP_OT_control_move(bpy.types.Operator):
         return {'FINISHED'}
 
 
+class PIP_OT_select_problem(bpy.types.Operator):
+    """Select the vertices, edges or faces of the source mesh that the last failed build named, in Edit Mode, so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
+    bl_idname = "pip.select_problem"
+    bl_label = "Select Problem"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, None if problems.last() else "No mesh problem to select: the last build did not fail "
+                                                        "on a source mesh")
+
+    def execute(self, context):
+        try:
+            summary = api.select_problem()
+        except api.PipError as exc:
+            report_error(self, str(exc))
+            return {'CANCELLED'}
+        self.report({'INFO'}, summary)
+        return {'FINISHED'}
+
+
 CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
            PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame,
+           PIP_OT_select_problem,
            PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
 
 

@@ -1,6 +1,8 @@
 """The "PIP" tab of the 3D View sidebar: always there with the Create buttons, and the active PIP's settings."""
 import bpy
 
+from . import problems
+
 #: What each Create button needs selected (the line the Create panel shows above the buttons).
 SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2+ shapes, PIP Patch: 4")
 
@@ -62,6 +64,11 @@ class VIEW3D_PT_pip_create(bpy.types.Panel):
         column.operator("pip.interpolate", icon='SHAPEKEY_DATA')
         column.operator("pip.bezier", icon='IPO_BEZIER')
         column.operator("pip.patch", icon='MESH_GRID')
+        found = problems.last()
+        if found:
+            box = layout.box()
+            box.label(text=f"The last build failed on '{found[0]}'", icon='ERROR')
+            box.operator("pip.select_problem", icon='RESTRICT_SELECT_OFF')
 
 
 class VIEW3D_PT_pip(bpy.types.Panel):

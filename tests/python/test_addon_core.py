@@ -19,7 +19,7 @@ os.environ.setdefault("PIPCORE_PATH", str(pathlib.Path(__file__).resolve().paren
 
 import shapes  # noqa: E402  (tests/python, on sys.path by conftest)
 from reference import convex_hull_shape, hull_volume, pairwise_sums  # noqa: E402
-from pip_addon.core import alignment, combine, estimate, motion, pipeline, solids  # noqa: E402
+from pip_addon.core import alignment, combine, estimate, interpolate, motion, pipeline, solids  # noqa: E402
 from pip_addon.core.interpolate import MeshArrays, build_polyhedron, native  # noqa: E402
 
 #: Float64 arithmetic on unit-sized shapes: sums of a few dozen products round to ~1e-15; 1e-9 leaves room
@@ -656,3 +656,21 @@ def test_errors_use_the_source_meshs_numbers():
     assert all(n >= 8 for n in numbers)  # the second cube's vertices are 8..15 in the whole mesh
     hole = set(f[0])
     assert {n - 8 for n in numbers} <= hole  # an edge of the missing face
+    assert info.value.operand == 0
+    assert info.value.elements["edges"] == [tuple(numbers)] and info.value.elements["vertices"] == numbers
+
+
+def test_problem_elements_reads_what_pipcore_names():
+    found = interpolate.problem_elements("the polyhedron is not closed: 4 edges (used by only one face), e.g. "
+                                         "between vertices 12 and 9; face 3 refers to vertex 40; faces 5 and 6")
+    assert found == {"vertices": [12, 9, 40], "edges": [(12, 9)], "faces": [3, 5, 6]}
+    assert interpolate.problem_elements("from vertex 3 to 7") == {"vertices": [3, 7], "edges": [(3, 7)], "faces": []}
+
+
+def test_a_part_of_b_that_grows_from_a_point_is_checked_too():
+    # A has one part, B two: the second part of B has no partner and grows from a point; it is open, so the
+    # build must refuse it (it used to pass unchecked), naming B's own vertex numbers
+    cube, (v, f) = shapes.cube(), shapes.cube(2.0, (5.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match=r"B \(part 2 of 2\) is not a valid polyhedron.*not closed") as info:
+        pipeline.build(mesh(shapes.icosphere(1)), mesh(cube, (v, f[1:])), pipeline.BuildOptions())
+    assert info.value.operand == 1 and min(info.value.elements["vertices"]) >= 8

@@ -33,7 +33,8 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     _check_count(kind, len(meshes))
     matrices, notes = _alignments(meshes, labels, method, alignment_method)
     report(0.3)
-    controls = [_Control(mesh, label, method, matrix) for mesh, label, matrix in zip(meshes, labels, matrices)]
+    controls = [_Control(mesh, label, method, matrix, i)
+                for i, (mesh, label, matrix) in enumerate(zip(meshes, labels, matrices))]
     tuples = part_tuples([c.arrays for c in controls])
     pieces = []
     for n, parts in enumerate(tuples):
@@ -70,7 +71,7 @@ def _alignments(meshes, labels, method, alignment_method):
 class _Control:
     """One control shape moved by its alignment: its loose parts (planar), their polyhedra, input polygon ids."""
 
-    def __init__(self, mesh, label, method, matrix):
+    def __init__(self, mesh, label, method, matrix, index):
         parts = pipeline.planar_parts(solids.transformed(mesh, matrix) if not np.array_equal(matrix, np.eye(4))
                                        else mesh)
         if not parts:
@@ -78,7 +79,7 @@ class _Control:
         self.label, self.parts = label, parts
         self.arrays = [part for part, _ in parts]
         self.polys = [_operand(part, label if len(parts) == 1 else f"{label} (part {i + 1} of {len(parts)})",
-                               method) for i, part in enumerate(parts)]
+                               method, index) for i, part in enumerate(parts)]
 
 
 def part_tuples(controls):
@@ -169,14 +170,14 @@ def _check_count(kind, count):
         raise ValueError(f"a PIP patch needs exactly four shapes ({count} given)")
 
 
-def _operand(part, label, method):
-    """pipcore.Polyhedron of one planar loose part (MeshArrays, polygon ids); errors name the shape (and the
-    part) and use the source mesh's vertex and face numbers."""
+def _operand(part, label, method, index):
+    """pipcore.Polyhedron of one planar loose part (MeshArrays, polygon ids) of control ``index``; errors name
+    the shape (and the part) and use the source mesh's vertex and face numbers."""
     arrays, ids = part
     try:
         poly = build_polyhedron(arrays)
     except ValueError as exc:
-        raise invalid_operand(label, exc, arrays, ids) from exc
+        raise invalid_operand(label, exc, arrays, ids, operand=index) from exc
     if method == "convex" and not poly.is_convex:
         raise ValueError(f"{label} is not convex: the Convex method needs convex shapes; choose Automatic or "
                          f"General for non-convex ones")

@@ -141,20 +141,41 @@ FIX_HINTS = (
 _NUMBERED = re.compile(r"\b(vertex|vertices|faces?)\s+(\d+(?:\s*(?:,|and|to)\s*\d+)*)")
 
 
-def invalid_operand(where, exc, part=None, polygon_ids=None):
+def invalid_operand(where, exc, part=None, polygon_ids=None, operand=None):
     """The exception for an invalid operand: pipcore's message, prefixed with which operand, and a hint on
     how to fix the mesh in Blender when there is one.
 
     part: the MeshArrays pipcore was given, and polygon_ids the source polygon of each of its faces: the
     vertex and face numbers in the message are then the source mesh's own (what Blender shows in Edit Mode
-    with Indices on), not the numbers inside one loose part.
+    with Indices on), not the numbers inside one loose part. The exception carries them as ``elements``
+    (problem_elements) and the operand's position (0 = A, 1 = B, i = control i) as ``operand``, so the
+    add-on can select them for the user.
     """
     text = str(exc)
     if part is not None:
         text = in_source_numbers(text, part.vertex_ids, polygon_ids)
     message = f"{where} is not a valid polyhedron: {text}"
     hint = next((h for phrase, h in FIX_HINTS if phrase in text), None)
-    return type(exc)(f"{message}. To fix: {hint}" if hint else message)
+    error = type(exc)(f"{message}. To fix: {hint}" if hint else message)
+    error.elements = problem_elements(text) if part is not None else None
+    error.operand = operand
+    return error
+
+
+def problem_elements(text):
+    """{"vertices": [...], "edges": [(u, v), ...], "faces": [...]} that a pipcore message names: "between
+    vertices 4 and 72" and "from vertex 3 to 7" are edges (and their vertices), "vertex 9" a vertex,
+    "face 5" and "faces 3 and 17" faces."""
+    found = {"vertices": [], "edges": [], "faces": []}
+    for match in _NUMBERED.finditer(text):
+        numbers = [int(n) for n in re.findall(r"\d+", match.group(2))]
+        if match.group(1).startswith("face"):
+            found["faces"] += numbers
+            continue
+        found["vertices"] += numbers
+        if len(numbers) == 2 and re.search(r"\b(and|to)\b", match.group(2)):
+            found["edges"].append(tuple(numbers))
+    return found
 
 
 def in_source_numbers(text, vertex_ids, polygon_ids):
@@ -180,4 +201,4 @@ def _operand(mesh, label):
     try:
         return build_polyhedron(mesh)
     except ValueError as exc:
-        raise invalid_operand(label, exc) from exc
+        raise invalid_operand(label, exc, mesh, np.arange(len(mesh.face_sizes)), "AB".find(label[:1])) from exc

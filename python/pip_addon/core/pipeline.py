@@ -89,7 +89,7 @@ def _checked(part, label, index, count):
         return build_polyhedron(arrays)
     except ValueError as exc:
         where = f"{label} (part {index + 1} of {count})" if count > 1 else label
-        raise invalid_operand(where, exc, arrays, ids) from exc
+        raise invalid_operand(where, exc, arrays, ids, operand=0 if label == "A" else 1) from exc
 
 
 def centroid_shift(ops):
@@ -148,6 +148,8 @@ def _pair_pip(ops, moved_b, i, j, method):
     """PIP of part i of A and part j of B' with polygon ids of the whole sources; -1 side: a point."""
     if i < 0 or j < 0:
         part, ids = ops.parts_a[i] if j < 0 else moved_b[j]
+        if i < 0:
+            _checked(moved_b[j], "B", j, len(moved_b))  # a part of B that grows from a point is a solid too
         return _point_pip(part, ids, shrinks=j < 0)
     pip = pip_of_polyhedra(ops.poly_a[i], _checked(moved_b[j], "B", j, len(moved_b)), method)
     return _with_polygons(pip, ops.parts_a[i][1], moved_b[j][1])
