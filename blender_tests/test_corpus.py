@@ -239,8 +239,8 @@ def test_select_problem_selects_the_hole_in_the_sources_own_numbers():
             uses[tuple(sorted(key))] = uses.get(tuple(sorted(key)), 0) + 1
     rim = {key for key, count in uses.items() if count == 1}
     assert len(rim) == 4 and all(min(key) >= 8 for key in rim)
-    selected_edges = [tuple(sorted(e.vertices)) for e in b.data.edges if e.select]
-    assert len(chosen) == 2 and selected_edges == [tuple(sorted(chosen))] and selected_edges[0] in rim
+    selected_edges = {tuple(sorted(e.vertices)) for e in b.data.edges if e.select}
+    assert selected_edges == rim and set(chosen) == {i for key in rim for i in key}  # the whole hole, no more
     assert addon_part("problems").last()[0] == "B"
     select_pair(a, _cube("C"))
     assert run_pip() == {'FINISHED'} and addon_part("problems").last() is None  # forgotten once a build works

@@ -4,7 +4,7 @@ import bpy
 from . import problems
 
 #: What each Create button needs selected (the line the Create panel shows above the buttons).
-SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2+ shapes, PIP Patch: 4")
+SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2 or more shapes", "PIP Patch: 4 shapes")
 
 #: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
 EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out", "EASE_IN": "ease in", "EASE_OUT": "ease out"}
@@ -67,7 +67,8 @@ class VIEW3D_PT_pip_create(bpy.types.Panel):
         found = problems.last()
         if found:
             box = layout.box()
-            box.label(text=f"The last build failed on '{found[0]}'", icon='ERROR')
+            box.label(text="The last build failed:", icon='ERROR')
+            box.label(text=f"'{found[0]}'")
             box.operator("pip.select_problem", icon='RESTRICT_SELECT_OFF')
 
 

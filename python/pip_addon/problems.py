@@ -10,6 +10,11 @@ import numpy as np
 
 _last = {}  # "object": name, "elements": {"vertices", "edges", "faces"}, "message": str
 
+#: pipcore's words for a problem -> what of it Blender's Select Non Manifold finds (all of them, not one).
+_NON_MANIFOLD = {"not closed": (("boundary",), "the edges around its holes"),
+                 "more than two faces": (("multi_face",), "the edges that more than two faces share"),
+                 "fans of faces touch": (("verts",), "the vertices where separate fans of faces touch")}
+
 
 def remember(exc, sources):
     """Keep the problem of the failed build ``exc`` (or the error it was raised from) on the source it names;
@@ -85,6 +90,14 @@ def select(context):
     face_mode = bool(elements["faces"]) and not elements["vertices"]
     edge_mode = bool(elements["edges"])
     context.tool_settings.mesh_select_mode = (not face_mode and not edge_mode, edge_mode, face_mode)
+    kinds, what = _NON_MANIFOLD.get(next((k for k in _NON_MANIFOLD if k in _last["message"]), None), ((), ""))
+    if kinds and not face_mode:
+        # pipcore names one example; Blender's own tool selects every edge or vertex of that kind
+        bpy.ops.mesh.select_non_manifold(extend=True, use_wire=False, use_boundary="boundary" in kinds,
+                                         use_multi_face="multi_face" in kinds, use_non_contiguous=False,
+                                         use_verts="verts" in kinds)
+    if kinds and not face_mode:
+        return f"Selected {what} of '{obj.name}' in Edit Mode"
     parts = [f"{len(v)} {k if len(v) != 1 else k[:-1]}" for k, v in
              (("vertices", elements["vertices"]), ("faces", elements["faces"])) if v]
     return f"Selected {' and '.join(parts)} of '{obj.name}' in Edit Mode"
