@@ -12,6 +12,8 @@ that backports or renames something takes the right branch by itself:
 - glTF export: options that some exporter versions lack are left out by name, never silently renamed.
 - Extensions: from 4.2 an add-on installed as an extension is the module ``bl_ext.<repository>.pip_addon``,
   so nothing may hard-code ``pip_addon``; ``__package__`` is always the right name.
+- Normals: 4.1 removed auto smooth and ``calc_normals_split``; corner normals are ``Mesh.corner_normals``, and
+  custom split normals no longer need ``use_auto_smooth``.
 
 Imports bpy lazily so the package's bpy-free parts stay importable outside Blender.
 """
@@ -222,3 +224,38 @@ def new_action(datablock, name):
             slot = animation_data.action.slots.new(id_type=datablock.id_type, name=datablock.name)
             animation_data.action_slot = slot
     return animation_data.action
+
+
+def corner_normals(mesh):
+    """(L,3) float32 normal of every face corner of ``mesh`` as Blender shades it (smooth and flat faces, sharp
+    edges, auto smooth, custom split normals): ``Mesh.corner_normals`` on 4.1+, ``calc_normals_split`` before."""
+    import numpy as np
+    values = np.empty(3 * len(mesh.loops), dtype=np.float32)
+    if hasattr(mesh, "corner_normals"):
+        mesh.corner_normals.foreach_get("vector", values)
+    else:
+        mesh.calc_normals_split()
+        mesh.loops.foreach_get("normal", values)
+    return values.reshape(-1, 3)
+
+
+def set_custom_normals(mesh, normals):
+    """Make the (L,3) ``normals`` the custom split normals of ``mesh``'s corners (with auto smooth at 180° where
+    this Blender still has it, so that only sharp edges and the normals themselves split the smooth fans)."""
+    import math
+    import numpy as np
+    if hasattr(mesh, "use_auto_smooth"):
+        mesh.use_auto_smooth = True
+        mesh.auto_smooth_angle = math.pi
+    mesh.normals_split_custom_set(np.asarray(normals, dtype=np.float64).reshape(-1, 3).tolist())
+
+
+def shade_smooth_by_angle(obj, angle):
+    """Smooth obj's mesh except across edges sharper than ``angle`` radians, as Shade Auto Smooth does: auto
+    smooth on 3.x and 4.0, sharp edges from the angle (``Mesh.set_sharp_from_angle``) from 4.1."""
+    mesh = obj.data
+    if hasattr(mesh, "set_sharp_from_angle"):
+        mesh.set_sharp_from_angle(angle=angle)
+    else:
+        mesh.use_auto_smooth = True
+        mesh.auto_smooth_angle = angle

@@ -108,6 +108,47 @@ def set_material_indices(mesh, indices):
     mesh.polygons.foreach_set("material_index", np.ascontiguousarray(indices, dtype=np.int32))
 
 
+def write_looks(mesh, looks, middle):
+    """Write the looks.PipLooks ``looks`` into the PIP's ``mesh``: face smooth flags, sharp edges and seams, UV
+    maps, corner attributes, and the custom split normals.
+
+    Blender stores custom normals relative to each smooth fan's own normal, computed from the vertex positions
+    when they are set; they are set with the vertices at ``middle`` (M,3), the family's middle, where no face
+    is degenerate, and the Basis positions put back. A PIP's faces keep their normals and corner angles for
+    every t, so the normals stay the ones given at every frame.
+    """
+    mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
+    _set_edge_flags(mesh, {"use_edge_sharp": looks.sharp, "use_seam": looks.seam})
+    for name, values in looks.uv.items():
+        layer = mesh.uv_layers.new(name=name)
+        layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
+        layer.active_render = layer.active = name == looks.active_uv or len(mesh.uv_layers) == 1
+    for name, (kind, values) in looks.attributes.items():
+        attribute = mesh.attributes.new(name, kind, 'CORNER')
+        key = "color" if kind.endswith("COLOR") else "vector" if values.shape[1] > 1 else "value"
+        attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
+    basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
+    mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
+    compat.set_custom_normals(mesh, looks.normals)
+    mesh.vertices.foreach_set("co", basis)
+    mesh.update()
+
+
+def _set_edge_flags(mesh, flags):
+    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the mesh's edges between those vertices."""
+    ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
+    count = np.int64(len(mesh.vertices))
+    keys = ends.min(axis=1) * count + ends.max(axis=1)
+    order = np.argsort(keys)
+    for name, pairs in flags.items():
+        values = np.zeros(len(keys), dtype=bool)
+        if len(pairs) and len(keys):
+            wanted = np.minimum(pairs[:, 0], pairs[:, 1]) * count + np.maximum(pairs[:, 0], pairs[:, 1])
+            found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+            values[found[keys[found] == wanted]] = True
+        mesh.edges.foreach_set(name, values)
+
+
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
     mesh.vertices.add(len(vertices))

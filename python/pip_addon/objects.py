@@ -3,7 +3,8 @@ material slots per face, and the figures of the last build (one path for a plain
 patch: each is a core.family.CombinationMesh of k controls)."""
 import bpy
 
-from . import materials, mesh_io
+from . import looks, materials, mesh_io
+from .core.family import middle
 from .guard import quiet
 
 
@@ -50,11 +51,16 @@ def with_progress(window_manager, build):
         window_manager.progress_end()
 
 
-def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=None, new_materials=()):
-    """Put the BuildResult ``result`` into obj: new mesh data with its shape keys, face attributes and the
-    material slot of every face (materials.indices). Returns the new mesh."""
+def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=None, new_materials=(),
+               source_looks=None):
+    """Put the BuildResult ``result`` into obj: new mesh data with its shape keys, face attributes, the
+    material slot of every face (materials.indices) and, given the sources' looks.SourceLooks, their normals,
+    UVs and attributes (looks.pip_looks). Returns the new mesh."""
     family = result.mesh
     mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
+    if source_looks:
+        mesh_io.write_looks(mesh, looks.pip_looks(family, source_looks, looks.alignments(result)),
+                            family.positions(middle(family.kind)))
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
         mesh_io.set_face_ints(mesh, f"pip_dim_{i}", family.face_dims[:, i])

@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "pip_addon"
 #: Layer of each module, bottom first; a module may import modules of its own layer or lower ones.
 LAYERS = {
     "core": 0,
-    "guard": 1, "compat": 1, "mesh_io": 2, "animation": 2, "materials": 2, "objects": 3,
+    "guard": 1, "compat": 1, "mesh_io": 2, "looks": 2, "animation": 2, "materials": 2, "objects": 3,
     "kinds": 4,
     "live": 5,
     "properties": 6, "preferences": 6,

@@ -20,7 +20,7 @@ keeps the slots, so materials the user put into them stay.
 import bpy
 import numpy as np
 
-from .. import animation, compat, materials, mesh_io, objects
+from .. import animation, compat, looks, materials, mesh_io, objects
 from ..core import combine
 from ..core.estimate import estimated_faces_of
 from ..core.motion import blended_motion
@@ -96,8 +96,8 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     that the shape is each control in its own place where that control's weight is 1 (bake_motion). Raises
     ValueError or NativeModuleError before anything is added to the file.
     """
-    result, polygon_materials = build(kind, shapes, context.evaluated_depsgraph_get(), context.window_manager,
-                                      method, alignment)
+    depsgraph = context.evaluated_depsgraph_get()
+    result, polygon_materials = build(kind, shapes, depsgraph, context.window_manager, method, alignment)
     label = "Bezier" if kind == "BEZIER" else "Patch"
     obj = objects.new_object(context, f"PIP_{label}_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
@@ -105,7 +105,8 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     with quiet():
         obj.pip.method, obj.pip.alignment, obj.pip.motion = method, alignment, motion
     has_materials = any(source.data.materials for source in shapes)
-    apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else ())
+    apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else (),
+          source_looks=looks.read_sources(shapes, depsgraph))
     retime(obj)
     return obj, result
 
@@ -134,17 +135,18 @@ def rebuild(obj, depsgraph, window_manager=None):
                                 for i, shape in enumerate(sources(settings))])
     result, polygon_materials = build(settings.kind, sources(settings), depsgraph, window_manager, settings.method,
                                       settings.alignment)
-    apply(obj, result, polygon_materials)
+    apply(obj, result, polygon_materials, source_looks=looks.read_sources(sources(settings), depsgraph))
     bake_motion(obj)
     return result
 
 
-def apply(obj, result, polygon_materials, new_materials=()):
-    """Put ``result`` into obj: the mesh (objects.apply_mesh), drivers (or the bake), stats."""
+def apply(obj, result, polygon_materials, new_materials=(), source_looks=None):
+    """Put ``result`` into obj: the mesh (objects.apply_mesh, with the controls' looks.SourceLooks when given),
+    drivers (or the bake), stats."""
     settings, family = obj.pip, result.mesh
     offsets = [c.material_offset for c in settings.controls][:family.k]
     objects.apply_mesh(obj, result, key_names(family.kind, family.k), polygon_materials, offsets,
-                       new_materials=new_materials)
+                       new_materials=new_materials, source_looks=source_looks)
     ensure_parameters(obj)
     if settings.baked:
         bake_weights(obj)

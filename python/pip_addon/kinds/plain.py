@@ -6,7 +6,7 @@ B's end. With an alignment, the object's transform is keyed at every frame (bake
 is A in place at the first frame and B in place at the last.
 """
 import numpy as np
-from .. import animation, compat, materials, mesh_io, objects
+from .. import animation, compat, looks, materials, mesh_io, objects
 from ..core import pipeline
 from ..core.estimate import estimated_faces
 from ..core.motion import motion_matrix
@@ -58,7 +58,8 @@ def create(context, pair, **choices):
     """Build PIP(A, B) of ``pair`` (objects A, B) as a new object with settings ``choices`` (PIP_PG_settings
     fields); return (obj, result). Raises ValueError or NativeModuleError before anything is added to the file."""
     a, b = pair
-    read = read_objects(a, b, context.evaluated_depsgraph_get())
+    depsgraph = context.evaluated_depsgraph_get()
+    read = read_objects(a, b, depsgraph)
     options = pipeline.BuildOptions(method=choices.get("method", "auto"), alignment=choices.get("alignment", "NONE"))
     result = build(options, read, context.window_manager)
     obj = objects.new_object(context, f"PIP_{a.name}_{b.name}")
@@ -66,7 +67,8 @@ def create(context, pair, **choices):
     slots_a, slots_b = materials.slot_materials(a), materials.slot_materials(b)
     with quiet():
         obj.pip.material_offset_b = len(slots_a)
-    apply(obj, result, read, new_materials=slots_a + slots_b if (a.data.materials or b.data.materials) else ())
+    apply(obj, result, read, new_materials=slots_a + slots_b if (a.data.materials or b.data.materials) else (),
+          source_looks=looks.read_sources(pair, depsgraph))
     retime(obj)
     return obj, result
 
@@ -89,17 +91,18 @@ def rebuild(obj, depsgraph, window_manager=None):
     objects.check_sources(obj, (("source A", obj.pip.source_a), ("source B", obj.pip.source_b)))
     read = read_objects(obj.pip.source_a, obj.pip.source_b, depsgraph)
     result = build(options_of(obj.pip), read, window_manager)
-    apply(obj, result, read)
+    apply(obj, result, read, source_looks=looks.read_sources(sources(obj.pip), depsgraph))
     bake_motion(obj)
     return result
 
 
-def apply(obj, result, read, new_materials=()):
-    """Put ``result`` into obj: the mesh (objects.apply_mesh), the PIP's own face attributes, stats."""
+def apply(obj, result, read, new_materials=(), source_looks=None):
+    """Put ``result`` into obj: the mesh (objects.apply_mesh, with the sources' looks.SourceLooks when given),
+    the PIP's own face attributes, stats."""
     settings = obj.pip
     edge_faces = settings.ee_slot if settings.ee_material == "SLOT" else settings.ee_material
     mesh = objects.apply_mesh(obj, result, [KEY_NAME], [read[1], read[3]], [0, settings.material_offset_b],
-                              edge_faces, new_materials)
+                              edge_faces, new_materials, source_looks)
     family = result.mesh
     for name, values in (("pip_kind", 3 * family.face_dims[:, 0] + family.face_dims[:, 1]),
                          ("pip_source_a", family.face_features[:, 0]), ("pip_source_b", family.face_features[:, 1]),

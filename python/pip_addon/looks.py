@@ -1,0 +1,357 @@
+"""The PIP looks like its sources: corner normals, UV maps, colour and other corner / point attributes, face
+smooth flags, sharp edges and seams, read from the sources' evaluated meshes and given to the PIP's faces.
+
+A face of a PIP never changes its normal with t, and a face that comes from a face of source s (face_dims 2)
+is a scaled translate of it (docs/design.md, "Blender mapping"), so s's per-corner data applies to it
+unchanged. Which source a face takes its looks from is the one it takes its material from
+(core.family.material_shapes, CombinationMesh.face_shape): the first source, in control order, that gives it a
+face, else the first that gives it an edge. A PIP corner is matched to a loop of that source by position (the
+corner's position at that source's end is one of its vertices, moved by the source's alignment) within the
+polygon face_polygons names; a face merged from several coplanar polygons finds the others through the loop at
+that vertex whose polygon faces the same way.
+
+The documented choices for faces no source gives a face to (edge ⊕ edge, and edge ⊕ edge ⊕ … for k shapes):
+
+- normals: at each corner, the sum of the shaded normals of every contributing edge at that corner's end of
+  it, where that edge is smooth (both polygons beside it shade it with one normal); a sharp edge adds nothing,
+  and a face whose edges are all sharp is flat. Where the corner's vertex also has faces of some of those
+  sources (a face of A next to the strip), only their edges count, so the strip joins those faces without a
+  crease; where it has faces of several or of none, the normals blend. A smooth A into a smooth B then stays
+  smooth across the strip that widens each edge, and a flat source stays flat.
+- UVs and attributes: those of the face_shape source at the corner's end of the edge, in the polygon beside it
+  (face_polygons): the strip carries the edge's texture stretched across it, in one piece with the faces of
+  that source next to it.
+- smooth when some edge gave a normal.
+
+A face ⊕ face face (parallel faces) takes the first source's data, right at that end only.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import compat
+from .core.family import middle
+
+#: Attribute names Blender itself keeps on meshes (positions, creases, bevel weights, normals): not copied.
+BUILTIN_ATTRIBUTES = frozenset({"position", "crease_vert", "bevel_weight_vert", "custom_normal"})
+#: Attribute types copied, with the foreach name of their value and its width.
+COPIED_TYPES = {"FLOAT": ("value", 1), "INT": ("value", 1), "FLOAT2": ("vector", 2), "FLOAT_VECTOR": ("vector", 3),
+                "FLOAT_COLOR": ("color", 4), "BYTE_COLOR": ("color", 4), "BOOLEAN": ("value", 1)}
+#: Cosine above which the two shaded normals of an edge's end count as one (the edge is smooth there): a
+#: smooth edge's two loops carry the same float normal, a sharp one differs by at least Blender's own
+#: LNOR_SPACE_TRIGO_THRESHOLD (1 - 1e-4) for custom normals.
+SMOOTH_EDGE_COSINE = 1.0 - 1e-5
+
+
+@dataclass
+class SourceLooks:
+    """One source's evaluated mesh as corner data in world space (numbering as mesh_io.read_world_source).
+
+    positions (V,3) float64; loop_vertex, loop_polygon, loop_next, loop_edge (L,); corner_normals (L,3) unit;
+    polygon_normals (P,3) unit; smooth (P,) bool; edge_sharp, edge_seam (E,) bool; uv: name → (L,2);
+    attributes: name → (data type, (L, width) values), point attributes read per corner; active_uv: the UV
+    map renders use.
+    """
+    positions: np.ndarray
+    loop_vertex: np.ndarray
+    loop_polygon: np.ndarray
+    loop_next: np.ndarray
+    loop_edge: np.ndarray
+    corner_normals: np.ndarray
+    polygon_normals: np.ndarray
+    smooth: np.ndarray
+    edge_sharp: np.ndarray
+    edge_seam: np.ndarray
+    uv: dict = field(default_factory=dict)
+    attributes: dict = field(default_factory=dict)
+    active_uv: str = ""
+
+    def moved(self, matrix):
+        """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment)."""
+        rotation = matrix[:3, :3]
+        return SourceLooks(**{**self.__dict__, "positions": self.positions @ rotation.T + matrix[:3, 3],
+                              "corner_normals": _unit(self.corner_normals @ rotation.T),
+                              "polygon_normals": _unit(self.polygon_normals @ rotation.T)})
+
+
+@dataclass
+class PipLooks:
+    """What the PIP's mesh gets (mesh_io.write_looks): normals (L,3) per corner, smooth (F,), uv and attributes
+    by name as in SourceLooks (per PIP corner), sharp and seam as (S,2) PIP vertex pairs, active_uv."""
+    normals: np.ndarray
+    smooth: np.ndarray
+    uv: dict
+    attributes: dict
+    sharp: np.ndarray
+    seam: np.ndarray
+    active_uv: str = ""
+
+
+def read_sources(objects, depsgraph):
+    """[SourceLooks] of the evaluated meshes of ``objects`` in world space."""
+    return [read_source(obj, depsgraph) for obj in objects]
+
+
+def read_source(obj, depsgraph):
+    """SourceLooks of obj's evaluated mesh (modifiers and shape keys applied) in world coordinates."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        return _source_looks(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def _source_looks(mesh, matrix):
+    """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose."""
+    loops, polygons = len(mesh.loops), len(mesh.polygons)
+    starts, sizes = _get(mesh.polygons, "loop_start", np.int32, polygons), _get(mesh.polygons, "loop_total",
+                                                                               np.int32, polygons)
+    owner = np.zeros(loops, dtype=np.int32)
+    owner[starts[sizes > 0]] = 1
+    owner = np.cumsum(owner) - 1
+    order = np.argsort(starts, kind="stable")
+    owner = order[owner].astype(np.int32)  # polygons need not store their loops in order
+    position = np.arange(loops) - starts[owner]
+    normal_matrix = np.linalg.inv(matrix[:3, :3]).T
+    local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3).astype(np.float64)
+    uv = {layer.name: _get(layer.data, "uv", np.float32, 2 * loops).reshape(-1, 2) for layer in mesh.uv_layers}
+    render_uv = [layer.name for layer in mesh.uv_layers if layer.active_render]
+    return SourceLooks(
+        positions=local @ matrix[:3, :3].T + matrix[:3, 3],
+        loop_vertex=_get(mesh.loops, "vertex_index", np.int32, loops), loop_polygon=owner,
+        loop_next=(starts[owner] + (position + 1) % sizes[owner]).astype(np.int32),
+        loop_edge=_get(mesh.loops, "edge_index", np.int32, loops),
+        corner_normals=_unit(compat.corner_normals(mesh).astype(np.float64) @ normal_matrix.T),
+        polygon_normals=_unit(_get(mesh.polygons, "normal", np.float32, 3 * polygons).reshape(-1, 3)
+                              .astype(np.float64) @ normal_matrix.T),
+        smooth=_get(mesh.polygons, "use_smooth", bool, polygons),
+        edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
+        edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
+        uv=uv, attributes=_corner_attributes(mesh, set(uv)), active_uv=(render_uv or [""])[0])
+
+
+def _corner_attributes(mesh, uv_names):
+    """name → (data type, (L, width)) of mesh's corner and point attributes (points read at each corner)."""
+    found = {}
+    loop_vertex = None
+    for attribute in mesh.attributes:
+        name, kind = attribute.name, attribute.data_type
+        if (attribute.domain not in ("CORNER", "POINT") or kind not in COPIED_TYPES or name.startswith(".")
+                or name in BUILTIN_ATTRIBUTES or name in uv_names or name.startswith("pip_")):
+            continue
+        key, width = COPIED_TYPES[kind]
+        dtype = {"INT": np.int32, "BOOLEAN": bool}.get(kind, np.float32)
+        values = _get(attribute.data, key, dtype, width * len(attribute.data)).reshape(-1, width)
+        if attribute.domain == "POINT":
+            if loop_vertex is None:
+                loop_vertex = _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
+            values = values[loop_vertex]
+        found[name] = (kind, values)
+    return found
+
+
+def _get(collection, attribute, dtype, count):
+    """collection.foreach_get(attribute) into a new flat array of ``count`` elements."""
+    values = np.empty(count, dtype=dtype)
+    if count:
+        collection.foreach_get(attribute, values)
+    return values
+
+
+def _unit(vectors):
+    """Rows of ``vectors`` scaled to unit length (zero rows stay zero)."""
+    lengths = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return vectors / np.where(lengths > 0.0, lengths, 1.0)
+
+
+def alignments(result):
+    """(k,4,4) the matrix each control's source was moved by before the sum (core.family.BuildResult): a plain
+    PIP moves B only, an extended PIP every control."""
+    matrix = np.asarray(result.alignment, dtype=np.float64)
+    return matrix if matrix.ndim == 3 else np.stack([np.eye(4), matrix])
+
+
+def pip_looks(family, sources, matrices):
+    """PipLooks of the core.family.CombinationMesh ``family`` from its sources' SourceLooks (control order),
+    each moved by its matrix (alignments)."""
+    moved = [source.moved(matrix) for source, matrix in zip(sources, matrices)]
+    corners = Corners(family)
+    shape = family.face_shape[corners.face]
+    loops = np.full(len(shape), -1, dtype=np.int64)
+    for i, source in enumerate(moved):
+        rows = np.flatnonzero(shape == i)
+        loops[rows] = match_loops(source, family.controls[i][corners.vertex[rows]],
+                                  family.face_polygons[corners.face[rows], i], corners.normal[rows])
+    normals, smooth = _normals(family, moved, corners, shape, loops)
+    return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
+                    attributes=_gather(moved, shape, loops, "attributes"),
+                    **_edge_flags(moved, corners, shape, loops, family.face_dims),
+                    active_uv=next((s.active_uv for s in moved if s.active_uv), ""))
+
+
+class Corners:
+    """The corners of a family's faces: face (L,), vertex (L,), next and previous corner in the face, and the
+    face's normal at each corner (Newell's normal at the family's middle, where no face is degenerate)."""
+
+    def __init__(self, family):
+        sizes = np.asarray(family.face_sizes, dtype=np.int64)
+        self.vertex = np.asarray(family.face_indices, dtype=np.int64)
+        self.face = np.repeat(np.arange(len(sizes)), sizes)
+        starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
+        offset = np.arange(len(self.vertex)) - starts
+        self.next = starts + (offset + 1) % sizes[self.face]
+        self.previous = starts + (offset - 1) % sizes[self.face]
+        points = family.positions(middle(family.kind))
+        here, following = points[self.vertex], points[self.vertex[self.next]]
+        newell = np.zeros((len(sizes), 3))
+        np.add.at(newell, self.face, np.cross(here, following))
+        self.face_normal = _unit(newell)
+        self.normal = self.face_normal[self.face]
+
+
+def match_loops(source, points, polygons, normals):
+    """(C,) the loop of ``source`` at each of the (C,3) ``points``: the loop at the nearest vertex in polygon
+    ``polygons`` (C,) when it has one, else the loop at that vertex whose polygon normal is nearest ``normals``
+    (C,3) (a face merged from coplanar polygons, an edge's end not in the polygon face_polygons names)."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    vertex = cKDTree(source.positions).query(points)[1]
+    count = np.int64(len(source.polygon_normals) + 1)
+    keys = source.loop_vertex.astype(np.int64) * count + source.loop_polygon
+    order = np.argsort(keys, kind="stable")
+    wanted = vertex * count + np.maximum(polygons, 0)
+    found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+    loops = np.where((keys[found] == wanted) & (polygons >= 0), found, -1)
+    missing = np.flatnonzero(loops < 0)
+    if len(missing):
+        loops[missing] = _best_loop_at(source, vertex[missing], normals[missing])
+    return loops
+
+
+def _best_loop_at(source, vertex, normals):
+    """(C,) the loop at each ``vertex`` whose polygon normal is nearest ``normals`` (C,3), vectorised over a
+    vertex → loops table."""
+    order = np.argsort(source.loop_vertex, kind="stable")
+    counts = np.bincount(source.loop_vertex, minlength=len(source.positions))
+    starts = np.cumsum(counts) - counts
+    per = counts[vertex]
+    row = np.repeat(np.arange(len(vertex)), per)
+    candidate = order[np.repeat(starts[vertex], per) + np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)]
+    score = np.einsum("ij,ij->i", source.polygon_normals[source.loop_polygon[candidate]], normals[row])
+    best = np.lexsort((-score, row))  # per row, the highest score first
+    first = np.cumsum(per) - per
+    return candidate[best[first]]
+
+
+def _normals(family, moved, corners, shape, loops):
+    """((L,3) corner normals, (F,) smooth flags): a face of a source its loops' normals and flag, an
+    edge ⊕ edge face the blend of its smooth edges' normals (the module's docstring)."""
+    normals = np.zeros((len(loops), 3))
+    smooth = np.zeros(len(family.face_sizes), dtype=bool)
+    from_face = (family.face_dims == 2).any(axis=1)
+    for i, source in enumerate(moved):
+        rows = np.flatnonzero((shape == i) & from_face[corners.face])
+        normals[rows] = source.corner_normals[loops[rows]]
+        smooth[corners.face[rows]] = source.smooth[source.loop_polygon[loops[rows]]]
+    blended = np.flatnonzero(~from_face[corners.face])
+    touched = np.zeros((len(moved), len(family.controls[0])), dtype=bool)  # a face of shape i at the vertex
+    for i in range(len(moved)):
+        touched[i, corners.vertex[(shape == i) & from_face[corners.face]]] = True
+    parts = np.zeros((len(moved), len(blended), 3))
+    for i, source in enumerate(moved):
+        edge_rows = family.face_dims[corners.face[blended], i] == 1
+        parts[i, edge_rows] = _edge_normals(source, family.controls[i], corners, blended[edge_rows])
+    given = np.linalg.norm(parts, axis=2) > 0.0
+    near = given & touched[:, corners.vertex[blended]]
+    total = np.einsum("irj,ir->rj", parts, np.where(near.any(axis=0), near, given))
+    given = given.any(axis=0)
+    normals[blended] = np.where(given[:, None], _unit(total), corners.normal[blended])
+    smooth[corners.face[blended[given]]] = True
+    return normals, smooth
+
+
+def _edge_normals(source, controls, corners, rows):
+    """(R,3) the shaded normal of ``source``'s edge at the end where each PIP corner of ``rows`` lies (the edge
+    of its face's feature, ending at the neighbour corner with another source vertex), zero where the edge is
+    sharp or not found (an edge the conditioning merged from several)."""
+    tree = cKDTree(source.positions)
+    here = tree.query(controls[corners.vertex[rows]])[1]
+    after = tree.query(controls[corners.vertex[corners.next[rows]]])[1]
+    before = tree.query(controls[corners.vertex[corners.previous[rows]]])[1]
+    other = np.where(after != here, after, before)
+    count = np.int64(len(source.positions))
+    keys = source.loop_vertex.astype(np.int64) * count + source.loop_vertex[source.loop_next]
+    order = np.argsort(keys, kind="stable")
+
+    def loop_of(first, second):  # the loop running first → second, or -1
+        wanted = first * count + second
+        found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+        return np.where(keys[found] == wanted, found, -1)
+
+    forward, backward = loop_of(here, other), loop_of(other, here)
+    ok = (forward >= 0) & (backward >= 0)
+    one = source.corner_normals[np.maximum(forward, 0)]
+    two = source.corner_normals[source.loop_next[np.maximum(backward, 0)]]  # the loop at ``here`` beside it
+    ok &= np.einsum("ij,ij->i", one, two) > SMOOTH_EDGE_COSINE
+    ok &= source.smooth[source.loop_polygon[np.maximum(forward, 0)]]
+    ok &= source.smooth[source.loop_polygon[np.maximum(backward, 0)]]
+    return np.where(ok[:, None], _unit(one + two), 0.0)
+
+
+def _gather(moved, shape, loops, which):
+    """name → values per PIP corner of the sources' ``which`` ("uv" or "attributes"): each corner the values of
+    its matched loop; zero for a source without that name; the first source's data type for attributes."""
+    names = {}
+    for source in moved:
+        for name, values in getattr(source, which).items():
+            names.setdefault(name, values)
+    result = {}
+    for name, first in names.items():
+        kind, sample = first if which == "attributes" else (None, first)
+        values = np.zeros((len(loops), sample.shape[1]), dtype=sample.dtype)
+        for i, source in enumerate(moved):
+            data = getattr(source, which).get(name)
+            if data is None:
+                continue
+            data = data[1] if which == "attributes" else data
+            if data.shape[1] != values.shape[1]:
+                continue  # the same name with another width in another source: left at zero there
+            rows = np.flatnonzero(shape == i)
+            values[rows] = data[loops[rows]]
+        result[name] = (kind, values) if which == "attributes" else values
+    return result
+
+
+def _edge_flags(moved, corners, shape, loops, face_dims):
+    """{"sharp", "seam"}: (S,2) PIP vertex pairs of edges that run along a sharp / seam edge of the source whose
+    looks their face takes, plus, as sharp, the edges between faces of different kinds (face_dims rows).
+
+    The second kind keeps every smooth fan of the PIP within faces that flatten at the same ends: Blender stores
+    custom normals relative to a fan's own normal, so a fan that also held faces collapsed at t = 0 (their
+    corner angles undefined there) would turn the normals of A's faces at exactly t = 0.
+    """
+    sharp, seam = [_kind_borders(corners, face_dims)], []
+    for i, source in enumerate(moved):
+        rows = np.flatnonzero(shape == i)
+        after = loops[corners.next[rows]]
+        along = source.loop_next[loops[rows]] == after
+        edges = source.loop_edge[loops[rows]]
+        pairs = np.stack([corners.vertex[rows], corners.vertex[corners.next[rows]]], axis=1)
+        sharp.append(pairs[along & source.edge_sharp[edges]])
+        seam.append(pairs[along & source.edge_seam[edges]])
+    return {"sharp": np.concatenate(sharp + [np.zeros((0, 2), np.int64)]),
+            "seam": np.concatenate(seam + [np.zeros((0, 2), np.int64)])}
+
+
+def _kind_borders(corners, face_dims):
+    """(S,2) PIP vertex pairs of the edges whose two faces have different face_dims rows."""
+    first, second = corners.vertex, corners.vertex[corners.next]
+    keys = np.minimum(first, second) * (int(max(first.max(initial=0), 0)) + 1) + np.maximum(first, second)
+    order = np.argsort(keys, kind="stable")
+    same = keys[order][1:] == keys[order][:-1]
+    left, right = corners.face[order][:-1][same], corners.face[order][1:][same]
+    differ = (face_dims[left] != face_dims[right]).any(axis=1)
+    corner = order[:-1][same][differ]
+    return np.stack([first[corner], second[corner]], axis=1)
