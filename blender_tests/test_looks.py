@@ -315,3 +315,86 @@ def test_seams_sharp_edges_and_smooth_flags_follow_the_sources(empty_scene):
             assert pip_edge.use_edge_sharp
             counted["sharp"] += 1
     assert counted["seam"] > 10 and counted["sharp"] > 10, counted
+
+
+def smooth_primitive(kind, name, location, rotation):
+    """A smooth-shaded primitive ``kind`` (helpers.PRIMITIVES) at ``location``, turned by ``rotation``."""
+    obj = add_primitive(kind, name, location=location, rotation=rotation)
+    shade(obj, "smooth")
+    return obj
+
+
+def select_all(objects, active):
+    """Select exactly ``objects``, ``active`` active."""
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    bpy.context.view_layer.objects.active = active
+
+
+def aligned_pip():
+    """A plain PIP with B aligned onto A by principal axes and moved back by the rigid motion."""
+    a = smooth_primitive("uvsphere", "A", (-1.5, 0.3, 0.0), (0.3, 0.2, 0.1))
+    b = smooth_primitive("cylinder", "B", (1.5, 0.0, 0.5), (0.1, 0.5, 0.4))
+    b.scale = (0.6, 0.9, 1.3)
+    select_pair(a, b)
+    assert run_pip(alignment="PRINCIPAL", motion="RIGID") == {'FINISHED'}
+    return a, b, pip_object()
+
+
+def bezier_pip():
+    """A degree-2 Bézier PIP of a smooth sphere, a flat cube and a smooth icosphere."""
+    controls = [smooth_primitive("uvsphere", "P0", (-2.0, 0.0, 0.0), (0.3, 0.2, 0.1)),
+                add_primitive("cube", "P1", location=(0.0, 0.5, 0.0), rotation=(0.7, 0.1, 0.3)),
+                smooth_primitive("icosphere", "P2", (2.0, 0.0, 0.3), (0.1, 0.5, 0.4))]
+    select_all(controls, controls[-1])
+    assert bpy.ops.pip.bezier('EXEC_DEFAULT', True) == {'FINISHED'}
+    return controls[0], controls[-1], bpy.context.active_object
+
+
+def patch_pip():
+    """A PIP patch of four smooth shapes; frame_start is S(0,0), frame_end S(1,1)."""
+    controls = [smooth_primitive("uvsphere", "S00", (-2.0, -2.0, 0.0), (0.3, 0.2, 0.1)),
+                smooth_primitive("cylinder", "S01", (-2.0, 2.0, 0.0), (0.6, 0.1, 0.2)),
+                smooth_primitive("cone", "S10", (2.0, -2.0, 0.0), (0.2, 0.7, 0.1)),
+                smooth_primitive("icosphere", "S11", (2.0, 2.0, 0.3), (0.1, 0.5, 0.4))]
+    select_all(controls, controls[-1])
+    assert bpy.ops.pip.patch('EXEC_DEFAULT', True) == {'FINISHED'}
+    return controls[0], controls[-1], bpy.context.active_object
+
+
+def multi_part_pip():
+    """A PIP of two smooth spheres joined into one object into two smooth icospheres joined likewise."""
+    from helpers import join
+    a = join([smooth_primitive("uvsphere", "A", (-1.5, 0.3, 0.0), (0.3, 0.2, 0.1)),
+              smooth_primitive("uvsphere", "A2", (-1.5, 4.3, 0.0), (0.1, 0.6, 0.1))], "A")
+    b = join([smooth_primitive("icosphere", "B", (1.5, 0.0, 0.5), (0.1, 0.5, 0.4)),
+              smooth_primitive("icosphere", "B2", (1.5, 4.0, 0.5), (0.4, 0.1, 0.2))], "B")
+    select_pair(a, b)
+    assert run_pip() == {'FINISHED'}
+    return a, b, pip_object()
+
+
+def rebuilt_pip():
+    """A PIP made while A was flat, rebuilt after A was shaded smooth (with custom normals)."""
+    a = add_primitive("uvsphere", "A", **PLACE_A)
+    b = add_primitive("icosphere", "B", **PLACE_B)
+    select_pair(a, b)
+    assert run_pip() == {'FINISHED'}
+    pip = pip_object()
+    shade(a, "custom")
+    shade(b, "smooth")
+    select_all([pip], pip)
+    assert rebuild() == {'FINISHED'}
+    return a, b, pip
+
+
+@pytest.mark.parametrize("make", [aligned_pip, bezier_pip, patch_pip, multi_part_pip, rebuilt_pip],
+                         ids=["aligned", "bezier", "patch", "multi-part", "rebuilt"])
+def test_every_kind_shades_like_its_first_and_last_shape(empty_scene, make):
+    first, last, pip = make()
+    for end, source in ((0, first), (1, last)):
+        at_end(empty_scene, end)
+        pip_corners, source_corners, found = matched_corners(pip, source)
+        assert len(found) >= len(source_corners) * 3
+        errors = [np.linalg.norm(pip_corners[f][1][c] - source_corners[p][1][k]) for f, c, p, k in found]
+        assert max(errors) < CUSTOM_NORMAL_TOLERANCE, (end, max(errors))
