@@ -262,6 +262,8 @@ def test_colour_and_other_attributes_follow_their_sources(empty_scene):
         colours = obj.data.color_attributes.new("Paint", 'BYTE_COLOR', 'CORNER')
         for i, item in enumerate(colours.data):
             item.color = (base, (i % 7) / 7, (i % 3) / 3, 1.0)
+        obj.data.color_attributes.new("Unused", 'FLOAT_COLOR', 'POINT')
+        obj.data.color_attributes.active_color = colours
         heights = obj.data.attributes.new("height", 'FLOAT', 'POINT')
         for vertex, item in zip(obj.data.vertices, heights.data):
             item.value = vertex.co.z + base
@@ -269,6 +271,7 @@ def test_colour_and_other_attributes_follow_their_sources(empty_scene):
     assert run_pip() == {'FINISHED'}
     pip = pip_object()
     assert pip.data.attributes["Paint"].data_type == 'BYTE_COLOR'
+    assert pip.data.color_attributes.active_color.name == "Paint"
     for end, source in ((0, a), (1, b)):
         at_end(empty_scene, end)
         pip_corners, source_corners, found = matched_corners(pip, source)

@@ -51,7 +51,7 @@ class SourceLooks:
     positions (V,3) float64; loop_vertex, loop_polygon, loop_next, loop_edge (L,); corner_normals (L,3) unit;
     polygon_normals (P,3) unit; smooth (P,) bool; edge_sharp, edge_seam (E,) bool; uv: name → (L,2);
     attributes: name → (data type, (L, width) values), point attributes read per corner; active_uv: the UV
-    map renders use.
+    map renders use; colours: (active, render) colour attribute names ("" for none).
     """
     positions: np.ndarray
     loop_vertex: np.ndarray
@@ -66,6 +66,7 @@ class SourceLooks:
     uv: dict = field(default_factory=dict)
     attributes: dict = field(default_factory=dict)
     active_uv: str = ""
+    colours: tuple = ("", "")
 
     def moved(self, matrix):
         """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment)."""
@@ -78,7 +79,7 @@ class SourceLooks:
 @dataclass
 class PipLooks:
     """What the PIP's mesh gets (mesh_io.write_looks): normals (L,3) per corner, smooth (F,), uv and attributes
-    by name as in SourceLooks (per PIP corner), sharp and seam as (S,2) PIP vertex pairs, active_uv."""
+    by name as in SourceLooks (per PIP corner), sharp and seam as (S,2) PIP vertex pairs, active_uv, colours."""
     normals: np.ndarray
     smooth: np.ndarray
     uv: dict
@@ -86,6 +87,7 @@ class PipLooks:
     sharp: np.ndarray
     seam: np.ndarray
     active_uv: str = ""
+    colours: tuple = ("", "")
 
 
 def read_sources(objects, depsgraph):
@@ -129,7 +131,16 @@ def _source_looks(mesh, matrix):
         smooth=_get(mesh.polygons, "use_smooth", bool, polygons),
         edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
         edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
-        uv=uv, attributes=_corner_attributes(mesh, set(uv)), active_uv=(render_uv or [""])[0])
+        uv=uv, attributes=_corner_attributes(mesh, set(uv)), active_uv=(render_uv or [""])[0],
+        colours=_colour_names(mesh))
+
+
+def _colour_names(mesh):
+    """(active, render) colour attribute names of ``mesh``, "" where it has none."""
+    colours = mesh.color_attributes
+    active = colours.active_color.name if colours.active_color else ""
+    index = colours.render_color_index
+    return active, colours[index].name if 0 <= index < len(colours) else ""
 
 
 def _corner_attributes(mesh, uv_names):
@@ -188,7 +199,8 @@ def pip_looks(family, sources, matrices):
     return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
                     attributes=_gather(moved, shape, loops, "attributes"),
                     **_edge_flags(moved, corners, shape, loops, family.face_dims),
-                    active_uv=next((s.active_uv for s in moved if s.active_uv), ""))
+                    active_uv=next((s.active_uv for s in moved if s.active_uv), ""),
+                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")))
 
 
 class Corners:

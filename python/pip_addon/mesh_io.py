@@ -127,11 +127,21 @@ def write_looks(mesh, looks, middle):
         attribute = mesh.attributes.new(name, kind, 'CORNER')
         key = "color" if kind.endswith("COLOR") else "vector" if values.shape[1] > 1 else "value"
         attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
+    _set_colour_names(mesh.color_attributes, *looks.colours)
     basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
     compat.set_custom_normals(mesh, looks.normals)
     mesh.vertices.foreach_set("co", basis)
     mesh.update()
+
+
+def _set_colour_names(colours, active, render):
+    """Make the colour attributes named ``active`` and ``render`` the active and the rendered ones (if there)."""
+    names = [attribute.name for attribute in colours]
+    if active in names:
+        colours.active_color = colours[active]
+    if render in names:
+        colours.render_color_index = names.index(render)
 
 
 def _set_edge_flags(mesh, flags):
