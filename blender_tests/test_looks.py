@@ -20,9 +20,9 @@ NORMAL_TOLERANCE = 1e-4
 CUSTOM_NORMAL_TOLERANCE = 5e-4
 #: UVs are copied as float32, unchanged.
 UV_TOLERANCE = 1e-6
-#: A face counts as flat-on at an end when its area there is above this (a collapsed face has area 0 up to
-#: float32 rounding of its vertices).
-AREA_FLOOR = 1e-6
+#: A face counts as not collapsed at an end when twice its area there is above this: a collapsed face has area
+#: 0 up to float32 rounding of its vertices (steps of 2.4e-7 near 2, times edges of about 2: ~1e-6).
+AREA_FLOOR = 1e-5
 #: Two face normals are the same plane's (a PIP face and its source polygon) within float32 rounding.
 SAME_NORMAL = 1 - 1e-5
 
@@ -391,8 +391,23 @@ def rebuilt_pip():
     return a, b, pip
 
 
-@pytest.mark.parametrize("make", [aligned_pip, bezier_pip, patch_pip, multi_part_pip, rebuilt_pip],
-                         ids=["aligned", "bezier", "patch", "multi-part", "rebuilt"])
+def general_pip():
+    """A PIP of a smooth torus (non-convex: the general method) into a turned cube."""
+    bpy.ops.mesh.primitive_torus_add(major_segments=24, minor_segments=12, location=(-1.5, 0.3, 0.0),
+                                     rotation=(0.3, 0.2, 0.1))
+    a = bpy.context.active_object
+    a.name = "A"
+    shade(a, "smooth")
+    b = add_primitive("cube", "B", **PLACE_B)
+    select_pair(a, b)
+    assert run_pip() == {'FINISHED'}
+    pip = pip_object()
+    assert pip.pip.stat_exact is False  # a superset: the general method
+    return a, b, pip
+
+
+@pytest.mark.parametrize("make", [aligned_pip, bezier_pip, patch_pip, multi_part_pip, rebuilt_pip, general_pip],
+                         ids=["aligned", "bezier", "patch", "multi-part", "rebuilt", "general"])
 def test_every_kind_shades_like_its_first_and_last_shape(empty_scene, make):
     first, last, pip = make()
     for end, source in ((0, first), (1, last)):
