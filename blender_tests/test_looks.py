@@ -85,7 +85,8 @@ def at_end(scene, end):
 
 def shade(obj, style):
     """Shade obj "smooth", "flat", "auto" (smooth by a 30° angle) or "custom" (smooth, custom normals tilted
-    off the vertex normals), as a user would."""
+    off the vertex normals), as a user would (a source the PIP hid is shown again first)."""
+    obj.hide_set(False)
     for selected in bpy.context.view_layer.objects:
         selected.select_set(selected == obj)
     bpy.context.view_layer.objects.active = obj

@@ -25,7 +25,8 @@ The documented choices for faces no source gives a face to (edge ⊕ edge, and e
 
 A face ⊕ face face (parallel faces) takes the first source's data, right at that end only.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -42,6 +43,8 @@ COPIED_TYPES = {"FLOAT": ("value", 1), "INT": ("value", 1), "FLOAT2": ("vector",
 #: smooth edge's two loops carry the same float normal, a sharp one differs by at least Blender's own
 #: LNOR_SPACE_TRIGO_THRESHOLD (1 - 1e-4) for custom normals.
 SMOOTH_EDGE_COSINE = 1.0 - 1e-5
+#: Cosine above which a corner normal is its face's normal (float32 normals of one plane agree to ~1e-7).
+FLAT_COSINE = 1.0 - 1e-9
 
 
 @dataclass
@@ -71,9 +74,21 @@ class SourceLooks:
     def moved(self, matrix):
         """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment)."""
         rotation = matrix[:3, :3]
-        return SourceLooks(**{**self.__dict__, "positions": self.positions @ rotation.T + matrix[:3, 3],
+        given = {f.name: getattr(self, f.name) for f in fields(self)}
+        return SourceLooks(**{**given, "positions": self.positions @ rotation.T + matrix[:3, 3],
                               "corner_normals": _unit(self.corner_normals @ rotation.T),
                               "polygon_normals": _unit(self.polygon_normals @ rotation.T)})
+
+    @cached_property
+    def _tree(self):
+        """(k-d tree of the vertices some loop uses, their indices): loose vertices are never a corner's."""
+        used = np.unique(self.loop_vertex)
+        return cKDTree(self.positions[used]), used
+
+    def nearest_vertex(self, points):
+        """(C,) the used vertex nearest each of the (C,3) ``points``."""
+        tree, used = self._tree
+        return used[tree.query(points)[1]]
 
 
 @dataclass
@@ -88,6 +103,7 @@ class PipLooks:
     seam: np.ndarray
     active_uv: str = ""
     colours: tuple = ("", "")
+    flat: bool = False  # every corner's normal is its face's own (Blender's default for flat faces)
 
 
 def read_sources(objects, depsgraph):
@@ -190,17 +206,19 @@ def pip_looks(family, sources, matrices):
     moved = [source.moved(matrix) for source, matrix in zip(sources, matrices)]
     corners = Corners(family)
     shape = family.face_shape[corners.face]
+    ends = [source.nearest_vertex(controls) for source, controls in zip(moved, family.controls)]  # (M,) each
     loops = np.full(len(shape), -1, dtype=np.int64)
     for i, source in enumerate(moved):
         rows = np.flatnonzero(shape == i)
-        loops[rows] = match_loops(source, family.controls[i][corners.vertex[rows]],
-                                  family.face_polygons[corners.face[rows], i], corners.normal[rows])
-    normals, smooth = _normals(family, moved, corners, shape, loops)
+        loops[rows] = match_loops(source, ends[i][corners.vertex[rows]], family.face_polygons[corners.face[rows], i],
+                                  corners.normal[rows])
+    normals, smooth = _normals(family, moved, corners, shape, loops, ends)
+    flat = not smooth.any() and bool(np.all(np.einsum("ij,ij->i", normals, corners.normal) > FLAT_COSINE))
     return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
                     attributes=_gather(moved, shape, loops, "attributes"),
                     **_edge_flags(moved, corners, shape, loops, family.face_dims),
                     active_uv=next((s.active_uv for s in moved if s.active_uv), ""),
-                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")))
+                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")), flat=flat)
 
 
 class Corners:
@@ -217,19 +235,17 @@ class Corners:
         self.previous = starts + (offset - 1) % sizes[self.face]
         points = family.positions(middle(family.kind))
         here, following = points[self.vertex], points[self.vertex[self.next]]
-        newell = np.zeros((len(sizes), 3))
-        np.add.at(newell, self.face, np.cross(here, following))
-        self.face_normal = _unit(newell)
+        first = np.cumsum(sizes) - sizes  # every face has at least three corners, so reduceat sees no empty run
+        self.face_normal = _unit(np.add.reduceat(np.cross(here, following), first, axis=0))
         self.normal = self.face_normal[self.face]
 
 
-def match_loops(source, points, polygons, normals):
-    """(C,) the loop of ``source`` at each of the (C,3) ``points``: the loop at the nearest vertex in polygon
-    ``polygons`` (C,) when it has one, else the loop at that vertex whose polygon normal is nearest ``normals``
-    (C,3) (a face merged from coplanar polygons, an edge's end not in the polygon face_polygons names)."""
-    if len(points) == 0:
+def match_loops(source, vertex, polygons, normals):
+    """(C,) the loop of ``source`` at each of its vertices ``vertex`` (C,): the loop in polygon ``polygons`` (C,)
+    when it has one, else the loop at that vertex whose polygon normal is nearest ``normals`` (C,3) (a face
+    merged from coplanar polygons, an edge's end not in the polygon face_polygons names)."""
+    if len(vertex) == 0:
         return np.zeros(0, dtype=np.int64)
-    vertex = cKDTree(source.positions).query(points)[1]
     count = np.int64(len(source.polygon_normals) + 1)
     keys = source.loop_vertex.astype(np.int64) * count + source.loop_polygon
     order = np.argsort(keys, kind="stable")
@@ -257,7 +273,7 @@ def _best_loop_at(source, vertex, normals):
     return candidate[best[first]]
 
 
-def _normals(family, moved, corners, shape, loops):
+def _normals(family, moved, corners, shape, loops, ends):
     """((L,3) corner normals, (F,) smooth flags): a face of a source its loops' normals and flag, an
     edge ⊕ edge face the blend of its smooth edges' normals (the module's docstring)."""
     normals = np.zeros((len(loops), 3))
@@ -274,7 +290,7 @@ def _normals(family, moved, corners, shape, loops):
     parts = np.zeros((len(moved), len(blended), 3))
     for i, source in enumerate(moved):
         edge_rows = family.face_dims[corners.face[blended], i] == 1
-        parts[i, edge_rows] = _edge_normals(source, family.controls[i], corners, blended[edge_rows])
+        parts[i, edge_rows] = _edge_normals(source, ends[i], corners, blended[edge_rows])
     given = np.linalg.norm(parts, axis=2) > 0.0
     near = given & touched[:, corners.vertex[blended]]
     total = np.einsum("irj,ir->rj", parts, np.where(near.any(axis=0), near, given))
@@ -284,14 +300,14 @@ def _normals(family, moved, corners, shape, loops):
     return normals, smooth
 
 
-def _edge_normals(source, controls, corners, rows):
+def _edge_normals(source, ends, corners, rows):
     """(R,3) the shaded normal of ``source``'s edge at the end where each PIP corner of ``rows`` lies (the edge
-    of its face's feature, ending at the neighbour corner with another source vertex), zero where the edge is
-    sharp or not found (an edge the conditioning merged from several)."""
-    tree = cKDTree(source.positions)
-    here = tree.query(controls[corners.vertex[rows]])[1]
-    after = tree.query(controls[corners.vertex[corners.next[rows]]])[1]
-    before = tree.query(controls[corners.vertex[corners.previous[rows]]])[1]
+    of its face's feature, ending at the neighbour corner with another source vertex; ``ends`` (M,) is the
+    source vertex of every PIP vertex), zero where the edge is sharp or not found (an edge the conditioning
+    merged from several)."""
+    here = ends[corners.vertex[rows]]
+    after = ends[corners.vertex[corners.next[rows]]]
+    before = ends[corners.vertex[corners.previous[rows]]]
     other = np.where(after != here, after, before)
     count = np.int64(len(source.positions))
     keys = source.loop_vertex.astype(np.int64) * count + source.loop_vertex[source.loop_next]

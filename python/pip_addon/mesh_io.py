@@ -128,10 +128,11 @@ def write_looks(mesh, looks, middle):
         key = "color" if kind.endswith("COLOR") else "vector" if values.shape[1] > 1 else "value"
         attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
     _set_colour_names(mesh.color_attributes, *looks.colours)
-    basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
-    mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
-    compat.set_custom_normals(mesh, looks.normals)
-    mesh.vertices.foreach_set("co", basis)
+    if not looks.flat:  # corners that all shade with their faces' normals need no custom normals (they cost)
+        basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
+        compat.set_custom_normals(mesh, looks.normals)
+        mesh.vertices.foreach_set("co", basis)
     mesh.update()
 
 
