@@ -24,6 +24,12 @@ The documented choices for faces no source gives a face to (edge ⊕ edge, and e
 - smooth when some edge gave a normal.
 
 A face ⊕ face face (parallel faces) takes the first source's data, right at that end only.
+
+Known limit, Blender's: custom normals are stored relative to each corner's own edges, so a corner beside an
+edge that has collapsed to length 0 decodes its normal wrongly at exactly that end (t = 0 or 1). That happens
+only on a smooth-shaded face of one source that is parallel to an edge or face of the other (an upright
+smooth cylinder into an upright cube: its caps at t = 0); flat faces, and every frame strictly between the
+ends, are right.
 """
 from dataclasses import dataclass, field, fields
 from functools import cached_property
