@@ -78,7 +78,12 @@ def read_world_source(obj, depsgraph):
 
 
 def read_world_source_at(obj, depsgraph, frame):
-    """read_world_source of ``obj`` as it is at ``frame`` (None: the current frame).
+    """read_world_source of ``obj`` as it is at ``frame`` (None: the current frame); see at_frame."""
+    return at_frame(obj, depsgraph, frame, read_world_source)
+
+
+def at_frame(obj, depsgraph, frame, reader):
+    """reader(obj, depsgraph) with ``obj`` as it is at ``frame`` (None: the current frame).
 
     An animated source (keyframes or drivers on it, its parents, its mesh or its shape keys) is read at that
     frame, with the scene's frame put back afterwards, so a PIP built at any frame starts on A as it is at the
@@ -86,11 +91,11 @@ def read_world_source_at(obj, depsgraph, frame):
     """
     scene = depsgraph.scene
     if frame is None or int(frame) == scene.frame_current or not is_animated(obj):
-        return read_world_source(obj, depsgraph)
+        return reader(obj, depsgraph)
     current, subframe = scene.frame_current, scene.frame_subframe
     scene.frame_set(int(frame))
     try:
-        return read_world_source(obj, bpy.context.evaluated_depsgraph_get())
+        return reader(obj, bpy.context.evaluated_depsgraph_get())
     finally:
         scene.frame_set(current, subframe=subframe)
 
@@ -156,6 +161,58 @@ def set_face_ints(mesh, name, values):
 def set_material_indices(mesh, indices):
     """Assign the material slot index of every polygon from ``indices`` (F,)."""
     mesh.polygons.foreach_set("material_index", np.ascontiguousarray(indices, dtype=np.int32))
+
+
+def write_looks(mesh, looks, middle):
+    """Write the looks.PipLooks ``looks`` into the PIP's ``mesh``: face smooth flags, sharp edges and seams, UV
+    maps, corner attributes, and the custom split normals.
+
+    Blender stores custom normals relative to each smooth fan's own normal, computed from the vertex positions
+    when they are set; they are set with the vertices at ``middle`` (M,3), the family's middle, where no face
+    is degenerate, and the Basis positions put back. A PIP's faces keep their normals and corner angles for
+    every t, so the normals stay the ones given at every frame.
+    """
+    mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
+    _set_edge_flags(mesh, {"use_edge_sharp": looks.sharp, "use_seam": looks.seam})
+    for name, values in looks.uv.items():
+        layer = mesh.uv_layers.new(name=name)
+        layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
+        layer.active_render = layer.active = name == looks.active_uv or len(mesh.uv_layers) == 1
+    for name, (kind, values) in looks.attributes.items():
+        attribute = mesh.attributes.new(name, kind, 'CORNER')
+        key = "color" if kind.endswith("COLOR") else "vector" if values.shape[1] > 1 else "value"
+        attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
+    _set_colour_names(mesh.color_attributes, *looks.colours)
+    if not looks.flat:  # corners that all shade with their faces' normals need no custom normals (they cost)
+        basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
+        compat.set_custom_normals(mesh, looks.normals)
+        mesh.vertices.foreach_set("co", basis)
+    mesh.update()
+
+
+def _set_colour_names(colours, active, render):
+    """Make the colour attributes named ``active`` and ``render`` the active and the rendered ones (if there)."""
+    names = [attribute.name for attribute in colours]
+    if active in names:
+        colours.active_color = colours[active]
+    if render in names:
+        colours.render_color_index = names.index(render)
+
+
+def _set_edge_flags(mesh, flags):
+    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the mesh's edges between those vertices."""
+    ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
+    count = np.int64(len(mesh.vertices))
+    keys = ends.min(axis=1) * count + ends.max(axis=1)
+    order = np.argsort(keys)
+    for name, pairs in flags.items():
+        values = np.zeros(len(keys), dtype=bool)
+        if len(pairs) and len(keys):
+            wanted = np.minimum(pairs[:, 0], pairs[:, 1]) * count + np.maximum(pairs[:, 0], pairs[:, 1])
+            found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+            values[found[keys[found] == wanted]] = True
+        mesh.edges.foreach_set(name, values)
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
