@@ -9,6 +9,7 @@ add_library(pip_kernel STATIC
   src/sphere_index.cpp
   src/general.cpp
   src/interpolate.cpp
+  src/measures.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # OpenMesh is private: no public header includes it (src/mesh.hpp holds the mesh type).

@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include "pip/combine.hpp"
+#include "pip/measures.hpp"
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
 
@@ -336,6 +337,8 @@ oriented, inside-out, NaN or infinite coordinates, index out of range, degenerat
                              "(sum(face_sizes),) int32: the conditioned polygons, concatenated")
       .def_property_readonly("edges", checked<pip::Polyhedron>(&polyhedron_edges),
                              "(E, 2) int32: vertex pairs; the row is the edge id used by PIP.face_sources")
+      .def_property_readonly("edge_faces", checked<pip::Polyhedron>([](const pip::Polyhedron& p) {
+        return flat_int(pip::edge_faces(p)); }), "(E,) int32: the lower-numbered of the two faces of each edge")
       .def_property_readonly("vertex_map", [](Self<pip::Polyhedron> self) { return view_of(constructed(self).vertex_map(), self.handle); },
                              "(N_in,) int32: input vertex -> conditioned vertex, -1 where the vertex was dropped")
       .def_property_readonly("face_map", [](Self<pip::Polyhedron> self) { return view_of(constructed(self).face_map(), self.handle); },
@@ -498,6 +501,45 @@ faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and co
         "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d. method as for combine.");
 }
 
+// ---- measures of raw loop meshes (pip/measures.hpp), for the add-on's solids and estimate ----
+
+/// f(LoopMesh) on the three arrays, checked, with the GIL released around the pass.
+template <class F>
+auto on_loops(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices, F f) {
+  const std::vector<double> v = read_vertices(vertices);
+  const std::vector<int> sizes = read_ints(face_sizes, "face_sizes", 1);
+  const std::vector<int> indices = read_ints(face_indices, "face_indices", 1);
+  const pip::LoopMesh mesh{v, sizes, indices};
+  pip::check_loops(mesh);
+  py::gil_scoped_release release;
+  return f(mesh);
+}
+
+void bind_measures(py::module_& m) {
+  m.def("mesh_moments", [](const py::object& v, const py::object& sizes, const py::object& indices) {
+    const pip::Moments r = on_loops(v, sizes, indices, pip::mesh_moments);
+    return py::make_tuple(r.volume, adopt(std::vector<double>(r.centroid.begin(), r.centroid.end()), 3, 0),
+                          adopt(std::vector<double>(r.covariance.begin(), r.covariance.end()), 3, 3));
+  }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
+(volume, centroid (3,), covariance (3, 3)) of the solid a closed, outward polygon mesh bounds, in one pass.
+vertices (N, 3) float; face_sizes (F,) and face_indices (sum of sizes,) integers. The mesh need not be a valid
+Polyhedron (it is not conditioned); an open or flat one gives what its fan tetrahedra add up to. Volume 0:
+the vertex mean and a zero covariance. ValueError for bad shapes, sizes or indices.)doc");
+  m.def("mesh_parts", [](const py::object& v, const py::object& sizes, const py::object& indices) {
+    pip::Parts r = on_loops(v, sizes, indices, pip::mesh_parts);
+    const auto nf = static_cast<py::ssize_t>(r.face_part.size()), nv = static_cast<py::ssize_t>(r.vertex_part.size());
+    return py::make_tuple(r.count, adopt(std::move(r.face_part), nf, 0),
+                          adopt(std::move(r.vertex_part), nv, 0));
+  }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
+(count, face_part (F,) int32, vertex_part (N,) int32): the loose parts (polygons joined through shared
+vertices), numbered in order of their lowest vertex; vertex_part is -1 for a vertex no polygon uses.)doc");
+  m.def("gauss_arc_length", [](const py::object& v, const py::object& sizes, const py::object& indices) {
+    return on_loops(v, sizes, indices, pip::gauss_arc_length);
+  }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
+Σ over edges shared by two polygons of the angle (radians) between their Newell normals: the total length of
+the Gauss-map arcs, which the add-on's size estimate uses. Edges without an opposite loop are skipped.)doc");
+}
+
 // pipcore._testing: the general method's two candidate searches, each forced, which the tests and benchmarks
 // compare (the test oracles of interpolate and combine); not part of the API.
 void bind_testing(py::module_& parent) {
@@ -541,5 +583,6 @@ PYBIND11_MODULE(pipcore, m) {
   bind_combination(m);
   bind_bezier_and_bilinear(m);
   bind_functions(m);
+  bind_measures(m);
   bind_testing(m);
 }

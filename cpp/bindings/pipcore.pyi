@@ -51,6 +51,8 @@ class Polyhedron:
     @property
     def edges(self) -> np.ndarray: ...         # (E,2) int32, vertex pairs; index = edge id in face_sources
     @property
+    def edge_faces(self) -> np.ndarray: ...    # (E,) int32: the lower-numbered of the two faces of each edge
+    @property
     def vertex_map(self) -> np.ndarray: ...    # (N_in,) int32: input vertex -> conditioned vertex, -1 if removed
     @property
     def face_map(self) -> np.ndarray: ...      # (F_in,) int32: input face -> conditioned face it was merged into
@@ -150,6 +152,20 @@ def bezier(shapes: Sequence[Polyhedron], method: str = "auto") -> BezierPIP:
 
 def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron, method: str = "auto") -> BilinearPatch:
     """The bilinear patch of four shapes; method as for combine."""
+
+# Measures of raw loop meshes (not conditioned), one pass each, GIL released; ValueError for bad shapes or indices.
+def mesh_moments(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike,
+                 face_indices: npt.ArrayLike) -> tuple[float, np.ndarray, np.ndarray]:
+    """(volume, centroid (3,), covariance (3,3)) of the solid a closed outward mesh bounds (fan tetrahedra
+    from the vertex mean); volume 0: the vertex mean and a zero covariance."""
+
+def mesh_parts(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike,
+               face_indices: npt.ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
+    """(count, face_part (F,) int32, vertex_part (N,) int32, -1 where unused): loose parts by shared vertices,
+    numbered in order of their lowest vertex."""
+
+def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
+    """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""
 
 # pipcore._testing is a submodule at run time (`import pipcore._testing` works); this stub is one file, so it is
 # written as a namespace here.

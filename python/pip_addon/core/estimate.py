@@ -6,39 +6,20 @@ its exterior dihedral angle, so the arc networks have total lengths L_A = Σ ang
 Poincaré's formula of integral geometry on the sphere, two arc networks of lengths L_A and L_B cross on
 average L_A·L_B / (2π²) times over all relative rotations (check: two great circles, 2π each, cross twice).
 So F_C ≈ F_A + F_B + L_A·L_B / (2π²): exact in expectation for a randomly rotated B, and an upper bound
-for the merging cases (parallel faces and edges only remove faces). It costs O(F) per operand.
+for the merging cases (parallel faces and edges only remove faces). It costs one pass over the loops per
+operand (in pipcore).
 """
 import numpy as np
 
-from .solids import _next_loop
-
-
-def polygon_normals(mesh):
-    """(F,3) unit normals of the polygons of ``mesh`` by Newell's formula (zero for degenerate polygons)."""
-    p = mesh.vertices[mesh.face_indices]
-    q = mesh.vertices[mesh.face_indices[_next_loop(mesh.face_sizes)]]
-    face_of_loop = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
-    normals = np.zeros((len(mesh.face_sizes), 3))
-    np.add.at(normals, face_of_loop, np.cross(p, q))
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+from .interpolate import native
 
 
 def gauss_arc_length(mesh):
-    """Σ over edges of the exterior dihedral angle (radians): the total length of the Gauss-map arcs."""
-    normals = polygon_normals(mesh)
-    nxt = _next_loop(mesh.face_sizes)
-    u, v = mesh.face_indices, mesh.face_indices[nxt]
-    face_of_loop = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
-    n = max(len(mesh.vertices), 1)
-    forward = u.astype(np.int64) * n + v
-    backward = v.astype(np.int64) * n + u
-    order = np.argsort(forward)
-    at = np.clip(np.searchsorted(forward[order], backward), 0, len(order) - 1)
-    twin = order[at]
-    matched = (forward[twin] == backward) & (u < v)  # each undirected edge once, open edges skipped
-    cosines = np.einsum("ij,ij->i", normals[face_of_loop[matched]], normals[face_of_loop[twin[matched]]])
-    return float(np.arccos(np.clip(cosines, -1.0, 1.0)).sum())
+    """Σ over edges of the exterior dihedral angle (radians): the total length of the Gauss-map arcs.
+
+    pipcore.gauss_arc_length, one pass over the loops; edges without an opposite loop are skipped.
+    """
+    return float(native().gauss_arc_length(mesh.vertices, mesh.face_sizes, mesh.face_indices))
 
 
 def estimated_faces(mesh_a, mesh_b):

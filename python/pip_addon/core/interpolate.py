@@ -96,18 +96,8 @@ def source_polygons(poly, dims, features):
 
 
 def edge_faces(poly):
-    """(E,) one conditioned face next to each edge of ``poly`` (the face that uses it in either direction)."""
-    sizes, indices = np.asarray(poly.face_sizes), np.asarray(poly.face_indices)
-    starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
-    following = starts + (np.arange(len(indices)) - starts + 1) % np.repeat(sizes, sizes)
-    n = max(poly.num_vertices, 1)
-    loop_keys = np.minimum(indices, indices[following]).astype(np.int64) * n + np.maximum(
-        indices, indices[following])
-    edges = np.asarray(poly.edges, dtype=np.int64).reshape(-1, 2)
-    edge_keys = edges.min(axis=1) * n + edges.max(axis=1)
-    order = np.argsort(loop_keys, kind="stable")
-    found = order[np.searchsorted(loop_keys[order], edge_keys)]
-    return np.repeat(np.arange(len(sizes)), sizes)[found].astype(np.int32)
+    """(E,) one conditioned face next to each edge of ``poly``: the lower-numbered of its two faces."""
+    return np.asarray(poly.edge_faces, dtype=np.int32)
 
 
 #: What to do in Blender about each kind of invalid mesh, keyed by a phrase of pipcore's message.

@@ -1,9 +1,7 @@
 """Volume integrals, loose parts and sizes of closed polygon meshes given as MeshArrays (no bpy)."""
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
-from .interpolate import MeshArrays
+from .interpolate import MeshArrays, native
 
 
 def triangles(mesh):
@@ -15,25 +13,18 @@ def triangles(mesh):
     return mesh.vertices[mesh.face_indices[corners]]
 
 
+def _loops(mesh):
+    """The three arrays of ``mesh`` as pipcore's measures take them."""
+    return mesh.vertices, mesh.face_sizes, mesh.face_indices
+
+
 def moments(mesh):
     """(volume, centroid (3,), covariance (3,3)) of the solid bounded by ``mesh`` (outward, closed).
 
-    Exact volume integrals over signed tetrahedra from a reference point (the vertex mean, to keep the
-    products small): ∫x xᵀ over a tetrahedron with corners v_i is |T|/20·(Σ v_i v_iᵀ + (Σ v_i)(Σ v_i)ᵀ).
+    pipcore.mesh_moments: exact volume integrals over the signed tetrahedra of each polygon's fan and the vertex
+    mean, in one pass over the loops (volume 0: the vertex mean and a zero covariance).
     """
-    origin = mesh.vertices.mean(axis=0)
-    tri = triangles(mesh) - origin
-    det = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2]))
-    volume = det.sum() / 6.0
-    if abs(volume) < 1e-300:
-        return 0.0, origin, np.zeros((3, 3))
-    total = tri.sum(axis=1)  # the fourth corner is the origin
-    first = (det[:, None] * total).sum(axis=0) / 24.0
-    second = np.einsum("t,tki,tkj->ij", det, tri, tri) + np.einsum("t,ti,tj->ij", det, total, total)
-    second /= 120.0
-    centroid = first / volume
-    covariance = second / volume - np.outer(centroid, centroid)
-    return volume, centroid + origin, covariance
+    return native().mesh_moments(*_loops(mesh))
 
 
 def volume(mesh):
@@ -45,18 +36,14 @@ def split_parts(mesh):
     """The loose parts of ``mesh`` (vertex-connected polygon sets): a list of (MeshArrays, polygon ids).
 
     polygon ids (P,) are the part's polygons' indices in ``mesh``. Parts are ordered by their lowest vertex
-    index, so the numbering is stable for an unchanged mesh.
+    index, so the numbering is stable for an unchanged mesh (pipcore.mesh_parts).
     """
-    n = len(mesh.vertices)
-    if n == 0 or len(mesh.face_sizes) == 0:
+    if len(mesh.vertices) == 0 or len(mesh.face_sizes) == 0:
         return []
-    face_of_loop = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
-    nxt = _next_loop(mesh.face_sizes)
-    graph = coo_matrix((np.ones(len(nxt)), (mesh.face_indices, mesh.face_indices[nxt])), shape=(n, n))
-    count, labels = connected_components(graph, directed=False)
-    face_labels = labels[mesh.face_indices[np.cumsum(mesh.face_sizes) - mesh.face_sizes]]
-    order = np.argsort([np.flatnonzero(labels == k).min() for k in range(count)])
-    return [_subset(mesh, face_labels == k, face_of_loop) for k in order if np.any(face_labels == k)]
+    count, face_part, vertex_part = native().mesh_parts(*_loops(mesh))
+    if count == 1 and vertex_part.min() == 0:  # one part using every vertex: the mesh itself
+        return [(mesh, np.arange(len(mesh.face_sizes)))]
+    return [_subset(mesh, face_part, vertex_part, k) for k in range(count)]
 
 
 def _next_loop(face_sizes):
@@ -66,12 +53,13 @@ def _next_loop(face_sizes):
     return starts + (local + 1) % np.repeat(face_sizes, face_sizes)
 
 
-def _subset(mesh, face_mask, face_of_loop):
-    """The polygons selected by ``face_mask`` with their vertices renumbered; keeps ``polygon_ids``."""
-    loops = face_mask[face_of_loop]
-    used = np.unique(mesh.face_indices[loops])
+def _subset(mesh, face_part, vertex_part, k):
+    """Part ``k``'s polygons with its vertices renumbered in their order; (MeshArrays, polygon ids)."""
+    face_mask = face_part == k
+    used = np.flatnonzero(vertex_part == k)
     remap = np.full(len(mesh.vertices), -1, dtype=np.int32)
     remap[used] = np.arange(len(used), dtype=np.int32)
+    loops = np.repeat(face_mask, mesh.face_sizes)
     part = MeshArrays(vertices=mesh.vertices[used], face_sizes=mesh.face_sizes[face_mask],
                       face_indices=remap[mesh.face_indices[loops]])
     return part, np.flatnonzero(face_mask)

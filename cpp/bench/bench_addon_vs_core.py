@@ -1,0 +1,136 @@
+"""Benchmark inside Blender: one rebuild of an existing PIP by the add-on against the core alone (issue #13).
+
+    blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
+        [--rows 0,1,2,3] [--repeat 3] [--profile ROW]
+
+For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
+general position) it prints, in one run:
+
+- core:   Polyhedron.from_arrays of A and of B plus pipcore.interpolate, on the arrays the add-on reads
+          (mesh_io.read_world_mesh), min of --repeat;
+- add-on: kinds.rebuild of the PIP object Create PIP made (read the sources, parts, pairing, build, write the
+          mesh with its key, attributes and materials, figures), min of --repeat; the depsgraph it is given is
+          evaluated before the clock starts (that evaluates the previous run's PIP, which is Blender's cost of
+          showing it, not the rebuild's);
+- ratio:  add-on / core.
+
+--profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
+Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
+"""
+import argparse
+import cProfile
+import pstats
+import sys
+import time
+from pathlib import Path
+
+import bpy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
+import common  # noqa: E402  examples/common.py: enables the add-on as a legacy add-on or an extension
+
+#: (label, A's primitive and arguments, B's primitive and arguments).
+ROWS = (
+    ("icosphere(4) ⊕ UV sphere 40×50", ("ico_sphere", {"subdivisions": 4}),
+     ("uv_sphere", {"segments": 40, "ring_count": 50})),
+    ("icosphere(6) ⊕ UV sphere 128×64", ("ico_sphere", {"subdivisions": 6}),
+     ("uv_sphere", {"segments": 128, "ring_count": 64})),
+    ("torus 48×24 ⊕ cube", ("torus", {"major_segments": 48, "minor_segments": 24}), ("cube", {})),
+    ("UV sphere 1000×500 ⊕ cone", ("uv_sphere", {"segments": 1000, "ring_count": 500}),
+     ("cone", {"vertices": 32})),
+)
+PLACE_B = {"location": (3.0, 0.5, 0.2), "rotation": (0.3, -0.5, 0.8)}
+
+
+def arguments():
+    """Parsed arguments after '--'."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--rows", default="0,1,2,3", help="rows of the table, comma separated")
+    parser.add_argument("--repeat", type=int, default=3, help="timed runs of each, the minimum is printed")
+    parser.add_argument("--profile", type=int, default=None, help="profile one add-on rebuild of this row")
+    parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
+    return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
+
+
+def primitive(name, arguments, place):
+    """A new object from bpy.ops.mesh.primitive_<name>_add(**arguments) at ``place``."""
+    getattr(bpy.ops.mesh, f"primitive_{name}_add")(**arguments, **place)
+    return bpy.context.active_object
+
+
+def scene_of(row):
+    """(A, B, the PIP object) of ``row`` in a fresh scene, the PIP made by the add-on's create."""
+    common.fresh_scene()
+    _, (name_a, args_a), (name_b, args_b) = ROWS[row]
+    a = primitive(name_a, args_a, {})
+    b = primitive(name_b, args_b, PLACE_B)
+    obj, _ = addon("kinds.plain").create(bpy.context, (a, b))
+    return a, b, obj
+
+
+def addon(dotted):
+    """The enabled add-on's module ``dotted`` under its real name."""
+    import importlib
+    return importlib.import_module(f"{common.addon_module_name()}.{dotted}")
+
+
+def best(run, repeat, setup=lambda: None):
+    """Minimum wall time of ``repeat`` calls of run(setup()), in seconds (setup untimed)."""
+    times = []
+    for _ in range(repeat):
+        prepared = setup()
+        started = time.perf_counter()
+        run(prepared)
+        times.append(time.perf_counter() - started)
+    return min(times)
+
+
+def core_run(a, b):
+    """run() of the core alone on the arrays the add-on reads from a and b."""
+    mesh_io, pipcore = addon("mesh_io"), addon("core.interpolate").native()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    arrays = [mesh_io.read_world_mesh(obj, depsgraph) for obj in (a, b)]
+
+    def run(_):
+        pa, pb = (pipcore.Polyhedron.from_arrays(m.vertices, m.face_sizes, m.face_indices) for m in arrays)
+        return pipcore.interpolate(pa, pb)
+    return run
+
+
+def addon_run(obj):
+    """run(depsgraph) of one add-on rebuild of the PIP object ``obj``."""
+    kinds = addon("kinds")
+    return lambda depsgraph: kinds.rebuild(obj, depsgraph)
+
+
+def evaluated():
+    """The evaluated depsgraph, untimed: it evaluates the PIP written by the previous run (Blender drawing it)."""
+    return bpy.context.evaluated_depsgraph_get()
+
+
+def milliseconds(seconds):
+    """``seconds`` as a short milliseconds string."""
+    ms = 1000.0 * seconds
+    return f"{ms:,.0f} ms" if ms >= 100 else f"{ms:.1f} ms"
+
+
+def main():
+    """Print the table, or the profile of one row."""
+    args = arguments()
+    if args.profile is not None:
+        _, _, obj = scene_of(args.profile)
+        profile = cProfile.Profile()
+        profile.runcall(addon_run(obj), evaluated())
+        pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
+        return
+    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum")
+    print("| pair | PIP faces | core | add-on rebuild | ratio |\n|---|---:|---:|---:|---:|")
+    for row in (int(r) for r in args.rows.split(",")):
+        a, b, obj = scene_of(row)
+        core = best(core_run(a, b), args.repeat)
+        rebuild = best(addon_run(obj), args.repeat, evaluated)
+        print(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} | {milliseconds(core)} | {milliseconds(rebuild)} "
+              f"| {rebuild / core:.2f}× |", flush=True)
+
+
+main()

@@ -1,0 +1,57 @@
+// Measures of raw polygon meshes (Blender-style loops, not yet a Polyhedron): volume integrals, loose parts
+// and the length of the Gauss-map arcs, each one pass over the loops. The add-on's core/solids.py and
+// core/estimate.py call them on every build, on meshes of up to millions of loops.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "pip/polyhedron.hpp"
+
+namespace pip {
+
+/// A mesh as the add-on reads it from Blender.
+/// vertices #V by 3 row-major; face_sizes #F; face_indices sum(face_sizes), each in [0, #V).
+struct LoopMesh {
+  const std::vector<double>& vertices;
+  const std::vector<int>& face_sizes;
+  const std::vector<int>& face_indices;
+  int num_vertices() const { return static_cast<int>(vertices.size() / 3); }
+};
+
+/// Volume, centroid and covariance (∫(x-c)(x-c)ᵀ / volume) of the solid a closed outward mesh bounds.
+struct Moments {
+  double volume = 0.0;
+  std::array<double, 3> centroid{};
+  std::array<double, 9> covariance{};  ///< 3 by 3 row-major
+};
+
+/// @throws std::invalid_argument when the sizes do not add up to the loops or an index is out of range.
+void check_loops(const LoopMesh& mesh);
+
+/// Exact volume integrals over the signed tetrahedra of each polygon's fan (from its first corner) and the
+/// vertex mean, which keeps the products small. Volume 0 (|volume| < 1e-300): centroid = vertex mean,
+/// covariance 0. A polygon with fewer than 3 corners adds nothing. @pre check_loops. Complexity O(V + loops).
+Moments mesh_moments(const LoopMesh& mesh);
+
+/// Loose parts (polygons connected through shared vertices).
+struct Parts {
+  int count = 0;
+  std::vector<int> face_part;    ///< #F part of each polygon
+  std::vector<int> vertex_part;  ///< #V part of each vertex, -1 for a vertex no polygon uses
+};
+
+/// Parts numbered in order of their lowest vertex index, so the numbering is stable for an unchanged mesh.
+/// @pre check_loops. Complexity O(V + loops·α) (union–find).
+Parts mesh_parts(const LoopMesh& mesh);
+
+/// Σ over the edges shared by two polygons (each once) of the angle between their unit Newell normals: the
+/// total length of the Gauss-map arcs. Edges with no opposite loop are skipped; degenerate polygons have a
+/// zero normal (angle π/2 against any other). @pre check_loops. Complexity O(V + loops·d), d the vertex degree.
+double gauss_arc_length(const LoopMesh& mesh);
+
+/// #E: the lower-numbered of the two faces of every edge of `p` (edge ids as in Polyhedron::edges), which the
+/// add-on maps to an input polygon for an edge's material. Complexity O(E).
+std::vector<int> edge_faces(const Polyhedron& p);
+
+}  // namespace pip
