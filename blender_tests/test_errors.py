@@ -15,7 +15,8 @@ from helpers import PLACE_A, PLACE_B, add_primitive, run_pip, select_pair
 
 
 class RecordingOperator:
-    """Stands in for the operator instance when execute() is called directly, to see its reports."""
+    """Stands in for the operator instance when its build (build_now, what execute() runs from a script) is
+    called directly, to see its reports."""
 
     def __init__(self, method="auto"):
         self.method = method
@@ -27,10 +28,10 @@ class RecordingOperator:
 
 
 def execute_directly(method="auto"):
-    """(return set, reports) of PIP_OT_interpolate.execute in the current context."""
+    """(return set, reports) of PIP_OT_interpolate.build_now in the current context."""
     PIP_OT_interpolate = addon_part("operators").PIP_OT_interpolate
     recorder = RecordingOperator(method)
-    return PIP_OT_interpolate.execute(recorder, bpy.context), recorder.reports
+    return PIP_OT_interpolate.build_now(recorder, bpy.context), recorder.reports
 
 
 def open_cube(name):
@@ -223,7 +224,7 @@ def test_alignment_of_non_convex_shape_is_reported_and_cancelled():
     PIP_OT_interpolate = addon_part("operators").PIP_OT_interpolate
     recorder = RecordingOperator()
     recorder.alignment = "PRINCIPAL"
-    result = PIP_OT_interpolate.execute(recorder, bpy.context)
+    result = PIP_OT_interpolate.build_now(recorder, bpy.context)
     if result == {'CANCELLED'}:  # until the general method exists
         assert [kinds for kinds, _ in recorder.reports] == [{'ERROR'}] and "'L'" in recorder.reports[0][1]
         assert_nothing_changed(a, b)

@@ -1,6 +1,7 @@
 // pipcore: validation and numpy conversion around the kernel, nothing else. One binding function per type or
 // topic; PYBIND11_MODULE only calls them.
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "pip/measures.hpp"
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
+#include "pip/progress.hpp"
 
 namespace py = pybind11;
 
@@ -232,14 +234,63 @@ void check_tolerance(double coplanar_tolerance) {
     throw py::value_error("coplanar_tolerance must be in [0, 0.5) radians");
 }
 
+/// pipcore.CancelToken: a flag that any thread may set; a build given it stops at its next progress check.
+struct CancelToken {
+  std::atomic<bool> flag{false};
+};
+
+/// One build's pip::Progress from the Python arguments `progress` (a callable or None) and `cancel` (a
+/// CancelToken or None). run(f) releases the GIL and runs f under it; the callback takes the GIL to run. A
+/// Python exception in the callback stops the build and is raised in place of Cancelled.
+class Monitor {
+ public:
+  Monitor(py::object callback, std::shared_ptr<CancelToken> token)
+      : callback_(std::move(callback)), token_(std::move(token)) {
+    if (token_) progress_.cancel = &token_->flag;
+    if (!callback_.is_none())
+      progress_.report = [this](std::size_t units) {
+        py::gil_scoped_acquire acquire;
+        try {
+          return callback_(units).ptr() != Py_False;
+        } catch (py::error_already_set& e) {
+          error_ = std::make_shared<py::error_already_set>(std::move(e));
+          return false;
+        }
+      };
+  }
+
+  template <class F>
+  auto run(F&& f) {
+    if (token_ && token_->flag.load()) throw pip::Cancelled();  // a build shorter than one check stops too
+    try {
+      py::gil_scoped_release release;
+      pip::ProgressScope scope(progress_);
+      auto out = f();
+      if (token_ && token_->flag.load()) throw pip::Cancelled();  // set after the last check: still cancelled
+      return out;
+    } catch (const pip::Cancelled&) {  // the GIL is held again here
+      if (error_) throw py::error_already_set(*error_);
+      throw;
+    }
+  }
+
+ private:
+  py::object callback_;
+  std::shared_ptr<CancelToken> token_;
+  pip::Progress progress_;
+  std::shared_ptr<py::error_already_set> error_;
+};
+
 template <class Result>
-std::shared_ptr<Result> combined(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method) {
+std::shared_ptr<Result> combined(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method,
+                                 py::object progress = py::none(), std::shared_ptr<CancelToken> cancel = nullptr) {
   const auto list = shape_list(shapes);
   const pip::Method how = parse_method(method);
-  py::gil_scoped_release release;
-  auto out = std::make_shared<Result>();
-  static_cast<pip::Combination&>(*out) = pip::combine(list, how);
-  return out;
+  return Monitor(std::move(progress), std::move(cancel)).run([&] {
+    auto out = std::make_shared<Result>();
+    static_cast<pip::Combination&>(*out) = pip::combine(list, how);
+    return out;
+  });
 }
 
 // ---- one binding function per type or topic ----
@@ -466,38 +517,75 @@ void bind_bezier_and_bilinear(py::module_& m) {
 }
 
 std::shared_ptr<pip::Pip> interpolate(std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
-                                      const std::string& method) {
+                                      const std::string& method, py::object progress,
+                                      std::shared_ptr<CancelToken> cancel) {
   if (!a || !b) throw py::value_error("interpolate needs two Polyhedron objects");
   const pip::Method how = parse_method(method);
-  py::gil_scoped_release release;
-  return std::make_shared<pip::Pip>(pip::interpolate(*a, *b, how));
+  return Monitor(std::move(progress), std::move(cancel)).run([&] {
+    return std::make_shared<pip::Pip>(pip::interpolate(*a, *b, how));
+  });
 }
 
-std::shared_ptr<BezierPip> bezier(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method) {
+std::shared_ptr<BezierPip> bezier(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes,
+                                  const std::string& method, py::object progress, std::shared_ptr<CancelToken> cancel) {
   if (shapes.size() < 2) throw py::value_error("a Bézier PIP needs at least two shapes");
-  return combined<BezierPip>(shapes, method);
+  return combined<BezierPip>(shapes, method, std::move(progress), std::move(cancel));
 }
 
 std::shared_ptr<BilinearPatch> bilinear(std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
                                         std::shared_ptr<pip::Polyhedron> c, std::shared_ptr<pip::Polyhedron> d,
-                                        const std::string& method) {
-  return combined<BilinearPatch>({a, b, c, d}, method);
+                                        const std::string& method, py::object progress,
+                                        std::shared_ptr<CancelToken> cancel) {
+  return combined<BilinearPatch>({a, b, c, d}, method, std::move(progress), std::move(cancel));
+}
+
+/// The keyword arguments every build takes after `method`.
+#define PIP_PROGRESS_ARGS py::arg("progress") = py::none(), py::arg("cancel") = nullptr
+
+void bind_progress(py::module_& m) {
+  static py::exception<pip::Cancelled> cancelled(m, "Cancelled", PyExc_Exception);
+  cancelled.doc() = "A build was cancelled (its CancelToken was set, or its progress callback returned False).";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const pip::Cancelled& e) {
+#if PYBIND11_VERSION_HEX >= 0x020C0000
+      py::set_error(cancelled, e.what());
+#else
+      cancelled(e.what());
+#endif
+    }
+  });
+  py::class_<CancelToken, std::shared_ptr<CancelToken>>(m, "CancelToken", py::module_local(), R"doc(
+A flag that cancels the builds it is given (interpolate, combine, bezier, bilinear: cancel=token). Any thread
+may call cancel() while a build runs (the build releases the GIL); the build checks it every few thousand
+faces and raises Cancelled, returning nothing.)doc")
+      .def(py::init<>())
+      .def("cancel", [](CancelToken& t) { t.flag.store(true); }, "Ask every build given this token to stop.")
+      .def("reset", [](CancelToken& t) { t.flag.store(false); }, "Clear the flag, so the token can be used again.")
+      .def_property_readonly("cancelled", [](const CancelToken& t) { return t.flag.load(); });
 }
 
 void bind_functions(py::module_& m) {
-  m.def("interpolate", &interpolate, py::arg("a"), py::arg("b"), py::arg("method") = "auto", R"doc(
+  m.def("interpolate", &interpolate, py::arg("a"), py::arg("b"), py::arg("method") = "auto", PIP_PROGRESS_ARGS, R"doc(
 PIP(A, B) of two Polyhedron objects. method: "auto" (convex when both are convex), "convex", or "general".
 
 "convex" is exact (pip.exact True) and raises GeometryError if an input is not convex; "general" (and "auto"
 on non-convex input) gives the locally supporting tentative faces: they lie in C(t) and cover its boundary
-for every t (pip.exact False). Releases the GIL while building.)doc");
-  m.def("combine", &combined<pip::Combination>, py::arg("shapes"), py::arg("method") = "auto", R"doc(
+for every t (pip.exact False). Releases the GIL while building.
+
+progress: None or a callable progress(units) called (with the GIL) every few thousand units of work (faces
+made, candidates tried); returning False cancels. cancel: None or a CancelToken. A cancelled build raises
+Cancelled (an exception raised by progress is raised instead) and returns nothing. combine, bezier and
+bilinear take the same two arguments.)doc");
+  m.def("combine", &combined<pip::Combination>, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS, R"doc(
 The structure of Σ wᵢ·Pᵢ of Polyhedron objects. method: "auto" (convex when every shape is convex),
 "convex" (exact; GeometryError if a shape is not convex) or "general" (the locally supporting tentative
 faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and cover its boundary).)doc");
-  m.def("bezier", &bezier, py::arg("shapes"), py::arg("method") = "auto",
+  m.def("bezier", &bezier, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS,
         "The Bézier PIP through control shapes P₀..Pₙ: degree n = len(shapes) - 1. method as for combine.");
   m.def("bilinear", &bilinear, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"), py::arg("method") = "auto",
+        PIP_PROGRESS_ARGS,
         "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d. method as for combine.");
 }
 
@@ -582,6 +670,7 @@ PYBIND11_MODULE(pipcore, m) {
   bind_pip(m);
   bind_combination(m);
   bind_bezier_and_bilinear(m);
+  bind_progress(m);
   bind_functions(m);
   bind_measures(m);
   bind_testing(m);

@@ -5,7 +5,7 @@ straight line from a vertex of A (``v0``) to a vertex of B (``v1``), so one mesh
 represents the whole animation.
 """
 import enum
-from typing import Sequence
+from typing import Callable, Optional, Sequence
 import numpy as np
 import numpy.typing as npt
 
@@ -18,6 +18,21 @@ WELD_TOLERANCE: float
 
 class GeometryError(ValueError):
     """The input is not a valid closed, oriented 2-manifold polyhedron; the message names the problem."""
+
+class Cancelled(Exception):
+    """A build was cancelled (its CancelToken was set, or its progress callback returned False)."""
+
+class CancelToken:
+    """A flag that cancels the builds it is given (cancel=token); any thread may set it while a build runs
+    (builds release the GIL), which then checks it every few thousand faces and raises Cancelled."""
+    def __init__(self) -> None: ...
+    def cancel(self) -> None: ...
+    def reset(self) -> None: ...
+    @property
+    def cancelled(self) -> bool: ...
+
+#: progress(units): called with the GIL every few thousand units of work (faces made); False cancels.
+Progress = Optional[Callable[[int], Optional[bool]]]
 
 class FaceKind(enum.IntEnum):
     """Which features of A and B a PIP face comes from; value = 3·dim(feature of A) + dim(feature of B)."""
@@ -93,12 +108,15 @@ class PIP:
     def num_faces(self) -> int: ...
     def positions(self, t: float) -> np.ndarray: ...  # (M,3) float64, (1-t)·v0 + t·v1; ValueError unless 0 <= t <= 1
 
-def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
+def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto", progress: Progress = None,
+                cancel: Optional[CancelToken] = None) -> PIP:
     """PIP(A, B). method: "auto" (convex when both are convex), "convex", or "general".
 
     "convex" is exact (pip.exact True) and raises GeometryError if an input is not convex; "general" (and
     "auto" on non-convex input) gives the locally supporting tentative faces: they lie in C(t) and cover
-    its boundary for every t (pip.exact False). Releases the GIL while building.
+    its boundary for every t (pip.exact False). Releases the GIL while building. progress and cancel: see
+    Progress and CancelToken; a cancelled build raises Cancelled (or what progress raised), returning nothing.
+    combine, bezier and bilinear take them too.
     """
 
 class Combination:
@@ -142,15 +160,18 @@ class BilinearPatch(Combination):
     """S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d."""
     def positions(self, u: float, v: float) -> np.ndarray: ...  # type: ignore[override]
 
-def combine(shapes: Sequence[Polyhedron], method: str = "auto") -> Combination:
+def combine(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
+            cancel: Optional[CancelToken] = None) -> Combination:
     """Σ wᵢ·Pᵢ. method: "auto" (convex when every shape is convex), "convex" (exact; GeometryError if a shape
     is not convex) or "general" (the direct sum's locally supporting tentative faces, any closed shapes: they
     lie in Σ wᵢ·Pᵢ and cover its boundary for all positive weights). Releases the GIL."""
 
-def bezier(shapes: Sequence[Polyhedron], method: str = "auto") -> BezierPIP:
+def bezier(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
+           cancel: Optional[CancelToken] = None) -> BezierPIP:
     """The Bézier PIP through control shapes P₀..Pₙ, n = len(shapes) - 1 >= 1; method as for combine."""
 
-def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron, method: str = "auto") -> BilinearPatch:
+def bilinear(a: Polyhedron, b: Polyhedron, c: Polyhedron, d: Polyhedron, method: str = "auto",
+             progress: Progress = None, cancel: Optional[CancelToken] = None) -> BilinearPatch:
     """The bilinear patch of four shapes; method as for combine."""
 
 # Measures of raw loop meshes (not conditioned), one pass each, GIL released; ValueError for bad shapes or indices.

@@ -38,6 +38,7 @@
 #include "local_support.hpp"
 #include "overlay.hpp"
 #include "pip/combine.hpp"
+#include "pip/progress.hpp"
 #include "pip/errors.hpp"
 #include "pip/pip.hpp"
 #include "plane.hpp"
@@ -250,6 +251,7 @@ class Builder {
   void emit(const std::vector<Feature>& tuple, const glm::dvec3& unit) {
     const int corners = static_cast<int>(loop_.size()) / k_;
     if (corners < 3) return;  // parallel segments: no area
+    progress_tick();
     face_sizes_.push_back(corners);
     for (int c = 0; c < corners; ++c)
       face_indices_.push_back(ids_.id(&loop_[c * k_]));
@@ -394,6 +396,7 @@ void face_events(const std::vector<Operand<Candidates>>& ops, Events<Candidates>
   for (int i = 0; i < k; ++i) {
     const GaussMap& m = ops[i].map;
     for (int f = 0; f < m.num_faces(); ++f) {
+      progress_tick();
       std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
       fixed[i] = {2, f};
       events.complete(fixed, [&]() -> const IVec3& { return m.normal[f]; }, m.normal[f], m.unit[f], i);
@@ -448,6 +451,7 @@ void crossing_events(const std::vector<const Polyhedron*>& shapes, const std::ve
     for (int j = i + 1; j < k; ++j) {
       const GaussMap& ma = ops[i].map;
       for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
+        progress_tick();
         if (!ops[i].features.convex_edge[ea]) continue;
         ops[j].near->edges_along(ma.normal[ma.face[2 * ea]], ma.normal[ma.across(2 * ea)], found);
         for (int eb : found)

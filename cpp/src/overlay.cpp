@@ -15,6 +15,7 @@
 #include "angle_order.hpp"
 #include "exact.hpp"
 #include "grid.hpp"
+#include "pip/progress.hpp"
 #include "tuple_ids.hpp"
 
 namespace pip::detail {
@@ -266,6 +267,7 @@ class Assembler {
 
   void emit(FaceKind kind, std::array<int, 2> src, const IVec3& normal, const glm::dvec3& unit) {
     if (loop_.size() < 3) inconsistent("face with fewer than three cells");
+    progress_tick();
     out_.face_sizes.push_back(static_cast<int>(loop_.size()));
     out_.face_indices.insert(out_.face_indices.end(), loop_.begin(), loop_.end());
     out_.kinds.push_back(kind);

@@ -1,10 +1,16 @@
 """What every kind of PIP object shares: a new object, a build with progress, the mesh and its attributes,
 material slots per face, and the figures of the last build (one path for a plain PIP, a Bézier PIP and a
 patch: each is a core.family.CombinationMesh of k controls)."""
+import threading
+from contextlib import contextmanager
+
 import bpy
 
 from . import materials, mesh_io
+from .core.interpolate import check_cancelled, monitored, native
 from .guard import quiet
+
+_runner = None  # set by builds_run_by(): what with_progress hands the build to instead of running it
 
 
 def source_problem(pip, label, source):
@@ -40,7 +46,10 @@ def new_object(context, name):
 
 
 def with_progress(window_manager, build):
-    """build(progress) with the window manager's progress bar around it (none when window_manager is None)."""
+    """build(progress) with the window manager's progress bar around it (none when window_manager is None);
+    inside builds_run_by(runner), runner.run(build) instead."""
+    if _runner is not None:
+        return _runner.run(build)
     if window_manager is None:
         return build(None)
     window_manager.progress_begin(0.0, 1.0)
@@ -48,6 +57,79 @@ def with_progress(window_manager, build):
         return build(window_manager.progress_update)
     finally:
         window_manager.progress_end()
+
+
+@contextmanager
+def builds_run_by(runner):
+    """Within the block, with_progress gives every build to ``runner`` (a Capture or a Replay)."""
+    global _runner
+    previous, _runner = _runner, runner
+    try:
+        yield runner
+    finally:
+        _runner = previous
+
+
+class Deferred(BaseException):
+    """Raised by Capture: the build was taken to run on a worker thread; nothing was written to the file. A
+    BaseException, so that the operators' `except Exception` (report and cancel) lets it through."""
+
+
+class Capture:
+    """A runner that keeps the build instead of running it and stops the caller with Deferred. Every kind reads
+    its sources before it builds and writes only after, so the file is as it was."""
+
+    def __init__(self):
+        self.build = None
+
+    def run(self, build):
+        self.build = build
+        raise Deferred()
+
+
+class Replay:
+    """A runner that returns what the worker thread built from the same sources: its result, or its error
+    raised again (so the operator reports it as it would have without the thread)."""
+
+    def __init__(self, result, error=None):
+        self.result, self.error = result, error
+
+    def run(self, build):
+        if self.error is not None:
+            raise self.error
+        return self.result
+
+
+class BuildThread:
+    """build(progress) of a Capture on a worker thread (no bpy there), cancellable through ``token``.
+
+    fraction (the pipeline's steps) and units (faces the kernel made) are for the UI to show; after the thread
+    ends, result or error (pipcore.Cancelled when cancelled) is set.
+    """
+
+    def __init__(self, build):
+        self.token = native().CancelToken()
+        self.fraction, self.units, self.result, self.error = 0.0, 0, None, None
+        self._thread = threading.Thread(target=self._work, args=(build,), name="PIP build", daemon=True)
+        self._thread.start()
+
+    @property
+    def done(self):
+        return not self._thread.is_alive()
+
+    def _work(self, build):
+        try:
+            with monitored(progress=self._count, cancel=self.token):
+                self.result = build(self._step)
+        except BaseException as exc:  # noqa: BLE001 — handed to the main thread, which reports it
+            self.error = exc
+
+    def _step(self, fraction):
+        self.fraction = fraction
+        check_cancelled()
+
+    def _count(self, units):
+        self.units = units
 
 
 def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=None, new_materials=()):

@@ -6,7 +6,7 @@ import bpy
 
 from . import kinds, live, materials, objects, preferences, properties
 from .core import NativeModuleError
-from .core.interpolate import native_problem
+from .core.interpolate import native, native_problem
 from .guard import quiet
 from .kinds import extended, plain
 
@@ -155,7 +155,60 @@ def polled(cls, problem):
     return problem is None
 
 
-class PIP_OT_interpolate(bpy.types.Operator):
+class ModalBuild:
+    """What the building operators share: invoked from the UI they build on a worker thread, modal, with the
+    progress bar, and Esc cancels, leaving the file as it was (the sources are read before the build, and
+    the file is written only after it, by build_now run again on the finished result: objects.Replay). Run
+    from a script (EXEC_DEFAULT) or in background mode, execute() builds at once.
+
+    A subclass puts its work in build_now(context) -> the operator's return set.
+    """
+    use_modal: bpy.props.BoolProperty(name="Modal", options={'HIDDEN', 'SKIP_SAVE'},
+                                      description="Build on a worker thread that Esc cancels (set by invoke)")
+
+    def want_modal(self, context):
+        """invoke() helper: build modally when there is a window to show progress in."""
+        self.use_modal = not bpy.app.background and context.window is not None
+
+    def execute(self, context):
+        if not self.use_modal:
+            return self.build_now(context)
+        capture = objects.Capture()
+        try:
+            with objects.builds_run_by(capture):
+                return self.build_now(context)  # it stopped before building (a bad source): reported
+        except objects.Deferred:
+            pass
+        self._job = objects.BuildThread(capture.build)
+        manager = context.window_manager
+        self._timer = manager.event_timer_add(0.1, window=context.window)
+        manager.progress_begin(0.0, 1.0)
+        manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        job = self._job
+        if event.type == 'ESC':
+            job.token.cancel()
+        if not job.done:
+            context.window_manager.progress_update(job.fraction)
+            context.workspace.status_text_set(f"PIP: building, {job.units:,} faces so far (Esc cancels)")
+            return {'RUNNING_MODAL'}  # every event is taken: the sources cannot change under the build
+        self._end(context)
+        if isinstance(job.error, native().Cancelled):
+            self.report({'WARNING'}, "PIP build cancelled: nothing was changed")
+            return {'CANCELLED'}
+        with objects.builds_run_by(objects.Replay(job.result, job.error)):
+            return self.build_now(context)
+
+    def _end(self, context):
+        manager = context.window_manager
+        manager.event_timer_remove(self._timer)
+        manager.progress_end()
+        context.workspace.status_text_set(None)
+
+
+class PIP_OT_interpolate(ModalBuild, bpy.types.Operator):
     """Create a new mesh that morphs the selected mesh into the active one over the scene's frame range"""
     bl_idname = "pip.interpolate"
     bl_label = "Create PIP"
@@ -177,6 +230,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
         return polled(cls, selection_problem(context))
 
     def invoke(self, context, event):
+        self.want_modal(context)
         try:
             guess = plain.estimate_objects(operands(context), context.evaluated_depsgraph_get())
         except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports
@@ -184,7 +238,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
             guess = 0
         return confirm_if_large(self, context, event, guess)
 
-    def execute(self, context):
+    def build_now(self, context):
         a, b = operands(context)
         try:
             obj, result = create_pip(context, self.method, alignment=self.alignment, motion=self.motion,
@@ -198,7 +252,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class PIP_OT_rebuild(bpy.types.Operator):
+class PIP_OT_rebuild(ModalBuild, bpy.types.Operator):
     """Rebuild the active PIP from its sources, keeping its keyframes, materials, modifiers and place"""
     bl_idname = "pip.rebuild"
     bl_label = "Rebuild PIP"
@@ -212,13 +266,14 @@ class PIP_OT_rebuild(bpy.types.Operator):
         return polled(cls, rebuild_problem(context))
 
     def invoke(self, context, event):
+        self.want_modal(context)
         try:
             guess = kinds.estimate(context.active_object.pip, context.evaluated_depsgraph_get())
         except Exception:  # noqa: BLE001 — execute() reports the real problem
             guess = 0
         return confirm_if_large(self, context, event, guess)
 
-    def execute(self, context):
+    def build_now(self, context):
         obj = context.active_object
         try:
             result = kinds.rebuild(obj, context.evaluated_depsgraph_get(), context.window_manager)
@@ -264,6 +319,7 @@ def create_extended(operator, context, kind):
 
 def invoke_extended(operator, context, event):
     """invoke() of Bézier PIP and PIP Patch: confirm first when the estimate is large."""
+    operator.want_modal(context)
     try:
         guess = extended.estimate_objects(context.selected_objects, context.evaluated_depsgraph_get())
     except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports
@@ -272,7 +328,7 @@ def invoke_extended(operator, context, event):
     return confirm_if_large(operator, context, event, guess)
 
 
-class _ExtendedPipOperator:
+class _ExtendedPipOperator(ModalBuild):
     """What the Bézier PIP and PIP Patch operators share; `kind` says which one a subclass makes."""
     bl_options = {'REGISTER', 'UNDO'}
     kind = ""
@@ -294,7 +350,7 @@ class _ExtendedPipOperator:
     def invoke(self, context, event):
         return invoke_extended(self, context, event)
 
-    def execute(self, context):
+    def build_now(self, context):
         return create_extended(self, context, self.kind)
 
 

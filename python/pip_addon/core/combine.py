@@ -12,7 +12,8 @@ import numpy as np
 from . import alignment, pipeline, solids
 from .family import (EXTENDED_KINDS, KINDS, PATCH_CONTROLS, PATCH_CORNERS, BuildResult, CombinationMesh,  # noqa: F401
                      WeightTerm, material_shapes, middle, parameters_of, weight_terms, weights)
-from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, source_polygons
+from .interpolate import (MeshArrays, build_arguments, build_polyhedron, invalid_operand, native, source_polygons,
+                          steps)
 
 
 def build(kind, meshes, labels=None, progress=None, method="auto", alignment_method="NONE"):
@@ -28,7 +29,7 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     "convex"; nothing is partial. result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
     """
     started = time.perf_counter()
-    report = progress or (lambda fraction: None)
+    report = steps(progress)  # checks for a cancellation, too
     labels = labels or [f"shape {i + 1}" for i in range(len(meshes))]
     _check_count(kind, len(meshes))
     matrices, notes = _alignments(meshes, labels, method, alignment_method)
@@ -129,7 +130,7 @@ def _piece(kind, controls, parts, method):
                                face_dims=dims, face_features=features, face_polygons=polygons,
                                face_shape=material_shapes(dims), exact=True, method="point")
     operands = [(controls[i].polys[parts[i]], np.asarray(controls[i].parts[parts[i]][1])) for i in present]
-    combo = native().combine([poly for poly, _ in operands], method)
+    combo = native().combine([poly for poly, _ in operands], method, **build_arguments())
     inner = _mesh_of(kind, combo, operands)
     m, f = inner.controls.shape[1], len(inner.face_sizes)
     stacked = np.broadcast_to(point, (k, m, 3)).copy()

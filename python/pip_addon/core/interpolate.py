@@ -5,6 +5,8 @@ or, outside Blender, the first pipcore on sys.path (the tests put the build's th
 """
 import importlib
 import sys
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +41,43 @@ def native_problem():
     return None
 
 
+_monitor = threading.local()  # the (progress, cancel) of the builds of this thread, set by monitored()
+
+
+@contextmanager
+def monitored(progress=None, cancel=None):
+    """Within the block, every pipcore build of this thread reports progress(units) every few thousand units of
+    work (faces made) and stops when the pipcore.CancelToken ``cancel`` is set (or progress returns False),
+    raising pipcore.Cancelled with nothing partial. check_cancelled() lets Python steps in between stop too."""
+    previous = getattr(_monitor, "arguments", {})
+    _monitor.arguments = {"progress": progress, "cancel": cancel}
+    try:
+        yield
+    finally:
+        _monitor.arguments = previous
+
+
+def build_arguments():
+    """The progress and cancel keyword arguments for a pipcore build on this thread (empty outside monitored)."""
+    return getattr(_monitor, "arguments", {})
+
+
+def check_cancelled():
+    """Raise pipcore.Cancelled when the token of the enclosing monitored() block is set."""
+    token = build_arguments().get("cancel")
+    if token is not None and token.cancelled:
+        raise native().Cancelled("the build was cancelled")
+
+
+def steps(progress):
+    """progress(fraction) for a pipeline's steps (None: no report) that first checks for a cancellation."""
+    def report(fraction):
+        check_cancelled()
+        if progress is not None:
+            progress(fraction)
+    return report
+
+
 @dataclass(frozen=True)
 class MeshArrays:
     """A polygon mesh as flat arrays: vertices (N,3) float64, face_sizes (F,) int32, face_indices int32."""
@@ -71,7 +110,7 @@ def build_pip(mesh_a, mesh_b, method="auto"):
 
 def pip_of_polyhedra(a, b, method="auto"):
     """PIP(A, B) of two pipcore.Polyhedron as a CombinationMesh (with the input polygons each face comes from)."""
-    result = native().interpolate(a, b, method=method)
+    result = native().interpolate(a, b, method=method, **build_arguments())
     kinds = np.asarray(result.face_kinds, dtype=np.int32)
     dims = np.stack([kinds // 3, kinds % 3], axis=1)
     sources = np.asarray(result.face_sources, dtype=np.int32).reshape(-1, 2)

@@ -13,7 +13,7 @@ from scipy.optimize import linear_sum_assignment
 from . import alignment, solids
 from .estimate import estimated_faces
 from .family import BuildResult, CombinationMesh
-from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, pip_of_polyhedra
+from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, pip_of_polyhedra, steps
 
 
 @dataclass
@@ -56,7 +56,7 @@ def build(mesh_a, mesh_b, options, progress=None):
     Raises ValueError (pipcore.GeometryError) like build_pip; nothing is partial.
     """
     started = time.perf_counter()
-    report = progress or (lambda fraction: None)
+    report = steps(progress)  # checks for a cancellation, too
     ops = Operands(mesh_a, mesh_b)
     if not ops.parts_a or not ops.parts_b:
         raise ValueError(f"{'A' if not ops.parts_a else 'B'} has no faces")
