@@ -122,3 +122,30 @@ def test_operator_from_a_script_builds_at_once(pip):
     bpy.context.view_layer.objects.active = pip[2]
     assert bpy.ops.pip.rebuild('EXEC_DEFAULT') == {'FINISHED'}
     assert not pip[2].pip.status.startswith("Rebuild failed")
+
+
+def test_worker_thread_past_its_face_limit_changes_nothing(pip):
+    objects, kinds = addon_part("objects"), addon_part("kinds")
+    before = state()
+    capture = objects.Capture()
+    with objects.builds_run_by(capture), pytest.raises(objects.Deferred):
+        kinds.rebuild(pip[2], bpy.context.evaluated_depsgraph_get())
+    job = objects.BuildThread(capture.build, limit=1000)  # the PIP has about 6,000 faces
+    job._thread.join()
+    assert isinstance(job.error, addon_part("core.interpolate").FaceLimit)
+    assert state() == before
+
+
+def test_invoke_sets_a_face_limit_from_the_estimate_and_the_threshold(addon):
+    """invoke() of Create PIP on a stand-in (background Blender has no window): no modal build, and a
+    face limit of FACE_LIMIT_FACTOR × the larger of the estimate and the preferences' threshold."""
+    from types import SimpleNamespace
+    operators, plain = addon_part("operators"), addon_part("kinds.plain")
+    a, b = big_pair()
+    select_pair(a, b)
+    stand_in = SimpleNamespace(estimate=0, execute=lambda context: {'FINISHED'})
+    assert operators.PIP_OT_interpolate.invoke(stand_in, bpy.context, None) == {'FINISHED'}
+    guess = plain.estimate_objects((a, b), bpy.context.evaluated_depsgraph_get())
+    threshold = addon_part("preferences").max_faces(bpy.context)
+    assert stand_in.use_modal is False  # background mode
+    assert stand_in.face_limit == operators.FACE_LIMIT_FACTOR * max(guess, threshold)

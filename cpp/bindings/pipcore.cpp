@@ -574,8 +574,8 @@ PIP(A, B) of two Polyhedron objects. method: "auto" (convex when both are convex
 on non-convex input) gives the locally supporting tentative faces: they lie in C(t) and cover its boundary
 for every t (pip.exact False). Releases the GIL while building.
 
-progress: None or a callable progress(units) called (with the GIL) every few thousand units of work (faces
-made, candidates tried); returning False cancels. cancel: None or a CancelToken. A cancelled build raises
+progress: None or a callable progress(faces) called (with the GIL) every 4,096 faces made (at least the
+output's count, so far); returning False cancels. cancel: None or a CancelToken. A cancelled build raises
 Cancelled (an exception raised by progress is raised instead) and returns nothing. combine, bezier and
 bilinear take the same two arguments.)doc");
   m.def("combine", &combined<pip::Combination>, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS, R"doc(

@@ -31,7 +31,7 @@ class CancelToken:
     @property
     def cancelled(self) -> bool: ...
 
-#: progress(units): called with the GIL every few thousand units of work (faces made); False cancels.
+#: progress(faces): called with the GIL every 4,096 faces made (at least the output's, so far); False cancels.
 Progress = Optional[Callable[[int], Optional[bool]]]
 
 class FaceKind(enum.IntEnum):

@@ -396,7 +396,6 @@ void face_events(const std::vector<Operand<Candidates>>& ops, Events<Candidates>
   for (int i = 0; i < k; ++i) {
     const GaussMap& m = ops[i].map;
     for (int f = 0; f < m.num_faces(); ++f) {
-      progress_tick();
       std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
       fixed[i] = {2, f};
       events.complete(fixed, [&]() -> const IVec3& { return m.normal[f]; }, m.normal[f], m.unit[f], i);
@@ -451,7 +450,6 @@ void crossing_events(const std::vector<const Polyhedron*>& shapes, const std::ve
     for (int j = i + 1; j < k; ++j) {
       const GaussMap& ma = ops[i].map;
       for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
-        progress_tick();
         if (!ops[i].features.convex_edge[ea]) continue;
         ops[j].near->edges_along(ma.normal[ma.face[2 * ea]], ma.normal[ma.across(2 * ea)], found);
         for (int eb : found)

@@ -101,25 +101,26 @@ class Replay:
 
 
 class BuildThread:
-    """build(progress) of a Capture on a worker thread (no bpy there), cancellable through ``token``.
+    """build(progress) of a Capture on a worker thread (no bpy there), cancellable through ``token`` and
+    stopped past ``limit`` faces (core.interpolate.FaceLimit; None: no limit).
 
     fraction (the pipeline's steps) and units (faces the kernel made) are for the UI to show; after the thread
     ends, result or error (pipcore.Cancelled when cancelled) is set.
     """
 
-    def __init__(self, build):
+    def __init__(self, build, limit=None):
         self.token = native().CancelToken()
         self.fraction, self.units, self.result, self.error = 0.0, 0, None, None
-        self._thread = threading.Thread(target=self._work, args=(build,), name="PIP build", daemon=True)
+        self._thread = threading.Thread(target=self._work, args=(build, limit), name="PIP build", daemon=True)
         self._thread.start()
 
     @property
     def done(self):
         return not self._thread.is_alive()
 
-    def _work(self, build):
+    def _work(self, build, limit):
         try:
-            with monitored(progress=self._count, cancel=self.token):
+            with monitored(progress=self._count, cancel=self.token, limit=limit):
                 self.result = build(self._step)
         except BaseException as exc:  # noqa: BLE001 — handed to the main thread, which reports it
             self.error = exc

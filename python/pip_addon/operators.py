@@ -6,7 +6,7 @@ import bpy
 
 from . import kinds, live, materials, objects, preferences, properties
 from .core import NativeModuleError
-from .core.interpolate import native, native_problem
+from .core.interpolate import FaceLimit, native, native_problem
 from .guard import quiet
 from .kinds import extended, plain
 
@@ -125,8 +125,22 @@ def create_pip(context, method, **choices):
     return obj, result
 
 
+#: A build from the UI stops past this many times the larger of its estimate and the preferences' threshold:
+#: the estimate is the convex one, and non-convex shapes can make far more faces (five tori: 2,032,299 faces
+#: where it says 2,889), which would otherwise run for minutes and exhaust memory without asking.
+FACE_LIMIT_FACTOR = 4
+
+
+def prepare_build(operator, context, estimate):
+    """invoke() helper: build modally (worker thread, Esc cancels) when there is a window to show progress in,
+    and stop past FACE_LIMIT_FACTOR × max(estimate, threshold) faces."""
+    operator.use_modal = not bpy.app.background and context.window is not None
+    operator.face_limit = min(FACE_LIMIT_FACTOR * max(estimate, preferences.max_faces(context), 1), 2 ** 31 - 1)
+
+
 def confirm_if_large(operator, context, event, estimate):
     """invoke() helper: ask before building ``estimate`` faces past the preferences' threshold."""
+    prepare_build(operator, context, estimate)
     if estimate > preferences.max_faces(context):
         operator.estimate = estimate
         return ask(operator, context, event)
@@ -165,10 +179,8 @@ class ModalBuild:
     """
     use_modal: bpy.props.BoolProperty(name="Modal", options={'HIDDEN', 'SKIP_SAVE'},
                                       description="Build on a worker thread that Esc cancels (set by invoke)")
-
-    def want_modal(self, context):
-        """invoke() helper: build modally when there is a window to show progress in."""
-        self.use_modal = not bpy.app.background and context.window is not None
+    face_limit: bpy.props.IntProperty(name="Face Limit", options={'HIDDEN', 'SKIP_SAVE'}, min=0,
+                                      description="Stop a modal build past this many faces (0: no limit)")
 
     def execute(self, context):
         if not self.use_modal:
@@ -179,7 +191,7 @@ class ModalBuild:
                 return self.build_now(context)  # it stopped before building (a bad source): reported
         except objects.Deferred:
             pass
-        self._job = objects.BuildThread(capture.build)
+        self._job = objects.BuildThread(capture.build, limit=self.face_limit or None)
         manager = context.window_manager
         self._timer = manager.event_timer_add(0.1, window=context.window)
         manager.progress_begin(0.0, 1.0)
@@ -197,6 +209,11 @@ class ModalBuild:
         self._end(context)
         if isinstance(job.error, native().Cancelled):
             self.report({'WARNING'}, "PIP build cancelled: nothing was changed")
+            return {'CANCELLED'}
+        if isinstance(job.error, FaceLimit):
+            self.report({'ERROR'}, f"PIP: {job.error}; nothing was changed. To build it anyway, raise Max Faces "
+                                   f"Without Asking in the add-on's preferences (the limit is "
+                                   f"{FACE_LIMIT_FACTOR} × that or the estimate), or run it from a script")
             return {'CANCELLED'}
         with objects.builds_run_by(objects.Replay(job.result, job.error)):
             return self.build_now(context)
@@ -230,7 +247,6 @@ class PIP_OT_interpolate(ModalBuild, bpy.types.Operator):
         return polled(cls, selection_problem(context))
 
     def invoke(self, context, event):
-        self.want_modal(context)
         try:
             guess = plain.estimate_objects(operands(context), context.evaluated_depsgraph_get())
         except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports
@@ -266,7 +282,6 @@ class PIP_OT_rebuild(ModalBuild, bpy.types.Operator):
         return polled(cls, rebuild_problem(context))
 
     def invoke(self, context, event):
-        self.want_modal(context)
         try:
             guess = kinds.estimate(context.active_object.pip, context.evaluated_depsgraph_get())
         except Exception:  # noqa: BLE001 — execute() reports the real problem
@@ -319,7 +334,6 @@ def create_extended(operator, context, kind):
 
 def invoke_extended(operator, context, event):
     """invoke() of Bézier PIP and PIP Patch: confirm first when the estimate is large."""
-    operator.want_modal(context)
     try:
         guess = extended.estimate_objects(context.selected_objects, context.evaluated_depsgraph_get())
     except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports

@@ -161,3 +161,28 @@ def test_check_cancelled_stops_python_steps_and_is_off_outside_a_block():
         with pytest.raises(pipcore.Cancelled):
             check_cancelled()
     check_cancelled()  # the block's token is gone with it
+
+
+def test_limit_stops_a_build_past_it_and_lets_a_smaller_one_finish():
+    from pip_addon.core.interpolate import FaceLimit
+    a, b = mesh(shapes.icosphere(4)), mesh(shapes.transformed(shapes.uv_sphere(40, 50),
+                                                              shapes.rotation_about((0.3, -0.5, 0.8), 0.7)))
+    faces = len(pipeline.build(a, b, pipeline.BuildOptions()).mesh.face_sizes)  # about 6,000
+    with monitored(limit=EVERY - 1):  # the first report, at 4,096 faces, is past it
+        with pytest.raises(FaceLimit, match=f"past its limit of {EVERY - 1:,}"):
+            pipeline.build(a, b, pipeline.BuildOptions())
+    with monitored(limit=2 * faces):
+        assert len(pipeline.build(a, b, pipeline.BuildOptions()).mesh.face_sizes) == faces
+
+
+def test_limit_stops_a_general_combination_that_outgrows_its_estimate():
+    # four 8 × 6 tori side by side, unturned (the case): the convex estimate says under 2,000 faces, the
+    # general combination makes over 100,000
+    from pip_addon.core.estimate import estimated_faces_of
+    from pip_addon.core.interpolate import FaceLimit
+    controls = [mesh(shapes.transformed(nonconvex.round_torus(8, 6).mesh, None, (2.5 * k, 0.0, 0.0)))
+                for k in range(4)]
+    limit = 4 * estimated_faces_of(controls)
+    with monitored(limit=limit):
+        with pytest.raises(FaceLimit):
+            combine.build("BEZIER", controls)

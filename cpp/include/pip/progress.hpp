@@ -14,9 +14,10 @@ class Cancelled : public std::runtime_error {
   Cancelled() : std::runtime_error("the build was cancelled") {}
 };
 
-/// What a build run under a ProgressScope reports to and obeys. The kernel counts work units (faces made,
-/// candidate features tried); every `every` units it reads `cancel` and then calls `report(units so far)`,
-/// which returns false to cancel. Either one stops the build with Cancelled.
+/// What a build run under a ProgressScope reports to and obeys. The kernel counts the faces it makes (before
+/// the final merge of faces split only by rounding, so at least the output's count); every `every` faces it
+/// reads `cancel` and then calls `report(faces so far)`, which returns false to cancel. Either one stops the
+/// build with Cancelled. The output grows with the faces made, so this bounds a build's time and memory.
 struct Progress {
   std::function<bool(std::size_t)> report;     ///< may be empty
   const std::atomic<bool>* cancel = nullptr;   ///< may be null; may be set from another thread
@@ -24,7 +25,7 @@ struct Progress {
 };
 
 /// Makes `progress` the one the builds of this thread report to while the scope lives (scopes nest; the
-/// inner one wins). A thread without a scope pays one thread-local read per unit.
+/// inner one wins). A thread without a scope pays one thread-local read per face.
 class ProgressScope {
  public:
   explicit ProgressScope(Progress& progress);
@@ -36,7 +37,7 @@ class ProgressScope {
   void* previous_;
 };
 
-/// Counts `units` of work of the current build. @throws Cancelled when the scope's Progress says stop.
+/// Counts `units` faces made by the current build. @throws Cancelled when the scope's Progress says stop.
 void progress_tick(std::size_t units = 1);
 
 }  // namespace pip

@@ -44,17 +44,32 @@ def native_problem():
 _monitor = threading.local()  # the (progress, cancel) of the builds of this thread, set by monitored()
 
 
+class FaceLimit(ValueError):
+    """A build made more faces than the limit of its monitored() block and was stopped (nothing is partial)."""
+
+
 @contextmanager
-def monitored(progress=None, cancel=None):
-    """Within the block, every pipcore build of this thread reports progress(units) every few thousand units of
-    work (faces made) and stops when the pipcore.CancelToken ``cancel`` is set (or progress returns False),
-    raising pipcore.Cancelled with nothing partial. check_cancelled() lets Python steps in between stop too."""
+def monitored(progress=None, cancel=None, limit=None):
+    """Within the block, every pipcore build of this thread reports progress(faces made) every 4,096 faces and
+    stops when the pipcore.CancelToken ``cancel`` is set (or progress returns False), raising pipcore.Cancelled
+    with nothing partial; check_cancelled() lets Python steps in between stop too. With ``limit``, a build that
+    makes more than ``limit`` faces (each pipcore call counted on its own) stops with FaceLimit."""
     previous = getattr(_monitor, "arguments", {})
-    _monitor.arguments = {"progress": progress, "cancel": cancel}
+    _monitor.arguments = {"progress": _limited(progress, limit) if limit else progress, "cancel": cancel}
     try:
         yield
     finally:
         _monitor.arguments = previous
+
+
+def _limited(progress, limit):
+    """progress(faces) that raises FaceLimit past ``limit`` faces, else passes the count on."""
+    def report(faces):
+        if faces > limit:
+            raise FaceLimit(f"the build was stopped after {faces:,} faces, past its limit of {limit:,}: the "
+                            f"shapes make far more faces than estimated (non-convex shapes can)")
+        return progress(faces) if progress is not None else None
+    return report
 
 
 def build_arguments():
