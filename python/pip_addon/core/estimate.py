@@ -11,7 +11,7 @@ operand (in pipcore).
 """
 import numpy as np
 
-from .interpolate import native
+from .interpolate import FaceLimit, build_arguments, build_polyhedron, monitored, native
 
 
 def gauss_arc_length(mesh):
@@ -37,3 +37,52 @@ def estimated_faces_of(meshes):
     lengths = [gauss_arc_length(mesh) for mesh in meshes]
     crossings = sum(lengths[i] * lengths[j] for i in range(len(lengths)) for j in range(i))
     return int(round(sum(len(mesh.face_sizes) for mesh in meshes) + crossings / (2.0 * np.pi ** 2)))
+
+
+def estimated_general_faces_of(meshes, limit=None):
+    """Estimated face count of Σ wᵢ·Pᵢ by the general method, for non-convex shapes (the formula above is
+    for convex ones: five 8×6 tori side by side make 2,032,299 faces where it says 2,889).
+
+    A general combination completes every event with the locally supporting features of each other shape,
+    so adding a shape multiplies the face count by about the same factor whatever else is there (15× per
+    torus above). The factor of shape l ≥ 2 is measured by building P₀ + P₁ and P₀ + P₁ + P_l:
+    F ≈ F(P₀ + P₁) · Π_l F(P₀ + P₁ + P_l) / F(P₀ + P₁). For three shapes this is the build itself; for more it
+    costs k − 2 builds of three shapes (under 1 s for five tori, a 70 s build), each stopped past ``limit``
+    faces (then the estimate is at least the limit, and says so by exceeding it). Meshes that are no valid
+    polyhedron (several loose parts, say) get the convex formula. k = 2: the convex formula.
+    """
+    if len(meshes) <= 2:
+        return estimated_faces_of(meshes)
+    try:
+        shapes = [build_polyhedron(mesh) for mesh in meshes]
+    except ValueError:
+        return estimated_faces_of(meshes)
+    try:
+        with monitored(limit=limit):
+            pair = _general_faces(shapes[:2])
+            factors = [_general_faces(shapes[:2] + [shape]) / pair for shape in shapes[2:]]
+    except FaceLimit:
+        return max(int(limit) + 1, estimated_faces_of(meshes))
+    return int(round(pair * np.prod(factors)))
+
+
+def _general_faces(shapes):
+    """Face count of the general combination of the pipcore.Polyhedron ``shapes``."""
+    return native().combine(shapes, "general", **build_arguments()).num_faces
+
+
+#: The estimate of a general combination stops its trial builds past this many faces (a few seconds); its
+#: answer is then "more than this", which is past any sensible threshold for asking.
+TRIAL_LIMIT = 50_000
+
+
+def estimated_combination_faces(meshes, method="auto", limit=TRIAL_LIMIT):
+    """Estimated face count of Σ wᵢ·Pᵢ built with ``method`` as pipcore picks it: the convex formula when the
+    build is convex ("convex", or "auto" and every mesh a convex polyhedron), else the general estimate."""
+    try:
+        convex = all(build_polyhedron(mesh).is_convex for mesh in meshes)
+    except ValueError:
+        convex = True  # not one polyhedron (loose parts): the build pairs parts; the formula is all there is
+    if method == "convex" or (method == "auto" and convex):
+        return estimated_faces_of(meshes)
+    return estimated_general_faces_of(meshes, limit)

@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import animation, compat, materials, mesh_io, objects
 from ..core import combine
-from ..core.estimate import estimated_faces_of
+from ..core.estimate import estimated_combination_faces
 from ..core.motion import blended_motion
 from ..guard import quiet
 
@@ -81,12 +81,12 @@ def build(kind, shapes, depsgraph, window_manager=None, method="auto", alignment
 def estimate(settings, depsgraph):
     """Estimated face count of the extended PIP the settings build (see core.estimate)."""
     meshes, _ = read_controls(settings.kind, sources(settings), depsgraph)
-    return estimated_faces_of(meshes)
+    return estimated_combination_faces(meshes, settings.method)
 
 
 def estimate_objects(shapes, depsgraph):
     """Estimated face count of the extended PIP of ``shapes``, before it exists."""
-    return estimated_faces_of([mesh_io.read_world_mesh(obj, depsgraph) for obj in shapes])
+    return estimated_combination_faces([mesh_io.read_world_mesh(obj, depsgraph) for obj in shapes])
 
 
 def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", alignment="NONE", motion="RIGID"):
