@@ -1,7 +1,7 @@
 """Benchmark inside Blender: one rebuild of an existing PIP by the add-on against the core alone (issue #13).
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
-        [--rows 0,1,2,3] [--repeat 3] [--profile ROW]
+        [--rows 0,1,2,3] [--repeat 3] [--out TABLE.md] [--profile ROW [--sort tottime]]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
@@ -14,7 +14,7 @@ general position) it prints, in one run:
           showing it, not the rebuild's);
 - ratio:  add-on / core.
 
---profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
+--out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -47,6 +47,7 @@ def arguments():
     parser = argparse.ArgumentParser()
     parser.add_argument("--rows", default="0,1,2,3", help="rows of the table, comma separated")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs of each, the minimum is printed")
+    parser.add_argument("--out", default=None, help="also write the table to this Markdown file")
     parser.add_argument("--profile", type=int, default=None, help="profile one add-on rebuild of this row")
     parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
@@ -123,14 +124,17 @@ def main():
         profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
-    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum")
-    print("| pair | PIP faces | core | add-on rebuild | ratio |\n|---|---:|---:|---:|---:|")
+    lines = ["| pair | PIP faces | core | add-on rebuild | ratio |", "|---|---:|---:|---:|---:|"]
+    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
         rebuild = best(addon_run(obj), args.repeat, evaluated)
-        print(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} | {milliseconds(core)} | {milliseconds(rebuild)} "
-              f"| {rebuild / core:.2f}× |", flush=True)
+        lines.append(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} | {milliseconds(core)} | "
+                     f"{milliseconds(rebuild)} | {rebuild / core:.2f}× |")
+        print(lines[-1], flush=True)
+    if args.out:
+        Path(args.out).write_text("\n".join(lines) + "\n")
 
 
 main()

@@ -7,7 +7,8 @@
    bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski();
    superset_size.py: how many of its faces lie on the true boundary.
 2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
-   same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex.
+   same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex;
+   bench_addon_vs_core.py: one rebuild by the add-on against the core alone.
 3. matplotlib plots (Debian python3-matplotlib): perf_construction.png and perf_playback.png.
 
 --quick runs smaller sizes and fewer repeats (a minute or two) to check the pipeline; the committed report comes
@@ -141,7 +142,8 @@ def plot_playback(playback, target):
     plt.close(figure)
 
 
-def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick):
+def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick,
+           rebuild_markdown=""):
     """The text of docs/performance.md."""
     return f"""# Performance
 
@@ -206,6 +208,15 @@ what playing adds on top; it is near the resolution of this method and varies mo
 `pipcore.interpolate` call, kept with its arrays).
 
 {memory_table(memory)}
+
+## Rebuilding a PIP in the add-on
+
+From `cpp/bench/bench_addon_vs_core.py`, in Blender: *core* is `Polyhedron.from_arrays` of A and of B plus
+`pipcore.interpolate`, on the arrays the add-on reads; *add-on rebuild* is Rebuild PIP's work on an existing
+PIP (read both sources, loose parts, pairing, build, write the mesh with its key, attributes and materials,
+figures), with the depsgraph evaluated before the clock starts. Minimum of three runs each.
+
+{rebuild_markdown}
 """
 
 
@@ -233,10 +244,14 @@ def main():
         run([*BLENDER, script, "--", playback_json, *playback_args], "Blender playback benchmark")
         run([*BLENDER, script, "--", memory_json, "--memory", memory_k], "Blender memory benchmark")
         playback, memory = json.loads(playback_json.read_text()), json.loads(memory_json.read_text())
+        rebuild_md = Path(folder) / "rebuild.md"
+        run([*BLENDER, HERE / "bench_addon_vs_core.py", "--", "--rows", "0,2" if args.quick else "0,1,2,3",
+             "--out", rebuild_md], "add-on rebuild benchmark")
+        rebuild_markdown = rebuild_md.read_text()
     plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
     plot_playback(playback, out / "img" / "perf_playback.png")
     (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, superset_markdown,
-                                               playback, memory, args.quick))
+                                               playback, memory, args.quick, rebuild_markdown))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 

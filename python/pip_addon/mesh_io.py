@@ -105,7 +105,12 @@ def set_face_ints(mesh, name, values):
 
 def set_material_indices(mesh, indices):
     """Assign the material slot index of every polygon from ``indices`` (F,)."""
-    mesh.polygons.foreach_set("material_index", np.ascontiguousarray(indices, dtype=np.int32))
+    mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
+
+
+def _indices(values, struct, attribute):
+    """Non-negative ``values`` in the dtype foreach_set copies at once for that property (compat.index_dtype)."""
+    return np.ascontiguousarray(values, dtype=compat.index_dtype(struct, attribute))
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
@@ -114,11 +119,11 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     mesh.loops.add(len(face_indices))
     mesh.polygons.add(len(face_sizes))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
-    mesh.loops.foreach_set("vertex_index", np.ascontiguousarray(face_indices, dtype=np.int32))
-    sizes = np.ascontiguousarray(face_sizes, dtype=np.int32)
-    mesh.polygons.foreach_set("loop_start", (np.cumsum(sizes) - sizes).astype(np.int32))
+    mesh.loops.foreach_set("vertex_index", _indices(face_indices, "MeshLoop", "vertex_index"))
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    mesh.polygons.foreach_set("loop_start", _indices(np.cumsum(sizes) - sizes, "MeshPolygon", "loop_start"))
     try:
-        mesh.polygons.foreach_set("loop_total", sizes)
+        mesh.polygons.foreach_set("loop_total", _indices(sizes, "MeshPolygon", "loop_total"))
     except (AttributeError, TypeError):
         pass  # read-only in newer Blender, where sizes follow from loop_start
     mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
