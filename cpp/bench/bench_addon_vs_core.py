@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import bpy
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 import common  # noqa: E402  examples/common.py: enables the add-on as a legacy add-on or an extension
@@ -36,8 +37,8 @@ ROWS = (
     ("icosphere(6) ⊕ UV sphere 128×64", ("ico_sphere", {"subdivisions": 6}),
      ("uv_sphere", {"segments": 128, "ring_count": 64})),
     ("torus 48×24 ⊕ cube", ("torus", {"major_segments": 48, "minor_segments": 24}), ("cube", {})),
-    ("UV sphere 1000×500 ⊕ cone", ("uv_sphere", {"segments": 1000, "ring_count": 500}),
-     ("cone", {"vertices": 32})),
+    # Blender's own 1000 × 500 UV sphere is not closed once welded (16 boundary edges): the test suite's is
+    ("UV sphere 1000×500 ⊕ cone", ("arrays", {"segments": 1000, "rings": 500}), ("cone", {"vertices": 32})),
 )
 PLACE_B = {"location": (3.0, 0.5, 0.2), "rotation": (0.3, -0.5, 0.8)}
 
@@ -54,9 +55,30 @@ def arguments():
 
 
 def primitive(name, arguments, place):
-    """A new object from bpy.ops.mesh.primitive_<name>_add(**arguments) at ``place``."""
-    getattr(bpy.ops.mesh, f"primitive_{name}_add")(**arguments, **place)
-    return bpy.context.active_object
+    """A new object from bpy.ops.mesh.primitive_<name>_add(**arguments) at ``place``; name "arrays": the UV
+    sphere of tests/python/shapes.py, written with foreach_set (at the origin)."""
+    if name != "arrays":
+        getattr(bpy.ops.mesh, f"primitive_{name}_add")(**arguments, **place)
+        return bpy.context.active_object
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "python"))
+    import shapes
+    vertices, faces = shapes.uv_sphere(**arguments)
+    mesh = bpy.data.meshes.new("sphere")
+    sizes = np.array([len(f) for f in faces], np.int32)
+    mesh.vertices.add(len(vertices))
+    mesh.loops.add(int(sizes.sum()))
+    mesh.polygons.add(len(sizes))
+    mesh.vertices.foreach_set("co", np.asarray(vertices, np.float32).ravel())
+    mesh.loops.foreach_set("vertex_index", np.concatenate(faces).astype(np.int32))
+    mesh.polygons.foreach_set("loop_start", (np.cumsum(sizes) - sizes).astype(np.int32))
+    try:
+        mesh.polygons.foreach_set("loop_total", sizes)
+    except (AttributeError, TypeError):
+        pass  # read-only in newer Blender, where sizes follow from loop_start
+    mesh.update(calc_edges=True)
+    obj = bpy.data.objects.new("sphere", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
 
 
 def scene_of(row):
