@@ -38,6 +38,7 @@
 #include "local_support.hpp"
 #include "overlay.hpp"
 #include "pip/combine.hpp"
+#include "pip/progress.hpp"
 #include "pip/errors.hpp"
 #include "pip/pip.hpp"
 #include "plane.hpp"
@@ -250,6 +251,7 @@ class Builder {
   void emit(const std::vector<Feature>& tuple, const glm::dvec3& unit) {
     const int corners = static_cast<int>(loop_.size()) / k_;
     if (corners < 3) return;  // parallel segments: no area
+    progress_tick();
     face_sizes_.push_back(corners);
     for (int c = 0; c < corners; ++c)
       face_indices_.push_back(ids_.id(&loop_[c * k_]));

@@ -10,7 +10,7 @@ import bpy
 
 from . import api, kinds, live, materials, objects, preferences, problems, properties
 from .core import NativeModuleError
-from .core.interpolate import native_problem
+from .core.interpolate import FaceLimit, native, native_problem
 from .guard import quiet
 from .kinds import extended, plain
 
@@ -107,8 +107,22 @@ def create_pip(context, method, **choices):
     return obj
 
 
+#: A build from the UI stops past this many times the larger of its estimate and the preferences' threshold:
+#: the estimate is the convex one, and non-convex shapes can make far more faces (five tori: 2,032,299 faces
+#: where it says 2,889), which would otherwise run for minutes and exhaust memory without asking.
+FACE_LIMIT_FACTOR = 4
+
+
+def prepare_build(operator, context, estimate):
+    """invoke() helper: build modally (worker thread, Esc cancels) when there is a window to show progress in,
+    and stop past FACE_LIMIT_FACTOR × max(estimate, threshold) faces."""
+    operator.use_modal = not bpy.app.background and context.window is not None
+    operator.face_limit = min(FACE_LIMIT_FACTOR * max(estimate, preferences.max_faces(context), 1), 2 ** 31 - 1)
+
+
 def confirm_if_large(operator, context, event, estimate):
     """invoke() helper: ask before building ``estimate`` faces past the preferences' threshold."""
+    prepare_build(operator, context, estimate)
     if estimate > preferences.max_faces(context):
         operator.estimate = estimate
         return ask(operator, context, event)
@@ -165,7 +179,63 @@ def polled(cls, problem):
     return problem is None
 
 
-class PIP_OT_interpolate(bpy.types.Operator):
+class ModalBuild:
+    """What the building operators share: invoked from the UI they build on a worker thread, modal, with the
+    progress bar, and Esc cancels, leaving the file as it was (the sources are read before the build, and
+    the file is written only after it, by build_now run again on the finished result: objects.Replay). Run
+    from a script (EXEC_DEFAULT) or in background mode, execute() builds at once.
+
+    A subclass puts its work in build_now(context) -> the operator's return set.
+    """
+    use_modal: bpy.props.BoolProperty(name="Modal", options={'HIDDEN', 'SKIP_SAVE'},
+                                      description="Build on a worker thread that Esc cancels (set by invoke)")
+    face_limit: bpy.props.IntProperty(name="Face Limit", options={'HIDDEN', 'SKIP_SAVE'}, min=0,
+                                      description="Stop a modal build past this many faces (0: no limit)")
+
+    def execute(self, context):
+        if not self.use_modal:
+            return self.build_now(context)
+        capture = objects.Capture()
+        try:
+            with objects.builds_run_by(capture):
+                return self.build_now(context)  # it stopped before building (a bad source): reported
+        except objects.Deferred:
+            pass
+        self._job = objects.BuildThread(capture.build, limit=self.face_limit or None)
+        manager = context.window_manager
+        self._timer = manager.event_timer_add(0.1, window=context.window)
+        manager.progress_begin(0.0, 1.0)
+        manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        job = self._job
+        if event.type == 'ESC':
+            job.token.cancel()
+        if not job.done:
+            context.window_manager.progress_update(job.fraction)
+            context.workspace.status_text_set(f"PIP: building, {job.units:,} faces so far (Esc cancels)")
+            return {'RUNNING_MODAL'}  # every event is taken: the sources cannot change under the build
+        self._end(context)
+        if isinstance(job.error, native().Cancelled):
+            self.report({'WARNING'}, "PIP build cancelled: nothing was changed")
+            return {'CANCELLED'}
+        if isinstance(job.error, FaceLimit):
+            self.report({'ERROR'}, f"PIP: {job.error}; nothing was changed. To build it anyway, raise Max Faces "
+                                   f"Without Asking in the add-on's preferences (the limit is "
+                                   f"{FACE_LIMIT_FACTOR} × that or the estimate), or run it from a script")
+            return {'CANCELLED'}
+        with objects.builds_run_by(objects.Replay(job.result, job.error)):
+            return self.build_now(context)
+
+    def _end(self, context):
+        manager = context.window_manager
+        manager.event_timer_remove(self._timer)
+        manager.progress_end()
+        context.workspace.status_text_set(None)
+
+
+class PIP_OT_interpolate(ModalBuild, bpy.types.Operator):
     """Create a new mesh that morphs the selected mesh into the active one over the scene's frame range"""
     bl_idname = "pip.interpolate"
     bl_label = "Create PIP"
@@ -194,7 +264,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
             guess = 0
         return confirm_if_large(self, context, event, guess)
 
-    def execute(self, context):
+    def build_now(self, context):
         a, b = operands(context)
         try:
             obj = create_pip(context, self.method, alignment=self.alignment, motion=self.motion,
@@ -209,7 +279,7 @@ class PIP_OT_interpolate(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class PIP_OT_rebuild(bpy.types.Operator):
+class PIP_OT_rebuild(ModalBuild, bpy.types.Operator):
     """Rebuild the active PIP from its sources, keeping its keyframes, materials, modifiers and place"""
     bl_idname = "pip.rebuild"
     bl_label = "Rebuild PIP"
@@ -229,7 +299,7 @@ class PIP_OT_rebuild(bpy.types.Operator):
             guess = 0
         return confirm_if_large(self, context, event, guess)
 
-    def execute(self, context):
+    def build_now(self, context):
         obj = context.active_object
         try:
             api.rebuild(obj)
@@ -292,7 +362,7 @@ def invoke_extended(operator, context, event):
     return confirm_if_large(operator, context, event, guess)
 
 
-class _ExtendedPipOperator:
+class _ExtendedPipOperator(ModalBuild):
     """What the Bézier PIP and PIP Patch operators share; `kind` says which one a subclass makes."""
     bl_options = {'REGISTER', 'UNDO'}
     kind = ""
@@ -314,7 +384,7 @@ class _ExtendedPipOperator:
     def invoke(self, context, event):
         return invoke_extended(self, context, event)
 
-    def execute(self, context):
+    def build_now(self, context):
         return create_extended(self, context, self.kind)
 
 

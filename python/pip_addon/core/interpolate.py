@@ -6,6 +6,8 @@ or, outside Blender, the first pipcore on sys.path (the tests put the build's th
 import importlib
 import re
 import sys
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +40,58 @@ def native_problem():
     except NativeModuleError as exc:
         return str(exc)
     return None
+
+
+_monitor = threading.local()  # the (progress, cancel) of the builds of this thread, set by monitored()
+
+
+class FaceLimit(ValueError):
+    """A build made more faces than the limit of its monitored() block and was stopped (nothing is partial)."""
+
+
+@contextmanager
+def monitored(progress=None, cancel=None, limit=None):
+    """Within the block, every pipcore build of this thread reports progress(faces made) every 4,096 faces and
+    stops when the pipcore.CancelToken ``cancel`` is set (or progress returns False), raising pipcore.Cancelled
+    with nothing partial; check_cancelled() lets Python steps in between stop too. With ``limit``, a build that
+    makes more than ``limit`` faces (each pipcore call counted on its own) stops with FaceLimit."""
+    previous = getattr(_monitor, "arguments", {})
+    _monitor.arguments = {"progress": _limited(progress, limit) if limit else progress, "cancel": cancel}
+    try:
+        yield
+    finally:
+        _monitor.arguments = previous
+
+
+def _limited(progress, limit):
+    """progress(faces) that raises FaceLimit past ``limit`` faces, else passes the count on."""
+    def report(faces):
+        if faces > limit:
+            raise FaceLimit(f"the build was stopped after {faces:,} faces, past its limit of {limit:,}: the "
+                            f"shapes make far more faces than estimated (non-convex shapes can)")
+        return progress(faces) if progress is not None else None
+    return report
+
+
+def build_arguments():
+    """The progress and cancel keyword arguments for a pipcore build on this thread (empty outside monitored)."""
+    return getattr(_monitor, "arguments", {})
+
+
+def check_cancelled():
+    """Raise pipcore.Cancelled when the token of the enclosing monitored() block is set."""
+    token = build_arguments().get("cancel")
+    if token is not None and token.cancelled:
+        raise native().Cancelled("the build was cancelled")
+
+
+def steps(progress):
+    """progress(fraction) for a pipeline's steps (None: no report) that first checks for a cancellation."""
+    def report(fraction):
+        check_cancelled()
+        if progress is not None:
+            progress(fraction)
+    return report
 
 
 @dataclass(frozen=True)
@@ -80,7 +134,7 @@ def build_pip(mesh_a, mesh_b, method="auto"):
 
 def pip_of_polyhedra(a, b, method="auto"):
     """PIP(A, B) of two pipcore.Polyhedron as a CombinationMesh (with the input polygons each face comes from)."""
-    result = native().interpolate(a, b, method=method)
+    result = native().interpolate(a, b, method=method, **build_arguments())
     kinds = np.asarray(result.face_kinds, dtype=np.int32)
     dims = np.stack([kinds // 3, kinds % 3], axis=1)
     sources = np.asarray(result.face_sources, dtype=np.int32).reshape(-1, 2)
@@ -105,18 +159,8 @@ def source_polygons(poly, dims, features):
 
 
 def edge_faces(poly):
-    """(E,) one conditioned face next to each edge of ``poly`` (the face that uses it in either direction)."""
-    sizes, indices = np.asarray(poly.face_sizes), np.asarray(poly.face_indices)
-    starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
-    following = starts + (np.arange(len(indices)) - starts + 1) % np.repeat(sizes, sizes)
-    n = max(poly.num_vertices, 1)
-    loop_keys = np.minimum(indices, indices[following]).astype(np.int64) * n + np.maximum(
-        indices, indices[following])
-    edges = np.asarray(poly.edges, dtype=np.int64).reshape(-1, 2)
-    edge_keys = edges.min(axis=1) * n + edges.max(axis=1)
-    order = np.argsort(loop_keys, kind="stable")
-    found = order[np.searchsorted(loop_keys[order], edge_keys)]
-    return np.repeat(np.arange(len(sizes)), sizes)[found].astype(np.int32)
+    """(E,) one conditioned face next to each edge of ``poly``: the lower-numbered of its two faces."""
+    return np.asarray(poly.edge_faces, dtype=np.int32)
 
 
 #: What to do in Blender about each kind of invalid mesh, keyed by a phrase of pipcore's message.
