@@ -35,8 +35,8 @@ def _loop_triangles(mesh):
     """
     compat.calc_loop_triangles(mesh)
     count = len(mesh.loop_triangles)
-    triangles = _get(mesh.loop_triangles, "vertices", np.int32, 3 * count).reshape(-1, 3)
-    owners = _get(mesh.loop_triangles, "polygon_index", np.int32, count)
+    triangles = _get_indices(mesh.loop_triangles, "MeshLoopTriangle", "vertices", 3 * count).reshape(-1, 3)
+    owners = _get_indices(mesh.loop_triangles, "MeshLoopTriangle", "polygon_index", count)
     order = np.argsort(owners, kind="stable")
     return triangles[order], owners[order]
 
@@ -44,9 +44,9 @@ def _loop_triangles(mesh):
 def _polygon_loops(mesh):
     """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order."""
     count = len(mesh.polygons)
-    starts = _get(mesh.polygons, "loop_start", np.int32, count)
-    sizes = _get(mesh.polygons, "loop_total", np.int32, count)
-    loop_vertices = _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
+    starts = _get_indices(mesh.polygons, "MeshPolygon", "loop_start", count)
+    sizes = _get_indices(mesh.polygons, "MeshPolygon", "loop_total", count)
+    loop_vertices = _get_indices(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops))
     offsets = np.cumsum(sizes) - sizes
     loops = np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
     return sizes, loop_vertices[loops]
@@ -57,6 +57,11 @@ def _reverse_each(sizes, indices):
     ends = np.cumsum(sizes)
     position = np.repeat(ends - sizes, sizes) + np.repeat(ends - 1, sizes) - np.arange(len(indices))
     return indices[position]
+
+
+def _get_indices(collection, struct, attribute, count):
+    """foreach_get of an index ``attribute`` in the dtype Blender copies at once (compat.index_dtype), as int32."""
+    return _get(collection, attribute, compat.index_dtype(struct, attribute), count).astype(np.int32, copy=False)
 
 
 def _get(collection, attribute, dtype, count):
