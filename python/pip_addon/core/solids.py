@@ -6,15 +6,6 @@ import numpy as np
 from .interpolate import MeshArrays, native
 
 
-def triangles(mesh):
-    """(T,3,3) float64 corner positions of the fan triangulation of every polygon of ``mesh``."""
-    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
-    firsts = np.repeat(starts, mesh.face_sizes - 2)
-    steps = np.concatenate([np.arange(1, n - 1) for n in mesh.face_sizes]) if len(starts) else np.zeros(0, int)
-    corners = np.stack([firsts, firsts + steps, firsts + steps + 1], axis=1)
-    return mesh.vertices[mesh.face_indices[corners]]
-
-
 def _loops(mesh):
     """The three arrays of ``mesh`` as pipcore's measures take them."""
     return mesh.vertices, mesh.face_sizes, mesh.face_indices
