@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from mathutils import Matrix, Vector
 
-from helpers import assert_end_is, pip_object, run_pip, select_pair
+from helpers import addon_part, assert_end_is, pip_object, run_pip, select_pair
 
 #: Object rotation for every source: float32 angles, so nothing lines up with an axis by accident.
 ROTATION = (np.float32(0.3), np.float32(-0.2), np.float32(0.7))
@@ -144,9 +144,12 @@ def test_source_as_a(name):
     builder, refusal = CORPUS[name]
     source, partner = builder("Source"), _partner("Partner")
     if refusal:
-        with pytest.raises(RuntimeError) as info:
-            build(source, partner)
+        with pytest.raises(addon_part("api").PipError) as info:  # the whole message, as the Info editor has it
+            addon_part("api").create_pip(source, partner)
         assert refusal in str(info.value) and "'Source'" in str(info.value) and "To fix" in str(info.value)
+        with pytest.raises(RuntimeError, match="'Source'"):  # and the popup line still names the object
+            build(source, partner)
+        assert [obj.name for obj in bpy.data.objects if obj.name.startswith("PIP_")] == []
         return
     pip = build(source, partner)
     assert_end_is(pip, 0, source)
@@ -214,7 +217,6 @@ def _open_cube(name):
 def test_select_problem_selects_the_hole_in_the_sources_own_numbers():
     # the open cube is the second loose part of B, after a whole cube: the message and the selection must use
     # B's own vertex numbers, which are past the first cube's
-    from helpers import addon_part
     a = _partner("A")
     whole, open_cube = _cube("B"), _open_cube("Open")
     open_cube.location = (0.0, 0.0, 5.0)
