@@ -49,8 +49,6 @@ COPIED_TYPES = {"FLOAT": ("value", 1), "INT": ("value", 1), "FLOAT2": ("vector",
 #: smooth edge's two loops carry the same float normal, a sharp one differs by at least Blender's own
 #: LNOR_SPACE_TRIGO_THRESHOLD (1 - 1e-4) for custom normals.
 SMOOTH_EDGE_COSINE = 1.0 - 1e-5
-#: Cosine above which a corner normal is its face's normal (float32 normals of one plane agree to ~1e-7).
-FLAT_COSINE = 1.0 - 1e-9
 
 
 @dataclass
@@ -220,8 +218,13 @@ def pip_looks(family, sources, matrices):
         rows = np.flatnonzero(shape == i)
         loops[rows] = match_loops(source, ends[i][corners.vertex[rows]], family.face_polygons[corners.face[rows], i],
                                   corners.normal[rows])
-    normals, smooth = _normals(family, moved, corners, shape, loops, ends)
-    flat = not smooth.any() and bool(np.all(np.einsum("ij,ij->i", normals, corners.normal) > FLAT_COSINE))
+    if any(source.smooth.any() for source in moved):
+        normals, smooth = _normals(family, moved, corners, shape, loops, ends)
+    else:  # flat sources: every face of the PIP is flat, edge ⊕ edge faces too (no smooth edge to blend)
+        normals, smooth = corners.normal, np.zeros(len(family.face_sizes), dtype=bool)
+    # Blender shades a face that is not smooth with its own normal whatever custom normals its corners have,
+    # so a PIP with no smooth face needs none (setting them costs 0.8 s per 130,000 corners in Blender)
+    flat = not smooth.any()
     return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
                     attributes=_gather(moved, shape, loops, "attributes"),
                     **_edge_flags(moved, corners, shape, loops, family.face_dims),
