@@ -243,6 +243,15 @@ std::shared_ptr<Result> combined(const std::vector<std::shared_ptr<pip::Polyhedr
 
 // ---- one binding function per type or topic ----
 
+// GeometryError.problem: the GeometryProblem's name, indexed by its value (the order of errors.hpp).
+const char* geometry_problem_name(pip::GeometryProblem problem) {
+  static const char* const kNames[] = {"empty", "non_finite", "index_out_of_range", "degenerate_face", "not_closed",
+                                       "not_manifold", "inconsistent_orientation", "inside_out", "zero_volume",
+                                       "not_convex", "unresolvable", "self_intersecting"};
+  const auto k = static_cast<size_t>(problem);
+  return k < std::size(kNames) ? kNames[k] : "invalid";
+}
+
 void bind_errors_and_constants(py::module_& m) {
   m.attr("__version__") = PIP_VERSION;  // from blender_manifest.toml, through CMake
   m.attr("COPLANAR_TOLERANCE") = pip::kCoplanarAngle;
@@ -251,15 +260,20 @@ void bind_errors_and_constants(py::module_& m) {
   static py::exception<pip::GeometryError> geometry_error(m, "GeometryError", PyExc_ValueError);
   geometry_error.doc() =
       "The input is not a valid closed, oriented 2-manifold polyhedron; the message names the problem.";
+  // Defaults for instances raised from Python; the translator below sets the kernel's on each instance.
+  geometry_error.attr("problem") = "invalid";
+  geometry_error.attr("vertices") = py::tuple();
+  geometry_error.attr("faces") = py::tuple();
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const pip::GeometryError& e) {
-#if PYBIND11_VERSION_HEX >= 0x020C0000  // 2.12 replaced calling the exception object by py::set_error
-      py::set_error(geometry_error, e.what());
-#else
-      geometry_error(e.what());
-#endif
+      // An instance with the kernel's numbers, so that a caller can select what the message names.
+      py::object error = py::reinterpret_borrow<py::object>(geometry_error.ptr())(e.what());
+      error.attr("problem") = geometry_problem_name(e.problem());
+      error.attr("vertices") = py::tuple(py::cast(e.vertices()));
+      error.attr("faces") = py::tuple(py::cast(e.faces()));
+      PyErr_SetObject(geometry_error.ptr(), error.ptr());
     }
   });
 }

@@ -18,6 +18,13 @@ WELD_TOLERANCE: float
 
 class GeometryError(ValueError):
     """The input is not a valid closed, oriented 2-manifold polyhedron; the message names the problem."""
+    #: what is wrong: "not_closed", "not_manifold", "inconsistent_orientation", "inside_out", "zero_volume",
+    #: "degenerate_face", "non_finite", "index_out_of_range", "empty", "not_convex", "unresolvable",
+    #: "self_intersecting" ("invalid" when raised from Python)
+    problem: str
+    #: the vertices and the faces the message names, in the caller's input numbering (empty: the whole mesh)
+    vertices: tuple[int, ...]
+    faces: tuple[int, ...]
 
 class FaceKind(enum.IntEnum):
     """Which features of A and B a PIP face comes from; value = 3·dim(feature of A) + dim(feature of B)."""

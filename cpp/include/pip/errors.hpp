@@ -3,6 +3,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pip {
 
@@ -21,15 +23,21 @@ enum class GeometryProblem {
   kUnresolvable,       ///< convex within tolerance but too close to degenerate for the exact predicates
 };
 
-/// Thrown for invalid input geometry; what() names the problem and its size.
+/// Thrown for invalid input geometry; what() names the problem and its size. vertices() and faces() are the
+/// vertices and faces it names, in the caller's input numbering (never welded or compacted numbers), so that a
+/// caller can select them; empty when the problem concerns the whole polyhedron.
 class GeometryError : public std::invalid_argument {
  public:
-  GeometryError(GeometryProblem problem, const std::string& message)
-      : std::invalid_argument(message), problem_(problem) {}
+  GeometryError(GeometryProblem problem, const std::string& message, std::vector<int> vertices = {},
+                std::vector<int> faces = {})
+      : std::invalid_argument(message), problem_(problem), vertices_(std::move(vertices)), faces_(std::move(faces)) {}
   GeometryProblem problem() const { return problem_; }
+  const std::vector<int>& vertices() const { return vertices_; }
+  const std::vector<int>& faces() const { return faces_; }
 
  private:
   GeometryProblem problem_;
+  std::vector<int> vertices_, faces_;
 };
 
 }  // namespace pip
