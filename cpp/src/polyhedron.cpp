@@ -2,8 +2,8 @@
 //
 // The pipeline runs on plain index arrays and only hands the final polygons to OpenMesh, because OpenMesh's
 // add_face() rejects bad input silently (an invalid handle) where the user needs to know what is wrong and
-// where: check_arrays -> weld -> check_topology -> check_volume -> merge_coplanar -> dissolve_straight
-// -> compact -> OpenMesh.
+// where: check_arrays -> loose parts -> weld (per part) -> check_areas -> split_bent -> check_topology
+// -> check_part_volumes -> merge_coplanar -> dissolve_straight -> compact -> OpenMesh.
 //
 // Polygons live in one flat array (no allocation per face), and every corner doubles as the half-edge that
 // leaves it, so that edge matching is a linear-time sort and adjacency afterwards is plain array indexing:
@@ -20,6 +20,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include "grid.hpp"
 #include "mesh.hpp"
@@ -59,8 +60,10 @@ std::uint64_t edge_key(int u, int v) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(u)) << 32) | static_cast<std::uint32_t>(v);
 }
 
-[[noreturn]] void fail(GeometryProblem problem, const std::string& message) {
-  throw GeometryError(problem, message);
+// Every failure names the input vertices and faces it is about (the caller's numbering), so they can be selected.
+[[noreturn]] void fail(GeometryProblem problem, const std::string& message, std::vector<int> vertices = {},
+                       std::vector<int> faces = {}) {
+  throw GeometryError(problem, message, std::move(vertices), std::move(faces));
 }
 
 struct UnionFind {
@@ -110,7 +113,7 @@ std::vector<glm::dvec3> read_points(const std::vector<double>& xyz) {
     if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z)) {
       std::ostringstream s;
       s << "vertex " << i << " has a NaN or infinite coordinate";
-      fail(GeometryProblem::kNonFinite, s.str());
+      fail(GeometryProblem::kNonFinite, s.str(), {static_cast<int>(i)});
     }
   }
   return p;
@@ -126,7 +129,7 @@ void check_faces(const std::vector<int>& sizes, const std::vector<int>& indices,
       if (v < 0 || v >= n_vertices) {
         std::ostringstream s;
         s << "face " << f << " refers to vertex " << v << ", out of range for " << n_vertices << " vertices";
-        fail(GeometryProblem::kIndexOutOfRange, s.str());
+        fail(GeometryProblem::kIndexOutOfRange, s.str(), {}, {static_cast<int>(f)});
       }
     }
   }
@@ -160,7 +163,8 @@ void check_distinct(const std::vector<int>& sizes, const std::vector<int>& indic
     if (squeeze(loop.data(), sizes[f]) < 0) {
       std::ostringstream s;
       s << "face " << f << " has fewer than 3 distinct vertices (or repeats a vertex)";
-      fail(GeometryProblem::kDegenerateFace, s.str());
+      fail(GeometryProblem::kDegenerateFace, s.str(), std::vector<int>(indices.begin() + at, indices.begin() + at + sizes[f]),
+           {static_cast<int>(f)});
     }
   }
 }
@@ -200,21 +204,72 @@ class CellTable {
   std::vector<int> newest_, older_;
 };
 
-// Greedy grid welding: each vertex joins the first earlier representative within `tol`. Returns for every
-// input vertex the index of its representative (an input index). Expected O(V).
-std::vector<int> weld(const std::vector<glm::dvec3>& p, double tol) {
+// Loose parts: vertices joined by faces, or within `near` of each other (so that a triangle soup, whose corners
+// meet only up to float noise, is one part). part[v] in [0, n_parts), numbered by their smallest vertex; a vertex
+// no face uses is a part of its own. `near` is the weld distance of the whole mesh: a part much smaller than that
+// keeps its own vertices apart, since its corners are joined by its faces, not by proximity to another part.
+struct LooseParts {
+  std::vector<int> part;
+  int n_parts = 0;
+};
+
+std::vector<int> weld(const std::vector<glm::dvec3>& p, const LooseParts& parts, const std::vector<double>& tol);
+
+LooseParts loose_parts(const std::vector<glm::dvec3>& p, const std::vector<int>& sizes, const std::vector<int>& indices,
+                       double near) {
+  const int n = static_cast<int>(p.size());
+  UnionFind uf(n);
+  std::vector<char> used(n, 0);
+  size_t at = 0;
+  for (size_t f = 0; f < sizes.size(); at += sizes[f++])
+    for (size_t k = at; k < at + sizes[f]; ++k) uf.unite(indices[at], indices[k]), used[indices[k]] = 1;
+  int roots = 0;
+  for (int v = 0; v < n; ++v) roots += used[v] && uf.find(v) == v;
+  if (roots > 1) {  // several index-connected parts: join those that meet within `near` (O(V) expected)
+    const std::vector<int> rep = weld(p, LooseParts{std::vector<int>(n, 0), 1}, {near});
+    for (int v = 0; v < n; ++v) uf.unite(v, rep[v]);
+  }
+  LooseParts parts{std::vector<int>(n, -1), 0};
+  for (int v = 0; v < n; ++v) {
+    const int r = uf.find(v);
+    if (parts.part[r] < 0) parts.part[r] = parts.n_parts++;
+    parts.part[v] = parts.part[r];
+  }
+  return parts;
+}
+
+// Bounding-box diagonal of every part.
+std::vector<double> part_diagonals(const std::vector<glm::dvec3>& p, const LooseParts& parts) {
+  std::vector<glm::dvec3> lo(parts.n_parts, glm::dvec3(INFINITY)), hi(parts.n_parts, glm::dvec3(-INFINITY));
+  for (size_t v = 0; v < p.size(); ++v) {
+    const int k = parts.part[v];
+    lo[k] = glm::min(lo[k], p[v]), hi[k] = glm::max(hi[k], p[v]);
+  }
+  std::vector<double> diagonal(parts.n_parts);
+  for (int k = 0; k < parts.n_parts; ++k) diagonal[k] = glm::length(hi[k] - lo[k]);
+  return diagonal;
+}
+
+// Greedy grid welding within each loose part, at that part's own tolerance `tol[part]` (a small part beside a
+// large one keeps its shape): each vertex joins the first earlier representative of its part within the
+// tolerance. One grid for all parts, its keys salted by the part. Returns for every input vertex the index of
+// its representative (an input index). Expected O(V).
+std::vector<int> weld(const std::vector<glm::dvec3>& p, const LooseParts& parts, const std::vector<double>& tol) {
   std::vector<int> rep(p.size());
   std::iota(rep.begin(), rep.end(), 0);
-  if (!(tol > 0.0)) return rep;  // welding off
   CellTable grid(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
+    const int k = parts.part[i];
+    const double t = tol[k];
+    if (!(t > 0.0)) continue;  // welding off, or a part of one point
+    const std::uint64_t salt = static_cast<std::uint64_t>(k) * 0xd6e8feb86659fd93ull;
     int found = -1;
-    detail::for_neighbour_cells(p[i], tol, [&](std::uint64_t key) {
-      for (int r = grid.newest(key); r >= 0 && found < 0; r = grid.older(r))
-        if (glm::distance(p[r], p[i]) <= tol) found = r;
+    detail::for_neighbour_cells(p[i], t, [&](std::uint64_t key) {
+      for (int r = grid.newest(key ^ salt); r >= 0 && found < 0; r = grid.older(r))
+        if (parts.part[r] == k && glm::distance(p[r], p[i]) <= t) found = r;
     });
     if (found >= 0) rep[i] = found;
-    else grid.insert(detail::cell_key(p[i], tol, 0, 0, 0), static_cast<int>(i));
+    else grid.insert(detail::cell_key(p[i], t, 0, 0, 0) ^ salt, static_cast<int>(i));
   }
   return rep;
 }
@@ -274,30 +329,42 @@ void ear_clip(const std::vector<glm::dvec3>& p, const int* v, int n, std::vector
   for (size_t k = 1; k + 1 < left.size(); ++k) out.insert(out.end(), {v[left[0]], v[left[k]], v[left[k + 1]]});
 }
 
+// Blender's rule for a quad's triangles (mesh_tessellate.cc, with is_quad_flip_v3_first_third_fast of
+// math_geom.c, in float as Blender computes it): the diagonal 0-2, unless the triangles 0 1 2 and 0 2 3 face
+// apart (a reflex corner at 0 or 2), then 1-3. Returns the corner the diagonal starts from, 0 or 1.
+int blender_quad_diagonal(const std::vector<glm::dvec3>& p, const int* v) {
+  const glm::vec3 a(p[v[0]]), b(p[v[1]]), c(p[v[2]]), d(p[v[3]]);
+  const glm::vec3 ab = b - a, ac = c - a, ad = d - a;
+  return glm::dot(glm::cross(ab, ac), glm::cross(ad, ac)) > 0.0f ? 1 : 0;
+}
+
 // A polygon whose corners stray from its plane by more than `angle` (relative to its size) is not one face:
-// it is split into triangles, so that each face has a normal that fits it. A bent quad is split along the
-// diagonal that folds outward (the convex fold: a convex solid stays convex) unless that diagonal runs outside
-// it (a reflex corner in its plane); a longer bent polygon is clipped into ears (a fan from its first corner
-// when it is convex). `kept` follows the faces. O(sum of face sizes) for quads and convex polygons.
+// it is split into triangles, so that each face has a normal that fits it, and the solid is the one Blender
+// draws. A bent quad is split as Blender splits it (blender_quad_diagonal), unless that diagonal is an edge
+// already (two quads sharing two edges, at the chin of Blender's Suzanne): the triangles would then be shared
+// by four faces, so the other diagonal is taken. A longer bent polygon is clipped into ears (a fan from its
+// first corner when it is convex). `kept` follows the faces. O(sum of face sizes) for quads and convex polygons.
 Polygons split_bent(const std::vector<glm::dvec3>& p, const Polygons& in, std::vector<int>& kept, double angle) {
   const double sin_tol = std::sin(std::max(angle, 1e-12));
   Polygons out;
   std::vector<int> out_kept;
   out.index.reserve(in.index.size());
+  std::unordered_set<std::uint64_t> edges;  // undirected, filled at the first bent quad
+  auto undirected = [](int a, int b) { return edge_key(std::min(a, b), std::max(a, b)); };
   for (int f = 0; f < in.size(); ++f) {
     const int* v = in.begin(f);
     const int n = in.count(f);
     if (n > 3 && bent(p, v, n, sin_tol)) {
       std::vector<int> tris;
       if (n == 4) {
-        int a = 0;  // the quad a, a+1, a+2, a+3 folds along a - a+2
-        if (glm::dot(glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]), p[v[3]] - p[v[0]]) > 0) a = 1;
-        const glm::dvec3 normal = newell(p, v, n);
-        auto facing = [&](int i, int j, int k) {  // triangle v[i] v[j] v[k] turns with the quad
-          return glm::dot(glm::cross(p[v[j]] - p[v[i]], p[v[k]] - p[v[i]]), normal) > 0;
-        };
-        if (!facing(a, a + 1, (a + 2) % 4) || !facing(a, (a + 2) % 4, (a + 3) % 4)) a = 1 - a;
-        tris = {v[a], v[a + 1], v[(a + 2) % 4], v[a], v[(a + 2) % 4], v[(a + 3) % 4]};
+        if (edges.empty())
+          for (int g = 0; g < in.size(); ++g)
+            for (int k = 0; k < in.count(g); ++k)
+              edges.insert(undirected(in.begin(g)[k], in.begin(g)[(k + 1) % in.count(g)]));
+        int a = blender_quad_diagonal(p, v);  // the quad a, a+1, a+2, a+3 folds along a - a+2
+        if (edges.count(undirected(v[a], v[a + 2])) && !edges.count(undirected(v[1 - a], v[3 - a]))) a = 1 - a;
+        edges.insert(undirected(v[a], v[a + 2]));
+        tris = {v[a], v[a + 1], v[a + 2], v[a], v[a + 2], v[(a + 3) % 4]};
       } else {
         ear_clip(p, v, n, tris);
       }
@@ -329,9 +396,25 @@ HalfEdges link_corners(const Polygons& faces) {
   return he;
 }
 
+// The input faces (through `kept`) that use the undirected edge u-v, or with `v` < 0 the vertex u.
+std::vector<int> faces_at(const Polygons& faces, const std::vector<int>& kept, int u, int v) {
+  std::vector<int> out;
+  for (int f = 0; f < faces.size(); ++f) {
+    const int n = faces.count(f);
+    for (int i = 0; i < n; ++i) {
+      const int a = faces.begin(f)[i], b = faces.begin(f)[(i + 1) % n];
+      if (v < 0 ? a == u : (a == u && b == v) || (a == v && b == u)) {
+        out.push_back(kept[f]);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 // The edge problems of a mesh that has some. The counts come from hash maps; the example each message names
 // is the first such edge in face order, whatever the maps' order. Only runs when check_edges found a problem.
-[[noreturn]] void report_edge_problem(const Polygons& faces) {
+[[noreturn]] void report_edge_problem(const Polygons& faces, const std::vector<int>& kept) {
   std::unordered_set<std::uint64_t> directed;
   std::unordered_map<std::uint64_t, int> uses;  // undirected edge (min, max) -> number of faces
   size_t same_direction = 0;
@@ -363,18 +446,19 @@ HalfEdges link_corners(const Polygons& faces) {
   if (boundary) {
     s << "the polyhedron is not closed: " << boundary << " boundary edge" << (boundary > 1 ? "s" : "")
       << " (used by only one face), e.g. between vertices " << bu << " and " << bv;
-    fail(GeometryProblem::kNotClosed, s.str());
+    fail(GeometryProblem::kNotClosed, s.str(), {bu, bv}, faces_at(faces, kept, bu, bv));
   }
   if (crowded) {
     s << "the polyhedron is not 2-manifold: " << crowded << " edge" << (crowded > 1 ? "s" : "")
       << " shared by more than two faces, e.g. between vertices " << cu << " and " << cv;
-    fail(GeometryProblem::kNotManifold, s.str());
+    fail(GeometryProblem::kNotManifold, s.str(), {cu, cv}, faces_at(faces, kept, cu, cv));
   }
   if (same_direction) {
     s << "the faces are inconsistently oriented: " << same_direction << " edge" << (same_direction > 1 ? "s" : "")
       << " traversed twice in the same direction, e.g. from vertex " << example_u << " to " << example_v
       << " (recalculate normals)";
-    fail(GeometryProblem::kInconsistentOrientation, s.str());
+    fail(GeometryProblem::kInconsistentOrientation, s.str(), {example_u, example_v},
+         faces_at(faces, kept, example_u, example_v));
   }
   throw std::logic_error("report_edge_problem: the edge check and the report disagree");
 }
@@ -383,7 +467,7 @@ HalfEdges link_corners(const Polygons& faces) {
 // direction; otherwise the mesh is open, non-manifold or inconsistently oriented, reported in that order
 // (an open mesh is the most common problem). Sorting the half-edges by (min, max) vertex with two counting
 // sorts puts the two uses of an edge side by side: O(sum of face sizes + V), no hashing.
-HalfEdges check_edges(const Polygons& faces, size_t n_vertices) {
+HalfEdges check_edges(const Polygons& faces, size_t n_vertices, const std::vector<int>& kept) {
   HalfEdges he = link_corners(faces);
   const size_t n = faces.index.size();
   auto lo = [&](int h) { return std::min(he.from(h), he.to(h)); };
@@ -400,14 +484,14 @@ HalfEdges check_edges(const Polygons& faces, size_t n_vertices) {
     const int a = order[k], b = k + 1 < order.size() ? order[k + 1] : -1;
     const bool pair = b >= 0 && lo(a) == lo(b) && hi(a) == hi(b) && he.from(a) != he.from(b);
     const bool third = k + 2 < order.size() && lo(order[k + 2]) == lo(a) && hi(order[k + 2]) == hi(a);
-    if (!pair || third) report_edge_problem(faces);
+    if (!pair || third) report_edge_problem(faces, kept);
     he.twin[a] = b, he.twin[b] = a;
   }
   return he;
 }
 
 // Every vertex's faces must form one fan (a disk around the vertex). O(sum of face sizes).
-void check_fans(const Polygons& faces, const HalfEdges& he, size_t n_vertices) {
+void check_fans(const Polygons& faces, const HalfEdges& he, size_t n_vertices, const std::vector<int>& kept) {
   std::vector<int> degree(n_vertices, 0), first_edge(n_vertices, -1);
   for (size_t h = 0; h < faces.index.size(); ++h)
     if (degree[faces.index[h]]++ == 0) first_edge[faces.index[h]] = static_cast<int>(h);
@@ -428,19 +512,24 @@ void check_fans(const Polygons& faces, const HalfEdges& he, size_t n_vertices) {
     std::ostringstream s;
     s << "the polyhedron is not 2-manifold: " << bad << " vertex" << (bad > 1 ? "es" : "")
       << " where separate fans of faces touch, e.g. vertex " << example;
-    fail(GeometryProblem::kNotManifold, s.str());
+    fail(GeometryProblem::kNotManifold, s.str(), {example}, faces_at(faces, kept, example, -1));
   }
 }
 
-double signed_volume(const std::vector<glm::dvec3>& p, const Polygons& faces, const glm::dvec3& origin) {
-  double six_v = 0.0;
+// Signed volume of every part, each summed about the first corner of its first face (relative coordinates keep
+// the sum accurate far from the origin).
+std::vector<double> signed_volumes(const std::vector<glm::dvec3>& p, const Polygons& faces, const LooseParts& parts) {
+  std::vector<double> six_v(parts.n_parts, 0.0);
+  std::vector<int> origin(parts.n_parts, -1);
   for (int f = 0; f < faces.size(); ++f) {
     const int* loop = faces.begin(f);
-    const glm::dvec3 a = p[loop[0]] - origin;
-    for (int i = 1; i + 1 < faces.count(f); ++i)
-      six_v += glm::dot(a, glm::cross(p[loop[i]] - origin, p[loop[i + 1]] - origin));
+    const int k = parts.part[loop[0]];
+    if (origin[k] < 0) origin[k] = loop[0];
+    const glm::dvec3 o = p[origin[k]], a = p[loop[0]] - o;
+    for (int i = 1; i + 1 < faces.count(f); ++i) six_v[k] += glm::dot(a, glm::cross(p[loop[i]] - o, p[loop[i + 1]] - o));
   }
-  return six_v / 6.0;
+  for (double& v : six_v) v /= 6.0;
+  return six_v;
 }
 
 // Boundary loop of a group of faces, or empty when the group is not a disk with one boundary loop.
@@ -601,12 +690,22 @@ void dissolve_straight(const std::vector<glm::dvec3>& p, Polygons& faces, double
     return glm::dot(a, b) > 0 && glm::length(glm::cross(a, b)) <= sin_tol * glm::length(a) * glm::length(b);
   };
   std::vector<char> dropped(n_corners, 0);
+  std::unordered_set<std::uint64_t> edges;  // undirected edges (min, max), filled at the first candidate
+  auto undirected = [](int a, int b) { return edge_key(std::min(a, b), std::max(a, b)); };
   for (size_t v = 0; v < p.size(); ++v) {
     if (uses[v] != 2) continue;
     bool ok = true;
     for (int c : {corner[2 * v], corner[2 * v + 1]})
       ok = ok && live[he.face[c]] > 3 && straight(faces.index[prev[c]], static_cast<int>(v), faces.index[next[c]]);
     if (!ok) continue;
+    // The dissolve joins u and w by an edge; if they already have one (the chin of Blender's Suzanne), it would be
+    // shared by four faces, and a valid mesh would become an invalid one: keep the vertex then.
+    const int u = faces.index[prev[corner[2 * v]]], w = faces.index[next[corner[2 * v]]];
+    if (edges.empty())
+      for (int c = 0; c < n_corners; ++c) edges.insert(undirected(faces.index[c], faces.index[next[c]]));
+    if (edges.count(undirected(u, w))) continue;
+    const int vi = static_cast<int>(v);
+    edges.erase(undirected(u, vi)), edges.erase(undirected(vi, w)), edges.insert(undirected(u, w));
     for (int c : {corner[2 * v], corner[2 * v + 1]})
       next[prev[c]] = next[c], prev[next[c]] = prev[c], --live[he.face[c]], dropped[c] = 1;
   }
@@ -629,14 +728,81 @@ size_t count_components(const Polygons& faces, size_t n_vertices) {
   return n;
 }
 
-void check_volume(double volume, double diagonal) {
-  // Below this the solid is flat up to double rounding of the coordinates (relative 1e-9 of diagonal³).
-  const double flat = 1e-9 * diagonal * diagonal * diagonal;
-  if (std::abs(volume) <= flat) {
+// The number x as a message writes it: 3 significant digits.
+std::string short_number(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+// Coordinates this large give volumes (the cube of the size) beyond double's range.
+void check_size(double diagonal) {
+  if (std::isfinite(diagonal * diagonal * diagonal)) return;
+  fail(GeometryProblem::kNonFinite, "the polyhedron is too large: its size (bounding-box diagonal " + short_number(diagonal) +
+                                        ") overflows double precision, its volume would be infinite; scale it down");
+}
+
+// A welded face whose corners lie on one line: narrower than 1e-9 of its length, far below float32's rounding
+// (6e-8), so only a face that is flat in any precision (a hole filled across a straight edge). It has no normal
+// and would give the exact predicates a face of no direction. Slivers that float32 rounding makes merely thin
+// stay: the weld removes those whose corners meet.
+void check_areas(const std::vector<glm::dvec3>& p, const Polygons& welded, const std::vector<int>& kept,
+                 const std::vector<int>& sizes, const std::vector<int>& indices, const std::vector<int>& offsets) {
+  for (int f = 0; f < welded.size(); ++f) {
+    const int* v = welded.begin(f);
+    const int n = welded.count(f);
+    const double area2 = glm::length(newell(p, v, n));
+    double longest = 0;
+    for (int k = 0; k < n; ++k) longest = std::max(longest, glm::distance(p[v[k]], p[v[(k + 1) % n]]));
+    if (area2 > 1e-9 * longest * longest) continue;  // area2 / longest is its width
+    const int face = kept[f];
     std::ostringstream s;
-    s << "the polyhedron has zero volume (" << volume << ")";
-    fail(GeometryProblem::kZeroVolume, s.str());
+    s << "face " << face << " has zero area: its corners lie on one line (it is " << short_number(area2 / longest)
+      << " wide and " << short_number(longest) << " long); dissolve it (Mesh > Clean Up > Degenerate Dissolve) or "
+      << "move its vertices apart";
+    fail(GeometryProblem::kDegenerateFace, s.str(),
+         std::vector<int>(indices.begin() + offsets[face], indices.begin() + offsets[face] + sizes[face]), {face});
   }
+}
+
+// Each part must enclose volume: flat up to double rounding (relative 1e-9 of its diagonal³) it is no solid. A
+// part whose faces the weld collapsed is thinner than the weld distance: the message says so, since that is
+// what the user can change. The faces named are the part's input faces.
+void check_part_volumes(const std::vector<double>& volume, const std::vector<double>& diagonal, const LooseParts& parts,
+                        const std::vector<int>& part_of_face, const std::vector<int>& collapsed_faces,
+                        double weld_fraction) {
+  std::vector<int> n_faces(parts.n_parts, 0);
+  int n_solid_parts = 0;
+  for (int k : part_of_face) n_faces[k]++;
+  for (int k = 0; k < parts.n_parts; ++k) n_solid_parts += n_faces[k] > 0;
+  for (int k = 0; k < parts.n_parts; ++k) {
+    const double d = diagonal[k];
+    if (!n_faces[k] || std::abs(volume[k]) > 1e-9 * d * d * d) continue;
+    std::vector<int> faces;
+    for (size_t f = 0; f < part_of_face.size(); ++f)
+      if (part_of_face[f] == k) faces.push_back(static_cast<int>(f));
+    std::ostringstream s;
+    if (n_solid_parts > 1) {
+      s << "the loose part of face" << (faces.size() > 1 ? "s " : " ") << faces[0];
+      if (faces.size() > 1) s << ", " << faces[1] << (faces.size() > 2 ? ", ..." : "");
+      s << " (" << faces.size() << " faces, one of " << n_solid_parts << " parts)";
+    } else {
+      s << "the polyhedron";
+    }
+    const int collapsed = collapsed_faces[k];
+    if (collapsed > 0) {
+      s << " has zero volume: it is thinner than the weld tolerance, " << short_number(weld_fraction)
+        << " of its size (" << short_number(weld_fraction * d) << "), and collapses when coincident vertices are "
+        << "welded (" << collapsed << " of its " << n_faces[k] << " faces collapse); make it thicker";
+    } else {
+      s << " has zero volume (" << volume[k] << ")";
+    }
+    fail(GeometryProblem::kZeroVolume, s.str(), {}, faces);
+  }
+}
+
+void check_orientation(double volume) {
   if (volume < 0) {
     std::ostringstream s;
     s << "the polyhedron is inside-out: its faces are clockwise seen from outside (signed volume " << volume
@@ -678,20 +844,77 @@ struct Conditioned {
   double volume = 0.0;
 };
 
-Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<int>& sizes,
-                      const std::vector<int>& indices, const PolyhedronOptions& options, double diagonal) {
+Conditioned condition_welded(const std::vector<glm::dvec3>& input, const std::vector<int>& sizes,
+                             const std::vector<int>& indices, const PolyhedronOptions& options, bool dissolve) {
   Conditioned c;
-  c.rep = weld(input, options.weld_distance * diagonal);
+  const LooseParts parts = loose_parts(input, sizes, indices, options.weld_distance * bbox_diagonal(input));
+  const std::vector<double> diagonal = part_diagonals(input, parts);
+  std::vector<double> tol(diagonal.size());
+  for (size_t k = 0; k < tol.size(); ++k) tol[k] = options.weld_distance * diagonal[k];
+  c.rep = weld(input, parts, tol);
   Polygons welded = apply_weld(sizes, indices, c.rep, c.kept);
+  std::vector<int> offsets(sizes.size() + 1, 0), part_of_face(sizes.size());
+  std::partial_sum(sizes.begin(), sizes.end(), offsets.begin() + 1);
+  for (size_t f = 0; f < sizes.size(); ++f) part_of_face[f] = parts.part[indices[offsets[f]]];
+  std::vector<int> collapsed(parts.n_parts, 0);  // faces the weld collapsed, by part
+  for (int k : part_of_face) collapsed[k]++;
+  for (int f : c.kept) collapsed[part_of_face[f]]--;
+  if (welded.empty()) {
+    check_part_volumes(std::vector<double>(parts.n_parts, 0.0), diagonal, parts, part_of_face, collapsed,
+                       options.weld_distance);
+    fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
+  }
+  check_areas(input, welded, c.kept, sizes, indices, offsets);
   if (options.split_bent_faces) welded = split_bent(input, welded, c.kept, options.coplanar_angle);
-  if (welded.empty()) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (every face collapsed)");
-  const HalfEdges he = check_edges(welded, input.size());
-  check_fans(welded, he, input.size());
-  c.volume = signed_volume(input, welded, input[welded.index[0]]);
-  check_volume(c.volume, diagonal);
+  const HalfEdges he = check_edges(welded, input.size(), c.kept);
+  check_fans(welded, he, input.size(), c.kept);
+  const std::vector<double> volumes = signed_volumes(input, welded, parts);
+  check_part_volumes(volumes, diagonal, parts, part_of_face, collapsed, options.weld_distance);
+  c.volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
+  check_orientation(c.volume);
   c.polygons = merge_coplanar(input, welded, he, options.coplanar_angle, c.into);
-  dissolve_straight(input, c.polygons, options.coplanar_angle);
+  if (dissolve) dissolve_straight(input, c.polygons, options.coplanar_angle);
   return c;
+}
+
+// Welding must not make a valid mesh invalid: Blender's Suzanne has two pairs of vertices at one position where
+// its lips touch, distinct vertices of a valid mesh, and welding them gives vertices where two fans of faces meet.
+// A mesh that welding makes open, non-manifold or inconsistent is therefore taken unwelded when it is valid so.
+Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<int>& sizes,
+                      const std::vector<int>& indices, const PolyhedronOptions& options, bool dissolve) {
+  try {
+    return condition_welded(input, sizes, indices, options, dissolve);
+  } catch (const GeometryError& e) {
+    const GeometryProblem k = e.problem();
+    const bool topology = k == GeometryProblem::kNotClosed || k == GeometryProblem::kNotManifold ||
+                          k == GeometryProblem::kInconsistentOrientation;
+    if (!topology || !(options.weld_distance > 0)) throw;
+    PolyhedronOptions unwelded = options;
+    unwelded.weld_distance = 0;
+    try {
+      return condition_welded(input, sizes, indices, unwelded, dissolve);
+    } catch (const GeometryError&) {
+      throw e;  // invalid either way: the welded mesh's problem is the one to report
+    }
+  }
+}
+
+// The conditioned polygons as an OpenMesh mesh (vertices compacted in input order), or null when OpenMesh refuses
+// a polygon; `compact` maps input vertices to the mesh's.
+std::shared_ptr<Mesh> build_mesh(const std::vector<glm::dvec3>& input, const Polygons& polygons, std::vector<int>& compact) {
+  auto mesh = std::make_shared<Mesh>();
+  compact.assign(input.size(), -1);
+  for (int v : polygons.index) compact[v] = 0;
+  mesh->reserve(std::count(compact.begin(), compact.end(), 0), polygons.index.size() / 2, polygons.size());
+  for (size_t v = 0; v < input.size(); ++v)
+    if (compact[v] == 0) compact[v] = static_cast<int>(mesh->add_vertex(Mesh::Point(input[v].x, input[v].y, input[v].z)).idx());
+  std::vector<Mesh::VertexHandle> handles;
+  for (int f = 0; f < polygons.size(); ++f) {
+    handles.clear();
+    for (const int* v = polygons.begin(f); v != polygons.end(f); ++v) handles.emplace_back(compact[*v]);
+    if (!mesh->add_face(handles.data(), handles.size()).is_valid()) return nullptr;
+  }
+  return mesh;
 }
 
 }  // namespace
@@ -703,28 +926,21 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
   check_distinct(face_sizes, face_indices);
   diagonal_ = bbox_diagonal(input);
   if (!(diagonal_ > 0)) fail(GeometryProblem::kZeroVolume, "the polyhedron has zero volume (all vertices coincide)");
-  const Conditioned c = condition(input, face_sizes, face_indices, options, diagonal_);
+  check_size(diagonal_);
+  Conditioned c = condition(input, face_sizes, face_indices, options, true);
+  std::vector<int> compact;
+  std::shared_ptr<Mesh> mesh = build_mesh(input, c.polygons, compact);
+  // The input passed every check, so conditioning made OpenMesh refuse it: a valid mesh must stay valid, so it
+  // is conditioned again without dissolving the vertices in the middle of straight edges.
+  if (!mesh) c = condition(input, face_sizes, face_indices, options, false), mesh = build_mesh(input, c.polygons, compact);
+  if (!mesh) fail(GeometryProblem::kNotManifold, "the polyhedron is not 2-manifold after merging coplanar faces");
   volume_ = c.volume;
-
-  // Compact the vertices that remain, in input order.
-  auto mesh = std::make_shared<Mesh>();
-  std::vector<int> compact(input.size(), -1);
-  for (int v : c.polygons.index) compact[v] = 0;
-  mesh->reserve(std::count(compact.begin(), compact.end(), 0), c.polygons.index.size() / 2, c.polygons.size());
-  for (size_t v = 0; v < input.size(); ++v)
-    if (compact[v] == 0) compact[v] = static_cast<int>(mesh->add_vertex(Mesh::Point(input[v].x, input[v].y, input[v].z)).idx());
   vertex_map_.resize(input.size());
   for (size_t v = 0; v < input.size(); ++v) vertex_map_[v] = compact[c.rep[v]];
   face_map_.assign(face_sizes.size(), -1);
   for (size_t k = 0; k < c.kept.size(); ++k) face_map_[c.kept[k]] = c.into[k];
-
   normals_.reserve(c.polygons.size());
-  std::vector<Mesh::VertexHandle> handles;
   for (int f = 0; f < c.polygons.size(); ++f) {
-    handles.clear();
-    for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v) handles.emplace_back(compact[*v]);
-    if (!mesh->add_face(handles.data(), handles.size()).is_valid())
-      fail(GeometryProblem::kNotManifold, "the polyhedron is not 2-manifold after merging coplanar faces");
     const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));  // same points as the mesh's
     normals_.push_back(glm::length(n) > 0 ? glm::normalize(n) : n);
   }

@@ -47,12 +47,19 @@ TEST(PolyhedronErrors, NonManifoldEdge) {
   const int base = static_cast<int>(s.xyz.size() / 3);
   for (size_t i = 0; i < t.xyz.size(); i += 3) s.add_vertex({t.xyz[i], t.xyz[i + 1], t.xyz[i + 2]});
   size_t at = 0;
+  auto same_vertex = [&](int v) {  // t's vertex v, or s's vertex at its position: the edge is shared by index
+    for (int u = 0; u < base; ++u)
+      if (s.xyz[3 * u] == t.xyz[3 * v] && s.xyz[3 * u + 1] == t.xyz[3 * v + 1] && s.xyz[3 * u + 2] == t.xyz[3 * v + 2])
+        return u;
+    return v + base;
+  };
   for (int n : t.sizes) {
     std::vector<int> loop;
-    for (int k = 0; k < n; ++k) loop.push_back(t.indices[at + k] + base);
+    for (int k = 0; k < n; ++k) loop.push_back(same_vertex(t.indices[at + k]));
     s.add_face(loop), at += n;
   }
-  // The coincident vertices are welded, so the two cubes share an edge: four faces on it.
+  // The two cubes share an edge: four faces on it. (Coincident but distinct vertices would stay unwelded:
+  // welding must not make a valid mesh invalid.)
   EXPECT_EQ(problem_of(s), GeometryProblem::kNotManifold);
 }
 
