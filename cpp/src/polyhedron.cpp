@@ -163,8 +163,8 @@ void check_distinct(const std::vector<int>& sizes, const std::vector<int>& indic
     if (squeeze(loop.data(), sizes[f]) < 0) {
       std::ostringstream s;
       s << "face " << f << " has fewer than 3 distinct vertices (or repeats a vertex)";
-      fail(GeometryProblem::kDegenerateFace, s.str(), std::vector<int>(indices.begin() + at, indices.begin() + at + sizes[f]),
-           {static_cast<int>(f)});
+      fail(GeometryProblem::kDegenerateFace, s.str(),
+           std::vector<int>(indices.begin() + at, indices.begin() + at + sizes[f]), {static_cast<int>(f)});
     }
   }
 }
@@ -526,7 +526,8 @@ std::vector<double> signed_volumes(const std::vector<glm::dvec3>& p, const Polyg
     const int k = parts.part[loop[0]];
     if (origin[k] < 0) origin[k] = loop[0];
     const glm::dvec3 o = p[origin[k]], a = p[loop[0]] - o;
-    for (int i = 1; i + 1 < faces.count(f); ++i) six_v[k] += glm::dot(a, glm::cross(p[loop[i]] - o, p[loop[i + 1]] - o));
+    for (int i = 1; i + 1 < faces.count(f); ++i)
+      six_v[k] += glm::dot(a, glm::cross(p[loop[i]] - o, p[loop[i + 1]] - o));
   }
   for (double& v : six_v) v /= 6.0;
   return six_v;
@@ -739,7 +740,8 @@ std::string short_number(double x) {
 // Coordinates this large give volumes (the cube of the size) beyond double's range.
 void check_size(double diagonal) {
   if (std::isfinite(diagonal * diagonal * diagonal)) return;
-  fail(GeometryProblem::kNonFinite, "the polyhedron is too large: its size (bounding-box diagonal " + short_number(diagonal) +
+  fail(GeometryProblem::kNonFinite, "the polyhedron is too large: its size (bounding-box diagonal " +
+                                        short_number(diagonal) +
                                         ") overflows double precision, its volume would be infinite; scale it down");
 }
 
@@ -901,13 +903,15 @@ Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<in
 
 // The conditioned polygons as an OpenMesh mesh (vertices compacted in input order), or null when OpenMesh refuses
 // a polygon; `compact` maps input vertices to the mesh's.
-std::shared_ptr<Mesh> build_mesh(const std::vector<glm::dvec3>& input, const Polygons& polygons, std::vector<int>& compact) {
+std::shared_ptr<Mesh> build_mesh(const std::vector<glm::dvec3>& input, const Polygons& polygons,
+                                 std::vector<int>& compact) {
   auto mesh = std::make_shared<Mesh>();
   compact.assign(input.size(), -1);
   for (int v : polygons.index) compact[v] = 0;
   mesh->reserve(std::count(compact.begin(), compact.end(), 0), polygons.index.size() / 2, polygons.size());
   for (size_t v = 0; v < input.size(); ++v)
-    if (compact[v] == 0) compact[v] = static_cast<int>(mesh->add_vertex(Mesh::Point(input[v].x, input[v].y, input[v].z)).idx());
+    if (compact[v] == 0)
+      compact[v] = static_cast<int>(mesh->add_vertex(Mesh::Point(input[v].x, input[v].y, input[v].z)).idx());
   std::vector<Mesh::VertexHandle> handles;
   for (int f = 0; f < polygons.size(); ++f) {
     handles.clear();
@@ -932,7 +936,10 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
   std::shared_ptr<Mesh> mesh = build_mesh(input, c.polygons, compact);
   // The input passed every check, so conditioning made OpenMesh refuse it: a valid mesh must stay valid, so it
   // is conditioned again without dissolving the vertices in the middle of straight edges.
-  if (!mesh) c = condition(input, face_sizes, face_indices, options, false), mesh = build_mesh(input, c.polygons, compact);
+  if (!mesh) {
+    c = condition(input, face_sizes, face_indices, options, false);
+    mesh = build_mesh(input, c.polygons, compact);
+  }
   if (!mesh) fail(GeometryProblem::kNotManifold, "the polyhedron is not 2-manifold after merging coplanar faces");
   volume_ = c.volume;
   vertex_map_.resize(input.size());
