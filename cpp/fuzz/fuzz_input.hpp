@@ -161,4 +161,51 @@ inline void run_one(const std::uint8_t* data, size_t size) {
   }
 }
 
+/// Bent and multi-scale inputs (#11), decoded apart from run_one so that its recorded cases still replay: a
+/// base shape with one vertex pulled off its faces' planes (bent faces), and beside it a second part 1e-6 to 1e6
+/// times its size. Building must give a GeometryError or a polyhedron that keeps both parts (as many vertices as
+/// the parts built alone: nothing dropped silently), and the general PIP with a box must keep its invariants.
+inline void run_bent_multiscale(const std::uint8_t* data, size_t size) {
+  Bytes in(data, size);
+  test::Shape s = decode_shape(in);
+  if (s.xyz.empty()) return;
+  if (in.next() % 2) {  // bend: move one vertex by up to 1% of the size (so that the shape stays simple)
+    const size_t v = in.next() % (s.xyz.size() / 3);
+    double extent = 0;
+    for (double x : s.xyz) extent = std::max(extent, std::abs(x));
+    for (int k = 0; k < 3; ++k) s.xyz[3 * v + k] += 0.02 * extent * (in.unit() - 0.5);
+  }
+  test::Shape part = decode_shape(in);
+  const double scale = std::pow(10.0, static_cast<int>(in.next() % 13) - 6);
+  part = test::scaled(part, scale);
+  double reach = 0;  // beside the first part, clear of it
+  for (double x : s.xyz) reach = std::max(reach, std::abs(x));
+  for (double x : part.xyz) reach = std::max(reach, std::abs(x));
+  if (!std::isfinite(reach)) return;
+  part = test::translated(part, {3 * reach, 0, 0});
+  test::Shape both = s;
+  const int base = static_cast<int>(s.xyz.size() / 3);
+  both.xyz.insert(both.xyz.end(), part.xyz.begin(), part.xyz.end());
+  both.sizes.insert(both.sizes.end(), part.sizes.begin(), part.sizes.end());
+  for (int i : part.indices) both.indices.push_back(i + base);
+  int alone = -1;  // vertices of the parts built alone, when both are valid
+  double smallest = 0;  // the smaller part's diagonal
+  try {
+    const Polyhedron pa = s.build(), pb = part.build();
+    alone = pa.num_vertices() + pb.num_vertices(), smallest = std::min(pa.diagonal(), pb.diagonal());
+  } catch (const GeometryError&) {
+  }
+  try {
+    const Polyhedron a = both.build();
+    if (alone >= 0 && a.num_vertices() != alone) violated("multi-scale: a part lost vertices silently");
+    const Polyhedron b = test::box().build();
+    const Pip p = interpolate_general(a, b);
+    // The general method snaps to one grid over the whole mesh, so a part below 1e-3 of the mesh's size loses
+    // its shape there (found here: a 0.06 box beside a part 7e5 away; reported on #11, not fixed yet). Until
+    // then such PIPs must only be built without a crash.
+    if (smallest > 1e-3 * a.diagonal()) check_general(p, a, b);
+  } catch (const GeometryError&) {
+  }
+}
+
 }  // namespace pip::fuzz

@@ -4,6 +4,7 @@
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
-  pip::fuzz::run_one(data, size);
+  if (size > 0 && data[0] % 4 == 0) pip::fuzz::run_bent_multiscale(data + 1, size - 1);  // #11
+  else pip::fuzz::run_one(data, size);
   return 0;
 }

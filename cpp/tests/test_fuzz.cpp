@@ -20,6 +20,18 @@ TEST(Fuzz, RandomShapePairsKeepTheInvariants) {
   }
 }
 
+// Bent faces and parts of very different sizes in one mesh (#11): a result or a GeometryError, never a crash
+// or a part dropped without a word.
+TEST(Fuzz, BentAndMultiScaleMeshesKeepTheInvariants) {
+  std::mt19937 rng(20261217);
+  std::uint8_t bytes[48];
+  for (int i = 0; i < 1500; ++i) {
+    for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
+    SCOPED_TRACE(i);
+    EXPECT_NO_THROW(run_bent_multiscale(bytes, sizeof bytes));
+  }
+}
+
 // Inputs the coverage-guided fuzzer found, kept so they stay fixed.
 TEST(Fuzz, FoundByTheFuzzer) {
   // A triangulated box ~1e-6 across with one corner pulled out sideways (a spike whose tip has a reflex
