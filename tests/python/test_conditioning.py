@@ -190,3 +190,35 @@ def test_twisted_cube_has_the_volume_of_blenders_triangles():
     hull = ConvexHull(v).volume
     assert reference < hull - 0.1  # the two splits differ visibly, so the test can tell them apart
     assert pipcore.Polyhedron(v, f).volume == pytest.approx(reference, rel=1e-12)
+
+
+# --- convex float32 meshes -----------------------------------------------------------------------------------
+
+def float32_cylinder(n):
+    """An n-segment cylinder of radius 1 and height 2 with float32 coordinates, as Blender stores it."""
+    a = 2 * np.pi * np.arange(n) / n
+    ring = np.stack([np.cos(a), np.sin(a)], 1).astype(np.float32).astype(np.float64)
+    v = np.vstack([np.c_[ring, -np.ones(n)], np.c_[ring, np.ones(n)]])
+    faces = [[i, (i + 1) % n, n + (i + 1) % n, n + i] for i in range(n)] + [list(range(n))[::-1],
+                                                                             list(range(n, 2 * n))]
+    return ring, v, faces
+
+
+@pytest.mark.parametrize("n", [
+    1000,
+    # Not fixed yet (#11): at 24k segments float32 rounding makes the ring non-convex (2D Qhull keeps 22,036 of
+    # its 24,000 points; at 100k, 31,472), so the mesh is convex only up to rounding and takes the general
+    # method. Needs an exact hull of a mesh that is convex within float32 rounding.
+    pytest.param(24000, marks=pytest.mark.xfail(strict=True, reason="float32 ring not exactly convex (#11)")),
+    pytest.param(100000, marks=pytest.mark.xfail(strict=True, reason="float32 ring not exactly convex (#11)")),
+])
+def test_float32_cylinder_stays_convex_with_the_hulls_volume(n):
+    """Reference: both rings lie in z = -1 and z = 1 exactly, so the hull is the prism over the rings' 2D hull
+    (Qhull in 2D; in 3D it does not finish on these rings)."""
+    from scipy.spatial import ConvexHull
+    ring, v, faces = float32_cylinder(n)
+    hull = ConvexHull(ring)
+    p = pipcore.Polyhedron(v, faces)
+    assert p.is_convex
+    assert p.volume == pytest.approx(2 * hull.volume, rel=1e-12)  # 2D "volume" is the area; height 2
+    assert p.num_vertices == 2 * len(hull.vertices)
