@@ -1,6 +1,7 @@
 # The kernel: a static library that knows nothing of Python or Blender.
 add_library(pip_kernel STATIC
   src/polyhedron.cpp
+  src/self_intersection.cpp
   src/gauss_map.cpp
   src/overlay.cpp
   src/split_faces.cpp

@@ -14,6 +14,7 @@
 #include "pip/combine.hpp"
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
+#include "pip/self_intersection.hpp"
 
 namespace py = pybind11;
 
@@ -498,6 +499,33 @@ faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and co
         "The bilinear patch S(u, v) with S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d. method as for combine.");
 }
 
+// Exact self-intersection of raw loops (no Polyhedron needed, so it also names the faces of a mesh it refuses).
+py::array self_intersections(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,
+                             py::ssize_t limit) {
+  const std::vector<double> xyz = read_vertices(vertices);
+  const std::vector<int> s = read_ints(face_sizes, "face_sizes", 1), i = read_ints(face_indices, "face_indices", 1);
+  if (limit < 0) throw py::value_error("limit must be >= 0");
+  std::vector<std::array<int, 2>> pairs;
+  {
+    py::gil_scoped_release release;
+    pairs = pip::self_intersections(xyz, s, i, static_cast<size_t>(limit));
+  }
+  std::vector<int> flat;
+  for (const auto& p : pairs) flat.insert(flat.end(), {p[0], p[1]});
+  return adopt(std::move(flat), static_cast<py::ssize_t>(pairs.size()), 2);
+}
+
+void bind_self_intersections(py::module_& m) {
+  m.def("self_intersections", &self_intersections, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"),
+        py::arg("limit") = 100, R"doc(
+(P, 2) int32: the pairs of faces (i < j, sorted) that meet other than along a vertex or an edge they share:
+faces that cross, a face touching another's interior, coplanar faces that overlap (coincident parts). Exact,
+no tolerance, on the faces Polyhedron tests: vertices welded within WELD_TOLERANCE and bent faces split as
+it does, so these are the faces that make it raise "the polyhedron intersects itself"; the mesh need not be
+closed or manifold. At most `limit` pairs, the smallest first. GeometryError for a NaN coordinate or an index
+out of range.)doc");
+}
+
 // pipcore._testing: the general method's two candidate searches, each forced, which the tests and benchmarks
 // compare (the test oracles of interpolate and combine); not part of the API.
 void bind_testing(py::module_& parent) {
@@ -541,5 +569,6 @@ PYBIND11_MODULE(pipcore, m) {
   bind_combination(m);
   bind_bezier_and_bilinear(m);
   bind_functions(m);
+  bind_self_intersections(m);
   bind_testing(m);
 }

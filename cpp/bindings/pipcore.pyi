@@ -99,6 +99,15 @@ def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto") -> PIP:
     its boundary for every t (pip.exact False). Releases the GIL while building.
     """
 
+def self_intersections(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+                       limit: int = 100) -> np.ndarray:
+    """(P, 2) int32: pairs of faces (i < j, sorted) that meet other than along a shared vertex or edge.
+
+    Crossing, touching and coplanar overlap all count; exact, no tolerance, on the faces Polyhedron tests
+    (welded within WELD_TOLERANCE, bent faces split as it does): the faces that make it raise GeometryError
+    "the polyhedron intersects itself". The mesh need not be closed. At most ``limit`` pairs, smallest first.
+    """
+
 class Combination:
     """The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights.
 

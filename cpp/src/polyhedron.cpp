@@ -9,6 +9,7 @@
 // leaves it, so that edge matching is a linear-time sort and adjacency afterwards is plain array indexing:
 // hash maps and per-face vectors used to dominate the cost on large meshes.
 #include "pip/polyhedron.hpp"
+#include "pip/self_intersection.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "grid.hpp"
 #include "mesh.hpp"
 #include "plane.hpp"
+#include "self_intersection.hpp"
 
 namespace pip {
 namespace {
@@ -689,6 +691,7 @@ Conditioned condition(const std::vector<glm::dvec3>& input, const std::vector<in
   check_fans(welded, he, input.size());
   c.volume = signed_volume(input, welded, input[welded.index[0]]);
   check_volume(c.volume, diagonal);
+  detail::check_self_intersection({input, welded.offset, welded.index, c.kept});  // faces named as the caller's
   c.polygons = merge_coplanar(input, welded, he, options.coplanar_angle, c.into);
   dissolve_straight(input, c.polygons, options.coplanar_angle);
   return c;
@@ -768,6 +771,20 @@ std::vector<int> Polyhedron::edges() const {
     out.push_back(mesh_->from_vertex_handle(h).idx()), out.push_back(mesh_->to_vertex_handle(h).idx());
   }
   return out;
+}
+
+// The faces the constructor's check tests: welded and with bent faces split the same way, named as the input's.
+std::vector<std::array<int, 2>> self_intersections(const std::vector<double>& xyz, const std::vector<int>& face_sizes,
+                                                   const std::vector<int>& face_indices, std::size_t limit) {
+  const std::vector<glm::dvec3> input = read_points(xyz);
+  check_faces(face_sizes, face_indices, static_cast<int>(input.size()));
+  const PolyhedronOptions options;
+  std::vector<int> kept;
+  Polygons welded = apply_weld(face_sizes, face_indices, weld(input, options.weld_distance * bbox_diagonal(input)), kept);
+  welded = split_bent(input, welded, kept, options.coplanar_angle);
+  auto pairs = detail::self_intersections({input, welded.offset, welded.index, kept});
+  if (pairs.size() > limit) pairs.resize(limit);
+  return pairs;
 }
 
 }  // namespace pip

@@ -19,6 +19,7 @@ enum class GeometryProblem {
   kZeroVolume,         ///< flat or empty solid
   kNotConvex,          ///< the convex method was asked for a non-convex polyhedron
   kUnresolvable,       ///< convex within tolerance but too close to degenerate for the exact predicates
+  kSelfIntersecting,   ///< two faces meet other than along a shared vertex or edge (cross, touch or overlap)
 };
 
 /// Thrown for invalid input geometry; what() names the problem and its size.

@@ -1,0 +1,351 @@
+#include "self_intersection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <sstream>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "orient.hpp"
+#include "pip/errors.hpp"
+#include "plane.hpp"
+
+namespace pip::detail {
+namespace {
+
+struct Triangle {
+  std::array<int, 3> v;
+  int face;       // the caller's name of its polygon
+  int boundary;   // bit k: the edge v[k] -> v[k + 1] is an edge of the polygon (not a diagonal)
+};
+
+// ---- exact tests on triangles of points ----
+
+// The projection along which the triangle a b c keeps its area: the axis of the largest component of its normal
+// in double, confirmed exactly (a triangle that is not collinear has a non-zero component somewhere).
+int projection_axis(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 n = glm::abs(glm::cross(b - a, c - a));
+  std::array<int, 3> axes{0, 1, 2};
+  std::sort(axes.begin(), axes.end(), [&](int i, int j) { return n[i] > n[j]; });
+  for (int axis : axes)
+    if (orient2d(a, b, c, axis) != 0) return axis;
+  return -1;  // collinear
+}
+
+// Closed segments p q and a b, all four points in one plane, seen along `axis`.
+bool segments_meet_2d(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& a, const glm::dvec3& b, int axis) {
+  const int d1 = orient2d(p, q, a, axis), d2 = orient2d(p, q, b, axis);
+  if (d1 * d2 > 0) return false;
+  const int d3 = orient2d(a, b, p, axis), d4 = orient2d(a, b, q, axis);
+  if (d3 * d4 > 0) return false;
+  if (d1 != 0 || d2 != 0) return true;
+  // Collinear: along the line, the projected points are ordered lexicographically; the ranges must overlap.
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  auto less = [&](const glm::dvec3& x, const glm::dvec3& y) { return x[i] < y[i] || (x[i] == y[i] && x[j] < y[j]); };
+  const glm::dvec3 lo1 = less(q, p) ? q : p, hi1 = less(q, p) ? p : q;
+  const glm::dvec3 lo2 = less(b, a) ? b : a, hi2 = less(b, a) ? a : b;
+  return !less(hi1, lo2) && !less(hi2, lo1);
+}
+
+// The point p in the closed triangle a b c, all in one plane, seen along `axis` (where a b c is not collinear).
+bool in_triangle_2d(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, int axis) {
+  const int d1 = orient2d(a, b, p, axis), d2 = orient2d(b, c, p, axis), d3 = orient2d(c, a, p, axis);
+  return (d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0);
+}
+
+struct Corners {
+  const glm::dvec3 *a, *b, *c;
+};
+
+// The closed segment p q meets the closed triangle t.
+bool segment_meets_triangle(const glm::dvec3& p, const glm::dvec3& q, const Corners& t) {
+  const glm::dvec3 &a = *t.a, &b = *t.b, &c = *t.c;
+  if (strictly_one_side(a, b, c, {&p, &q})) return false;
+  if (orient3d(a, b, c, p) == 0 && orient3d(a, b, c, q) == 0) {
+    const int axis = projection_axis(a, b, c);
+    return in_triangle_2d(p, a, b, c, axis) || segments_meet_2d(p, q, a, b, axis) ||
+           segments_meet_2d(p, q, b, c, axis) || segments_meet_2d(p, q, c, a, axis);
+  }
+  // The segment reaches the plane at one point; the line p q passes through the closed triangle when it turns
+  // the same way (or not at all) about its three edges.
+  const int s1 = orient3d(p, q, a, b), s2 = orient3d(p, q, b, c), s3 = orient3d(p, q, c, a);
+  return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+}
+
+// Closed triangles t and u with no corner in common meet. Their intersection, when not empty, is convex and
+// has a point on the boundary of one of them, so some edge of one meets the other.
+bool triangles_meet(const Corners& t, const Corners& u) {
+  if (either_one_side(*t.a, *t.b, *t.c, {u.a, u.b, u.c}, *u.a, *u.b, *u.c, {t.a, t.b, t.c})) return false;
+  return segment_meets_triangle(*t.a, *t.b, u) || segment_meets_triangle(*t.b, *t.c, u) ||
+         segment_meets_triangle(*t.c, *t.a, u) || segment_meets_triangle(*u.a, *u.b, t) ||
+         segment_meets_triangle(*u.b, *u.c, t) || segment_meets_triangle(*u.c, *u.a, t);
+}
+
+// With x in the plane of the triangle a d e: the edge from a towards x starts inside it (x - a lies in the closed
+// cone of d - a and e - a, which is less than a half-plane).
+bool leaves_into(const glm::dvec3& a, const glm::dvec3& x, const glm::dvec3& d, const glm::dvec3& e) {
+  const int axis = projection_axis(a, d, e), s = orient2d(a, d, e, axis);
+  return orient2d(a, d, x, axis) * s >= 0 && orient2d(a, x, e, axis) * s >= 0;
+}
+
+// Triangles a b c and a d e sharing only the corner a meet elsewhere. Past a, their intersection (convex, with a
+// in it) has a point on the boundary of one of them: on the far edge b c or d e, or on an edge out of a, which
+// then runs in the other's plane and into its corner at a.
+bool meet_past_corner(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d,
+                      const glm::dvec3& e) {
+  if (either_one_side(a, d, e, {&b, &c}, a, b, c, {&d, &e})) return false;  // they touch at a only
+  if (segment_meets_triangle(b, c, {&a, &d, &e}) || segment_meets_triangle(d, e, {&a, &b, &c})) return true;
+  return (orient3d(a, d, e, b) == 0 && leaves_into(a, b, d, e)) || (orient3d(a, d, e, c) == 0 && leaves_into(a, c, d, e)) ||
+         (orient3d(a, b, c, d) == 0 && leaves_into(a, d, b, c)) || (orient3d(a, b, c, e) == 0 && leaves_into(a, e, b, c));
+}
+
+// Triangles a b c and a b d sharing the edge a b overlap beyond it: only when coplanar, with c and d on one side.
+bool overlap_past_edge(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
+  if (orient3d(a, b, c, d) != 0) return false;
+  const int axis = projection_axis(a, b, c);
+  return orient2d(a, b, c, axis) * orient2d(a, b, d, axis) > 0;
+}
+
+// Whether the edge of t from corner i to corner j (adjacent) is an edge of its polygon.
+bool on_boundary(const Triangle& t, int i, int j) {
+  const int k = (j == (i + 1) % 3) ? i : j;  // the edge v[k] -> v[k + 1]
+  return (t.boundary >> k) & 1;
+}
+
+// The narrow phase: the triangles t and u of different faces meet other than along what their faces share.
+bool intersect(const std::vector<glm::dvec3>& p, const Triangle& t, const Triangle& u) {
+  int ti[3], ui[3], shared = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (t.v[i] == u.v[j]) ti[shared] = i, ui[shared] = j, ++shared;
+  const auto P = [&](const Triangle& x, int i) -> const glm::dvec3& { return p[x.v[i]]; };
+  if (shared == 0) return triangles_meet({&P(t, 0), &P(t, 1), &P(t, 2)}, {&P(u, 0), &P(u, 1), &P(u, 2)});
+  if (shared == 1) {
+    const int i = ti[0], j = ui[0];
+    return meet_past_corner(P(t, i), P(t, (i + 1) % 3), P(t, (i + 2) % 3), P(u, (j + 1) % 3), P(u, (j + 2) % 3));
+  }
+  if (shared == 2) {
+    const int tc = 3 - ti[0] - ti[1], uc = 3 - ui[0] - ui[1];  // the corners that are not shared
+    if (overlap_past_edge(P(t, ti[0]), P(t, ti[1]), P(t, tc), P(u, uc))) return true;
+    // They meet along the edge: allowed when it is an edge of both faces, not a diagonal of either.
+    return !(on_boundary(t, ti[0], ti[1]) && on_boundary(u, ui[0], ui[1]));
+  }
+  return true;  // one triangle in two faces
+}
+
+// ---- triangulation ----
+
+// A strictly convex polygon (in projection) in a balanced triangulation: every other corner is clipped, then
+// every other of those left, ..., so that the triangles of a long cap are small near its rim. O(n).
+void balanced_triangles(std::vector<int> left, std::vector<std::array<int, 3>>& out) {
+  while (left.size() > 3) {
+    std::vector<int> next;
+    size_t i = 0;
+    for (; i + 2 < left.size(); i += 2) out.push_back({left[i], left[i + 1], left[i + 2]}), next.push_back(left[i]);
+    next.insert(next.end(), left.begin() + i, left.end());
+    left.swap(next);
+  }
+  out.push_back({left[0], left[1], left[2]});
+}
+
+// Whether the polygon's corners q[0..n) turn strictly the same way (`turn`) and its projection winds once: with
+// every turn to one side the direction rotates one way, and the projected y rises and falls once per turn.
+bool strictly_convex(const std::vector<const glm::dvec3*>& q, int axis, int turn) {
+  const int n = static_cast<int>(q.size()), j = (axis + 2) % 3;
+  int changes = 0, last = 0;
+  for (int k = 0; k < n; ++k) {
+    if (orient2d(*q[(k + n - 1) % n], *q[k], *q[(k + 1) % n], axis) != turn) return false;
+    const double dy = (*q[(k + 1) % n])[j] - (*q[k])[j];
+    const int s = (dy > 0) - (dy < 0);
+    if (s != 0 && s != last) changes += last != 0, last = s;
+  }
+  return changes <= 2;
+}
+
+// Triangles (corner positions in the polygon) of the polygon q[0..n), n > 3, seen along its Newell normal.
+std::vector<std::array<int, 3>> triangulate(const std::vector<const glm::dvec3*>& q) {
+  const int n = static_cast<int>(q.size());
+  glm::dvec3 normal(0.0);
+  for (int k = 0; k < n; ++k) normal += glm::cross(*q[k] - *q[0], *q[(k + 1) % n] - *q[0]);
+  const glm::dvec3 size = glm::abs(normal);
+  const int axis = size.x >= size.y && size.x >= size.z ? 0 : size.y >= size.z ? 1 : 2;
+  const int turn = normal[axis] >= 0 ? 1 : -1;
+  std::vector<std::array<int, 3>> out;
+  std::vector<int> left(n);
+  std::iota(left.begin(), left.end(), 0);
+  if (strictly_convex(q, axis, turn)) {
+    balanced_triangles(std::move(left), out);
+    return out;
+  }
+  auto convex = [&](int a, int b, int c) { return orient2d(*q[a], *q[b], *q[c], axis) == turn; };
+  auto inside = [&](int x, int a, int b, int c) {  // as polyhedron.cpp's ear_clip: corners at a, b, c do not block
+    if (*q[x] == *q[a] || *q[x] == *q[b] || *q[x] == *q[c]) return false;
+    return orient2d(*q[a], *q[b], *q[x], axis) * turn >= 0 && orient2d(*q[b], *q[c], *q[x], axis) * turn >= 0 &&
+           orient2d(*q[c], *q[a], *q[x], axis) * turn >= 0;
+  };
+  while (left.size() > 3) {
+    const int s = static_cast<int>(left.size());
+    const int ear = find_ear(left, 1, convex, inside);
+    if (ear < 0) break;  // no ear: not simple in projection; a fan of what is left
+    out.push_back({left[(ear + s - 1) % s], left[ear], left[(ear + 1) % s]});
+    left.erase(left.begin() + ear);
+  }
+  for (size_t k = 1; k + 1 < left.size(); ++k) out.push_back({left[0], left[k], left[k + 1]});
+  return out;
+}
+
+// The triangles of every polygon, in mesh vertex indices, those of zero area left out.
+std::vector<Triangle> triangles_of(const PolygonMesh& mesh) {
+  std::vector<Triangle> out;
+  out.reserve(mesh.index.size());
+  std::vector<int> loop;
+  std::vector<const glm::dvec3*> q;
+  for (size_t f = 0; f + 1 < mesh.offset.size(); ++f) {
+    loop.clear();
+    for (int k = mesh.offset[f]; k < mesh.offset[f + 1]; ++k)
+      if (loop.empty() || mesh.index[k] != loop.back()) loop.push_back(mesh.index[k]);
+    while (loop.size() > 1 && loop.back() == loop.front()) loop.pop_back();
+    const int n = static_cast<int>(loop.size());
+    if (n < 3) continue;
+    auto add = [&](int i, int j, int k) {
+      const glm::dvec3 &a = mesh.points[loop[i]], &b = mesh.points[loop[j]], &c = mesh.points[loop[k]];
+      if (projection_axis(a, b, c) < 0) return;  // zero area
+      auto edge = [n](int x, int y) { return (y - x + n) % n == 1 || (x - y + n) % n == 1; };
+      const int boundary = edge(i, j) | edge(j, k) << 1 | edge(k, i) << 2;
+      out.push_back({{loop[i], loop[j], loop[k]}, mesh.face[f], boundary});
+    };
+    if (n == 3) {
+      add(0, 1, 2);
+      continue;
+    }
+    q.clear();
+    for (int v : loop) q.push_back(&mesh.points[v]);
+    for (const auto& t : triangulate(q)) add(t[0], t[1], t[2]);
+  }
+  return out;
+}
+
+// ---- broad phase ----
+
+struct Box {
+  glm::dvec3 lo, hi;
+  bool overlaps(const Box& b) const {
+    return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y && lo.z <= b.hi.z && b.lo.z <= hi.z;
+  }
+};
+
+// A bounding-box hierarchy over the triangles, split at the median centre along the box's longest side; nodes
+// are stored in depth-first order (a node's left child follows it), leaves hold up to kLeaf triangles.
+// Long thin triangles (the sides of a 24,000-segment cylinder) and wide ones (its cap) sit at their own
+// levels, so neither makes the others compare with everything, as a sweep or a uniform grid would.
+class BoxTree {
+ public:
+  BoxTree(const std::vector<glm::dvec3>& p, const std::vector<Triangle>& tris) : order_(tris.size()) {
+    box_.resize(tris.size()), centre_.resize(tris.size());
+    for (size_t i = 0; i < tris.size(); ++i) {
+      const glm::dvec3 &a = p[tris[i].v[0]], &b = p[tris[i].v[1]], &c = p[tris[i].v[2]];
+      box_[i] = {glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+      centre_[i] = 0.5 * (box_[i].lo + box_[i].hi);
+    }
+    std::iota(order_.begin(), order_.end(), 0);
+    nodes_.reserve(2 * tris.size() / kLeaf + 2);
+    if (!tris.empty()) build(0, static_cast<int>(tris.size()));
+  }
+
+  // Calls visit(i, j) once for every pair of triangles whose closed boxes overlap.
+  template <class Visit>
+  void self_pairs(Visit&& visit) const {
+    if (!nodes_.empty()) within(0, visit);
+  }
+
+ private:
+  static constexpr int kLeaf = 4;
+  struct Node {
+    Box box;
+    int first, last;  // triangles order_[first, last)
+    int right;        // the right child's index; -1 for a leaf (the left child is the next node)
+  };
+
+  int build(int first, int last) {
+    const int id = static_cast<int>(nodes_.size());
+    Box b{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
+    for (int k = first; k < last; ++k) b.lo = glm::min(b.lo, box_[order_[k]].lo), b.hi = glm::max(b.hi, box_[order_[k]].hi);
+    nodes_.push_back({b, first, last, -1});
+    if (last - first <= kLeaf) return id;
+    const glm::dvec3 e = b.hi - b.lo;
+    const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
+    const int mid = (first + last) / 2;
+    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + last,
+                     [&](int i, int j) { return centre_[i][axis] < centre_[j][axis]; });
+    build(first, mid);
+    const int right = build(mid, last);
+    nodes_[id].right = right;
+    return id;
+  }
+
+  template <class Visit>
+  void within(int n, Visit& visit) const {
+    const Node& node = nodes_[n];
+    if (node.right < 0) {
+      for (int k = node.first; k < node.last; ++k)
+        for (int m = k + 1; m < node.last; ++m)
+          if (box_[order_[k]].overlaps(box_[order_[m]])) visit(order_[k], order_[m]);
+      return;
+    }
+    within(n + 1, visit), within(node.right, visit), across(n + 1, node.right, visit);
+  }
+
+  template <class Visit>
+  void across(int a, int b, Visit& visit) const {
+    const Node &na = nodes_[a], &nb = nodes_[b];
+    if (!na.box.overlaps(nb.box)) return;
+    if (na.right < 0 && nb.right < 0) {
+      for (int k = na.first; k < na.last; ++k)
+        for (int m = nb.first; m < nb.last; ++m)
+          if (box_[order_[k]].overlaps(box_[order_[m]])) visit(order_[k], order_[m]);
+      return;
+    }
+    // Descend the larger node (by triangle count), or the one that is not a leaf.
+    if (nb.right < 0 || (na.right >= 0 && na.last - na.first >= nb.last - nb.first)) {
+      across(a + 1, b, visit), across(na.right, b, visit);
+    } else {
+      across(a, b + 1, visit), across(a, nb.right, visit);
+    }
+  }
+
+  std::vector<Box> box_;
+  std::vector<glm::dvec3> centre_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace
+
+std::vector<std::array<int, 2>> self_intersections(const PolygonMesh& mesh) {
+  const std::vector<Triangle> tris = triangles_of(mesh);
+  std::vector<std::array<int, 2>> pairs;
+  BoxTree(mesh.points, tris).self_pairs([&](int i, int j) {
+    if (tris[i].face == tris[j].face) return;
+    const int f = std::min(tris[i].face, tris[j].face), g = std::max(tris[i].face, tris[j].face);
+    if (!pairs.empty() && pairs.back() == std::array<int, 2>{f, g}) return;  // a neighbour of the last pair
+    if (intersect(mesh.points, tris[i], tris[j])) pairs.push_back({f, g});
+  });
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+void check_self_intersection(const PolygonMesh& mesh) {
+  const std::vector<std::array<int, 2>> pairs = self_intersections(mesh);
+  if (pairs.empty()) return;
+  std::ostringstream s;
+  s << "the polyhedron intersects itself: ";
+  if (pairs.size() == 1) s << "1 pair of faces crosses, faces " << pairs[0][0] << " and " << pairs[0][1];
+  else s << pairs.size() << " pairs of faces cross, e.g. faces " << pairs[0][0] << " and " << pairs[0][1];
+  throw GeometryError(GeometryProblem::kSelfIntersecting, s.str());
+}
+
+}  // namespace pip::detail
