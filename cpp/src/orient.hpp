@@ -90,11 +90,67 @@ inline int orient3d_filter(const glm::dvec3& a, const glm::dvec3& b, const glm::
   return kUndecided;
 }
 
+/// x - y when double computes it exactly (the usual case for nearby points: Sterbenz), through Knuth's TwoSum.
+inline bool exact_difference(double x, double y, double& d) {
+  d = x - y;
+  const double yv = x - d, dv = d + yv;  // TwoSum(x, -y), whose error term (x - dv) + (yv - y) is exact
+  return (x - dv) + (yv - y) == 0;
+}
+
+/// The sign of det[u, v, w] for exact doubles whose integers on the grid of their lowest set bit stay below 2^Bits
+/// (products of three below 2^(3·Bits), six of them summed: Int holds 3·Bits + 3 bits).
+template <class Int>
+int det_sign_on_grid(const double (&x)[9], int grid) {
+  Int v[9];
+  for (int i = 0; i < 9; ++i) {
+    int e = 0;
+    auto m = static_cast<std::int64_t>(std::ldexp(std::frexp(std::abs(x[i]), &e), 53));  // |x| = m·2^(e - 53)
+    const int shift = e - 53 - grid;
+    if (shift < 0) m >>= -shift;  // drops only zero bits: grid is at or below x's lowest set bit
+    v[i] = Int(m);
+    if (shift > 0) v[i] <<= shift;
+    if (x[i] < 0) v[i] = -v[i];
+  }
+  const Int det = v[0] * (v[4] * v[8] - v[5] * v[7]) + v[1] * (v[5] * v[6] - v[3] * v[8]) + v[2] * (v[3] * v[7] - v[4] * v[6]);
+  return (det > 0) - (det < 0);
+}
+
+/// det[u, v, w] of exact differences in the narrowest integers that hold it: 128 bits for float32 models (their
+/// differences need few bits), 256 for most doubles; 0 when the bits run past that (the caller goes wider).
+inline int det_sign_small(const double (&x)[9], bool& done) {
+  int grid = INT_MAX, top = INT_MIN;
+  for (double value : x) {
+    if (value == 0) continue;
+    int e = 0;
+    const auto m = static_cast<std::uint64_t>(std::ldexp(std::frexp(std::abs(value), &e), 53));
+    const int low = e - 53 + __builtin_ctzll(m);  // the lowest set bit (m > 0: value is not zero)
+    grid = std::min(grid, low), top = std::max(top, e);
+  }
+  done = true;
+  if (grid == INT_MAX) return 0;
+  const int bits = top - grid;  // every |integer| < 2^bits
+  if (bits <= 40) return det_sign_on_grid<i128>(x, grid);
+  if (bits <= 82) return det_sign_on_grid<i256>(x, grid);
+  done = false;
+  return 0;
+}
+
 /// orient3d in exact arithmetic. Four points with one coordinate equal (a face in an axis plane, the usual case of
-/// coplanar points in a model) are coplanar without arithmetic.
+/// coplanar points in a model) are coplanar without arithmetic; exact differences (nearby points) take narrow
+/// integers; the rest the grid of all twelve coordinates.
 inline int orient3d_exact(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
   for (int k = 0; k < 3; ++k)
     if (a[k] == b[k] && a[k] == c[k] && a[k] == d[k]) return 0;
+  double diff[9];
+  bool exact = true;
+  for (int k = 0; k < 3 && exact; ++k)
+    exact = exact_difference(b[k], a[k], diff[k]) && exact_difference(c[k], a[k], diff[3 + k]) &&
+            exact_difference(d[k], a[k], diff[6 + k]);
+  if (exact) {
+    bool done = false;
+    const int s = det_sign_small(diff, done);
+    if (done) return s;
+  }
   const double x[12] = {a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z, d.x, d.y, d.z};
   int lo = 0, hi = 0;
   exponent_range(x, lo, hi);
@@ -112,12 +168,22 @@ inline int orient3d(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& 
 
 /// Whether the points q[0..N) all lie strictly on one side of the plane of a b c: 1 yes, 0 no, kUndecided when
 /// double precision cannot tell. A sign known to differ from another answers no without exact arithmetic.
+/// The plane's normal n = (b - a) × (c - a) is formed once: orient3d(a, b, c, q) = n · (q - a), and the
+/// filter's permanent is the same sum of absolute products as orient3d_filter's.
 template <size_t N>
 int one_side_filter(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3* const (&q)[N]) {
+  const glm::dvec3 u = b - a, v = c - a;
+  const glm::dvec3 n(u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x);
+  const glm::dvec3 m(std::abs(u.y * v.z) + std::abs(u.z * v.y), std::abs(u.z * v.x) + std::abs(u.x * v.z),
+                     std::abs(u.x * v.y) + std::abs(u.y * v.x));
   int known = 0;
   bool undecided = false;
   for (size_t k = 0; k < N; ++k) {
-    const int s = orient3d_filter(a, b, c, *q[k]);
+    const glm::dvec3 w = *q[k] - a;
+    const double det = n.x * w.x + n.y * w.y + n.z * w.z;
+    const double permanent = m.x * std::abs(w.x) + m.y * std::abs(w.y) + m.z * std::abs(w.z);
+    int s = kUndecided;
+    if (filter_applies(permanent)) s = det > permanent * kFilterBound ? 1 : det < -permanent * kFilterBound ? -1 : s;
     if (s == kUndecided) undecided = true;
     else if (known != 0 && s != known) return 0;
     else known = s;

@@ -237,20 +237,34 @@ struct Box {
   }
 };
 
-// A bounding-box hierarchy over the triangles, split at the median centre along the box's longest side; nodes
-// are stored in depth-first order (a node's left child follows it), leaves hold up to kLeaf triangles.
+// A bounding-box hierarchy over the triangles in Morton order; nodes are stored in depth-first order (a node's
+// left child follows it), leaves hold up to kLeaf triangles.
 // Long thin triangles (the sides of a 24,000-segment cylinder) and wide ones (its cap) sit at their own
 // levels, so neither makes the others compare with everything, as a sweep or a uniform grid would.
 class BoxTree {
  public:
   BoxTree(const std::vector<glm::dvec3>& p, const std::vector<Triangle>& tris) : order_(tris.size()) {
-    box_.resize(tris.size()), centre_.resize(tris.size());
+    box_.resize(tris.size());
+    Box all{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
     for (size_t i = 0; i < tris.size(); ++i) {
       const glm::dvec3 &a = p[tris[i].v[0]], &b = p[tris[i].v[1]], &c = p[tris[i].v[2]];
       box_[i] = {glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
-      centre_[i] = 0.5 * (box_[i].lo + box_[i].hi);
+      all.lo = glm::min(all.lo, box_[i].lo), all.hi = glm::max(all.hi, box_[i].hi);
     }
-    std::iota(order_.begin(), order_.end(), 0);
+    // The triangles in Morton order of their box centres (21 bits per axis): one sort, and every contiguous
+    // range is a compact cluster, so the tree is the ranges' halving.
+    std::vector<std::pair<std::uint64_t, int>> keyed(tris.size());
+    const glm::dvec3 scale = glm::dvec3(2097151.0) / glm::max(all.hi - all.lo, glm::dvec3(1e-300));
+    for (size_t i = 0; i < tris.size(); ++i) {
+      const glm::dvec3 q = glm::clamp((0.5 * (box_[i].lo + box_[i].hi) - all.lo) * scale, 0.0, 2097151.0);
+      keyed[i] = {interleave(static_cast<std::uint32_t>(q.x)) | interleave(static_cast<std::uint32_t>(q.y)) << 1 |
+                      interleave(static_cast<std::uint32_t>(q.z)) << 2,
+                  static_cast<int>(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<Box> sorted(tris.size());
+    for (size_t i = 0; i < tris.size(); ++i) order_[i] = keyed[i].second, sorted[i] = box_[order_[i]];
+    box_.swap(sorted);  // box_[k] is now the box of triangle order_[k]: the leaves read it in sequence
     nodes_.reserve(2 * tris.size() / kLeaf + 2);
     if (!tris.empty()) build(0, static_cast<int>(tris.size()));
   }
@@ -269,20 +283,30 @@ class BoxTree {
     int right;        // the right child's index; -1 for a leaf (the left child is the next node)
   };
 
+  // The 21 low bits of x spread to every third bit.
+  static std::uint64_t interleave(std::uint32_t x) {
+    std::uint64_t v = x & 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffull, v = (v | v << 16) & 0x1f0000ff0000ffull;
+    v = (v | v << 8) & 0x100f00f00f00f00full, v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+    return (v | v << 2) & 0x1249249249249249ull;
+  }
+
+  // The node over order_[first, last) and its subtree; boxes bottom-up. O(last - first).
   int build(int first, int last) {
     const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({{}, first, last, -1});
     Box b{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
-    for (int k = first; k < last; ++k) b.lo = glm::min(b.lo, box_[order_[k]].lo), b.hi = glm::max(b.hi, box_[order_[k]].hi);
-    nodes_.push_back({b, first, last, -1});
-    if (last - first <= kLeaf) return id;
-    const glm::dvec3 e = b.hi - b.lo;
-    const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
-    const int mid = (first + last) / 2;
-    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + last,
-                     [&](int i, int j) { return centre_[i][axis] < centre_[j][axis]; });
-    build(first, mid);
-    const int right = build(mid, last);
-    nodes_[id].right = right;
+    if (last - first <= kLeaf) {
+      for (int k = first; k < last; ++k) b.lo = glm::min(b.lo, box_[k].lo), b.hi = glm::max(b.hi, box_[k].hi);
+    } else {
+      const int mid = (first + last) / 2;
+      build(first, mid);
+      const int right = build(mid, last);
+      nodes_[id].right = right;
+      const Box &l = nodes_[id + 1].box, &r = nodes_[right].box;
+      b = {glm::min(l.lo, r.lo), glm::max(l.hi, r.hi)};
+    }
+    nodes_[id].box = b;
     return id;
   }
 
@@ -292,7 +316,7 @@ class BoxTree {
     if (node.right < 0) {
       for (int k = node.first; k < node.last; ++k)
         for (int m = k + 1; m < node.last; ++m)
-          if (box_[order_[k]].overlaps(box_[order_[m]])) visit(order_[k], order_[m]);
+          if (box_[k].overlaps(box_[m])) visit(order_[k], order_[m]);
       return;
     }
     within(n + 1, visit), within(node.right, visit), across(n + 1, node.right, visit);
@@ -303,9 +327,11 @@ class BoxTree {
     const Node &na = nodes_[a], &nb = nodes_[b];
     if (!na.box.overlaps(nb.box)) return;
     if (na.right < 0 && nb.right < 0) {
-      for (int k = na.first; k < na.last; ++k)
+      for (int k = na.first; k < na.last; ++k) {
+        if (!box_[k].overlaps(nb.box)) continue;
         for (int m = nb.first; m < nb.last; ++m)
-          if (box_[order_[k]].overlaps(box_[order_[m]])) visit(order_[k], order_[m]);
+          if (box_[k].overlaps(box_[m])) visit(order_[k], order_[m]);
+      }
       return;
     }
     // Descend the larger node (by triangle count), or the one that is not a leaf.
@@ -317,7 +343,6 @@ class BoxTree {
   }
 
   std::vector<Box> box_;
-  std::vector<glm::dvec3> centre_;
   std::vector<int> order_;
   std::vector<Node> nodes_;
 };
