@@ -39,9 +39,40 @@ class Bytes {
   size_t size_, at_ = 0;
 };
 
+/// The shape and a copy of it moved by a fraction of its size, in one mesh: two overlapping convex parts.
+inline test::Shape with_overlapping_copy(const test::Shape& s, Bytes& in) {
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  for (size_t k = 0; k < s.xyz.size(); k += 3) {
+    const glm::dvec3 q(s.xyz[k], s.xyz[k + 1], s.xyz[k + 2]);
+    lo = glm::min(lo, q), hi = glm::max(hi, q);
+  }
+  // Less than a third of the extent along each axis: the copy's centre stays inside the original.
+  const glm::dvec3 shift = (hi - lo) * glm::dvec3(0.05 + 0.25 * in.unit(), 0.25 * in.unit(), 0.25 * in.unit());
+  test::Shape out = s;
+  const int n = static_cast<int>(s.xyz.size() / 3);
+  for (int v = 0; v < n; ++v) out.add_vertex(glm::dvec3(s.xyz[3 * v], s.xyz[3 * v + 1], s.xyz[3 * v + 2]) + shift);
+  size_t at = 0;
+  for (int size : s.sizes) {
+    std::vector<int> loop(s.indices.begin() + at, s.indices.begin() + at + size);
+    for (int& i : loop) i += n;
+    out.add_face(loop), at += size;
+  }
+  return out;
+}
+
+/// Vertex v moved through the solid to the far side of its centre: the faces around it cross the others.
+inline void push_through(test::Shape& s, size_t v) {
+  glm::dvec3 c(0.0);
+  for (size_t k = 0; k < s.xyz.size(); k += 3) c += glm::dvec3(s.xyz[k], s.xyz[k + 1], s.xyz[k + 2]);
+  c /= static_cast<double>(s.xyz.size() / 3);
+  for (int k = 0; k < 3; ++k) s.xyz[3 * v + k] = c[k] - 1.5 * (s.xyz[3 * v + k] - c[k]);
+}
+
 /// A base shape, moved by a rotation (a multiple of π/8 about an axis, or any angle), a scale and a
 /// translation (on the lattice or not), then possibly damaged: the damage covers every validation path.
-inline test::Shape decode_shape(Bytes& in) {
+/// `must_fail` is set for damage that no valid solid survives (two overlapping parts, a vertex pushed through
+/// the solid), so its build must throw.
+inline test::Shape decode_shape(Bytes& in, bool& must_fail) {
   using namespace test;
   Shape s;
   switch (in.next() % 8) {
@@ -68,14 +99,16 @@ inline test::Shape decode_shape(Bytes& in) {
     const size_t v = in.next() % (s.xyz.size() / 3), f = in.next() % s.sizes.size();
     size_t at = 0;
     for (size_t k = 0; k < f; ++k) at += s.sizes[k];
-    switch (in.next() % 7) {
+    switch (in.next() % 9) {
       case 0: s.xyz[3 * v] = std::numeric_limits<double>::quiet_NaN(); break;
       case 1: s.indices[at] = static_cast<int>(s.xyz.size() / 3 + in.next()); break;  // out of range
       case 2: std::swap(s.indices[at], s.indices[at + 1]); break;                    // flip one face
       case 3: s.indices.erase(s.indices.begin() + at, s.indices.begin() + at + s.sizes[f]), s.sizes.erase(s.sizes.begin() + f); break;
       case 4: s.indices[at + 1] = s.indices[at]; break;                              // degenerate face
       case 5: for (int k = 0; k < 3; ++k) s.xyz[3 * v + k] += 1e-9 * (in.next() - 128); break;  // nudge
-      default: for (size_t k = 0; k < s.xyz.size(); k += 3) s.xyz[k + 2] = 0; break;  // flatten
+      case 6: for (size_t k = 0; k < s.xyz.size(); k += 3) s.xyz[k + 2] = 0; break;  // flatten
+      case 7: s = with_overlapping_copy(s, in), must_fail = true; break;               // self-intersecting
+      default: push_through(s, v), must_fail = true; break;  // self-intersecting or inside-out
     }
   }
   return s;
@@ -147,9 +180,11 @@ inline void check_general_combination(const Combination& c, const Polyhedron& a,
 /// Bad geometry must end in GeometryError; nothing else may escape.
 inline void run_one(const std::uint8_t* data, size_t size) {
   Bytes in(data, size);
-  const test::Shape sa = decode_shape(in), sb = decode_shape(in);
+  bool a_must_fail = false, b_must_fail = false;
+  const test::Shape sa = decode_shape(in, a_must_fail), sb = decode_shape(in, b_must_fail);
   try {
     const Polyhedron a = sa.build(), b = sb.build();
+    if (a_must_fail || b_must_fail) violated("a self-intersecting mesh was accepted");
     if (!a.is_convex() || !b.is_convex() || in.next() % 4 == 0) {
       check_general(interpolate_general(a, b), a, b);
       if (in.next() % 4 == 0) check_general_combination(combine_general({&a, &b, &a}), a, b);
