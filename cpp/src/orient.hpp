@@ -136,11 +136,19 @@ inline int det_sign_small(const double (&x)[9], bool& done) {
 }
 
 /// orient3d in exact arithmetic. Four points with one coordinate equal (a face in an axis plane, the usual case of
-/// coplanar points in a model) are coplanar without arithmetic; exact differences (nearby points) take narrow
+/// coplanar points in a model) or projecting to two points along an axis are coplanar without arithmetic; exact differences (nearby points) take narrow
 /// integers; the rest the grid of all twelve coordinates.
 inline int orient3d_exact(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
-  for (int k = 0; k < 3; ++k)
+  for (int k = 0; k < 3; ++k) {
     if (a[k] == b[k] && a[k] == c[k] && a[k] == d[k]) return 0;
+    // Seen along axis k the four points fall on at most two places: they lie in a plane parallel to the axis
+    // (an extrusion along it: the sides of a cylinder, of any prism).
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    auto same = [i, j](const glm::dvec3& x, const glm::dvec3& y) { return x[i] == y[i] && x[j] == y[j]; };
+    if ((same(a, b) && (same(c, d) || same(a, c) || same(a, d))) || (same(a, c) && (same(b, d) || same(a, d))) ||
+        (same(a, d) && same(b, c)) || (same(b, c) && same(b, d)))
+      return 0;
+  }
   double diff[9];
   bool exact = true;
   for (int k = 0; k < 3 && exact; ++k)

@@ -165,21 +165,27 @@ bool strictly_convex(const std::vector<const glm::dvec3*>& q, int axis, int turn
   return changes <= 2;
 }
 
-// Triangles (corner positions in the polygon) of the polygon q[0..n), n > 3, seen along its Newell normal.
-std::vector<std::array<int, 3>> triangulate(const std::vector<const glm::dvec3*>& q) {
+// Triangles (corner positions in the polygon) of the polygon q[0..n), n > 3, seen along its Newell normal, in out.
+void triangulate(const std::vector<const glm::dvec3*>& q, std::vector<std::array<int, 3>>& out) {
   const int n = static_cast<int>(q.size());
   glm::dvec3 normal(0.0);
   for (int k = 0; k < n; ++k) normal += glm::cross(*q[k] - *q[0], *q[(k + 1) % n] - *q[0]);
   const glm::dvec3 size = glm::abs(normal);
   const int axis = size.x >= size.y && size.x >= size.z ? 0 : size.y >= size.z ? 1 : 2;
   const int turn = normal[axis] >= 0 ? 1 : -1;
-  std::vector<std::array<int, 3>> out;
+  out.clear();
+  if (strictly_convex(q, axis, turn)) {
+    if (n == 4) {  // the usual polygon, without allocating
+      out.push_back({0, 1, 2}), out.push_back({0, 2, 3});
+      return;
+    }
+    std::vector<int> left(n);
+    std::iota(left.begin(), left.end(), 0);
+    balanced_triangles(std::move(left), out);
+    return;
+  }
   std::vector<int> left(n);
   std::iota(left.begin(), left.end(), 0);
-  if (strictly_convex(q, axis, turn)) {
-    balanced_triangles(std::move(left), out);
-    return out;
-  }
   auto convex = [&](int a, int b, int c) { return orient2d(*q[a], *q[b], *q[c], axis) == turn; };
   auto inside = [&](int x, int a, int b, int c) {  // as polyhedron.cpp's ear_clip: corners at a, b, c do not block
     if (*q[x] == *q[a] || *q[x] == *q[b] || *q[x] == *q[c]) return false;
@@ -194,7 +200,6 @@ std::vector<std::array<int, 3>> triangulate(const std::vector<const glm::dvec3*>
     left.erase(left.begin() + ear);
   }
   for (size_t k = 1; k + 1 < left.size(); ++k) out.push_back({left[0], left[k], left[k + 1]});
-  return out;
 }
 
 // The triangles of every polygon, in mesh vertex indices, those of zero area left out.
@@ -203,6 +208,7 @@ std::vector<Triangle> triangles_of(const PolygonMesh& mesh) {
   out.reserve(mesh.index.size());
   std::vector<int> loop;
   std::vector<const glm::dvec3*> q;
+  std::vector<std::array<int, 3>> corners;
   for (size_t f = 0; f + 1 < mesh.offset.size(); ++f) {
     loop.clear();
     for (int k = mesh.offset[f]; k < mesh.offset[f + 1]; ++k)
@@ -223,15 +229,29 @@ std::vector<Triangle> triangles_of(const PolygonMesh& mesh) {
     }
     q.clear();
     for (int v : loop) q.push_back(&mesh.points[v]);
-    for (const auto& t : triangulate(q)) add(t[0], t[1], t[2]);
+    triangulate(q, corners);
+    for (const auto& t : corners) add(t[0], t[1], t[2]);
   }
   return out;
 }
 
 // ---- broad phase ----
 
+// A box in float, rounded outward: it holds the double box, so overlapping double boxes overlap in float too
+// (the broad phase may only add candidates), at half the memory, which the first touch of pages dominates.
 struct Box {
-  glm::dvec3 lo, hi;
+  glm::vec3 lo, hi;
+  static float down(double x) {
+    const float f = static_cast<float>(x);
+    return f <= x ? f : std::nextafter(f, -INFINITY);
+  }
+  static float up(double x) {
+    const float f = static_cast<float>(x);
+    return f >= x ? f : std::nextafter(f, INFINITY);
+  }
+  static Box of(const glm::dvec3& lo, const glm::dvec3& hi) {
+    return {{down(lo.x), down(lo.y), down(lo.z)}, {up(hi.x), up(hi.y), up(hi.z)}};
+  }
   bool overlaps(const Box& b) const {
     return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y && lo.z <= b.hi.z && b.lo.z <= hi.z;
   }
@@ -244,27 +264,26 @@ struct Box {
 class BoxTree {
  public:
   BoxTree(const std::vector<glm::dvec3>& p, const std::vector<Triangle>& tris) : order_(tris.size()) {
-    box_.resize(tris.size());
-    Box all{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
-    for (size_t i = 0; i < tris.size(); ++i) {
-      const glm::dvec3 &a = p[tris[i].v[0]], &b = p[tris[i].v[1]], &c = p[tris[i].v[2]];
-      box_[i] = {glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
-      all.lo = glm::min(all.lo, box_[i].lo), all.hi = glm::max(all.hi, box_[i].hi);
-    }
+    auto lo_of = [&](const Triangle& t) { return glm::min(p[t.v[0]], glm::min(p[t.v[1]], p[t.v[2]])); };
+    auto hi_of = [&](const Triangle& t) { return glm::max(p[t.v[0]], glm::max(p[t.v[1]], p[t.v[2]])); };
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    for (const Triangle& t : tris) lo = glm::min(lo, lo_of(t)), hi = glm::max(hi, hi_of(t));
     // The triangles in Morton order of their box centres (21 bits per axis): one sort, and every contiguous
     // range is a compact cluster, so the tree is the ranges' halving.
     std::vector<std::pair<std::uint64_t, int>> keyed(tris.size());
-    const glm::dvec3 scale = glm::dvec3(2097151.0) / glm::max(all.hi - all.lo, glm::dvec3(1e-300));
+    const glm::dvec3 scale = glm::dvec3(2097151.0) / glm::max(hi - lo, glm::dvec3(1e-300));
     for (size_t i = 0; i < tris.size(); ++i) {
-      const glm::dvec3 q = glm::clamp((0.5 * (box_[i].lo + box_[i].hi) - all.lo) * scale, 0.0, 2097151.0);
+      const glm::dvec3 q = glm::clamp((0.5 * (lo_of(tris[i]) + hi_of(tris[i])) - lo) * scale, 0.0, 2097151.0);
       keyed[i] = {interleave(static_cast<std::uint32_t>(q.x)) | interleave(static_cast<std::uint32_t>(q.y)) << 1 |
                       interleave(static_cast<std::uint32_t>(q.z)) << 2,
                   static_cast<int>(i)};
     }
     std::sort(keyed.begin(), keyed.end());
-    std::vector<Box> sorted(tris.size());
-    for (size_t i = 0; i < tris.size(); ++i) order_[i] = keyed[i].second, sorted[i] = box_[order_[i]];
-    box_.swap(sorted);  // box_[k] is now the box of triangle order_[k]: the leaves read it in sequence
+    box_.resize(tris.size());  // box_[k] is the box of triangle order_[k]: the leaves read it in sequence
+    for (size_t k = 0; k < tris.size(); ++k) {
+      order_[k] = keyed[k].second;
+      box_[k] = Box::of(lo_of(tris[order_[k]]), hi_of(tris[order_[k]]));
+    }
     nodes_.reserve(2 * tris.size() / kLeaf + 2);
     if (!tris.empty()) build(0, static_cast<int>(tris.size()));
   }
@@ -276,7 +295,7 @@ class BoxTree {
   }
 
  private:
-  static constexpr int kLeaf = 4;
+  static constexpr int kLeaf = 8;
   struct Node {
     Box box;
     int first, last;  // triangles order_[first, last)
@@ -295,7 +314,7 @@ class BoxTree {
   int build(int first, int last) {
     const int id = static_cast<int>(nodes_.size());
     nodes_.push_back({{}, first, last, -1});
-    Box b{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
+    Box b{glm::vec3(INFINITY), glm::vec3(-INFINITY)};
     if (last - first <= kLeaf) {
       for (int k = first; k < last; ++k) b.lo = glm::min(b.lo, box_[k].lo), b.hi = glm::max(b.hi, box_[k].hi);
     } else {
