@@ -324,7 +324,8 @@ array), each polygon counter-clockwise seen from outside. Conditioning welds coi
 (WELD_TOLERANCE of the bounding-box diagonal), merges neighbouring faces whose normals differ by less than
 coplanar_tolerance radians, and drops vertices left in the middle of a straight edge.
 Raises GeometryError (a ValueError) naming the problem: not closed, not 2-manifold, inconsistently
-oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume.)doc")
+oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume,
+self-intersecting (faces that cross, touch or overlap: pipcore.self_intersections lists them).)doc")
       .def(py::init(&polyhedron_from_faces), py::arg("vertices"), py::arg("faces"),
            py::arg("coplanar_tolerance") = pip::kCoplanarAngle)
       .def_static("from_arrays", &polyhedron_from_loops, py::arg("vertices"), py::arg("face_sizes"),

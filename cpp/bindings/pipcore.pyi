@@ -35,7 +35,8 @@ class Polyhedron:
     counter-clockwise seen from outside. Conditioning welds coincident vertices (WELD_TOLERANCE), merges
     neighbouring faces whose normals differ by less than ``coplanar_tolerance`` radians (faces coplanar
     up to double rounding, 1e-12 rad, are merged even at 0) and removes the vertices left in the middle
-    of a straight edge. Raises GeometryError naming the problem.
+    of a straight edge. Raises GeometryError naming the problem (self-intersecting included: see
+    self_intersections).
     """
     def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]] | npt.ArrayLike,
                  coplanar_tolerance: float = ...) -> None: ...
