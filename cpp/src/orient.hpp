@@ -82,7 +82,8 @@ inline int orient3d_filter(const glm::dvec3& a, const glm::dvec3& b, const glm::
   const double p1 = v.y * w.z, p2 = v.z * w.y, p3 = v.z * w.x, p4 = v.x * w.z, p5 = v.x * w.y, p6 = v.y * w.x;
   const double det = u.x * (p1 - p2) + u.y * (p3 - p4) + u.z * (p5 - p6);
   const double permanent = std::abs(u.x) * (std::abs(p1) + std::abs(p2)) +
-                           std::abs(u.y) * (std::abs(p3) + std::abs(p4)) + std::abs(u.z) * (std::abs(p5) + std::abs(p6));
+                           std::abs(u.y) * (std::abs(p3) + std::abs(p4)) +
+                           std::abs(u.z) * (std::abs(p5) + std::abs(p6));
   if (filter_applies(permanent)) {
     if (det > permanent * kFilterBound) return 1;
     if (det < -permanent * kFilterBound) return -1;
@@ -111,7 +112,8 @@ int det_sign_on_grid(const double (&x)[9], int grid) {
     if (shift > 0) v[i] <<= shift;
     if (x[i] < 0) v[i] = -v[i];
   }
-  const Int det = v[0] * (v[4] * v[8] - v[5] * v[7]) + v[1] * (v[5] * v[6] - v[3] * v[8]) + v[2] * (v[3] * v[7] - v[4] * v[6]);
+  const Int det =
+      v[0] * (v[4] * v[8] - v[5] * v[7]) + v[1] * (v[5] * v[6] - v[3] * v[8]) + v[2] * (v[3] * v[7] - v[4] * v[6]);
   return (det > 0) - (det < 0);
 }
 
@@ -136,8 +138,8 @@ inline int det_sign_small(const double (&x)[9], bool& done) {
 }
 
 /// orient3d in exact arithmetic. Four points with one coordinate equal (a face in an axis plane, the usual case of
-/// coplanar points in a model) or projecting to two points along an axis are coplanar without arithmetic; exact differences (nearby points) take narrow
-/// integers; the rest the grid of all twelve coordinates.
+/// coplanar points in a model) or projecting to two points along an axis are coplanar without arithmetic; exact
+/// differences (nearby points) take narrow integers; the rest the grid of all twelve coordinates.
 inline int orient3d_exact(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
   for (int k = 0; k < 3; ++k) {
     if (a[k] == b[k] && a[k] == c[k] && a[k] == d[k]) return 0;
@@ -214,12 +216,14 @@ bool strictly_one_side(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec
 /// Either of two one-side tests holds; both are tried in double before either is decided exactly.
 template <size_t N>
 bool either_one_side(const glm::dvec3& a1, const glm::dvec3& b1, const glm::dvec3& c1, const glm::dvec3* const (&q1)[N],
-                     const glm::dvec3& a2, const glm::dvec3& b2, const glm::dvec3& c2, const glm::dvec3* const (&q2)[N]) {
+                     const glm::dvec3& a2, const glm::dvec3& b2, const glm::dvec3& c2,
+                     const glm::dvec3* const (&q2)[N]) {
   const int f1 = one_side_filter(a1, b1, c1, q1);
   if (f1 == 1) return true;
   const int f2 = one_side_filter(a2, b2, c2, q2);
   if (f2 == 1) return true;
-  return (f1 == kUndecided && strictly_one_side(a1, b1, c1, q1)) || (f2 == kUndecided && strictly_one_side(a2, b2, c2, q2));
+  return (f1 == kUndecided && strictly_one_side(a1, b1, c1, q1)) ||
+         (f2 == kUndecided && strictly_one_side(a2, b2, c2, q2));
 }
 
 /// orient2d of a, b, c projected along `axis` (0, 1, 2: the coordinates (y, z), (z, x), (x, y)): > 0 when they

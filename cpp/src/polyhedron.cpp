@@ -780,7 +780,8 @@ std::vector<std::array<int, 2>> self_intersections(const std::vector<double>& xy
   check_faces(face_sizes, face_indices, static_cast<int>(input.size()));
   const PolyhedronOptions options;
   std::vector<int> kept;
-  Polygons welded = apply_weld(face_sizes, face_indices, weld(input, options.weld_distance * bbox_diagonal(input)), kept);
+  const std::vector<int> rep = weld(input, options.weld_distance * bbox_diagonal(input));
+  Polygons welded = apply_weld(face_sizes, face_indices, rep, kept);
   welded = split_bent(input, welded, kept, options.coplanar_angle);
   auto pairs = detail::self_intersections({input, welded.offset, welded.index, kept});
   if (pairs.size() > limit) pairs.resize(limit);

@@ -98,15 +98,19 @@ bool meet_past_corner(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3
                       const glm::dvec3& e) {
   if (either_one_side(a, d, e, {&b, &c}, a, b, c, {&d, &e})) return false;  // they touch at a only
   if (segment_meets_triangle(b, c, {&a, &d, &e}) || segment_meets_triangle(d, e, {&a, &b, &c})) return true;
-  return (orient3d(a, d, e, b) == 0 && leaves_into(a, b, d, e)) || (orient3d(a, d, e, c) == 0 && leaves_into(a, c, d, e)) ||
-         (orient3d(a, b, c, d) == 0 && leaves_into(a, d, b, c)) || (orient3d(a, b, c, e) == 0 && leaves_into(a, e, b, c));
+  return (orient3d(a, d, e, b) == 0 && leaves_into(a, b, d, e)) ||
+         (orient3d(a, d, e, c) == 0 && leaves_into(a, c, d, e)) ||
+         (orient3d(a, b, c, d) == 0 && leaves_into(a, d, b, c)) ||
+         (orient3d(a, b, c, e) == 0 && leaves_into(a, e, b, c));
 }
 
 // Triangles a b c and a b d sharing the edge a b overlap beyond it: only when coplanar, with c and d on one side.
+// The sides are compared first, seen along an axis where a b c keeps its area: on opposite sides there (the
+// usual neighbours, coplanar or not) they cannot overlap, and d on the line a b there is off the plane (the
+// triangle a b d has an area), which leaves the exact coplanarity test to the folded pairs.
 bool overlap_past_edge(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
-  if (orient3d(a, b, c, d) != 0) return false;
   const int axis = projection_axis(a, b, c);
-  return orient2d(a, b, c, axis) * orient2d(a, b, d, axis) > 0;
+  return orient2d(a, b, c, axis) * orient2d(a, b, d, axis) > 0 && orient3d(a, b, c, d) == 0;
 }
 
 // Whether the edge of t from corner i to corner j (adjacent) is an edge of its polygon.
