@@ -17,6 +17,7 @@
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
 #include "pip/progress.hpp"
+#include "pip/self_intersection.hpp"
 
 namespace py = pybind11;
 
@@ -389,7 +390,8 @@ array), each polygon counter-clockwise seen from outside. Conditioning welds coi
 (WELD_TOLERANCE of the bounding-box diagonal), merges neighbouring faces whose normals differ by less than
 coplanar_tolerance radians, and drops vertices left in the middle of a straight edge.
 Raises GeometryError (a ValueError) naming the problem: not closed, not 2-manifold, inconsistently
-oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume.)doc")
+oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume,
+self-intersecting (faces that cross, touch or overlap: pipcore.self_intersections lists them).)doc")
       .def(py::init(&polyhedron_from_faces), py::arg("vertices"), py::arg("faces"),
            py::arg("coplanar_tolerance") = pip::kCoplanarAngle)
       .def_static("from_arrays", &polyhedron_from_loops, py::arg("vertices"), py::arg("face_sizes"),
@@ -640,6 +642,32 @@ vertices), numbered in order of their lowest vertex; vertex_part is -1 for a ver
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
 Σ over edges shared by two polygons of the angle (radians) between their Newell normals: the total length of
 the Gauss-map arcs, which the add-on's size estimate uses. Edges without an opposite loop are skipped.)doc");
+
+// Exact self-intersection of raw loops (no Polyhedron needed, so it also names the faces of a mesh it refuses).
+py::array self_intersections(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,
+                             py::ssize_t limit) {
+  const std::vector<double> xyz = read_vertices(vertices);
+  const std::vector<int> s = read_ints(face_sizes, "face_sizes", 1), i = read_ints(face_indices, "face_indices", 1);
+  if (limit < 0) throw py::value_error("limit must be >= 0");
+  std::vector<std::array<int, 2>> pairs;
+  {
+    py::gil_scoped_release release;
+    pairs = pip::self_intersections(xyz, s, i, static_cast<size_t>(limit));
+  }
+  std::vector<int> flat;
+  for (const auto& p : pairs) flat.insert(flat.end(), {p[0], p[1]});
+  return adopt(std::move(flat), static_cast<py::ssize_t>(pairs.size()), 2);
+}
+
+void bind_self_intersections(py::module_& m) {
+  m.def("self_intersections", &self_intersections, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"),
+        py::arg("limit") = 100, R"doc(
+(P, 2) int32: the pairs of faces (i < j, sorted) that meet other than along a vertex or an edge they share:
+faces that cross, a face touching another's interior, coplanar faces that overlap (coincident parts). Exact,
+no tolerance, on the faces Polyhedron tests: vertices welded within WELD_TOLERANCE and bent faces split as
+it does, so these are the faces that make it raise "the polyhedron intersects itself"; the mesh need not be
+closed or manifold. At most `limit` pairs, the smallest first. GeometryError for a NaN coordinate or an index
+out of range.)doc");
 }
 
 // pipcore._testing: the general method's two candidate searches, each forced, which the tests and benchmarks
@@ -687,5 +715,6 @@ PYBIND11_MODULE(pipcore, m) {
   bind_progress(m);
   bind_functions(m);
   bind_measures(m);
+  bind_self_intersections(m);
   bind_testing(m);
 }

@@ -57,7 +57,8 @@ class Polyhedron:
     counter-clockwise seen from outside. Conditioning welds coincident vertices (WELD_TOLERANCE), merges
     neighbouring faces whose normals differ by less than ``coplanar_tolerance`` radians (faces coplanar
     up to double rounding, 1e-12 rad, are merged even at 0) and removes the vertices left in the middle
-    of a straight edge. Raises GeometryError naming the problem.
+    of a straight edge. Raises GeometryError naming the problem (self-intersecting included: see
+    self_intersections).
     """
     def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]] | npt.ArrayLike,
                  coplanar_tolerance: float = ...) -> None: ...
@@ -124,6 +125,15 @@ def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto", progress: Pr
     its boundary for every t (pip.exact False). Releases the GIL while building. progress and cancel: see
     Progress and CancelToken; a cancelled build raises Cancelled (or what progress raised), returning nothing.
     combine, bezier and bilinear take them too.
+    """
+
+def self_intersections(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+                       limit: int = 100) -> np.ndarray:
+    """(P, 2) int32: pairs of faces (i < j, sorted) that meet other than along a shared vertex or edge.
+
+    Crossing, touching and coplanar overlap all count; exact, no tolerance, on the faces Polyhedron tests
+    (welded within WELD_TOLERANCE, bent faces split as it does): the faces that make it raise GeometryError
+    "the polyhedron intersects itself". The mesh need not be closed. At most ``limit`` pairs, smallest first.
     """
 
 class Combination:
