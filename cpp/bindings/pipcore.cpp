@@ -642,6 +642,7 @@ vertices), numbered in order of their lowest vertex; vertex_part is -1 for a ver
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
 Σ over edges shared by two polygons of the angle (radians) between their Newell normals: the total length of
 the Gauss-map arcs, which the add-on's size estimate uses. Edges without an opposite loop are skipped.)doc");
+}
 
 // Exact self-intersection of raw loops (no Polyhedron needed, so it also names the faces of a mesh it refuses).
 py::array self_intersections(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,

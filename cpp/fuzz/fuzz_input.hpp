@@ -202,15 +202,17 @@ inline void run_one(const std::uint8_t* data, size_t size) {
 /// the parts built alone: nothing dropped silently), and the general PIP with a box must keep its invariants.
 inline void run_bent_multiscale(const std::uint8_t* data, size_t size) {
   Bytes in(data, size);
-  test::Shape s = decode_shape(in);
-  if (s.xyz.empty()) return;
+  bool damaged = false, part_damaged = false;  // damage that must fail is run_one's to check, not this test's
+  test::Shape s = decode_shape(in, damaged);
+  if (s.xyz.empty() || damaged) return;
   if (in.next() % 2) {  // bend: move one vertex by up to 1% of the size (so that the shape stays simple)
     const size_t v = in.next() % (s.xyz.size() / 3);
     double extent = 0;
     for (double x : s.xyz) extent = std::max(extent, std::abs(x));
     for (int k = 0; k < 3; ++k) s.xyz[3 * v + k] += 0.02 * extent * (in.unit() - 0.5);
   }
-  test::Shape part = decode_shape(in);
+  test::Shape part = decode_shape(in, part_damaged);
+  if (part_damaged) return;
   const double scale = std::pow(10.0, static_cast<int>(in.next() % 13) - 6);
   part = test::scaled(part, scale);
   double reach = 0;  // beside the first part, clear of it

@@ -848,6 +848,20 @@ struct Conditioned {
   double volume = 0.0;
 };
 
+// `index` with every vertex replaced by the first one at exactly its position. O(n) expected.
+std::vector<int> same_position(const std::vector<glm::dvec3>& p, const std::vector<int>& index) {
+  struct Hash {
+    size_t operator()(const glm::dvec3& v) const {
+      const std::hash<double> h;
+      return h(v.x) ^ (h(v.y) * 0x9e3779b97f4a7c15ULL) ^ (h(v.z) * 0xc2b2ae3d27d4eb4fULL);
+    }
+  };
+  std::unordered_map<glm::dvec3, int, Hash> first;
+  std::vector<int> out(index.size());
+  for (size_t k = 0; k < index.size(); ++k) out[k] = first.emplace(p[index[k]], index[k]).first->second;
+  return out;
+}
+
 Conditioned condition_welded(const std::vector<glm::dvec3>& input, const std::vector<int>& sizes,
                              const std::vector<int>& indices, const PolyhedronOptions& options, bool dissolve) {
   Conditioned c;
@@ -876,7 +890,10 @@ Conditioned condition_welded(const std::vector<glm::dvec3>& input, const std::ve
   check_part_volumes(volumes, diagonal, parts, part_of_face, collapsed, options.weld_distance);
   c.volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
   check_orientation(c.volume);
-  detail::check_self_intersection({input, welded.offset, welded.index, c.kept});  // faces named as the caller's
+  // Unwelded (the retry in condition()), vertices at one exact position count as one here: faces that meet
+  // only there touch (Suzanne's lips, kept apart because welding them pinches the surface); they do not cross.
+  const std::vector<int> shared = options.weld_distance > 0 ? welded.index : same_position(input, welded.index);
+  detail::check_self_intersection({input, welded.offset, shared, c.kept});  // faces named as the caller's
   c.polygons = merge_coplanar(input, welded, he, options.coplanar_angle, c.into);
   if (dissolve) dissolve_straight(input, c.polygons, options.coplanar_angle);
   return c;
@@ -1003,7 +1020,8 @@ std::vector<std::array<int, 2>> self_intersections(const std::vector<double>& xy
   check_faces(face_sizes, face_indices, static_cast<int>(input.size()));
   const PolyhedronOptions options;
   std::vector<int> kept;
-  const std::vector<int> rep = weld(input, options.weld_distance * bbox_diagonal(input));
+  const LooseParts whole{std::vector<int>(input.size(), 0), 1};  // one weld distance for the whole mesh
+  const std::vector<int> rep = weld(input, whole, {options.weld_distance * bbox_diagonal(input)});
   Polygons welded = apply_weld(face_sizes, face_indices, rep, kept);
   welded = split_bent(input, welded, kept, options.coplanar_angle);
   auto pairs = detail::self_intersections({input, welded.offset, welded.index, kept});

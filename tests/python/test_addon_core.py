@@ -674,3 +674,16 @@ def test_a_part_of_b_that_grows_from_a_point_is_checked_too():
     with pytest.raises(ValueError, match=r"B \(part 2 of 2\) is not a valid polyhedron.*not closed") as info:
         pipeline.build(mesh(shapes.icosphere(1)), mesh(cube, (v, f[1:])), pipeline.BuildOptions())
     assert info.value.operand == 1 and min(info.value.elements["vertices"]) >= 8
+
+
+def test_coincident_parts_are_refused_and_touching_or_crossing_ones_kept():
+    cube = shapes.cube()
+    # a second copy on the first (a Mirror modifier over a mesh centred on its plane): refused, naming faces
+    with pytest.raises(ValueError, match=r"A intersects itself: its loose parts 1 and 2 coincide") as info:
+        pipeline.planar_parts(mesh(cube, cube), "A", 0)
+    f, g = info.value.elements["faces"]
+    assert info.value.operand == 0 and f < 6 <= g
+    # face to face (an Array without Merge): two solids whose union is the box
+    assert len(pipeline.planar_parts(mesh(cube, shapes.cube(2.0, (2.0, 0.0, 0.0))), "A", 0)) == 2
+    # crossing (two cubes pushed into each other, Suzanne's eyes in her head): each part morphs on its own
+    assert len(pipeline.planar_parts(mesh(cube, shapes.cube(2.0, (1.0, 0.5, 0.25))), "A", 0)) == 2

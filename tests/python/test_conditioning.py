@@ -87,9 +87,28 @@ def test_geometry_error_raised_from_python_has_the_attributes():
 
 # --- Suzanne -------------------------------------------------------------------------------------------------
 
-def suzanne():
+def suzanne_whole():
     d = json.loads((DATA / "suzanne_filled.json").read_text())
     return np.array(d["vertices"], dtype=np.float64), d["face_sizes"], d["face_indices"]
+
+
+def suzanne():
+    """The head of Suzanne (its largest loose part; the eyeballs are parts of their own, which cross the head's
+    surface, so the whole mesh is no single solid: see the test below)."""
+    v, sizes, indices = suzanne_whole()
+    count, face_part, _ = pipcore.mesh_parts(v, np.array(sizes), np.array(indices))
+    head = np.bincount(face_part).argmax()
+    starts = np.cumsum(sizes) - np.array(sizes)
+    faces = [indices[starts[f]:starts[f] + sizes[f]] for f in np.flatnonzero(face_part == head)]
+    return v, [len(f) for f in faces], [i for f in faces for i in f]
+
+
+def test_suzanne_as_one_mesh_intersects_itself_at_the_eyes():
+    # the eyeballs are loose parts that sink into the head: as one polyhedron that is a self-intersection
+    v, sizes, indices = suzanne_whole()
+    pairs = pipcore.self_intersections(v, np.array(sizes), np.array(indices), limit=1000)
+    count, face_part, _ = pipcore.mesh_parts(v, np.array(sizes), np.array(indices))
+    assert count == 3 and len(pairs) and all(face_part[f] != face_part[g] for f, g in pairs)
 
 
 def test_suzanne_with_filled_eyes_is_accepted_with_blenders_volume():

@@ -74,7 +74,7 @@ class _Control:
 
     def __init__(self, mesh, label, method, matrix, index):
         parts = pipeline.planar_parts(solids.transformed(mesh, matrix) if not np.array_equal(matrix, np.eye(4))
-                                       else mesh)
+                                       else mesh, label, index)
         if not parts:
             raise no_faces(label)
         self.label, self.parts = label, parts

@@ -13,7 +13,8 @@ from scipy.optimize import linear_sum_assignment
 from . import alignment, solids
 from .estimate import estimated_faces
 from .family import BuildResult, CombinationMesh
-from .interpolate import MeshArrays, build_polyhedron, invalid_operand, native, no_faces, pip_of_polyhedra, steps
+from .interpolate import (FIX_HINTS, MeshArrays, build_polyhedron, invalid_operand, native, no_faces,
+                          pip_of_polyhedra, steps)
 
 
 @dataclass
@@ -32,7 +33,7 @@ class Operands:
 
     def __init__(self, mesh_a, mesh_b):
         self.mesh_a, self.mesh_b = mesh_a, mesh_b
-        self.parts_a, self.parts_b = planar_parts(mesh_a), planar_parts(mesh_b)
+        self.parts_a, self.parts_b = planar_parts(mesh_a, "A", 0), planar_parts(mesh_b, "B", 1)
         self.poly_a = [_checked(part, "A", i, len(self.parts_a)) for i, part in enumerate(self.parts_a)]
 
     def moved_b(self, matrix):
@@ -40,17 +41,62 @@ class Operands:
         return [(solids.transformed(part, matrix), ids) for part, ids in self.parts_b]
 
 
-def planar_parts(mesh):
+def planar_parts(mesh, label="the mesh", operand=None):
     """The loose parts of ``mesh`` as pipcore takes them, each (MeshArrays, source polygon of each face):
     walls between glued copies removed (solids.cancel_opposite_faces), then solids.split_parts, with bent
-    polygons split as Blender draws them (solids.split_bent)."""
+    polygons split as Blender draws them (solids.split_bent). Coincident parts are refused (check_apart);
+    ``label`` and ``operand`` (0 = A, 1 = B, i = control i) say whose parts in the error."""
     angle = native().COPLANAR_TOLERANCE
     walled, outer = solids.cancel_opposite_faces(mesh)
     parts = []
     for part, ids in solids.split_parts(walled):
         planar, local = solids.split_bent(part, angle)
         parts.append((planar, outer[ids[local]]))
+    if len(parts) > 1:
+        check_apart(parts, label, operand)
     return parts
+
+
+def check_apart(parts, label, operand):
+    """Raise ValueError if two of the loose ``parts`` coincide where they meet: faces of two parts that overlap in
+    one plane, facing the same way (a Mirror modifier over a mesh centred on its plane makes a second copy of
+    it). Each part is one solid of the PIP, so a coincident copy would be morphed twice: a spare shape shrinking
+    to a point. Parts that touch face against opposite face (an Array without Merge) or cross (Suzanne's eyes
+    sink into her head) are kept, each morphed on its own: their union is the shape at both ends, which a depth
+    buffer draws right. Exact (pipcore.self_intersections on all the parts at once); the error names two faces
+    in the source's numbers and carries them as ``elements`` for Select Problem."""
+    offsets = np.cumsum([0] + [len(p.vertices) for p, _ in parts[:-1]])
+    vertices = np.vstack([p.vertices for p, _ in parts])
+    sizes = np.concatenate([p.face_sizes for p, _ in parts]).astype(np.int32)
+    indices = np.concatenate([p.face_indices + o for (p, _), o in zip(parts, offsets)]).astype(np.int32)
+    pairs = native().self_intersections(vertices, sizes, indices, limit=100000)
+    if not len(pairs):
+        return
+    owner = np.repeat(np.arange(len(parts)), [len(p.face_sizes) for p, _ in parts])
+    across = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
+    normals = _newell(vertices, sizes, indices)
+    # two faces that meet with parallel normals lie in one plane: the same way round, they coincide
+    same = np.einsum("ij,ij->i", normals[across[:, 0]], normals[across[:, 1]]) > 1.0 - 1e-9
+    coincident = across[same]
+    if not len(coincident):
+        return
+    polygons = np.concatenate([ids for _, ids in parts])
+    f, g = (int(x) for x in coincident[0])
+    message = (f"{label} intersects itself: its loose parts {owner[f] + 1} and {owner[g] + 1} coincide, e.g. faces "
+               f"{polygons[f]} and {polygons[g]}, so that surface would be morphed twice")
+    error = ValueError(f"{message}. To fix: {dict(FIX_HINTS)['intersects itself']}")
+    error.elements = {"vertices": [], "edges": [], "faces": [int(polygons[f]), int(polygons[g])]}
+    error.operand = operand
+    raise error
+
+
+def _newell(vertices, sizes, indices):
+    """(F,3) unit Newell normal of every polygon."""
+    starts = np.cumsum(sizes) - sizes
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    following = starts[owner] + (np.arange(len(indices)) - starts[owner] + 1) % sizes[owner]
+    normals = np.add.reduceat(np.cross(vertices[indices], vertices[indices[following]]), starts, axis=0)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
 
 
 def build(mesh_a, mesh_b, options, progress=None):
