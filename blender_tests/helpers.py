@@ -245,3 +245,17 @@ def assert_end_is(pip, t, source):
     directions = fibonacci_directions()
     np.testing.assert_allclose(support(positions[used], directions), support(vertices, directions),
                                atol=1e-6 * size)
+
+
+def open_cube_object(name, **place):
+    """A 2-unit cube (placed by add_primitive's ``place``) with its top face deleted: an open mesh, four
+    boundary edges."""
+    import bmesh
+    obj = add_primitive("cube", name, **place)
+    mesh = bmesh.new()
+    mesh.from_mesh(obj.data)
+    top = max(mesh.faces, key=lambda face: face.calc_center_median().z)
+    bmesh.ops.delete(mesh, geom=[top], context='FACES_ONLY')
+    mesh.to_mesh(obj.data)
+    mesh.free()
+    return obj

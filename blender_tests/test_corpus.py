@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from mathutils import Matrix, Vector
 
-from helpers import addon_part, assert_end_is, pip_object, run_pip, select_pair
+from helpers import addon_part, assert_end_is, open_cube_object, pip_object, run_pip, select_pair
 
 #: Object rotation for every source: float32 angles, so nothing lines up with an axis by accident.
 ROTATION = (np.float32(0.3), np.float32(-0.2), np.float32(0.7))
@@ -202,23 +202,11 @@ def test_animated_sources_are_read_at_the_first_and_last_frame():
         assert_end_is(pip, 1, b)
 
 
-def _open_cube(name):
-    """A cube with its top face deleted (not closed), placed off the origin."""
-    obj = _cube(name)
-    mesh = bmesh.new()
-    mesh.from_mesh(obj.data)
-    top = max(mesh.faces, key=lambda face: face.calc_center_median().z)
-    bmesh.ops.delete(mesh, geom=[top], context='FACES_ONLY')
-    mesh.to_mesh(obj.data)
-    mesh.free()
-    return obj
-
-
 def test_select_problem_selects_the_hole_in_the_sources_own_numbers():
     # the open cube is the second loose part of B, after a whole cube: the message and the selection must use
     # B's own vertex numbers, which are past the first cube's
     a = _partner("A")
-    whole, open_cube = _cube("B"), _open_cube("Open")
+    whole, open_cube = _cube("B"), open_cube_object("Open")
     open_cube.location = (0.0, 0.0, 5.0)
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in (whole, open_cube))

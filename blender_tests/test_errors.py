@@ -11,7 +11,7 @@ import bpy
 import pytest
 
 from helpers import addon_part
-from helpers import PLACE_A, PLACE_B, add_primitive, run_pip, select_pair
+from helpers import PLACE_A, PLACE_B, add_primitive, open_cube_object, run_pip, select_pair
 
 
 class RecordingOperator:
@@ -35,15 +35,8 @@ def execute_directly(method="auto"):
 
 
 def open_cube(name):
-    """A cube with its top face deleted: not closed, so not a valid polyhedron."""
-    obj = add_primitive("cube", name, **PLACE_A)
-    mesh = bmesh.new()
-    mesh.from_mesh(obj.data)
-    top = max(mesh.faces, key=lambda face: face.calc_center_median().z)
-    bmesh.ops.delete(mesh, geom=[top], context='FACES_ONLY')
-    mesh.to_mesh(obj.data)
-    mesh.free()
-    return obj
+    """A cube with its top face deleted, placed as A: not closed, so not a valid polyhedron."""
+    return open_cube_object(name, **PLACE_A)
 
 
 def l_shape(name):

@@ -119,12 +119,7 @@ def read_sources(objects, depsgraph, frames=None):
 
 def read_source(obj, depsgraph):
     """SourceLooks of obj's evaluated mesh (modifiers and shape keys applied) in world coordinates."""
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        return _source_looks(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
-    finally:
-        evaluated.to_mesh_clear()
+    return mesh_io.with_evaluated_mesh(obj, depsgraph, _source_looks)
 
 
 def _source_looks(mesh, matrix):

@@ -6,14 +6,20 @@ from . import compat
 from .core import MeshArrays
 
 
-def read_world_mesh(obj, depsgraph):
-    """The evaluated mesh of ``obj`` (modifiers, shape keys applied) in world coordinates, as MeshArrays."""
+def with_evaluated_mesh(obj, depsgraph, read):
+    """read(mesh, matrix_world (4,4) float64) of obj's evaluated mesh (modifiers, shape keys applied), which is
+    freed again afterwards."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
-        return _world_arrays(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
+        return read(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
     finally:
         evaluated.to_mesh_clear()
+
+
+def read_world_mesh(obj, depsgraph):
+    """The evaluated mesh of ``obj`` (modifiers, shape keys applied) in world coordinates, as MeshArrays."""
+    return with_evaluated_mesh(obj, depsgraph, _world_arrays)
 
 
 def _world_arrays(mesh, matrix):
@@ -73,13 +79,8 @@ def _get(collection, attribute, dtype, count):
 
 def read_world_source(obj, depsgraph):
     """(MeshArrays in world coordinates, material_index per polygon) of obj's evaluated mesh."""
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        arrays = _world_arrays(mesh, np.array(evaluated.matrix_world, dtype=np.float64))
-        return arrays, _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))
-    finally:
-        evaluated.to_mesh_clear()
+    return with_evaluated_mesh(obj, depsgraph, lambda mesh, matrix: (
+        _world_arrays(mesh, matrix), _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))))
 
 
 def read_world_source_at(obj, depsgraph, frame):
