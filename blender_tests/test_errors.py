@@ -6,7 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import bmesh
 import bpy
 import pytest
 
