@@ -107,6 +107,10 @@ int det_sign_on_grid(const double (&x)[9], int grid) {
     int e = 0;
     auto m = static_cast<std::int64_t>(std::ldexp(std::frexp(std::abs(x[i]), &e), 53));  // |x| = m·2^(e - 53)
     const int shift = e - 53 - grid;
+    if (m == 0) {  // a zero coordinate: frexp's exponent is 0, and shifting by -shift may pass 63 bits
+      v[i] = Int(0);
+      continue;
+    }
     if (shift < 0) m >>= -shift;  // drops only zero bits: grid is at or below x's lowest set bit
     v[i] = Int(m);
     if (shift > 0) v[i] <<= shift;
