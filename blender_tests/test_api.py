@@ -386,6 +386,6 @@ def test_motion_without_alignment_says_the_object_stays(api, pair, alignment, no
     obj = api.create_pip(*pair, alignment=alignment, motion="RIGID")
     shown = []
     addon_part("panels").draw_motion_note(RecordingLayout(shown), obj.pip)
-    assert (shown == ["No alignment: the object stays"]) is noted
+    assert (shown == ["No alignment: the object", "stays, the shape travels"]) is noted
     moving = obj.animation_data is not None and compat().fcurves_of(obj.animation_data)
     assert bool(moving) is not noted  # what the note says: with no alignment the object has no motion keys

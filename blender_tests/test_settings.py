@@ -194,7 +194,7 @@ def test_panel_draws_settings_figures_and_pairs(made, empty_scene):
     for name in ("source_a", "source_b", "method", "alignment", "motion", "frame_start", "frame_end", "easing",
                  "live_update", "pip.rebuild", "pairs", "pip.auto_pairs"):
         assert name in shown
-    assert f"{obj.pip.stat_vertices} vertices, {obj.pip.stat_faces} faces" in shown
+    assert f"{obj.pip.stat_vertices:,} vertices" in shown and f"{obj.pip.stat_faces:,} faces" in shown
     assert any(text.startswith("Volume at t = 0.5: ") for text in shown)
 
 
@@ -204,3 +204,12 @@ def test_changing_motion_keeps_the_users_keyframes(made):
     fcurve.keyframe_points[1].co.x = 30.0
     obj.pip.motion = "SCREW"
     assert value_points(obj) == [(1.0, 0.0), (30.0, 1.0)]
+
+
+def test_large_build_dialog_says_how_large_and_that_esc_cancels():
+    # the confirmation said only "OK?" (#13): it now gives the estimate, in faces and memory, and the limit
+    shown = []
+    addon_part("operators").draw_estimate(RecordingLayout(shown), bpy.context, 276369)
+    limit = addon_part("preferences").max_faces(bpy.context)
+    assert shown[0].startswith("About 276,369 faces, 111 MB") and f"{limit:,} faces" in shown[1]
+    assert "Esc cancels" in shown[2]

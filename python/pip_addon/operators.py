@@ -125,8 +125,21 @@ def confirm_if_large(operator, context, event, estimate):
     prepare_build(operator, context, estimate)
     if estimate > preferences.max_faces(context):
         operator.estimate = estimate
-        return ask(operator, context, event)
+        operator.asking = True  # draw() shows the estimate in the dialog, not the operator's settings
+        return context.window_manager.invoke_props_dialog(operator, width=440)
     return operator.execute(context)
+
+
+#: Memory a PIP takes per face, measured: five tori, 2,032,299 faces, 813 MB in Blender 3.4.
+BYTES_PER_FACE = 400
+
+
+def draw_estimate(layout, context, estimate):
+    """The large-build dialog's text: the estimate in faces and memory, the limit it passes, that Esc cancels."""
+    column = layout.column(align=True)
+    column.label(text=f"About {estimate:,} faces, {estimate * BYTES_PER_FACE / 1e6:,.0f} MB in Blender:", icon='INFO')
+    column.label(text=f"past the {preferences.max_faces(context):,} faces set in the add-on's preferences.")
+    column.label(text="It builds with a progress bar in the status bar; Esc cancels it.")
 
 
 def ask(operator, context, event):
@@ -187,6 +200,18 @@ class ModalBuild:
 
     A subclass puts its work in build_now(context) -> the operator's return set.
     """
+    asking = False  # set on the instance while the large-build dialog is open
+
+    def draw(self, context):
+        """The large-build dialog (draw_estimate), or the operator's settings as the redo panel shows them."""
+        if self.asking:
+            draw_estimate(self.layout, context, self.estimate)
+            return
+        self.layout.use_property_split = True
+        for name, prop in self.bl_rna.properties.items():
+            if name != "rna_type" and not prop.is_hidden:
+                self.layout.prop(self, name)
+
     use_modal: bpy.props.BoolProperty(name="Modal", options={'HIDDEN', 'SKIP_SAVE'},
                                       description="Build on a worker thread that Esc cancels (set by invoke)")
     face_limit: bpy.props.IntProperty(name="Face Limit", options={'HIDDEN', 'SKIP_SAVE'}, min=0,

@@ -45,7 +45,9 @@ def draw_timing(layout, obj):
 def draw_motion_note(layout, settings):
     """Say what Motion does when Alignment is None: nothing moves, the shape itself travels from A to B."""
     if settings.motion != "NONE" and settings.alignment == "NONE":
-        layout.label(text="No alignment: the object stays", icon='INFO')
+        column = layout.column(align=True)
+        column.label(text="No alignment: the object", icon='INFO')
+        column.label(text="stays, the shape travels")
 
 
 class VIEW3D_PT_pip_create(bpy.types.Panel):
@@ -99,7 +101,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         layout.prop(settings, "easing")
         draw_timing(layout, obj)
         draw_motion_note(layout, settings)
-        layout.prop(settings, "ee_material")
+        layout.prop(settings, "ee_material", text="Edges")
         if settings.ee_material == "SLOT":
             layout.prop(settings, "ee_slot")
         layout.prop(settings, "live_update")
@@ -180,7 +182,8 @@ class VIEW3D_PT_pip(bpy.types.Panel):
     @staticmethod
     def draw_figures(box, settings):
         """Read-only figures of the last build, drawn as labels."""
-        box.label(text=f"{settings.stat_vertices} vertices, {settings.stat_faces} faces")
+        box.label(text=f"{settings.stat_vertices:,} vertices")
+        box.label(text=f"{settings.stat_faces:,} faces")
         box.label(text="Exact boundary" if settings.stat_exact else "Superset: has inner faces")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
         middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
