@@ -687,3 +687,6 @@ def test_coincident_parts_are_refused_and_touching_or_crossing_ones_kept():
     assert len(pipeline.planar_parts(mesh(cube, shapes.cube(2.0, (2.0, 0.0, 0.0))), "A", 0)) == 2
     # crossing (two cubes pushed into each other, Suzanne's eyes in her head): each part morphs on its own
     assert len(pipeline.planar_parts(mesh(cube, shapes.cube(2.0, (1.0, 0.5, 0.25))), "A", 0)) == 2
+    # two clock hands on one plane: their top and bottom faces overlap facing the same way, but neither is a copy
+    hands = shapes.box((2.0, 0.2, 0.1), (1.0, 0.0, 0.0)), shapes.box((0.2, 1.5, 0.1), (0.0, 0.75, 0.0))
+    assert len(pipeline.planar_parts(mesh(*hands), "A", 0)) == 2

@@ -58,9 +58,9 @@ def planar_parts(mesh, label="the mesh", operand=None):
 
 
 def check_apart(parts, label, operand):
-    """Raise ValueError if two of the loose ``parts`` coincide where they meet: faces of two parts that overlap in
-    one plane, facing the same way (a Mirror modifier over a mesh centred on its plane makes a second copy of
-    it). Each part is one solid of the PIP, so a coincident copy would be morphed twice: a spare shape shrinking
+    """Raise ValueError if a loose part is a copy of another: every one of its faces overlaps a face of another
+    part in one plane, facing the same way (a Mirror modifier over a mesh centred on its plane makes a second
+    copy of it). Each part is one solid of the PIP, so the copy would be morphed twice: a spare shape shrinking
     to a point. Parts that touch face against opposite face (an Array without Merge) or cross (Suzanne's eyes
     sink into her head) are kept, each morphed on its own: their union is the shape at both ends, which a depth
     buffer draws right. Exact (pipcore.self_intersections on all the parts at once); the error names two faces
@@ -75,13 +75,18 @@ def check_apart(parts, label, operand):
     owner = np.repeat(np.arange(len(parts)), [len(p.face_sizes) for p, _ in parts])
     across = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
     normals = _newell(vertices, sizes, indices)
-    # two faces that meet with parallel normals lie in one plane: the same way round, they coincide
+    # two faces that meet with parallel normals lie in one plane: the same way round, they coincide; a part all
+    # of whose faces coincide with another part's is a copy of it (parts that only share some face, such as two
+    # clock hands lying on one plane, are crossing parts)
     same = np.einsum("ij,ij->i", normals[across[:, 0]], normals[across[:, 1]]) > 1.0 - 1e-9
     coincident = across[same]
-    if not len(coincident):
+    covered = np.zeros(len(sizes), dtype=bool)
+    covered[coincident.ravel()] = True
+    copies = [k for k in range(len(parts)) if covered[owner == k].all()]
+    if not copies:
         return
     polygons = np.concatenate([ids for _, ids in parts])
-    f, g = (int(x) for x in coincident[0])
+    f, g = (int(x) for x in coincident[np.isin(owner[coincident], copies).any(axis=1)][0])
     message = (f"{label} intersects itself: its loose parts {owner[f] + 1} and {owner[g] + 1} coincide, e.g. faces "
                f"{polygons[f]} and {polygons[g]}, so that surface would be morphed twice")
     error = ValueError(f"{message}. To fix: {dict(FIX_HINTS)['intersects itself']}")
