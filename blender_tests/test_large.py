@@ -48,7 +48,7 @@ def test_invoke_past_threshold_asks_instead_of_building(addon, empty_scene, monk
     from types import SimpleNamespace
     operators = addon_part("operators")
     asked, built = [], []
-    monkeypatch.setattr(operators, "ask", lambda operator, context, event: asked.append(operator) or {'CANCELLED'})
+    monkeypatch.setattr(operators, "ask_size", lambda operator, context, event: asked.append(operator) or {'CANCELLED'})
     stand_in = SimpleNamespace(estimate=0, execute=lambda context: built.append(True) or {'FINISHED'})
     a = add_primitive("cube", "A", **PLACE_A)
     b = add_primitive("cone", "B", **PLACE_B)

@@ -125,9 +125,14 @@ def confirm_if_large(operator, context, event, estimate):
     prepare_build(operator, context, estimate)
     if estimate > preferences.max_faces(context):
         operator.estimate = estimate
-        operator.asking = True  # draw() shows the estimate in the dialog, not the operator's settings
-        return context.window_manager.invoke_props_dialog(operator, width=440)
+        return ask_size(operator, context, event)
     return operator.execute(context)
+
+
+def ask_size(operator, context, event):
+    """The large-build dialog (execute() runs if the user accepts): draw() shows draw_estimate in it."""
+    operator.asking = True  # the dialog shows the estimate, not the operator's settings
+    return context.window_manager.invoke_props_dialog(operator, width=440)
 
 
 #: Memory a PIP takes per face, measured: five tori, 2,032,299 faces, 813 MB in Blender 3.4.
@@ -615,7 +620,8 @@ class PIP_OT_control_move(bpy.types.Operator):
 
 
 class PIP_OT_select_problem(bpy.types.Operator):
-    """Select the vertices, edges or faces of the source mesh that the last failed build named, in Edit Mode, so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
+    """Select the vertices, edges or faces of the source mesh that the last failed build named, in Edit Mode, \
+so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
     bl_idname = "pip.select_problem"
     bl_label = "Select Problem"
     bl_options = {'REGISTER', 'UNDO'}
