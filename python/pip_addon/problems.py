@@ -89,7 +89,10 @@ def select(context):
     bpy.ops.object.mode_set(mode='EDIT')
     face_mode = bool(elements["faces"]) and not elements["vertices"]
     edge_mode = bool(elements["edges"])
-    context.tool_settings.mesh_select_mode = (not face_mode and not edge_mode, edge_mode, face_mode)
+    # through the operator: assigning tool_settings.mesh_select_mode here made Blender 4.3's glTF exporter
+    # crash later in the session
+    bpy.ops.mesh.select_mode(use_extend=False, use_expand=False,
+                             type='FACE' if face_mode else 'EDGE' if edge_mode else 'VERT')
     kinds, what = _NON_MANIFOLD.get(next((k for k in _NON_MANIFOLD if k in _last["message"]), None), ((), ""))
     if kinds and not face_mode:
         # pipcore names one example; Blender's own tool selects every edge or vertex of that kind
