@@ -121,6 +121,94 @@ def test_failure_becomes_status_not_exception(made, live):
     assert len(obj.data.polygons) == faces_before
 
 
+def test_fast_pip_rebuilds_at_once_slow_one_waits_its_build_time(made, live, monkeypatch):
+    a, b, obj = made
+    assert live.debounce(obj.name) == live.DEBOUNCE_SECONDS  # no live rebuild yet: the default wait
+    a.location.x += 0.1
+    bpy.context.view_layer.update()
+    assert live.flush() == [obj.name]
+    took = live.last_build_seconds(obj.name)
+    assert took > 0
+    # Fast or slow is a matter of the machine's load: set the threshold on either side of the time it took
+    monkeypatch.setattr(live, "FAST_SECONDS", took * 2)
+    for step in range(3):  # a drag, event by event: each one is rebuilt by the next timer call, no waiting
+        a.location.x += 0.1
+        bpy.context.view_layer.update()
+        monkeypatch.setattr(live, "FAST_SECONDS", 2 * live.last_build_seconds(obj.name))
+        assert live._tick() is None and not live.pending(), step
+        assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+    monkeypatch.setattr(live, "FAST_SECONDS", live.last_build_seconds(obj.name) / 2)  # now it counts as slow
+    a.location.x += 0.1
+    bpy.context.view_layer.update()
+    wait = live._tick()
+    assert wait is not None and 0 < wait <= live.last_build_seconds(obj.name) and live.pending() == {obj.name}
+    time.sleep(wait)
+    assert live._tick() is None and not live.pending()
+
+
+def test_slow_pip_waits_at_most_the_longest_debounce(made, live, monkeypatch):
+    _, _, obj = made
+    monkeypatch.setitem(live._build_seconds, obj.name, 30.0)  # as if its last rebuild had taken 30 s
+    assert live.debounce(obj.name) == live.MAX_DEBOUNCE_SECONDS
+
+
+def edit_mode_on(obj, vertex):
+    """Enter Edit Mode on ``obj`` alone with only ``vertex`` selected, as an undo step of its own."""
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.hide_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    assert bpy.ops.object.mode_set('EXEC_DEFAULT', True, mode='EDIT') == {'FINISHED'}
+    edit = bmesh.from_edit_mesh(obj.data)
+    for element in (*edit.verts, *edit.edges, *edit.faces):
+        element.select = False
+    edit.verts.ensure_lookup_table()
+    edit.verts[vertex].select = True
+    edit.select_flush(True)
+    bmesh.update_edit_mesh(obj.data)
+    bpy.ops.ed.undo_push(message="Select")
+
+
+def edit_mesh_world(obj):
+    """World positions of obj's edit mesh, read from its BMesh (not from the evaluated mesh the add-on reads)."""
+    matrix = obj.matrix_world
+    return np.array([tuple(matrix @ v.co) for v in bmesh.from_edit_mesh(obj.data).verts])
+
+
+def test_drag_in_edit_mode_is_followed_and_undo_brings_the_pip_back(made, live):
+    """Move one vertex of A in Edit Mode with the Move operator, as G does, then Ctrl+Z, still in Edit Mode."""
+    a, b, obj = made
+    faces = len(obj.data.polygons)
+    edit_mode_on(a, 0)
+    before = edit_mesh_world(a)
+    step = np.array([-0.8, -0.3, 0.4])  # outward from the cube's corner 0 (-1, -1, -1 before A's transform)
+    assert bpy.ops.transform.translate('EXEC_DEFAULT', True, value=tuple(step)) == {'FINISHED'}
+    bpy.context.view_layer.update()
+    assert a.mode == 'EDIT' and live.pending() == {obj.name}
+    dragged = edit_mesh_world(a)
+    np.testing.assert_allclose(dragged[0], before[0] + step, atol=1e-5)  # Move's value is in world space
+    assert live.flush() == [obj.name], obj.pip.status
+    assert_end_is(obj, 0, a)  # the dragged edit mesh, as Blender tessellates it
+    assert_end_is(obj, 1, b)
+    direction = step / np.linalg.norm(step)
+    assert pip_support(obj, direction) == pytest.approx((dragged @ direction).max(), abs=1e-5)
+    assert bpy.ops.ed.undo() == {'FINISHED'}
+    bpy.context.view_layer.update()
+    assert a.mode == 'EDIT' and live.pending() == {obj.name}
+    np.testing.assert_allclose(edit_mesh_world(a), before, atol=1e-6)
+    assert live.flush() == [obj.name], obj.pip.status
+    assert len(obj.data.polygons) == faces
+    assert pip_support(obj, direction) == pytest.approx((before @ direction).max(), abs=1e-5)
+    assert_end_is(obj, 0, a)
+
+
+def pip_support(obj, direction):
+    """max over the PIP's t = 0 positions (its Basis, world space) of direction · p."""
+    matrix = obj.matrix_world
+    return max(direction @ np.array(tuple(matrix @ point.co)) for point in obj.data.shape_keys.key_blocks[0].data)
+
+
 def test_latency_for_a_2000_face_pair(empty_scene, live):
     """Source edit → updated PIP, for icosphere(4) (1,280 faces) → UV sphere 40×50 (2,000 faces)."""
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=4, location=(-1.5, 0, 0))

@@ -1,8 +1,17 @@
-"""Live update: rebuild the PIPs whose sources changed, debounced, never recursing, never raising.
+"""Live update: rebuild the PIPs whose sources changed, debounced by their own speed, never recursing, never
+raising.
 
-A depsgraph_update_post handler collects the objects whose geometry (mesh edits, modifiers) or transform
-changed; PIPs with live_update that use one of them are queued, and a bpy.app.timers callback rebuilds the
-queue once no new change came for DEBOUNCE_SECONDS, so dragging a vertex rebuilds once, not per event.
+A depsgraph_update_post handler collects the objects whose geometry (mesh edits, also in Edit Mode while a
+vertex is dragged, modifiers) or transform changed; PIPs with live_update that use one of them are queued, and a
+bpy.app.timers callback rebuilds the queue once no new change came for the queue's debounce. The debounce
+adapts to each PIP's last live rebuild (issue #13): a fast PIP is rebuilt at the next turn of Blender's event
+loop, so it follows a drag event by event; a slow one waits as long as it took, so a drag is not blocked by a
+rebuild per mouse move and the PIP follows when the drag pauses.
+
+In Edit Mode the evaluated mesh of a source is its edit mesh as it is now (on Blender 3.4 and 4.3 alike), so
+mesh_io reads it unchanged; an Edit Mode undo step restores the edit mesh, which is again a geometry update,
+so Ctrl+Z brings the PIP back too. Frame changes are not followed here (they do not always reach
+depsgraph_update_post).
 """
 import time
 import traceback
@@ -12,12 +21,21 @@ import bpy
 from . import kinds
 from .guard import quiet
 
-#: Quiet time after the last change before rebuilding: 0.2 s lets a drag settle while still feeling live.
+#: Quiet time before the first live rebuild of a PIP, whose rebuild time is not known yet.
 DEBOUNCE_SECONDS = 0.2
+
+#: A PIP whose last rebuild took less than this is rebuilt without waiting: a rebuild per drag event still
+#: leaves Blender drawing above 30 frames a second.
+FAST_SECONDS = 0.03
+
+#: The longest quiet time for a slow PIP (which otherwise waits as long as its last rebuild took): half a
+#: second still feels like following an edit once the drag pauses.
+MAX_DEBOUNCE_SECONDS = 0.5
 
 _pending = set()       # names of PIP objects waiting for a rebuild
 _last_change = [0.0]   # time.monotonic() of the latest change
 _building = [False]    # True while flush() rebuilds: its own depsgraph updates are ignored
+_build_seconds = {}    # PIP object name → wall time of its last live rebuild, seconds
 
 
 def users_of(changed_names):
@@ -43,11 +61,14 @@ def on_depsgraph_update(scene, depsgraph):
 
 
 def schedule(obj):
-    """Queue ``obj`` for a rebuild in DEBOUNCE_SECONDS (restarting the wait) and make sure the timer runs."""
+    """Queue ``obj`` for a rebuild after its debounce (restarting the wait) and make sure the timer runs."""
     _pending.add(obj.name)
     _last_change[0] = time.monotonic()
-    if not bpy.app.timers.is_registered(_tick):
-        bpy.app.timers.register(_tick, first_interval=DEBOUNCE_SECONDS)
+    if _building[0]:
+        return  # queued from inside flush(): _tick runs again for it
+    if bpy.app.timers.is_registered(_tick):  # it may sleep longer than this PIP's debounce
+        bpy.app.timers.unregister(_tick)
+    bpy.app.timers.register(_tick, first_interval=_wait())
 
 
 def pending():
@@ -55,13 +76,34 @@ def pending():
     return set(_pending)
 
 
+def debounce(name):
+    """Seconds of quiet that the PIP object ``name`` waits for before a live rebuild: none when its last
+    rebuild took under FAST_SECONDS, else as long as that rebuild (at most MAX_DEBOUNCE_SECONDS);
+    DEBOUNCE_SECONDS before its first."""
+    last = _build_seconds.get(name)
+    if last is None:
+        return DEBOUNCE_SECONDS
+    return 0.0 if last < FAST_SECONDS else min(last, MAX_DEBOUNCE_SECONDS)
+
+
+def last_build_seconds(name):
+    """Wall time of the last live rebuild of the PIP object ``name`` (None before its first)."""
+    return _build_seconds.get(name)
+
+
+def _wait():
+    """Seconds from now until the queue is due: the latest change plus the longest debounce queued."""
+    longest = max((debounce(name) for name in _pending), default=0.0)
+    return max(0.0, _last_change[0] + longest - time.monotonic())
+
+
 def _tick():
     """Timer callback: wait until the changes have settled, then rebuild; returns the next interval or None."""
-    wait = _last_change[0] + DEBOUNCE_SECONDS - time.monotonic()
+    wait = _wait()
     if wait > 0:
         return wait
     flush()
-    return None
+    return _wait() if _pending else None
 
 
 def flush():
@@ -82,6 +124,7 @@ def flush():
 
 def _rebuild_quietly(obj, depsgraph):
     """kinds.rebuild, turning every error into obj.pip.status; True on success."""
+    started = time.perf_counter()
     try:
         kinds.rebuild(obj, depsgraph)
         return True
@@ -89,18 +132,33 @@ def _rebuild_quietly(obj, depsgraph):
         with quiet():
             obj.pip.status = f"Live update failed: {exc}"
         return False
+    finally:
+        _build_seconds[obj.name] = time.perf_counter() - started
+
+
+@bpy.app.handlers.persistent
+def on_load(*_):
+    """load_post handler: another file's objects are other PIPs, whatever their names; forget the queue and the
+    build times."""
+    _pending.clear()
+    _build_seconds.clear()
 
 
 def register():
-    """Install the depsgraph handler (persistent: it survives loading another file)."""
+    """Install the depsgraph and load handlers (persistent: they survive loading another file)."""
     if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
+    if on_load not in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.append(on_load)
 
 
 def unregister():
-    """Remove the handler and any pending timer."""
+    """Remove the handlers and any pending timer."""
     if on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
+    if on_load in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.remove(on_load)
     if bpy.app.timers.is_registered(_tick):
         bpy.app.timers.unregister(_tick)
     _pending.clear()
+    _build_seconds.clear()
