@@ -99,6 +99,7 @@ def scene_of(row):
         other.select_set(other == a)
     bpy.context.view_layer.objects.active = a
     with override():
+        bpy.ops.view3d.view_all()
         bpy.ops.object.mode_set(mode='EDIT')
         bpy.ops.mesh.select_all(action='DESELECT')
     import bmesh
@@ -107,6 +108,8 @@ def scene_of(row):
     edit.verts[top].select = True
     edit.select_flush(True)
     bmesh.update_edit_mesh(a.data)
+    with override():
+        bpy.ops.ed.undo_push(message="Set up")  # what a script did is one undo step, as the UI's clicks are
     return a, obj, top
 
 
