@@ -12,7 +12,10 @@ general position) it prints, in one run:
           mesh with its key, attributes and materials, figures), min of --repeat; the depsgraph it is given is
           evaluated before the clock starts (that evaluates the previous run's PIP, which is Blender's cost of
           showing it, not the rebuild's);
-- ratio:  add-on / core.
+- ratio:  add-on / core;
+- Blender's fixed cost: what any rebuild of this pair pays Blender with no geometry to move (fixed_run: the
+          sources' evaluated meshes handed over, an empty PIP mesh written with its key and attributes), min of
+          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs.
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
@@ -126,6 +129,30 @@ def addon_run(obj):
     return lambda depsgraph: kinds.rebuild(obj, depsgraph)
 
 
+def fixed_run(a, b, obj):
+    """run() of what a rebuild pays Blender whatever the geometry: the evaluated mesh of A and B handed over
+    twice (to_mesh, once for the solid and once for the looks) and the PIP written empty, as the rebuild
+    writes it (a new mesh with no faces, Basis and the "PIP" key, the nine integer face attributes, the
+    material indices, the old mesh removed)."""
+    mesh_io, family = addon("mesh_io"), addon("core.family")
+    empty = family.CombinationMesh(kind="PIP", controls=np.zeros((2, 0, 3)), face_sizes=np.zeros(0, np.int32),
+                                   face_indices=np.zeros(0, np.int32), face_dims=np.zeros((0, 2), np.int32),
+                                   face_features=np.zeros((0, 2), np.int32), face_polygons=np.zeros((0, 2), np.int32),
+                                   face_shape=np.zeros(0, np.int32))
+    names = ("pip_shape", "pip_dim_0", "pip_dim_1", "pip_source_0", "pip_source_1", "pip_kind", "pip_source_a",
+             "pip_source_b", "pip_pair")
+
+    def run(depsgraph):
+        for _ in range(2):
+            for source in (a, b):
+                mesh_io.with_evaluated_mesh(source, depsgraph, lambda mesh, matrix: len(mesh.polygons))
+        mesh = mesh_io.replace_family_mesh(obj, empty, ["PIP"])
+        for name in names:
+            mesh_io.set_face_ints(mesh, name, np.zeros(0, np.int32))
+        mesh_io.set_material_indices(mesh, np.zeros(0, np.int32))
+    return run
+
+
 def evaluated():
     """The evaluated depsgraph, untimed: it evaluates the PIP written by the previous run (Blender drawing it)."""
     return bpy.context.evaluated_depsgraph_get()
@@ -146,14 +173,18 @@ def main():
         profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
-    lines = ["| pair | PIP faces | core | add-on rebuild | ratio |", "|---|---:|---:|---:|---:|"]
+    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
         rebuild = best(addon_run(obj), args.repeat, evaluated)
-        lines.append(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} | {milliseconds(core)} | "
-                     f"{milliseconds(rebuild)} | {rebuild / core:.2f}× |")
+        faces = len(obj.data.polygons)
+        fixed = best(fixed_run(a, b, obj), args.repeat, evaluated)
+        best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
+        lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(rebuild)} | "
+                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× |")
         print(lines[-1], flush=True)
     if args.out:
         Path(args.out).write_text("\n".join(lines) + "\n")
