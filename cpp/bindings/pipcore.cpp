@@ -180,14 +180,8 @@ py::array flat_int(std::vector<int>&& v) {
 py::array view_of(const std::vector<glm::dvec3>& v, py::handle owner) {
   return view(reinterpret_cast<const double*>(v.data()), static_cast<py::ssize_t>(v.size()), 3, owner);
 }
-py::array view_of(const std::vector<std::array<int, 2>>& v, py::handle owner) {
-  return view(reinterpret_cast<const int*>(v.data()), static_cast<py::ssize_t>(v.size()), 2, owner);
-}
 py::array view_of(const std::vector<int>& v, py::handle owner) {
   return view(v.data(), static_cast<py::ssize_t>(v.size()), 0, owner);
-}
-py::array view_of(const std::vector<pip::FaceKind>& v, py::handle owner) {
-  return view(reinterpret_cast<const std::int8_t*>(v.data()), static_cast<py::ssize_t>(v.size()), 0, owner);
 }
 
 /// The T behind `self`. An object made by T.__new__ without __init__ has no holder and its value is garbage:
@@ -214,20 +208,47 @@ auto checked(R (*f)(const T&, Args...)) {
   return [f](Self<T> self, Args... args) { return f(constructed(self), args...); };
 }
 
-/// A property getter that shows the member `field` of a C as a read-only array owned by the Python object.
-template <class C, class V>
-auto member_view(V C::*field) {
-  return [field](Self<C> self) { return view_of(constructed(self).*field, self.handle); };
+/// The combination behind a result: a Combination (BezierPIP, BilinearPatch) is one, a PIP is a view of one.
+const pip::Combination& combination_of(const pip::Combination& c) { return c; }
+const pip::Combination& combination_of(const pip::Pip& p) { return p.combination(); }
+
+/// A property getter that shows the member `field` of the combination behind a T as a read-only array owned
+/// by the Python object.
+template <class T, class V>
+auto member_view(V pip::Combination::*field) {
+  return [field](Self<T> self) { return view_of(combination_of(constructed(self)).*field, self.handle); };
 }
 
-/// A property getter for a per-shape member of a Combination, a vector with rows of k: (rows, k).
-template <class T>
-auto per_shape_view(std::vector<T> pip::Combination::*field) {
-  return [field](Self<pip::Combination> self) {
-    const auto& c = constructed(self);
-    const std::vector<T>& v = c.*field;
+/// A property getter for a per-shape member of the combination behind a T, a vector with rows of k: (rows, k).
+template <class T, class V>
+auto per_shape_view(std::vector<V> pip::Combination::*field) {
+  return [field](Self<T> self) {
+    const pip::Combination& c = combination_of(constructed(self));
+    const std::vector<V>& v = c.*field;
     return view_shaped(v.data(), {static_cast<py::ssize_t>(c.k ? v.size() / c.k : 0), c.k}, self.handle);
   };
+}
+
+/// A property getter for the controls of shape i of the combination behind a T: (M, 3).
+template <class T>
+auto controls_view(int i) {
+  return [i](Self<T> self) {
+    const pip::Combination& c = combination_of(constructed(self));
+    const double* first = reinterpret_cast<const double*>(c.controls.data()) + 3 * static_cast<size_t>(i) * c.num_vertices();
+    return view_shaped(first, {c.num_vertices(), 3}, self.handle);
+  };
+}
+
+/// The shared properties of every result: faces, normals and counts.
+template <class T, class Class>
+void def_faces(Class& cls, const char* indices_doc, const char* normals_doc) {
+  cls.def_property_readonly("face_sizes", member_view<T>(&pip::Combination::face_sizes), "(F,) int32")
+      .def_property_readonly("face_indices", member_view<T>(&pip::Combination::face_indices), indices_doc)
+      .def_property_readonly("face_normals", member_view<T>(&pip::Combination::face_normals), normals_doc)
+      .def_property_readonly("num_vertices", checked<T>([](const T& r) { return combination_of(r).num_vertices(); }))
+      .def_property_readonly("num_faces", checked<T>([](const T& r) {
+        return static_cast<int>(combination_of(r).face_sizes.size());
+      }));
 }
 
 void check_tolerance(double coplanar_tolerance) {
@@ -429,43 +450,50 @@ void check_parameter(const char* name, double x) {
 
 py::array pip_positions(const pip::Pip& p, double t) {
   check_parameter("t", t);
-  std::vector<double> xyz(3 * p.v0.size());
-  for (size_t i = 0; i < p.v0.size(); ++i) {
-    const glm::dvec3 q = (1 - t) * p.v0[i] + t * p.v1[i];
+  const pip::Span<glm::dvec3> v0 = p.v0(), v1 = p.v1();
+  std::vector<double> xyz(3 * v0.size());
+  for (size_t i = 0; i < v0.size(); ++i) {
+    const glm::dvec3 q = (1 - t) * v0[i] + t * v1[i];
     xyz[3 * i] = q.x, xyz[3 * i + 1] = q.y, xyz[3 * i + 2] = q.z;
   }
-  return adopt(std::move(xyz), static_cast<py::ssize_t>(p.v0.size()), 3);
+  return adopt(std::move(xyz), static_cast<py::ssize_t>(v0.size()), 3);
 }
 
 std::string pip_repr(const pip::Pip& p) {
-  return "<pipcore.PIP " + std::to_string(p.v0.size()) + " vertices, " + std::to_string(p.face_sizes.size()) +
-         " faces, " + (p.exact ? "exact" : "superset") + ">";
+  return "<pipcore.PIP " + std::to_string(p.num_vertices()) + " vertices, " + std::to_string(p.num_faces()) +
+         " faces, " + (p.exact() ? "exact" : "superset") + ">";
 }
 
+/// PIP.face_kinds: the one array of a PIP that its combination does not hold (it has face_dims, two per face),
+/// made on each read: F bytes, read-only like the views.
+py::array pip_face_kinds(const pip::Pip& p) {
+  std::vector<std::int8_t> kinds(static_cast<size_t>(p.num_faces()));
+  for (int f = 0; f < p.num_faces(); ++f) kinds[f] = static_cast<std::int8_t>(p.face_kind(f));
+  py::array a = adopt(std::move(kinds), p.num_faces(), 0);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// A PIP is a view of its k = 2 combination: every array but face_kinds is a view into the combination's.
 void bind_pip(py::module_& m) {
-  py::class_<pip::Pip, std::shared_ptr<pip::Pip>>(m, "PIP", py::module_local(),
-      "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.")
-      .def_property_readonly("v0", member_view(&pip::Pip::v0), "(M, 3) float64: positions at t = 0 (the A vertex of each pair)")
-      .def_property_readonly("v1", member_view(&pip::Pip::v1), "(M, 3) float64: positions at t = 1 (the B vertex of each pair)")
-      .def_property_readonly("sources", member_view(&pip::Pip::sources),
+  py::class_<pip::Pip, std::shared_ptr<pip::Pip>> cls(m, "PIP", py::module_local(),
+      "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.");
+  cls.def_property_readonly("v0", controls_view<pip::Pip>(0), "(M, 3) float64: positions at t = 0 (the A vertex of each pair)")
+      .def_property_readonly("v1", controls_view<pip::Pip>(1), "(M, 3) float64: positions at t = 1 (the B vertex of each pair)")
+      .def_property_readonly("sources", per_shape_view<pip::Pip>(&pip::Combination::sources),
                              "(M, 2) int32: (A vertex, B vertex) of each PIP vertex, indices into Polyhedron.vertices")
-      .def_property_readonly("face_sizes", member_view(&pip::Pip::face_sizes), "(F,) int32")
-      .def_property_readonly("face_indices", member_view(&pip::Pip::face_indices),
-                             "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside, indices into v0/v1")
-      .def_property_readonly("face_normals", member_view(&pip::Pip::face_normals),
-                             "(F, 3) float64: unit outward normals, constant in t")
-      .def_property_readonly("face_kinds", member_view(&pip::Pip::face_kinds), "(F,) int8: FaceKind values")
-      .def_property_readonly("face_sources", member_view(&pip::Pip::face_sources),
+      .def_property_readonly("face_kinds", checked<pip::Pip>(&pip_face_kinds), "(F,) int8: FaceKind values")
+      .def_property_readonly("face_sources", per_shape_view<pip::Pip>(&pip::Combination::face_features),
                              "(F, 2) int32: (A feature, B feature); vertex, edge or face id according to face_kinds")
       .def_property_readonly("exact", checked<pip::Pip>(&pip::Pip::exact),
                              "True when the faces are exactly the boundary of C(t) for 0 < t < 1")
       .def_property_readonly("method", checked<pip::Pip>([](const pip::Pip& p) {
-        return std::string(p.method == pip::Method::kGeneral ? "general" : "convex");
+        return std::string(p.method() == pip::Method::kGeneral ? "general" : "convex");
       }))
-      .def_property_readonly("num_vertices", checked<pip::Pip>([](const pip::Pip& p) { return static_cast<int>(p.v0.size()); }))
-      .def_property_readonly("num_faces", checked<pip::Pip>([](const pip::Pip& p) { return static_cast<int>(p.face_sizes.size()); }))
       .def("positions", checked(&pip_positions), py::arg("t"), "(M, 3) float64: (1-t)·v0 + t·v1; ValueError unless 0 <= t <= 1")
       .def("__repr__", checked<pip::Pip>(&pip_repr));
+  def_faces<pip::Pip>(cls, "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside, indices into v0/v1",
+                      "(F, 3) float64: unit outward normals, constant in t");
 }
 
 py::array combination_positions(const pip::Combination& c, const std::vector<double>& weights) {
@@ -484,29 +512,27 @@ std::string combination_repr(const pip::Combination& c) {
 }
 
 void bind_combination(py::module_& m) {
-  py::class_<pip::Combination, std::shared_ptr<pip::Combination>>(m, "Combination", py::module_local(), R"doc(
+  py::class_<pip::Combination, std::shared_ptr<pip::Combination>> cls(m, "Combination", py::module_local(), R"doc(
 The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights. Vertex v sits at
 Σ wᵢ·controls[i, v]; controls[i, v] is vertex sources[v, i] of shape i. exact: the faces are the boundary
-(convex shapes); else they are the locally supporting tentative faces, a superset whose extra faces lie inside.)doc")
-      .def_property_readonly("k", checked<pip::Combination>(&pip::Combination::k), "number of shapes")
+(convex shapes); else they are the locally supporting tentative faces, a superset whose extra faces lie inside.)doc");
+  cls.def_property_readonly("k", checked<pip::Combination>(&pip::Combination::k), "number of shapes")
       .def_property_readonly("exact", checked<pip::Combination>(&pip::Combination::exact),
                              "True when the faces are exactly the boundary of Σ wᵢ·Pᵢ for all positive weights")
       .def_property_readonly("controls", [](Self<pip::Combination> self) {
         const auto& c = constructed(self);
         return view_shaped(reinterpret_cast<const double*>(c.controls.data()), {c.k, c.num_vertices(), 3}, self.handle);
       }, "(k, M, 3) float64: the position of each vertex in each shape")
-      .def_property_readonly("sources", per_shape_view(&pip::Combination::sources), "(M, k) int32: the vertex of each shape behind each vertex, indices into Polyhedron.vertices")
-      .def_property_readonly("face_sizes", member_view(&pip::Combination::face_sizes), "(F,) int32")
-      .def_property_readonly("face_indices", member_view(&pip::Combination::face_indices),
-                             "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside")
-      .def_property_readonly("face_normals", member_view(&pip::Combination::face_normals),
-                             "(F, 3) float64: unit outward normals, the same for all weights")
-      .def_property_readonly("face_dims", per_shape_view(&pip::Combination::face_dims), "(F, k) int8: dimension of each shape's feature behind each face (0 vertex, 1 edge, 2 face)")
-      .def_property_readonly("face_features", per_shape_view(&pip::Combination::face_features), "(F, k) int32: that feature's vertex, edge or face id in its shape")
-      .def_property_readonly("num_vertices", checked<pip::Combination>(&pip::Combination::num_vertices))
-      .def_property_readonly("num_faces", checked<pip::Combination>([](const pip::Combination& c) { return static_cast<int>(c.face_sizes.size()); }))
+      .def_property_readonly("sources", per_shape_view<pip::Combination>(&pip::Combination::sources),
+                             "(M, k) int32: the vertex of each shape behind each vertex, indices into Polyhedron.vertices")
+      .def_property_readonly("face_dims", per_shape_view<pip::Combination>(&pip::Combination::face_dims),
+                             "(F, k) int8: dimension of each shape's feature behind each face (0 vertex, 1 edge, 2 face)")
+      .def_property_readonly("face_features", per_shape_view<pip::Combination>(&pip::Combination::face_features),
+                             "(F, k) int32: that feature's vertex, edge or face id in its shape")
       .def("positions", checked(&combination_positions), py::arg("weights"), "(M, 3) float64: Σ weights[i]·controls[i]; ValueError unless every weight is finite and >= 0")
       .def("__repr__", checked<pip::Combination>(&combination_repr));
+  def_faces<pip::Combination>(cls, "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside",
+                              "(F, 3) float64: unit outward normals, the same for all weights");
 }
 
 py::array bezier_positions(const BezierPip& c, double t) {

@@ -123,8 +123,8 @@ inline test::Shape decode_shape(Bytes& in, bool& must_fail) {
 /// for an exact boundary and for a covering superset alike (its faces lie in C and cover its boundary).
 inline void check_support(const Pip& p, const Polyhedron& a, const Polyhedron& b, const char* what) {
   double scale = 1;  // sums of coordinates this large are exact up to a few roundings of their ulp
-  for (const auto& q : p.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-  for (const auto& q : p.v1) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : p.v0()) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : p.v1()) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
   const glm::dvec3 dirs[4] = {{1, 0.3, 0.1}, {-0.2, 1, 0.7}, {0.5, -0.5, -1}, {-1, -1, 0.25}};
   const auto x = positions(p, 0.5);
   for (const auto& d : dirs) {
@@ -140,17 +140,19 @@ inline void check_support(const Pip& p, const Polyhedron& a, const Polyhedron& b
 inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   std::set<std::pair<int, int>> directed;
   size_t at = 0;
-  for (int n : p.face_sizes) {
+  for (int n : p.face_sizes()) {
     if (n < 3) violated("face with fewer than 3 vertices");
     for (int k = 0; k < n; ++k)
-      if (!directed.insert({p.face_indices[at + k], p.face_indices[at + (k + 1) % n]}).second) violated("edge used twice");
+      if (!directed.insert({p.face_indices()[at + k], p.face_indices()[at + (k + 1) % n]}).second) violated("edge used twice");
     at += n;
   }
   for (auto [u, v] : directed)
     if (!directed.count({v, u})) violated("open edge");
-  if (static_cast<long>(p.v0.size()) - static_cast<long>(directed.size() / 2) + static_cast<long>(p.face_sizes.size()) != 2)
+  if (static_cast<long>(p.v0().size()) - static_cast<long>(directed.size() / 2) + static_cast<long>(p.face_sizes().size()) != 2)
     violated("Euler characteristic is not 2");
-  if (std::set<std::array<int, 2>>(p.sources.begin(), p.sources.end()).size() != p.sources.size()) violated("duplicate pair");
+  std::set<std::array<int, 2>> pairs;
+  for (int v = 0; v < p.num_vertices(); ++v) pairs.insert(p.source(v));
+  if (static_cast<int>(pairs.size()) != p.num_vertices()) violated("duplicate pair");
   check_support(p, a, b, "support functions do not add");
 }
 
@@ -158,22 +160,25 @@ inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
 /// functions of a superset of the boundary still add up (its faces lie in C(t) and cover its boundary).
 inline void check_general(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   size_t at = 0;
-  for (size_t f = 0; f < p.face_sizes.size(); ++f) {
-    if (p.face_sizes[f] < 3) violated("general: face with fewer than 3 vertices");
-    if (!(std::abs(glm::length(p.face_normals[f]) - 1) < 1e-9)) violated("general: normal not unit");
-    at += p.face_sizes[f];
+  for (size_t f = 0; f < p.face_sizes().size(); ++f) {
+    if (p.face_sizes()[f] < 3) violated("general: face with fewer than 3 vertices");
+    if (!(std::abs(glm::length(p.face_normals()[f]) - 1) < 1e-9)) violated("general: normal not unit");
+    at += p.face_sizes()[f];
   }
-  if (at != p.face_indices.size()) violated("general: face arrays disagree");
+  if (at != p.face_indices().size()) violated("general: face arrays disagree");
   check_support(p, a, b, "general: support functions do not add");
 }
 
 /// A general combination of (a, b, a) at weights (1/4, 1/2, 1/4) is checked as the general PIP whose
 /// positions at t = 1/2 are its vertices: the support function of (a ⊕ b) / 2 is the same.
 inline void check_general_combination(const Combination& c, const Polyhedron& a, const Polyhedron& b) {
-  Pip p;
-  p.v0 = p.v1 = positions(c, {0.25, 0.5, 0.25});
-  p.face_sizes = c.face_sizes, p.face_indices = c.face_indices, p.face_normals = c.face_normals;
-  check_general(p, a, b);
+  const std::vector<glm::dvec3> x = positions(c, {0.25, 0.5, 0.25});
+  Combination two;  // a PIP whose vertices stay at x for every t
+  two.k = 2;
+  two.controls = x;
+  two.controls.insert(two.controls.end(), x.begin(), x.end());
+  two.face_sizes = c.face_sizes, two.face_indices = c.face_indices, two.face_normals = c.face_normals;
+  check_general(Pip(std::move(two)), a, b);
 }
 
 /// Decodes two shapes, builds them and their PIP (and a 3-way combination), and checks the result.

@@ -8,30 +8,8 @@
 namespace pip {
 namespace {
 
-/// The k = 2 view of a combination: v0 = controls[0], v1 = controls[1], the face kind from face_dims and
-/// the face sources from face_features.
-Pip as_pip(Combination c) {
-  Pip p;
-  const int m = c.num_vertices();
-  p.v0 = std::move(c.controls);
-  p.v1.assign(p.v0.begin() + m, p.v0.end());
-  p.v0.resize(m);
-  p.sources.resize(m);
-  for (int v = 0; v < m; ++v) p.sources[v] = {c.sources[2 * v], c.sources[2 * v + 1]};
-  p.face_sizes = std::move(c.face_sizes);
-  p.face_indices = std::move(c.face_indices);
-  p.face_normals = std::move(c.face_normals);
-  const size_t nf = p.face_sizes.size();
-  p.face_kinds.resize(nf);
-  p.face_sources.resize(nf);
-  for (size_t f = 0; f < nf; ++f) {
-    p.face_kinds[f] = static_cast<FaceKind>(3 * c.face_dims[2 * f] + c.face_dims[2 * f + 1]);
-    p.face_sources[f] = {c.face_features[2 * f], c.face_features[2 * f + 1]};
-  }
-  p.exact = c.exact;
-  p.method = c.exact ? Method::kConvex : Method::kGeneral;  // only the convex method is exact
-  return p;
-}
+/// The PIP is the k = 2 combination itself: it is moved in, not copied.
+Pip as_pip(Combination c) { return Pip(std::move(c)); }
 
 }  // namespace
 
@@ -59,9 +37,12 @@ Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method) {
   return as_pip(combine({&a, &b}, method));
 }
 
+Pip::Pip(Combination c) : c_(std::move(c)) {}
+
 std::vector<glm::dvec3> positions(const Pip& pip, double t) {
-  std::vector<glm::dvec3> p(pip.v0.size());
-  for (size_t i = 0; i < p.size(); ++i) p[i] = (1 - t) * pip.v0[i] + t * pip.v1[i];
+  const Span<glm::dvec3> v0 = pip.v0(), v1 = pip.v1();
+  std::vector<glm::dvec3> p(v0.size());
+  for (size_t i = 0; i < p.size(); ++i) p[i] = (1 - t) * v0[i] + t * v1[i];
   return p;
 }
 

@@ -24,8 +24,8 @@ TEST(Combine, DegreeOneIsThePip) {
   const Polyhedron a = box().build(), b = cylinder(32).build();
   const Combination s = combine({&a, &b});
   const Pip p = interpolate(a, b);
-  EXPECT_EQ(s.num_vertices(), static_cast<int>(p.v0.size()));
-  EXPECT_EQ(s.face_sizes.size(), p.face_sizes.size());
+  EXPECT_EQ(s.num_vertices(), static_cast<int>(p.v0().size()));
+  EXPECT_EQ(s.face_sizes.size(), p.face_sizes().size());
 }
 
 TEST(Combine, CubeOctahedronCylinderCounts) {

@@ -12,28 +12,29 @@ namespace {
 void expect_closed_sphere(const Pip& pip) {
   std::set<std::pair<int, int>> directed;
   size_t at = 0, corners = 0;
-  for (int n : pip.face_sizes) {
+  for (int n : pip.face_sizes()) {
     for (int k = 0; k < n; ++k) {
-      const int u = pip.face_indices[at + k], v = pip.face_indices[at + (k + 1) % n];
+      const int u = pip.face_indices()[at + k], v = pip.face_indices()[at + (k + 1) % n];
       EXPECT_TRUE(directed.insert({u, v}).second) << "directed edge used twice " << u << "->" << v;
     }
     at += n, corners += n;
   }
   for (auto [u, v] : directed) EXPECT_TRUE(directed.count({v, u})) << "open edge " << u << "->" << v;
-  const long V = static_cast<long>(pip.v0.size()), E = static_cast<long>(corners / 2), F = static_cast<long>(pip.face_sizes.size());
+  const long V = static_cast<long>(pip.v0().size()), E = static_cast<long>(corners / 2), F = static_cast<long>(pip.face_sizes().size());
   EXPECT_EQ(V - E + F, 2);
-  std::set<std::array<int, 2>> pairs(pip.sources.begin(), pip.sources.end());
-  EXPECT_EQ(pairs.size(), pip.sources.size()) << "duplicate vertex pairs";
+  std::set<std::array<int, 2>> pairs;
+  for (int v = 0; v < pip.num_vertices(); ++v) pairs.insert(pip.source(v));
+  EXPECT_EQ(static_cast<int>(pairs.size()), pip.num_vertices()) << "duplicate vertex pairs";
 }
 
 Pip run(const Shape& a, const Shape& b) { return interpolate(a.build(), b.build()); }
 
 TEST(ConvexPip, CubeCubeIsACube) {
   const Pip p = run(box(), box());
-  EXPECT_EQ(p.v0.size(), 8u);
-  EXPECT_EQ(p.face_sizes, std::vector<int>(6, 4));
+  EXPECT_EQ(p.v0().size(), 8u);
+  EXPECT_EQ(p.face_sizes(), std::vector<int>(6, 4));
   expect_closed_sphere(p);
-  for (auto k : p.face_kinds) EXPECT_EQ(k, FaceKind::kFF);
+  for (int f = 0; f < p.num_faces(); ++f) EXPECT_EQ(p.face_kind(f), FaceKind::kFF);
 }
 
 TEST(ConvexPip, CubeOctahedron) {
@@ -43,8 +44,8 @@ TEST(ConvexPip, CubeOctahedron) {
 
 TEST(ConvexPip, TriangulatedCubeActsAsCube) {
   const Pip p = run(triangulated(box()), box());
-  EXPECT_EQ(p.v0.size(), 8u);
-  EXPECT_EQ(p.face_sizes.size(), 6u);
+  EXPECT_EQ(p.v0().size(), 8u);
+  EXPECT_EQ(p.face_sizes().size(), 6u);
 }
 
 TEST(ConvexPip, RotatedTriangulatedCubeConditioned) {
@@ -55,8 +56,8 @@ TEST(ConvexPip, RotatedTriangulatedCubeConditioned) {
 
 TEST(ConvexPip, CubeRotated90FloatIsACube) {
   const Pip p = run(box(), rotated(box(), M_PI / 2, {1, 0, 0}));
-  EXPECT_EQ(p.v0.size(), 8u);
-  EXPECT_EQ(p.face_sizes.size(), 6u);
+  EXPECT_EQ(p.v0().size(), 8u);
+  EXPECT_EQ(p.face_sizes().size(), 6u);
   expect_closed_sphere(p);
 }
 
@@ -68,8 +69,8 @@ TEST(ConvexPip, CubeRotatedGeneric) {
 TEST(ConvexPip, TetrahedronAndReflection) {
   const Pip p = run(tetrahedron(), reflected(tetrahedron()));
   // tetrahedron ⊕ its reflection is a cuboctahedron: 12 vertices, 8 triangles + 6 squares.
-  EXPECT_EQ(p.v0.size(), 12u);
-  EXPECT_EQ(p.face_sizes.size(), 14u);
+  EXPECT_EQ(p.v0().size(), 12u);
+  EXPECT_EQ(p.face_sizes().size(), 14u);
   expect_closed_sphere(p);
 }
 
@@ -77,7 +78,7 @@ TEST(ConvexPip, CubeCylinderKeepsCaps) {
   const Pip p = run(box(), cylinder(32));
   expect_closed_sphere(p);
   int big = 0;
-  for (int n : p.face_sizes) big += n >= 32;
+  for (int n : p.face_sizes()) big += n >= 32;
   EXPECT_EQ(big, 2);
 }
 

@@ -118,8 +118,8 @@ TEST(PolyhedronErrors, ConvexMethodOnNonConvex) {
   EXPECT_DOUBLE_EQ(p.volume(), 3.0);
   EXPECT_THROW(interpolate_convex(p, box().build()), GeometryError);
   const Pip general = interpolate(p, box().build());  // auto picks the general method
-  EXPECT_EQ(general.method, Method::kGeneral);
-  EXPECT_FALSE(general.exact);
+  EXPECT_EQ(general.method(), Method::kGeneral);
+  EXPECT_FALSE(general.exact());
 }
 
 // A bent cap whose corner was pushed inward across its neighbours' chord (and lifted off the plane): split

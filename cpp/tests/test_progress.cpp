@@ -25,9 +25,9 @@ TEST(Progress, ReportsGrowingCountsAndChangesNothing) {
   const Pip watched = sum();
   ASSERT_GE(seen.size(), 2u);
   for (size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i] - seen[i - 1], 256u);
-  EXPECT_LE(seen.back(), 2 * plain.face_sizes.size());  // the faces made, at most twice the output here
-  EXPECT_EQ(watched.face_sizes, plain.face_sizes);
-  EXPECT_EQ(watched.face_indices, plain.face_indices);
+  EXPECT_LE(seen.back(), 2 * plain.face_sizes().size());  // the faces made, at most twice the output here
+  EXPECT_EQ(watched.face_sizes(), plain.face_sizes());
+  EXPECT_EQ(watched.face_indices(), plain.face_indices());
 }
 
 TEST(Progress, ReportReturningFalseCancels) {

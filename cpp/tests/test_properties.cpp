@@ -90,50 +90,51 @@ TEST_P(EveryPair, ClosedOutwardPlanar) {
   const Pip pip = interpolate(p.a.build(), p.b.build());
   std::set<std::pair<int, int>> directed;
   size_t at = 0, corners = 0;
-  for (size_t f = 0; f < pip.face_sizes.size(); ++f) {
-    const int n = pip.face_sizes[f];
+  for (size_t f = 0; f < pip.face_sizes().size(); ++f) {
+    const int n = pip.face_sizes()[f];
     for (double t : {0.1, 0.5, 0.9}) {
       const auto x = positions(pip, t);
       glm::dvec3 newell(0.0);
       double size = 0;
       for (int k = 0; k < n; ++k) {
-        const glm::dvec3 a = x[pip.face_indices[at + k]] - x[pip.face_indices[at]];
-        const glm::dvec3 b = x[pip.face_indices[at + (k + 1) % n]] - x[pip.face_indices[at]];
+        const glm::dvec3 a = x[pip.face_indices()[at + k]] - x[pip.face_indices()[at]];
+        const glm::dvec3 b = x[pip.face_indices()[at + (k + 1) % n]] - x[pip.face_indices()[at]];
         newell += glm::cross(a, b), size = std::max(size, glm::length(a));
       }
       ASSERT_GT(glm::length(newell), 1e-9) << p.name << ": face " << f << " has no area at t=" << t;
       // Planar faces: the Newell normal equals the stored one up to the float32 input noise (1e-6).
-      EXPECT_GT(glm::dot(glm::normalize(newell), pip.face_normals[f]), 1 - 1e-6) << p.name << " face " << f;
+      EXPECT_GT(glm::dot(glm::normalize(newell), pip.face_normals()[f]), 1 - 1e-6) << p.name << " face " << f;
       for (int k = 0; k < n; ++k)  // every vertex on the face's plane, relative to the face's size
-        EXPECT_NEAR(glm::dot(x[pip.face_indices[at + k]] - x[pip.face_indices[at]], pip.face_normals[f]), 0, 1e-6 * size);
+        EXPECT_NEAR(glm::dot(x[pip.face_indices()[at + k]] - x[pip.face_indices()[at]], pip.face_normals()[f]), 0, 1e-6 * size);
     }
     for (int k = 0; k < n; ++k)
-      EXPECT_TRUE(directed.insert({pip.face_indices[at + k], pip.face_indices[at + (k + 1) % n]}).second) << p.name;
+      EXPECT_TRUE(directed.insert({pip.face_indices()[at + k], pip.face_indices()[at + (k + 1) % n]}).second) << p.name;
     at += n, corners += n;
   }
   for (auto [u, v] : directed) EXPECT_TRUE(directed.count({v, u})) << p.name << " open edge";
-  EXPECT_EQ(static_cast<long>(pip.v0.size()) - static_cast<long>(corners / 2) + static_cast<long>(pip.face_sizes.size()), 2) << p.name;
-  std::set<std::array<int, 2>> unique(pip.sources.begin(), pip.sources.end());
-  EXPECT_EQ(unique.size(), pip.sources.size()) << p.name;
+  EXPECT_EQ(static_cast<long>(pip.v0().size()) - static_cast<long>(corners / 2) + static_cast<long>(pip.face_sizes().size()), 2) << p.name;
+  std::set<std::array<int, 2>> unique;
+  for (int v = 0; v < pip.num_vertices(); ++v) unique.insert(pip.source(v));
+  EXPECT_EQ(static_cast<int>(unique.size()), pip.num_vertices()) << p.name;
 }
 
 // No two faces share a normal: coplanar faces are merged.
 TEST_P(EveryPair, NoTwoFacesCoplanar) {
   const Pair p = pairs()[GetParam()];
   const Pip pip = interpolate(p.a.build(), p.b.build());
-  for (size_t i = 0; i < pip.face_normals.size(); ++i)
-    for (size_t j = i + 1; j < pip.face_normals.size(); ++j)
-      EXPECT_LT(glm::dot(pip.face_normals[i], pip.face_normals[j]), 1 - 1e-12) << p.name << " faces " << i << ", " << j;
+  for (size_t i = 0; i < pip.face_normals().size(); ++i)
+    for (size_t j = i + 1; j < pip.face_normals().size(); ++j)
+      EXPECT_LT(glm::dot(pip.face_normals()[i], pip.face_normals()[j]), 1 - 1e-12) << p.name << " faces " << i << ", " << j;
 }
 
 // Swapping A and B gives C(1 - t): the same set of points.
 TEST_P(EveryPair, SwapIsReverse) {
   const Pair p = pairs()[GetParam()];
   const Pip ab = interpolate(p.a.build(), p.b.build()), ba = interpolate(p.b.build(), p.a.build());
-  ASSERT_EQ(ab.v0.size(), ba.v0.size()) << p.name;
-  ASSERT_EQ(ab.face_sizes.size(), ba.face_sizes.size()) << p.name;
+  ASSERT_EQ(ab.v0().size(), ba.v0().size()) << p.name;
+  ASSERT_EQ(ab.face_sizes().size(), ba.face_sizes().size()) << p.name;
   double scale = 1;  // quantise at 1e-9 of the coordinates' size: far below any edge, above rounding
-  for (const auto& q : ab.v0) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  for (const auto& q : ab.v0()) scale = std::max({scale, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
   auto key = [&](const glm::dvec3& q) {
     return std::array<long, 3>{std::lround(q.x / scale * 1e9), std::lround(q.y / scale * 1e9), std::lround(q.z / scale * 1e9)};
   };
@@ -151,16 +152,16 @@ TEST(ConvexCounts, CubeOctahedronIsTruncatedOctahedronLike) {
   // parallel to any octahedron edge): 26 faces; vertices 8·3 = 24 (each cube vertex with 3 octahedron
   // vertices)... counted independently: V - E + F = 2 with E = (6·4 + 8·3 + 12·4) / 2 = 48, so V = 24.
   const Pip p = interpolate(box().build(), octahedron().build());
-  EXPECT_EQ(p.face_sizes.size(), 26u);
-  EXPECT_EQ(p.v0.size(), 24u);
+  EXPECT_EQ(p.face_sizes().size(), 26u);
+  EXPECT_EQ(p.v0().size(), 24u);
 }
 
 int cap_sizes(const Pip& p, int expected) {
   int caps = 0;
-  for (size_t f = 0; f < p.face_sizes.size(); ++f)
-    if (std::abs(p.face_normals[f].z) > 1 - 1e-9) {
+  for (size_t f = 0; f < p.face_sizes().size(); ++f)
+    if (std::abs(p.face_normals()[f].z) > 1 - 1e-9) {
       ++caps;
-      EXPECT_EQ(p.face_sizes[f], expected);
+      EXPECT_EQ(p.face_sizes()[f], expected);
     }
   return caps;
 }
@@ -179,9 +180,9 @@ TEST(ConvexCounts, EdgeParallelToFaceGivesOneFaceEdgeFace) {
   // their y exactly), so those two faces are F⊕E hexagons, not an F⊕V square with E⊕E strips.
   const Pip p = interpolate(box().build(), rotated(cylinder(3), 1.0, {0, 1, 0}, false).build());
   int fe = 0;
-  for (size_t f = 0; f < p.face_kinds.size(); ++f)
-    if (std::abs(p.face_normals[f].y) > 1 - 1e-9) {
-      EXPECT_EQ(p.face_kinds[f], FaceKind::kFE);
+  for (int f = 0; f < p.num_faces(); ++f)
+    if (std::abs(p.face_normals()[f].y) > 1 - 1e-9) {
+      EXPECT_EQ(p.face_kind(f), FaceKind::kFE);
       ++fe;
     }
   EXPECT_EQ(fe, 2);
@@ -198,8 +199,8 @@ TEST(ConvexCounts, BentQuadsAreSplitAlongTheConvexFold) {
 
 TEST(ConvexCounts, BoxBoxIsBox) {
   const Pip p = interpolate(box({0, 0, 0}, {1, 2, 3}).build(), translated(box({0, 0, 0}, {3, 1, 0.5}), {5, 5, 5}).build());
-  EXPECT_EQ(p.v0.size(), 8u);
-  EXPECT_EQ(p.face_sizes, std::vector<int>(6, 4));
+  EXPECT_EQ(p.v0().size(), 8u);
+  EXPECT_EQ(p.face_sizes(), std::vector<int>(6, 4));
 }
 
 TEST(ConvexCounts, PrismEdgeParallelToFace) {
@@ -208,7 +209,7 @@ TEST(ConvexCounts, PrismEdgeParallelToFace) {
   // faces become E⊕F faces (F⊕E from A's side): hexagons, none split.
   const Pip p = interpolate(box().build(), tetrahedron().build());
   int fe = 0;
-  for (auto k : p.face_kinds) fe += k == FaceKind::kFE;
+  for (int f = 0; f < p.num_faces(); ++f) fe += p.face_kind(f) == FaceKind::kFE;
   EXPECT_EQ(fe, 6);
 }
 

@@ -7,10 +7,13 @@
 
 #include <glm/vec3.hpp>
 
-#include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
 
 namespace pip {
+
+/// How a PIP or combination is built: kConvex overlays Gauss maps (exact), kGeneral gives the locally
+/// supporting faces of any shapes, kAuto picks (see combine(shapes, method)).
+enum class Method { kAuto, kConvex, kGeneral };
 
 /// The structure of Σ wᵢ·Pᵢ. Vertex v sits at Σ wᵢ·controls[i·M + v]; controls[i·M + v] is vertex
 /// sources[v·k + i] of operand i.

@@ -8,6 +8,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "pip/combine.hpp"
 #include "pip/polyhedron.hpp"
 
 namespace pip {
@@ -19,22 +20,62 @@ enum class FaceKind : std::int8_t { kVF = 2, kEE = 4, kEF = 5, kFV = 6, kFE = 7,
 inline int dim_a(FaceKind k) { return static_cast<int>(k) / 3; }
 inline int dim_b(FaceKind k) { return static_cast<int>(k) % 3; }
 
-enum class Method { kAuto, kConvex, kGeneral };
+/// A read-only run of `size` values that another object owns (C++17 has no std::span).
+template <class T>
+class Span {
+ public:
+  Span(const T* data, size_t size) : data_(data), size_(size) {}
+  const T* data() const { return data_; }
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const T& operator[](size_t i) const { return data_[i]; }
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
 
-/// A PIP: the combination of A and B (combine.hpp, k = 2) read with names for two shapes. Vertex i sits at
-/// (1-t)·v0[i] + t·v1[i]; v0[i] is vertex sources[i][0] of A, v1[i] is vertex sources[i][1] of B (indices
-/// into the conditioned Polyhedron vertices). v0 and v1 are the combination's controls[0] and controls[1],
-/// face_kinds its face_dims as 3·dim A + dim B, face_sources its face_features.
-struct Pip {
-  std::vector<glm::dvec3> v0, v1;               ///< #M positions at t = 0 and t = 1
-  std::vector<std::array<int, 2>> sources;      ///< #M (A vertex, B vertex)
-  std::vector<int> face_sizes;                  ///< #F
-  std::vector<int> face_indices;                ///< sum(face_sizes), counter-clockwise seen from outside
-  std::vector<glm::dvec3> face_normals;         ///< #F unit outward normals, constant in t
-  std::vector<FaceKind> face_kinds;             ///< #F
-  std::vector<std::array<int, 2>> face_sources; ///< #F (A feature, B feature): vertex, edge or face ids
-  bool exact = false;                           ///< the faces are exactly the boundary of C(t), 0 < t < 1
-  Method method = Method::kConvex;
+ private:
+  const T* data_;
+  size_t size_;
+};
+
+/// A PIP: the combination of A and B (combine.hpp, k = 2), read with names for two shapes. It holds the
+/// combination itself and copies nothing: vertex i sits at (1-t)·v0()[i] + t·v1()[i], where v0() is
+/// controls[0..M) and v1() is controls[M..2M); v0()[i] is vertex source(i)[0] of A and v1()[i] vertex
+/// source(i)[1] of B (indices into the conditioned Polyhedron vertices). face_kind(f) is
+/// 3·face_dims[2f] + face_dims[2f+1], face_source(f) the pair face_features[2f], face_features[2f+1].
+class Pip {
+ public:
+  Pip() = default;
+  /// @pre c.k == 2
+  explicit Pip(Combination c);
+
+  /// The combination this PIP is a view of.
+  const Combination& combination() const { return c_; }
+  int num_vertices() const { return c_.num_vertices(); }
+  int num_faces() const { return static_cast<int>(c_.face_sizes.size()); }
+
+  Span<glm::dvec3> v0() const { return {c_.controls.data(), static_cast<size_t>(num_vertices())}; }  ///< #M, t = 0
+  Span<glm::dvec3> v1() const {  ///< #M positions at t = 1
+    return {c_.controls.data() + num_vertices(), static_cast<size_t>(num_vertices())};
+  }
+  /// (A vertex, B vertex) of vertex v.
+  std::array<int, 2> source(int v) const { return {c_.sources[2 * v], c_.sources[2 * v + 1]}; }
+
+  const std::vector<int>& face_sizes() const { return c_.face_sizes; }      ///< #F
+  const std::vector<int>& face_indices() const { return c_.face_indices; }  ///< counter-clockwise from outside
+  const std::vector<glm::dvec3>& face_normals() const { return c_.face_normals; }  ///< #F unit, constant in t
+  FaceKind face_kind(int f) const {
+    return static_cast<FaceKind>(3 * c_.face_dims[2 * f] + c_.face_dims[2 * f + 1]);
+  }
+  /// (A feature, B feature) of face f: vertex, edge or face ids according to face_kind(f).
+  std::array<int, 2> face_source(int f) const { return {c_.face_features[2 * f], c_.face_features[2 * f + 1]}; }
+
+  /// The faces are exactly the boundary of C(t), 0 < t < 1.
+  bool exact() const { return c_.exact; }
+  /// Only the convex method is exact, so the method is read from exact().
+  Method method() const { return c_.exact ? Method::kConvex : Method::kGeneral; }
+
+ private:
+  Combination c_;
 };
 
 /// Normals of A and B closer than this (radians) are taken as parallel, so that faces meant to be
@@ -89,7 +130,7 @@ Pip interpolate_general_brute_force(const Polyhedron& a, const Polyhedron& b);
 /// kConvex finds a shape convex only within tolerance. kConvex names the operands A and B in its errors.
 Pip interpolate(const Polyhedron& a, const Polyhedron& b, Method method = Method::kAuto);
 
-/// Positions at t: (1-t)·v0 + t·v1.
+/// Positions at t: (1-t)·v0() + t·v1().
 std::vector<glm::dvec3> positions(const Pip& pip, double t);
 
 }  // namespace pip
