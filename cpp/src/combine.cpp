@@ -93,7 +93,7 @@ Operand add(const Operand& a, const Operand& b_in) {
 int halfedge_of_face_with(const GaussMap& m, int u, int w) {
   int found = -1;
   around_vertex(m, u, [&](int h, int) {
-    around_face(m, m.face[h], [&](int g, int) { return m.to[g] == w && g != h ? (found = h, false) : true; });
+    around_face(m, m.face(h), [&](int g, int) { return m.to(g) == w && g != h ? (found = h, false) : true; });
     return found < 0;
   });
   return found;
@@ -121,7 +121,7 @@ void face_feature(const GaussMap& m, const int* loop, int n, const std::vector<i
   // the feature is found as the operand's face around hu that also holds hw, and is -1 if there is none.
   int h = find_halfedge(m, hu, hw);
   if (h < 0) h = halfedge_of_face_with(m, hu, hw);
-  feature = h < 0 ? -1 : distinct == 2 ? GaussMap::edge(h) : m.face[h];
+  feature = h < 0 ? -1 : distinct == 2 ? GaussMap::edge(h) : m.face(h);
 }
 
 

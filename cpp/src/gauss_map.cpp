@@ -52,36 +52,13 @@ Snapped snap(const Polyhedron& p) {
   return out;
 }
 
-GaussMap build_gauss_map(const Mesh& mesh, std::vector<IVec3> normals, std::vector<glm::dvec3> units,
-                         std::vector<IVec3> dirs, std::vector<glm::dvec3> points) {
-  GaussMap m;
-  const size_t nh = mesh.n_halfedges();
-  m.to.resize(nh), m.face.resize(nh), m.next.resize(nh), m.prev.resize(nh);
-  for (auto h : mesh.halfedges()) {
-    const int i = h.idx();
-    m.to[i] = mesh.to_vertex_handle(h).idx();
-    m.face[i] = mesh.face_handle(h).idx();
-    m.next[i] = mesh.next_halfedge_handle(h).idx();
-    m.prev[i] = mesh.prev_halfedge_handle(h).idx();
-  }
-  m.vertex_out.resize(mesh.n_vertices());
-  for (auto v : mesh.vertices()) m.vertex_out[v.idx()] = mesh.halfedge_handle(v).idx();
-  m.face_first.resize(mesh.n_faces());
-  for (auto f : mesh.faces()) m.face_first[f.idx()] = mesh.halfedge_handle(f).idx();
-  m.normal = std::move(normals);
-  m.unit = std::move(units);
-  m.dir = std::move(dirs);
-  m.point = std::move(points);
-  return m;
-}
-
 GaussMap build_gauss_map(const Polyhedron& p) {
   Snapped s = snap(p);
   std::vector<glm::dvec3> units(p.num_faces());
   for (int f = 0; f < p.num_faces(); ++f) units[f] = p.face_normal(f);
   std::vector<glm::dvec3> points(p.num_vertices());
   for (int v = 0; v < p.num_vertices(); ++v) points[v] = p.vertex(v);
-  return build_gauss_map(p.mesh(), std::move(s.normals), std::move(units), std::move(s.dirs), std::move(points));
+  return GaussMap{p.shared_mesh(), std::move(s.normals), std::move(units), std::move(s.dirs), std::move(points)};
 }
 
 GaussMap build_rounded_gauss_map(const Polyhedron& p) {
@@ -97,7 +74,7 @@ GaussMap build_rounded_gauss_map(const Polyhedron& p) {
 
 int find_halfedge(const GaussMap& m, int u, int w) {
   int found = -1;
-  around_vertex(m, u, [&](int h, int) { return m.to[h] == w ? (found = h, false) : true; });
+  around_vertex(m, u, [&](int h, int) { return m.to(h) == w ? (found = h, false) : true; });
   return found;
 }
 
@@ -126,8 +103,8 @@ std::string check_gauss_map(const GaussMap& m) {
     glm::dvec3 centre(0.0);
     // The count bounds a walk that does not come round (this check runs before the map is trusted).
     around_vertex(m, v, [&](int h, int) {
-      ids.push_back(m.face[h]), centre += m.unit[m.face[h]];
-      return ids.size() <= m.to.size();
+      ids.push_back(m.face(h)), centre += m.unit[m.face(h)];
+      return ids.size() <= static_cast<size_t>(m.num_halfedges());
     });
     if (ids.size() < 3 || glm::length(centre) == 0 || !convex_cycle(ids, m, glm::normalize(centre))) {
       std::ostringstream s;
@@ -141,7 +118,7 @@ std::string check_gauss_map(const GaussMap& m) {
     ids.clear();
     around_face(m, f, [&](int h, int) {
       ids.push_back(m.across(h));
-      return ids.size() <= m.to.size();
+      return ids.size() <= static_cast<size_t>(m.num_halfedges());
     });
     bool ok = ids.size() >= 3;
     double total = 0;

@@ -1,11 +1,14 @@
 // The Gauss map (normal fan) of a convex polyhedron, on the sphere of directions.
 //
 // Faces of the polyhedron are points (their normals), edges are great arcs between the normals of the two
-// faces they join, vertices are convex spherical polygons (their normal cones). Adjacency is kept as flat
-// halfedge arrays copied from OpenMesh's ArrayKernel, where opposite(h) = h ^ 1 and edge(h) = h / 2.
+// faces they join, vertices are convex spherical polygons (their normal cones). The adjacency is the
+// Polyhedron's own OpenMesh mesh, read in place through its handles' indices (ArrayKernel: opposite(h) = h ^ 1,
+// edge(h) = h / 2): there is one definition of next, twin and face of a half-edge, and the map adds only the
+// geometry (exact normals and directions) on top of it.
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -14,31 +17,40 @@
 #include <glm/vec3.hpp>
 
 #include "exact.hpp"
+#include "mesh.hpp"
 #include "pip/polyhedron.hpp"
 
 namespace pip::detail {
 
 struct GaussMap {
-  // Per halfedge h (from(h) -> to(h), bounding face(h) counter-clockwise seen from outside).
-  std::vector<int> to, face, next, prev;
-  std::vector<int> vertex_out;  ///< per vertex: one outgoing halfedge
-  std::vector<int> face_first;  ///< per face: its first halfedge
+  /// The topology, shared with the Polyhedron the map was built from (so the map may outlive it). Each
+  /// accessor below is one read of OpenMesh's connectivity arrays, as fast as a copy of them would be.
+  std::shared_ptr<const Mesh> mesh;
   std::vector<IVec3> normal;    ///< per face: exact outward normal (the face's point on the sphere)
   std::vector<glm::dvec3> unit; ///< per face: unit normal in double, for geometry that decides nothing
   std::vector<IVec3> dir;       ///< per halfedge: exact direction from(h) -> to(h), components below 2^27
   std::vector<glm::dvec3> point;  ///< per vertex: a position, for normals in double (decides nothing)
 
+  // Per halfedge h (from(h) -> to(h), bounding face(h) counter-clockwise seen from outside).
+  int to(int h) const { return mesh->to_vertex_handle(Mesh::HalfedgeHandle(h)).idx(); }
+  int face(int h) const { return mesh->face_handle(Mesh::HalfedgeHandle(h)).idx(); }
+  int next(int h) const { return mesh->next_halfedge_handle(Mesh::HalfedgeHandle(h)).idx(); }
+  int prev(int h) const { return mesh->prev_halfedge_handle(Mesh::HalfedgeHandle(h)).idx(); }
+  /// Per vertex: one outgoing halfedge; per face: its first halfedge.
+  int vertex_out(int v) const { return mesh->halfedge_handle(Mesh::VertexHandle(v)).idx(); }
+  int face_first(int f) const { return mesh->halfedge_handle(Mesh::FaceHandle(f)).idx(); }
+
   static int opposite(int h) { return h ^ 1; }
   static int edge(int h) { return h >> 1; }
-  int from(int h) const { return to[h ^ 1]; }
+  int from(int h) const { return to(h ^ 1); }
   /// Next outgoing halfedge counter-clockwise around from(h); its face follows face(h) around the vertex,
   /// so the corners face(h0), face(h1), ... of a vertex region run counter-clockwise.
-  int rotate(int h) const { return prev[h] ^ 1; }
+  int rotate(int h) const { return prev(h) ^ 1; }
   /// The face across the arc of h: the arc of h runs from normal[face(h)] to normal[face(h ^ 1)].
-  int across(int h) const { return face[h ^ 1]; }
+  int across(int h) const { return face(h ^ 1); }
   int num_faces() const { return static_cast<int>(normal.size()); }
-  int num_vertices() const { return static_cast<int>(vertex_out.size()); }
-  int num_halfedges() const { return static_cast<int>(to.size()); }
+  int num_vertices() const { return static_cast<int>(point.size()); }
+  int num_halfedges() const { return static_cast<int>(dir.size()); }
 };
 
 /// Signed angle about the unit vector c from direction a to direction b, both projected on the plane normal
@@ -67,17 +79,17 @@ bool circulate(int h0, Step&& step, Visit&& visit) {
   }
 }
 
-/// The halfedges h out of vertex v, counter-clockwise from m.vertex_out[v], with g = m.rotate(h) the next
+/// The halfedges h out of vertex v, counter-clockwise from m.vertex_out(v), with g = m.rotate(h) the next
 /// (the corners face(h), face(g) are consecutive around v's region): see circulate.
 template <class Visit>
 bool around_vertex(const GaussMap& m, int v, Visit&& visit) {
-  return circulate(m.vertex_out[v], [&m](int h) { return m.rotate(h); }, visit);
+  return circulate(m.vertex_out(v), [&m](int h) { return m.rotate(h); }, visit);
 }
 
-/// The halfedges h of face f in order from m.face_first[f], with g = m.next[h]: see circulate.
+/// The halfedges h of face f in order from m.face_first(f), with g = m.next(h): see circulate.
 template <class Visit>
 bool around_face(const GaussMap& m, int f, Visit&& visit) {
-  return circulate(m.face_first[f], [&m](int h) { return m.next[h]; }, visit);
+  return circulate(m.face_first(f), [&m](int h) { return m.next(h); }, visit);
 }
 
 /// Exact normals of every face of p and directions of every halfedge: Newell's sum over the vertices
@@ -90,11 +102,6 @@ struct Snapped {
   std::vector<IVec3> dirs;     ///< per halfedge
 };
 Snapped snap(const Polyhedron& p);
-
-/// Builds the map of a mesh from its exact face normals, unit normals, halfedge directions and vertex
-/// positions. O(V + E + F).
-GaussMap build_gauss_map(const Mesh& mesh, std::vector<IVec3> normals, std::vector<glm::dvec3> units,
-                         std::vector<IVec3> dirs, std::vector<glm::dvec3> points);
 
 /// The map of a convex polyhedron with its own snapped normals.
 GaussMap build_gauss_map(const Polyhedron& p);

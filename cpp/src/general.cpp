@@ -409,11 +409,11 @@ template <class Candidates>
 void crossing_event(const std::vector<const Polyhedron*>& shapes, const std::vector<Operand<Candidates>>& ops, int i,
                     int ea, int j, int eb, Events<Candidates>& events, std::vector<Feature>& fixed) {
   const GaussMap &ma = ops[i].map, &mb = ops[j].map;
-  const IVec3 &p = ma.normal[ma.face[2 * ea]], &q = ma.normal[ma.across(2 * ea)];
-  const IVec3 &r = mb.normal[mb.face[2 * eb]], &s = mb.normal[mb.across(2 * eb)];
+  const IVec3 &p = ma.normal[ma.face(2 * ea)], &q = ma.normal[ma.across(2 * ea)];
+  const IVec3 &r = mb.normal[mb.face(2 * eb)], &s = mb.normal[mb.across(2 * eb)];
   if (!proper_crossing(p, q, r, s)) return;
   // The crossing lies inside A's arc, which is shorter than a half circle: the arc's middle tells its side.
-  const glm::dvec3 mid = ma.unit[ma.face[2 * ea]] + ma.unit[ma.across(2 * ea)];
+  const glm::dvec3 mid = ma.unit[ma.face(2 * ea)] + ma.unit[ma.across(2 * ea)];
   // The plane of the sum is spanned by the two edges: their exact cross product (below 2^55), turned to
   // face n, orders the edges of the sum by angle. Edges parallel within kParallelAngle (a model and its
   // copy turned in float32) would give a sliver of no area, which adds nothing to the covering: none is made.
@@ -423,8 +423,8 @@ void crossing_event(const std::vector<const Polyhedron*>& shapes, const std::vec
   if (glm::dot(to_dvec(plane), mid) < 0) plane = neg(plane);
   // The face's normal from the input edges, as precise as the coordinates (the crossing point of the arcs
   // carries the snapping of the normals, 2^-25 of the extent).
-  const glm::dvec3 ua = shapes[i]->vertex(ma.to[2 * ea]) - shapes[i]->vertex(ma.from(2 * ea));
-  const glm::dvec3 ub = shapes[j]->vertex(mb.to[2 * eb]) - shapes[j]->vertex(mb.from(2 * eb));
+  const glm::dvec3 ua = shapes[i]->vertex(ma.to(2 * ea)) - shapes[i]->vertex(ma.from(2 * ea));
+  const glm::dvec3 ub = shapes[j]->vertex(mb.to(2 * eb)) - shapes[j]->vertex(mb.from(2 * eb));
   glm::dvec3 normal = glm::normalize(glm::cross(ua, ub));
   if (glm::dot(normal, mid) < 0) normal = -normal;
   std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
@@ -451,7 +451,7 @@ void crossing_events(const std::vector<const Polyhedron*>& shapes, const std::ve
       const GaussMap& ma = ops[i].map;
       for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
         if (!ops[i].features.convex_edge[ea]) continue;
-        ops[j].near->edges_along(ma.normal[ma.face[2 * ea]], ma.normal[ma.across(2 * ea)], found);
+        ops[j].near->edges_along(ma.normal[ma.face(2 * ea)], ma.normal[ma.across(2 * ea)], found);
         for (int eb : found)
           if (ops[j].features.convex_edge[eb]) crossing_event(shapes, ops, i, ea, j, eb, events, fixed);
       }

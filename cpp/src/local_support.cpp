@@ -11,7 +11,7 @@ namespace {
 
 // Corner of face(h) at from(h): the incoming edge prev(h) and the outgoing h turn left about the normal.
 bool corner_convex(const GaussMap& m, int h) {
-  return sign_dot(ivec(cross(m.dir[m.prev[h]], m.dir[h])), m.normal[m.face[h]]) > 0;
+  return sign_dot(ivec(cross(m.dir[m.prev(h)], m.dir[h])), m.normal[m.face(h)]) > 0;
 }
 
 /// All edges at v convex (or flat) and the face normals around v turning once, counter-clockwise, about their mean
@@ -19,13 +19,13 @@ bool corner_convex(const GaussMap& m, int h) {
 bool normals_wind_once(const GaussMap& m, const Features& f, int v) {
   glm::dvec3 mean(0.0);
   const bool edges_convex = around_vertex(m, v, [&](int h, int) {
-    mean += m.unit[m.face[h]];
+    mean += m.unit[m.face(h)];
     return f.convex_edge[h / 2] || f.flat_edge[h / 2];
   });
   if (!edges_convex || glm::length(mean) == 0) return false;
   mean = glm::normalize(mean);
   double turn = 0;
-  around_vertex(m, v, [&](int h, int g) { turn += turn_about(mean, m.unit[m.face[h]], m.unit[m.face[g]]); });
+  around_vertex(m, v, [&](int h, int g) { turn += turn_about(mean, m.unit[m.face(h)], m.unit[m.face(g)]); });
   return turns_once(turn);
 }
 
@@ -36,7 +36,7 @@ Features classify(const GaussMap& m) {
   f.convex_edge.resize(m.num_halfedges() / 2);
   f.flat_edge.resize(m.num_halfedges() / 2);
   for (int h = 0; h < m.num_halfedges(); h += 2) {
-    const IVec3 &nf = m.normal[m.face[h]], &ng = m.normal[m.across(h)];
+    const IVec3 &nf = m.normal[m.face(h)], &ng = m.normal[m.across(h)];
     const ICross c = cross(nf, ng);
     f.convex_edge[h / 2] = !is_zero(c) && exact_sign_dot(m.dir[h], c) > 0;
     f.flat_edge[h / 2] = same_point(nf, ng);
@@ -44,7 +44,7 @@ Features classify(const GaussMap& m) {
   f.convex_corner.assign(m.num_vertices(), 1);
   f.convex_face.assign(m.num_faces(), 1);
   for (int h = 0; h < m.num_halfedges(); ++h)
-    if (!corner_convex(m, h)) f.convex_corner[m.from(h)] = 0, f.convex_face[m.face[h]] = 0;
+    if (!corner_convex(m, h)) f.convex_corner[m.from(h)] = 0, f.convex_face[m.face(h)] = 0;
   f.convex_vertex.resize(m.num_vertices());
   for (int v = 0; v < m.num_vertices(); ++v) f.convex_vertex[v] = f.convex_corner[v] && normals_wind_once(m, f, v);
   f.link_area.assign(m.num_vertices(), ICross{0, 0, 0});
@@ -66,7 +66,7 @@ void face_loop(const GaussMap& m, int f, Loop& l) {
 
 void edge_loop(const GaussMap& m, int e, Loop& l) {
   const int h = 2 * e;
-  l.ids = {m.from(h), m.to[h]}, l.dirs = {m.dir[h], neg(m.dir[h])};
+  l.ids = {m.from(h), m.to(h)}, l.dirs = {m.dir[h], neg(m.dir[h])};
 }
 
 void point_loop(int v, Loop& l) { l.ids.assign(1, v), l.dirs.clear(); }

@@ -70,7 +70,7 @@ bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
   if (!f.convex_corner[v]) return false;
   if (f.convex_vertex[v])
     return around_vertex(m, v, [&](int h, int g) {
-      const IVec3 &a = m.normal[m.face[h]], &b = m.normal[m.face[g]];
+      const IVec3 &a = m.normal[m.face(h)], &b = m.normal[m.face(g)];
       return same_point(a, b) || orient(a, b, n) > 0;  // a flat edge is no side of the cone
     });
   bool below = false;
@@ -89,7 +89,7 @@ bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
 template <class Dir>
 bool on_open_arc(const GaussMap& m, const Features& f, int e, const Dir& n) {
   const int h = 2 * e;
-  return f.convex_edge[e] && strictly_between(m.normal[m.face[h]], m.normal[m.across(h)], n);
+  return f.convex_edge[e] && strictly_between(m.normal[m.face(h)], m.normal[m.across(h)], n);
 }
 
 }  // namespace pip::detail

@@ -41,10 +41,10 @@ Location locate(const GaussMap& m, const IVec3& q) {
   for (int f = 0; f < m.num_faces(); ++f)
     if (same_point(m.normal[f], q)) return {Location::kPoint, f};
   for (int h = 0; h < m.num_halfedges(); h += 2)
-    if (strictly_between(m.normal[m.face[h]], m.normal[m.across(h)], q)) return {Location::kArc, h};
+    if (strictly_between(m.normal[m.face(h)], m.normal[m.across(h)], q)) return {Location::kArc, h};
   for (int v = 0; v < m.num_vertices(); ++v) {
     const bool inside =
-        around_vertex(m, v, [&](int h, int g) { return orient(m.normal[m.face[h]], m.normal[m.face[g]], q) > 0; });
+        around_vertex(m, v, [&](int h, int g) { return orient(m.normal[m.face(h)], m.normal[m.face(g)], q) > 0; });
     if (inside) return {Location::kRegion, v};
   }
   inconsistent("locate");
@@ -61,7 +61,7 @@ class Walk {
 
   Location from(const Location& at) {
     start(at);
-    for (size_t steps = 0; steps <= 4 * m_.to.size() + 8; ++steps) {
+    for (size_t steps = 0; steps <= 4 * static_cast<size_t>(m_.num_halfedges()) + 8; ++steps) {
       std::optional<Location> end = state_ == kAlong ? along() : state_ == kPoint ? point() : region();
       if (end) return *end;
     }
@@ -74,8 +74,8 @@ class Walk {
     if (at.type == Location::kPoint) { state_ = kPoint; return; }
     if (at.type == Location::kRegion) { state_ = kRegion; return; }
     const int h = at.id;
-    const int s = orient(m_.normal[m_.face[h]], m_.normal[m_.across(h)], q_);
-    if (s != 0) state_ = kRegion, id_ = s > 0 ? m_.to[h] : m_.from(h), skip_edge_ = GaussMap::edge(h);
+    const int s = orient(m_.normal[m_.face(h)], m_.normal[m_.across(h)], q_);
+    if (s != 0) state_ = kRegion, id_ = s > 0 ? m_.to(h) : m_.from(h), skip_edge_ = GaussMap::edge(h);
     else state_ = kAlong, id_ = same_direction(p_, m_.normal[m_.across(h)], q_) ? h : h ^ 1;
   }
 
@@ -83,7 +83,7 @@ class Walk {
   std::optional<Location> along() {
     const IVec3& end = m_.normal[m_.across(id_)];
     if (same_point(end, q_)) return Location{Location::kPoint, m_.across(id_)};
-    if (strictly_between(m_.normal[m_.face[id_]], end, q_)) return Location{Location::kArc, id_};
+    if (strictly_between(m_.normal[m_.face(id_)], end, q_)) return Location{Location::kArc, id_};
     state_ = kPoint, id_ = m_.across(id_);
     return std::nullopt;
   }
@@ -98,7 +98,7 @@ class Walk {
       const int s = orient(n, a, q_);
       if (s == 0 && same_direction(n, a, q_)) return state_ = kAlong, id_ = h, false;
       if (s > 0 && orient(n, q_, m_.normal[m_.across(g)]) > 0)
-        return state_ = kRegion, skip_face_ = f, skip_edge_ = -1, id_ = m_.to[h], false;
+        return state_ = kRegion, skip_face_ = f, skip_edge_ = -1, id_ = m_.to(h), false;
       return true;
     });
     if (!left) inconsistent("point");
@@ -112,9 +112,9 @@ class Walk {
     bool closed = true;
     int zeros = 0, zero_h = -1, at_q = -1;
     around_vertex(m_, v, [&](int h, int g) {
-      const IVec3& c = m_.normal[m_.face[h]];
-      if (same_point(c, q_)) return at_q = m_.face[h], false;
-      const int s = orient(c, m_.normal[m_.face[g]], q_);
+      const IVec3& c = m_.normal[m_.face(h)];
+      if (same_point(c, q_)) return at_q = m_.face(h), false;
+      const int s = orient(c, m_.normal[m_.face(g)], q_);
       if (s < 0) closed = false;
       if (s == 0) ++zeros, zero_h = g ^ 1;  // the arc from c_i to c_{i+1} is that of opposite(h_{i+1})
       return true;
@@ -127,18 +127,18 @@ class Walk {
     }
     int exit = -1;
     around_vertex(m_, v, [&](int h, int g) {
-      if (GaussMap::edge(g) != skip_edge_ && proper_crossing(p_, q_, m_.normal[m_.face[h]], m_.normal[m_.face[g]]))
+      if (GaussMap::edge(g) != skip_edge_ && proper_crossing(p_, q_, m_.normal[m_.face(h)], m_.normal[m_.face(g)]))
         return exit = g, false;
       return true;
     });
     if (exit >= 0) {
       cross_(exit ^ 1);
-      skip_edge_ = GaussMap::edge(exit), skip_face_ = -1, id_ = m_.to[exit];
+      skip_edge_ = GaussMap::edge(exit), skip_face_ = -1, id_ = m_.to(exit);
       return std::nullopt;
     }
     int corner = -1;
     around_vertex(m_, v, [&](int h, int) {
-      if (m_.face[h] != skip_face_ && strictly_between(p_, q_, m_.normal[m_.face[h]])) return corner = m_.face[h], false;
+      if (m_.face(h) != skip_face_ && strictly_between(p_, q_, m_.normal[m_.face(h)])) return corner = m_.face(h), false;
       return true;
     });
     if (corner < 0) inconsistent("region exit");
@@ -200,11 +200,11 @@ int spokes(const GaussMap& m, const Location& at, int side, std::vector<Spoke>& 
   switch (at.type) {
     case Location::kRegion: return at.id;
     case Location::kArc:
-      out.push_back({m.normal[m.across(at.id)], side, m.to[at.id]});
-      out.push_back({m.normal[m.face[at.id]], side, m.from(at.id)});
+      out.push_back({m.normal[m.across(at.id)], side, m.to(at.id)});
+      out.push_back({m.normal[m.face(at.id)], side, m.from(at.id)});
       return -1;
     case Location::kPoint: {
-      around_face(m, at.id, [&](int h, int) { out.push_back({m.normal[m.across(h)], side, m.to[h]}); });
+      around_face(m, at.id, [&](int h, int) { out.push_back({m.normal[m.across(h)], side, m.to(h)}); });
       return -1;
     }
   }
@@ -244,12 +244,12 @@ class Assembler {
   }
 
   void add_edge_edge(const GaussMap& ma, const GaussMap& mb, const Crossing& c) {
-    const int ta = ma.to[c.ha], fa = ma.from(c.ha), tb = mb.to[c.hb], fb = mb.from(c.hb);
+    const int ta = ma.to(c.ha), fa = ma.from(c.ha), tb = mb.to(c.hb), fb = mb.from(c.hb);
     loop_ = {vertex(ta, fb), vertex(ta, tb), vertex(fa, tb), vertex(fa, fb)};
     // The normal is the crossing point, exactly da × db for planar faces (components below 2^55). It lies
     // inside the A arc, which is shorter than a half circle: that fixes its sign.
     IVec3 n = ivec(cross(ma.dir[c.ha], mb.dir[c.hb]));
-    if (glm::dot(to_dvec(n), ma.unit[ma.face[c.ha]] + ma.unit[ma.across(c.ha)]) < 0) n = neg(n);
+    if (glm::dot(to_dvec(n), ma.unit[ma.face(c.ha)] + ma.unit[ma.across(c.ha)]) < 0) n = neg(n);
     // The unit normal from the unsnapped positions: as accurate as the input, so faces split by rounding
     // (see convex_pip.cpp) have normals that agree to the last bits.
     glm::dvec3 unit = glm::normalize(glm::cross(ma.point[ta] - ma.point[fa], mb.point[tb] - mb.point[fb]));

@@ -48,6 +48,11 @@ struct Polygons {
 };
 
 // Half-edge h is corner h of `polygons`: the edge from index[h] to the next corner of the same face.
+// This is conditioning's scratch view of the raw polygons, not a second topology of the Polyhedron: it exists
+// before there is a valid mesh, to find and name what is wrong (open, non-manifold, inconsistent edges) and to
+// merge coplanar faces. The Polyhedron's one topology is the OpenMesh mesh built from the result, which the
+// Gauss map reads in place. OpenMesh cannot take this job: add_face refuses a bad polygon with an invalid
+// handle and no reason, where the checks must count every problem and name an example.
 struct HalfEdges {
   const Polygons& polygons;
   std::vector<int> face;  // h -> the face it belongs to

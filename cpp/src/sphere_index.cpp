@@ -53,7 +53,7 @@ SphereIndex::SphereIndex(const GaussMap& m, const Features& f, double cell, bool
     if (f.convex_corner[v]) insert_cone(m, f, v, keys);  // without convex corners in_open_cone never passes
   for (int e = 0; e < m.num_halfedges() / 2; ++e) {
     if (!f.convex_edge[e]) continue;  // on_open_arc passes only convex edges
-    const IVec3 &p = m.normal[m.face[2 * e]], &q = m.normal[m.across(2 * e)];
+    const IVec3 &p = m.normal[m.face(2 * e)], &q = m.normal[m.across(2 * e)];
     circle_[e] = glm::normalize(to_dvec(cross(p, q)));
     keys.clear();
     arc_cells(p, q, keys);
@@ -171,7 +171,7 @@ SphereIndex::Rays SphereIndex::cone_rays(const GaussMap& m, const Features& f, i
   if (f.convex_vertex[v]) {
     // The open cone in_open_cone tests is the interior of the convex spherical polygon of the corner
     // normals (a locally convex vertex: convex edges and corners, normals winding once).
-    around_vertex(m, v, [&](int h, int) { rays_.push_back(unit_of(m.normal[m.face[h]])); });
+    around_vertex(m, v, [&](int h, int) { rays_.push_back(unit_of(m.normal[m.face(h)])); });
     return Rays::kFound;
   }
   // in_open_cone passes only n with n·d <= 0 for every edge direction d at v: n in the polar cone P.
@@ -259,7 +259,7 @@ void SphereIndex::edges_along(const IVec3& p, const IVec3& q, std::vector<int>& 
       if (seen_[e] == stamp_) continue;  // from another cell along the arc
       seen_[e] = stamp_;
       if (one_side(glm::dot(circle_[e], ph), glm::dot(circle_[e], qh))) continue;
-      if (one_side(glm::dot(g, unit_[m_.face[2 * e]]), glm::dot(g, unit_[m_.face[2 * e + 1]]))) continue;
+      if (one_side(glm::dot(g, unit_[m_.face(2 * e)]), glm::dot(g, unit_[m_.face(2 * e + 1)]))) continue;
       out.push_back(e);
     }
   }
@@ -269,7 +269,7 @@ void SphereIndex::edges_along(const IVec3& p, const IVec3& q, std::vector<int>& 
 double cell_size(const GaussMap& m, const Features& f) {
   std::vector<double> chords;
   for (int e = 0; e < m.num_halfedges() / 2; ++e)
-    if (f.convex_edge[e]) chords.push_back(glm::distance(m.unit[m.face[2 * e]], m.unit[m.across(2 * e)]));
+    if (f.convex_edge[e]) chords.push_back(glm::distance(m.unit[m.face(2 * e)], m.unit[m.across(2 * e)]));
   if (chords.empty()) return 0.25;
   std::nth_element(chords.begin(), chords.begin() + chords.size() / 2, chords.end());
   return std::clamp(chords[chords.size() / 2], 1e-3, 0.5);

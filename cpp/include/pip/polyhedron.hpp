@@ -51,6 +51,8 @@ class Polyhedron {
 
   /// The half-edge mesh (complete type in src/mesh.hpp); vertex, edge and face ids are its handles' indices.
   const Mesh& mesh() const { return *mesh_; }
+  /// The same mesh, for a structure that reads it after the Polyhedron is gone (the Gauss map of a partial sum).
+  const std::shared_ptr<const Mesh>& shared_mesh() const { return mesh_; }
   int num_vertices() const { return num_vertices_; }
   int num_faces() const { return num_faces_; }
   int num_edges() const { return num_edges_; }
