@@ -2,8 +2,9 @@
 """Benchmark: two builds of pipcore side by side on the benchmark pairs, for a change that must not be slower.
 
 Cases: the pairs of bench_convex_vs_qhull.py (icosphere(k) ⊕ UV sphere 64×32 turned, k = 1..--max-subdiv) and of
-bench_general.py (five non-convex pairs, method="general"). For every case and build it prints the median wall
-time of Polyhedron construction (A+B) and of interpolate, and the peak memory interpolate adds: each measurement
+bench_general.py (five non-convex pairs, method="general"). For every case and build it prints the median CPU
+time of Polyhedron construction (A+B) and of interpolate (the process's CPU time, which the other work on a shared
+machine disturbs less than wall time: both are single-threaded), and the peak memory interpolate adds: each measurement
 runs in a fresh child process, which builds A and B, reads its peak resident set (ru_maxrss), runs interpolate
 once and keeps the result, then reads the peak again; the difference is what interpolate needed above what
 building the operands had already touched (0 when it fits in pages freed earlier, so read small values as "below
@@ -53,9 +54,9 @@ def median_time(fn, repeat):
     fn()  # warm-up
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return statistics.median(times)
 
 
