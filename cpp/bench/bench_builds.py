@@ -98,7 +98,8 @@ def main():
     if args.child:
         return child(args.child[0], args.child[1], args.repeat)
     builds = [b.split("=", 1) for b in args.build]
-    print(f"- {platform.node()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, python {platform.python_version()}")
+    print(f"- {platform.node()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, "
+          f"python {platform.python_version()}")
     print("- builds: " + ", ".join(f"{label} = {d}" for label, d in builds))
     print(f"- medians of {args.rounds} child processes per build (each the median of {args.repeat} runs)\n")
     cols = " | ".join(f"{label} build | {label} interpolate | {label} peak" for label, _ in builds)
@@ -114,7 +115,8 @@ def main():
         cells = []
         for label, _ in builds:
             rs = runs[label]
-            cells += [ms(statistics.median(x["build"] for x in rs)), ms(statistics.median(x["interpolate"] for x in rs)),
+            cells += [ms(statistics.median(x["build"] for x in rs)),
+                      ms(statistics.median(x["interpolate"] for x in rs)),
                       f"{statistics.median(x['peak_kib'] for x in rs) / 1024:.1f} MiB"]
         print(f"| {name} | {'/'.join(str(f) for f in sorted(faces))} | " + " | ".join(cells) + " |", flush=True)
 

@@ -234,7 +234,8 @@ template <class T>
 auto controls_view(int i) {
   return [i](Self<T> self) {
     const pip::Combination& c = combination_of(constructed(self));
-    const double* first = reinterpret_cast<const double*>(c.controls.data()) + 3 * static_cast<size_t>(i) * c.num_vertices();
+    const size_t offset = 3 * static_cast<size_t>(i) * c.num_vertices();
+    const double* first = reinterpret_cast<const double*>(c.controls.data()) + offset;
     return view_shaped(first, {c.num_vertices(), 3}, self.handle);
   };
 }
@@ -478,8 +479,10 @@ py::array pip_face_kinds(const pip::Pip& p) {
 void bind_pip(py::module_& m) {
   py::class_<pip::Pip, std::shared_ptr<pip::Pip>> cls(m, "PIP", py::module_local(),
       "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.");
-  cls.def_property_readonly("v0", controls_view<pip::Pip>(0), "(M, 3) float64: positions at t = 0 (the A vertex of each pair)")
-      .def_property_readonly("v1", controls_view<pip::Pip>(1), "(M, 3) float64: positions at t = 1 (the B vertex of each pair)")
+  cls.def_property_readonly("v0", controls_view<pip::Pip>(0),
+                            "(M, 3) float64: positions at t = 0 (the A vertex of each pair)")
+      .def_property_readonly("v1", controls_view<pip::Pip>(1),
+                             "(M, 3) float64: positions at t = 1 (the B vertex of each pair)")
       .def_property_readonly("sources", per_shape_view<pip::Pip>(&pip::Combination::sources),
                              "(M, 2) int32: (A vertex, B vertex) of each PIP vertex, indices into Polyhedron.vertices")
       .def_property_readonly("face_kinds", checked<pip::Pip>(&pip_face_kinds), "(F,) int8: FaceKind values")
@@ -524,9 +527,11 @@ The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights
         return view_shaped(reinterpret_cast<const double*>(c.controls.data()), {c.k, c.num_vertices(), 3}, self.handle);
       }, "(k, M, 3) float64: the position of each vertex in each shape")
       .def_property_readonly("sources", per_shape_view<pip::Combination>(&pip::Combination::sources),
-                             "(M, k) int32: the vertex of each shape behind each vertex, indices into Polyhedron.vertices")
+                             "(M, k) int32: the vertex of each shape behind each vertex, indices into "
+                             "Polyhedron.vertices")
       .def_property_readonly("face_dims", per_shape_view<pip::Combination>(&pip::Combination::face_dims),
-                             "(F, k) int8: dimension of each shape's feature behind each face (0 vertex, 1 edge, 2 face)")
+                             "(F, k) int8: dimension of each shape's feature behind each face "
+                             "(0 vertex, 1 edge, 2 face)")
       .def_property_readonly("face_features", per_shape_view<pip::Combination>(&pip::Combination::face_features),
                              "(F, k) int32: that feature's vertex, edge or face id in its shape")
       .def("positions", checked(&combination_positions), py::arg("weights"), "(M, 3) float64: Σ weights[i]·controls[i]; ValueError unless every weight is finite and >= 0")

@@ -143,12 +143,13 @@ inline void check_pip(const Pip& p, const Polyhedron& a, const Polyhedron& b) {
   for (int n : p.face_sizes()) {
     if (n < 3) violated("face with fewer than 3 vertices");
     for (int k = 0; k < n; ++k)
-      if (!directed.insert({p.face_indices()[at + k], p.face_indices()[at + (k + 1) % n]}).second) violated("edge used twice");
+      if (!directed.insert({p.face_indices()[at + k], p.face_indices()[at + (k + 1) % n]}).second)
+        violated("edge used twice");
     at += n;
   }
   for (auto [u, v] : directed)
     if (!directed.count({v, u})) violated("open edge");
-  if (static_cast<long>(p.v0().size()) - static_cast<long>(directed.size() / 2) + static_cast<long>(p.face_sizes().size()) != 2)
+  if (p.num_vertices() - static_cast<long>(directed.size() / 2) + p.num_faces() != 2)
     violated("Euler characteristic is not 2");
   std::set<std::array<int, 2>> pairs;
   for (int v = 0; v < p.num_vertices(); ++v) pairs.insert(p.source(v));

@@ -138,7 +138,8 @@ class Walk {
     }
     int corner = -1;
     around_vertex(m_, v, [&](int h, int) {
-      if (m_.face(h) != skip_face_ && strictly_between(p_, q_, m_.normal[m_.face(h)])) return corner = m_.face(h), false;
+      if (m_.face(h) != skip_face_ && strictly_between(p_, q_, m_.normal[m_.face(h)]))
+        return corner = m_.face(h), false;
       return true;
     });
     if (corner < 0) inconsistent("region exit");

@@ -20,7 +20,7 @@ void expect_closed_sphere(const Pip& pip) {
     at += n, corners += n;
   }
   for (auto [u, v] : directed) EXPECT_TRUE(directed.count({v, u})) << "open edge " << u << "->" << v;
-  const long V = static_cast<long>(pip.v0().size()), E = static_cast<long>(corners / 2), F = static_cast<long>(pip.face_sizes().size());
+  const long V = pip.num_vertices(), E = static_cast<long>(corners / 2), F = pip.num_faces();
   EXPECT_EQ(V - E + F, 2);
   std::set<std::array<int, 2>> pairs;
   for (int v = 0; v < pip.num_vertices(); ++v) pairs.insert(pip.source(v));

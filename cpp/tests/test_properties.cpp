@@ -105,14 +105,15 @@ TEST_P(EveryPair, ClosedOutwardPlanar) {
       // Planar faces: the Newell normal equals the stored one up to the float32 input noise (1e-6).
       EXPECT_GT(glm::dot(glm::normalize(newell), pip.face_normals()[f]), 1 - 1e-6) << p.name << " face " << f;
       for (int k = 0; k < n; ++k)  // every vertex on the face's plane, relative to the face's size
-        EXPECT_NEAR(glm::dot(x[pip.face_indices()[at + k]] - x[pip.face_indices()[at]], pip.face_normals()[f]), 0, 1e-6 * size);
+        EXPECT_NEAR(glm::dot(x[pip.face_indices()[at + k]] - x[pip.face_indices()[at]], pip.face_normals()[f]), 0,
+                    1e-6 * size);
     }
     for (int k = 0; k < n; ++k)
       EXPECT_TRUE(directed.insert({pip.face_indices()[at + k], pip.face_indices()[at + (k + 1) % n]}).second) << p.name;
     at += n, corners += n;
   }
   for (auto [u, v] : directed) EXPECT_TRUE(directed.count({v, u})) << p.name << " open edge";
-  EXPECT_EQ(static_cast<long>(pip.v0().size()) - static_cast<long>(corners / 2) + static_cast<long>(pip.face_sizes().size()), 2) << p.name;
+  EXPECT_EQ(pip.num_vertices() - static_cast<long>(corners / 2) + pip.num_faces(), 2) << p.name;
   std::set<std::array<int, 2>> unique;
   for (int v = 0; v < pip.num_vertices(); ++v) unique.insert(pip.source(v));
   EXPECT_EQ(static_cast<int>(unique.size()), pip.num_vertices()) << p.name;
@@ -124,7 +125,8 @@ TEST_P(EveryPair, NoTwoFacesCoplanar) {
   const Pip pip = interpolate(p.a.build(), p.b.build());
   for (size_t i = 0; i < pip.face_normals().size(); ++i)
     for (size_t j = i + 1; j < pip.face_normals().size(); ++j)
-      EXPECT_LT(glm::dot(pip.face_normals()[i], pip.face_normals()[j]), 1 - 1e-12) << p.name << " faces " << i << ", " << j;
+      EXPECT_LT(glm::dot(pip.face_normals()[i], pip.face_normals()[j]), 1 - 1e-12)
+          << p.name << " faces " << i << ", " << j;
 }
 
 // Swapping A and B gives C(1 - t): the same set of points.
