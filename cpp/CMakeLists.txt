@@ -10,6 +10,7 @@ add_library(pip_kernel STATIC
   src/sphere_index.cpp
   src/general.cpp
   src/interpolate.cpp
+  src/boundary.cpp
   src/measures.cpp
   src/progress.cpp
 )

@@ -12,6 +12,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "pip/boundary.hpp"
 #include "pip/combine.hpp"
 #include "pip/measures.hpp"
 #include "pip/pip.hpp"
@@ -442,6 +443,124 @@ std::string pip_repr(const pip::Pip& p) {
          " faces, " + (p.exact ? "exact" : "superset") + ">";
 }
 
+// ------------------------------------------------------------------ the exact solid at given weights (#12)
+
+constexpr const char* kBoundaryDoc = R"doc(
+pipcore.Boundary: the exact solid at these parameters (weights), a closed oriented 2-manifold: the faces that
+collapse there (zero area at t = 0 or 1, or at a zero weight) dropped, the vertices that coincide there merged
+by the shape vertices they come from. Convex (exact) families only: ValueError on a superset.)doc";
+
+std::shared_ptr<pip::Boundary> boundary_of(const pip::Combination& c, const std::vector<double>& weights) {
+  py::gil_scoped_release release;
+  return std::make_shared<pip::Boundary>(pip::boundary(c, weights));
+}
+
+/// The k = 2 combination a PIP reads (interpolate.cpp's as_pip backwards): what boundary() needs of it.
+pip::Combination as_combination(const pip::Pip& p) {
+  pip::Combination c;
+  c.k = 2;
+  c.controls = p.v0;
+  c.controls.insert(c.controls.end(), p.v1.begin(), p.v1.end());
+  for (const auto& s : p.sources) c.sources.insert(c.sources.end(), {s[0], s[1]});
+  c.face_sizes = p.face_sizes, c.face_indices = p.face_indices, c.face_normals = p.face_normals;
+  for (pip::FaceKind k : p.face_kinds)
+    c.face_dims.insert(c.face_dims.end(),
+                       {static_cast<std::int8_t>(pip::dim_a(k)), static_cast<std::int8_t>(pip::dim_b(k))});
+  c.exact = p.exact;
+  return c;
+}
+
+std::shared_ptr<pip::Boundary> pip_boundary(const pip::Pip& p, double t) {
+  check_parameter("t", t);
+  return boundary_of(as_combination(p), {1 - t, t});
+}
+py::array combination_positions(const pip::Combination& c, const std::vector<double>& weights);
+
+std::shared_ptr<pip::Boundary> combination_boundary(const pip::Combination& c, const std::vector<double>& weights) {
+  combination_positions(c, weights);  // the same checks of the weights
+  return boundary_of(c, weights);
+}
+std::shared_ptr<pip::Boundary> bezier_boundary(const BezierPip& c, double t) {
+  check_parameter("t", t);
+  return boundary_of(c, pip::bernstein_weights(c.k - 1, t));
+}
+std::shared_ptr<pip::Boundary> bilinear_boundary(const BilinearPatch& c, double u, double v) {
+  check_parameter("u", u);
+  check_parameter("v", v);
+  return boundary_of(c, pip::bilinear_weights(u, v));
+}
+
+/// A Combination from arrays (a family read back from a Blender mesh), checked as the bindings check input.
+pip::Combination combination_from_arrays(const py::object& controls, const py::object& sources,
+                                         const py::object& face_sizes, const py::object& face_indices,
+                                         const py::object& face_dims) {
+  auto xyz = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(controls);
+  if (!xyz || xyz.ndim() != 3 || xyz.shape(2) != 3 || xyz.shape(0) < 1)
+    throw py::value_error("controls must be a (k, M, 3) float array with k >= 1");
+  pip::Combination c;
+  c.k = static_cast<int>(xyz.shape(0));
+  const auto m = static_cast<size_t>(xyz.shape(1));
+  for (size_t i = 0; i < static_cast<size_t>(c.k) * m; ++i) {
+    const double* q = xyz.data() + 3 * i;
+    if (!std::isfinite(q[0]) || !std::isfinite(q[1]) || !std::isfinite(q[2]))
+      throw py::value_error("controls must be finite");
+    c.controls.emplace_back(q[0], q[1], q[2]);
+  }
+  c.sources = read_ints(sources, "sources", 2);
+  c.face_sizes = read_ints(face_sizes, "face_sizes", 1);
+  c.face_indices = read_ints(face_indices, "face_indices", 1);
+  const std::vector<int> dims = read_ints(face_dims, "face_dims", 2);
+  if (c.sources.size() != m * c.k) throw py::value_error("sources must be (M, k)");
+  if (dims.size() != c.face_sizes.size() * c.k) throw py::value_error("face_dims must be (F, k)");
+  long long total = 0;
+  for (int n : c.face_sizes) {
+    if (n < 3) throw py::value_error("every face needs at least 3 corners");
+    total += n;
+  }
+  if (total != static_cast<long long>(c.face_indices.size()))
+    throw py::value_error("face_indices must have sum(face_sizes) entries");
+  for (int v : c.face_indices)
+    if (v < 0 || static_cast<size_t>(v) >= m) throw py::value_error("face_indices out of range: " + std::to_string(v));
+  for (int d : dims)
+    if (d < 0 || d > 2) throw py::value_error("face_dims must be 0, 1 or 2");
+  c.face_dims.assign(dims.begin(), dims.end());
+  c.face_normals.assign(c.face_sizes.size(), glm::dvec3(0.0));
+  return c;
+}
+
+void bind_boundary(py::module_& m) {
+  py::class_<pip::Boundary, std::shared_ptr<pip::Boundary>>(m, "Boundary", py::module_local(),
+      "The exact solid of a family at given parameters: a closed, oriented 2-manifold mesh.")
+      .def_property_readonly("vertices", member_view(&pip::Boundary::vertices), "(V, 3) float64")
+      .def_property_readonly("face_sizes", member_view(&pip::Boundary::face_sizes), "(F,) int32")
+      .def_property_readonly("face_indices", member_view(&pip::Boundary::face_indices),
+                             "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside")
+      .def_property_readonly("face_normals", member_view(&pip::Boundary::face_normals),
+                             "(F, 3) float64: unit outward normals, the family faces' (zeros from arrays)")
+      .def_property_readonly("face_origins", member_view(&pip::Boundary::face_origins),
+                             "(F,) int32: the family face each face is")
+      .def_property_readonly("corner_origins", member_view(&pip::Boundary::corner_origins),
+                             "(sum(face_sizes),) int32: the family corner (index into its face_indices) behind each")
+      .def_property_readonly("vertex_origins", member_view(&pip::Boundary::vertex_origins),
+                             "(V,) int32: a family vertex at each vertex")
+      .def_property_readonly("num_vertices", checked<pip::Boundary>([](const pip::Boundary& b) {
+        return static_cast<int>(b.vertices.size());
+      }))
+      .def_property_readonly("num_faces", checked<pip::Boundary>([](const pip::Boundary& b) {
+        return static_cast<int>(b.face_sizes.size());
+      }));
+  m.def("combination_boundary", [](const py::object& controls, const py::object& sources, const py::object& face_sizes,
+                                   const py::object& face_indices, const py::object& face_dims,
+                                   const std::vector<double>& weights) {
+    const pip::Combination c = combination_from_arrays(controls, sources, face_sizes, face_indices, face_dims);
+    return combination_boundary(c, weights);
+  }, py::arg("controls"), py::arg("sources"), py::arg("face_sizes"), py::arg("face_indices"), py::arg("face_dims"),
+     py::arg("weights"), R"doc(
+Combination.boundary(weights) of a convex family given as arrays (as a Blender mesh holds it): controls
+(k, M, 3), sources (M, k) the shape vertex of each vertex (equal ids merge), face_sizes, face_indices,
+face_dims (F, k). The caller vouches that the faces are an exact convex family.)doc");
+}
+
 void bind_pip(py::module_& m) {
   py::class_<pip::Pip, std::shared_ptr<pip::Pip>>(m, "PIP", py::module_local(),
       "A PIP: polygons over vertex pairs; vertex i moves from v0[i] (t=0) to v1[i] (t=1), face normals are constant.")
@@ -465,6 +584,7 @@ void bind_pip(py::module_& m) {
       .def_property_readonly("num_vertices", checked<pip::Pip>([](const pip::Pip& p) { return static_cast<int>(p.v0.size()); }))
       .def_property_readonly("num_faces", checked<pip::Pip>([](const pip::Pip& p) { return static_cast<int>(p.face_sizes.size()); }))
       .def("positions", checked(&pip_positions), py::arg("t"), "(M, 3) float64: (1-t)·v0 + t·v1; ValueError unless 0 <= t <= 1")
+      .def("boundary", checked(&pip_boundary), py::arg("t"), kBoundaryDoc)
       .def("__repr__", checked<pip::Pip>(&pip_repr));
 }
 
@@ -506,6 +626,7 @@ The structure of Σ wᵢ·Pᵢ of k polyhedra, the same for all positive weights
       .def_property_readonly("num_vertices", checked<pip::Combination>(&pip::Combination::num_vertices))
       .def_property_readonly("num_faces", checked<pip::Combination>([](const pip::Combination& c) { return static_cast<int>(c.face_sizes.size()); }))
       .def("positions", checked(&combination_positions), py::arg("weights"), "(M, 3) float64: Σ weights[i]·controls[i]; ValueError unless every weight is finite and >= 0")
+      .def("boundary", checked(&combination_boundary), py::arg("weights"), kBoundaryDoc)
       .def("__repr__", checked<pip::Combination>(&combination_repr));
 }
 
@@ -524,12 +645,14 @@ void bind_bezier_and_bilinear(py::module_& m) {
       "A Bézier PIP of degree n = k - 1: C(t) = Σ C(n,i)·tⁱ(1-t)ⁿ⁻ⁱ·Pᵢ.")
       .def_property_readonly("degree", checked<BezierPip>([](const BezierPip& c) { return c.k - 1; }))
       .def("positions", checked(&bezier_positions),
-           py::arg("t"), "(M, 3) float64: the vertices at t, Bernstein weights");
+           py::arg("t"), "(M, 3) float64: the vertices at t, Bernstein weights")
+      .def("boundary", checked(&bezier_boundary), py::arg("t"), kBoundaryDoc);
 
   py::class_<BilinearPatch, pip::Combination, std::shared_ptr<BilinearPatch>>(m, "BilinearPatch", py::module_local(),
       "The patch S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d.")
       .def("positions", checked(&bilinear_positions),
-           py::arg("u"), py::arg("v"), "(M, 3) float64: the vertices at (u, v), weights (1-u)(1-v), (1-u)v, u(1-v), uv");
+           py::arg("u"), py::arg("v"), "(M, 3) float64: the vertices at (u, v), weights (1-u)(1-v), (1-u)v, u(1-v), uv")
+      .def("boundary", checked(&bilinear_boundary), py::arg("u"), py::arg("v"), kBoundaryDoc);
 }
 
 std::shared_ptr<pip::Pip> interpolate(std::shared_ptr<pip::Polyhedron> a, std::shared_ptr<pip::Polyhedron> b,
@@ -710,6 +833,7 @@ PYBIND11_MODULE(pipcore, m) {
   bind_errors_and_constants(m);
   bind_face_kind(m);
   bind_polyhedron(m);
+  bind_boundary(m);
   bind_pip(m);
   bind_combination(m);
   bind_bezier_and_bilinear(m);

@@ -115,6 +115,7 @@ class PIP:
     @property
     def num_faces(self) -> int: ...
     def positions(self, t: float) -> np.ndarray: ...  # (M,3) float64, (1-t)·v0 + t·v1; ValueError unless 0 <= t <= 1
+    def boundary(self, t: float) -> Boundary: ...  # the exact solid C(t); ValueError on a superset (not exact)
 
 def interpolate(a: Polyhedron, b: Polyhedron, method: str = "auto", progress: Progress = None,
                 cancel: Optional[CancelToken] = None) -> PIP:
@@ -166,16 +167,36 @@ class Combination:
     @property
     def num_faces(self) -> int: ...
     def positions(self, weights: Sequence[float]) -> np.ndarray: ...  # (M, 3): Σ weights[i]·controls[i]; weights finite, >= 0
+    def boundary(self, weights: Sequence[float]) -> Boundary: ...  # the exact solid Σ wᵢ·Pᵢ (exact families only)
 
 class BezierPIP(Combination):
     """Bézier PIP of degree n = k - 1: C(t) = Σ C(n,i)·tⁱ(1-t)ⁿ⁻ⁱ·Pᵢ."""
     @property
     def degree(self) -> int: ...
     def positions(self, t: float) -> np.ndarray: ...  # type: ignore[override]
+    def boundary(self, t: float) -> Boundary: ...  # type: ignore[override]
 
 class BilinearPatch(Combination):
     """S(u, v) of four shapes: S(0,0)=a, S(0,1)=b, S(1,0)=c, S(1,1)=d."""
     def positions(self, u: float, v: float) -> np.ndarray: ...  # type: ignore[override]
+    def boundary(self, u: float, v: float) -> Boundary: ...  # type: ignore[override]
+
+class Boundary:
+    """The exact solid of a convex family at given parameters: a closed, oriented 2-manifold. Faces that
+    collapse there are dropped, vertices that coincide there are merged by the shape vertices they come from."""
+    vertices: np.ndarray        # (V, 3) float64
+    face_sizes: np.ndarray      # (F,) int32
+    face_indices: np.ndarray    # (sum(face_sizes),) int32, counter-clockwise seen from outside
+    face_normals: np.ndarray    # (F, 3) float64, the family faces' (zeros from combination_boundary)
+    face_origins: np.ndarray    # (F,) int32: the family face each face is
+    corner_origins: np.ndarray  # (sum(face_sizes),) int32: the family corner behind each corner
+    vertex_origins: np.ndarray  # (V,) int32: a family vertex at each vertex
+    num_vertices: int
+    num_faces: int
+
+def combination_boundary(controls: npt.ArrayLike, sources: npt.ArrayLike, face_sizes: npt.ArrayLike,
+                         face_indices: npt.ArrayLike, face_dims: npt.ArrayLike,
+                         weights: Sequence[float]) -> Boundary: ...  # Combination.boundary of arrays
 
 def combine(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
             cancel: Optional[CancelToken] = None) -> Combination:
