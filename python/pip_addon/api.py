@@ -15,10 +15,13 @@ add-on's own ramp (PipError on custom timing), and only reset_timing replaces th
 from collections import namedtuple
 
 import bpy
+import numpy as np
 
-from . import kinds, materials, objects, problems, properties
+from . import kinds, looks, materials, mesh_io, objects, problems, properties
 from .core import NativeModuleError
 from .core.alignment import METHODS as ALIGNMENTS
+from .core import solid
+from .core.family import middle, weights
 from .core.combine import PATCH_CORNERS
 from .core.interpolate import native_problem
 from .core.motion import KINDS as MOTIONS
@@ -223,23 +226,77 @@ def reset_timing(obj, frame_start=None, frame_end=None, easing=None):
 
 
 def apply_at_frame(obj, frame, name=None):
-    """A new plain mesh object: the PIP ``obj`` as it is at ``frame`` (its shape, modifiers and place), without
-    shape keys or animation (a superset keeps its inner faces). The scene returns to its current frame."""
+    """A new plain mesh object: the PIP ``obj`` as it is at ``frame`` (its shape and place), without shape keys
+    or animation. The scene returns to its current frame.
+
+    An exact (convex) PIP gives the exact solid: the faces with no area at that frame dropped and the vertices
+    that meet there merged, a closed manifold mesh (for Solidify, Booleans, glass, 3D printing), with the
+    PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied (not applied). A
+    superset (a non-convex PIP) is copied as drawn, modifiers applied: it keeps its inner faces
+    (apply_keeps_inner_faces says so). Raises PipError when ``obj`` is not a PIP or its mesh no longer holds
+    its family (rebuild it)."""
     _check_pip(obj)
     scene = bpy.context.scene
     current = scene.frame_current, scene.frame_subframe
     scene.frame_set(int(frame), subframe=float(frame) - int(frame))
     try:
         evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
-        mesh = bpy.data.meshes.new_from_object(evaluated)
         matrix = evaluated.matrix_world.copy()
+        name = name or f"{obj.name}_frame_{frame:g}"
+        exact = not apply_keeps_inner_faces(obj)
+        mesh = _exact_solid(obj, name) if exact else bpy.data.meshes.new_from_object(evaluated)
     finally:
         scene.frame_set(current[0], subframe=current[1])
-    copy = bpy.data.objects.new(name or f"{obj.name}_frame_{frame:g}", mesh)
+    copy = bpy.data.objects.new(name, mesh)
     copy.matrix_world = matrix
     for collection in obj.users_collection:
         collection.objects.link(copy)
+    if exact:
+        _copy_modifiers(obj, copy)
     return copy
+
+
+def apply_keeps_inner_faces(obj):
+    """Whether apply_at_frame copies ``obj`` with its inner faces (a superset: the exact solid of a non-convex
+    PIP is not made yet) rather than making the exact solid."""
+    return not obj.pip.stat_exact
+
+
+def _exact_solid(obj, name):
+    """A new mesh: the exact solid of the convex PIP ``obj`` at its current key values (core.solid), with the
+    looks of the PIP's own faces (looks.of_boundary)."""
+    pip_mesh = obj.data
+    arrays = mesh_io.read_family(pip_mesh)
+    if arrays is None:
+        raise PipError(f"'{obj.name}' has no family data in its mesh (made by an older version): rebuild it")
+    try:
+        boundary = solid.exact_solid(arrays, mesh_io.key_weights(pip_mesh))
+    except ValueError as exc:
+        raise PipError(f"Cannot make the exact solid of '{obj.name}' ({exc}): rebuild it") from exc
+    loops = mesh_io.flat_loops(pip_mesh)
+    mesh = mesh_io.new_mesh(name, boundary.vertices, boundary.face_sizes, boundary.face_indices,
+                            pip_mesh.materials, mesh_io.material_indices(pip_mesh)[boundary.face_origins])
+    # Corner normals are read with the vertices at the family's middle, where no face has collapsed.
+    kind = obj.pip.kind
+    at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
+    own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
+    mesh_io.write_looks(mesh, looks.of_boundary(own, boundary, loops[boundary.corner_origins],
+                                                loops[solid.edge_corners(boundary, arrays.face_sizes)]),
+                        boundary.vertices)
+    return mesh
+
+
+def _copy_modifiers(source, target):
+    """Copy source's modifier stack onto target, every writable setting (not applied: the user keeps them)."""
+    for modifier in source.modifiers:
+        copy = target.modifiers.new(modifier.name, modifier.type)
+        for prop in modifier.bl_rna.properties:
+            if prop.is_readonly or prop.identifier in {"name", "type", "rna_type"}:
+                continue
+            try:
+                setattr(copy, prop.identifier, getattr(modifier, prop.identifier))
+            except (AttributeError, TypeError, ValueError):
+                pass  # settings that depend on context (e.g. a bound mesh) stay at their defaults
 
 
 def pip_problem(obj):

@@ -389,3 +389,27 @@ def _kind_borders(corners, face_dims):
     differ = (face_dims[left] != face_dims[right]).any(axis=1)
     corner = order[:-1][same][differ]
     return np.stack([first[corner], second[corner]], axis=1)
+
+
+def read_own(mesh):
+    """SourceLooks of a mesh as it is, in its own coordinates (a PIP's own looks, for Apply at Frame)."""
+    return _source_looks(mesh, np.eye(4))
+
+
+def of_boundary(own, boundary, corner_loops, edge_loops):
+    """PipLooks of the exact solid ``boundary`` (pipcore.Boundary of a PIP's family) from the PIP's own looks
+    ``own`` (read_own): each corner takes the data of the PIP loop behind it (``corner_loops`` (L,)), each edge
+    the flags of the PIP edge it lies on (the edge out of ``edge_loops`` (L,)), each face its PIP face's smooth
+    flag. A PIP's faces keep their normals and corner data at every t, so they are right on the solid too."""
+    sizes = np.asarray(boundary.face_sizes, dtype=np.int64)
+    indices = np.asarray(boundary.face_indices, dtype=np.int64)
+    starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    following = indices[starts + (np.arange(len(indices)) - starts + 1) % np.repeat(sizes, sizes)]
+    edges = own.loop_edge[edge_loops]
+    ends = np.column_stack([indices, following])
+    smooth = own.smooth[np.asarray(boundary.face_origins)]
+    return PipLooks(normals=own.corner_normals[corner_loops], smooth=smooth,
+                    uv={name: values[corner_loops] for name, values in own.uv.items()},
+                    attributes={name: (kind, values[corner_loops]) for name, (kind, values) in own.attributes.items()},
+                    sharp=ends[own.edge_sharp[edges]], seam=ends[own.edge_seam[edges]], active_uv=own.active_uv,
+                    colours=own.colours, flat=not smooth.any())

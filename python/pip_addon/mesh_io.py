@@ -3,7 +3,7 @@ import bpy
 import numpy as np
 
 from . import compat
-from .core import MeshArrays
+from .core import MeshArrays, solid
 
 
 def with_evaluated_mesh(obj, depsgraph, read):
@@ -164,6 +164,11 @@ def set_face_ints(mesh, name, values):
     attribute.data.foreach_set("value", np.ascontiguousarray(values, dtype=np.int32))
 
 
+def material_indices(mesh):
+    """(F,) the material slot index of every polygon."""
+    return _get_indices(mesh.polygons, "MeshPolygon", "material_index", len(mesh.polygons))
+
+
 def set_material_indices(mesh, indices):
     """Assign the material slot index of every polygon from ``indices`` (F,)."""
     mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
@@ -242,3 +247,63 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
     mesh.update(calc_edges=True)
 
+
+
+def read_family(mesh):
+    """The family a PIP's ``mesh`` holds (core.solid.FamilyArrays): the Basis and each relative key in order as
+    controls, its polygons in order, the pip_dim_i face attributes and pip_pair (0 when missing). None when a
+    pip_dim_i attribute is missing (a mesh from before they were written)."""
+    blocks = mesh.shape_keys.key_blocks if mesh.shape_keys else []
+    count = len(mesh.vertices)
+    dims = [mesh.attributes.get(f"pip_dim_{i}") for i in range(len(blocks))]
+    if not blocks or None in dims:
+        return None
+    controls = np.stack([_get(block.data, "co", np.float32, 3 * count).reshape(-1, 3) for block in blocks])
+    sizes, indices = _polygon_loops(mesh)
+    faces = len(mesh.polygons)
+    pairs = mesh.attributes.get("pip_pair")
+    return solid.FamilyArrays(
+        controls=controls.astype(np.float64), face_sizes=sizes, face_indices=indices,
+        face_dims=np.stack([_get(d.data, "value", np.int32, faces) for d in dims], axis=1),
+        face_pairs=_get(pairs.data, "value", np.int32, faces) if pairs else np.zeros(faces, dtype=np.int32))
+
+
+def key_weights(mesh):
+    """(k,) the weight of each control at the current key values: Blender's relative keys give Basis +
+    Σ vₖ·(keyₖ − Basis), that is Σ wᵢ·controlᵢ with wₖ = vₖ (0 when muted) and the Basis weight 1 − Σ vₖ."""
+    values = np.array([0.0 if block.mute else block.value for block in mesh.shape_keys.key_blocks[1:]])
+    return np.concatenate([[max(0.0, 1.0 - values.sum())], values])
+
+
+def flat_loops(mesh):
+    """(L,) the loop index of each corner of mesh's polygons in order (the flat order of _polygon_loops)."""
+    count = len(mesh.polygons)
+    starts = _get_indices(mesh.polygons, "MeshPolygon", "loop_start", count)
+    sizes = _get_indices(mesh.polygons, "MeshPolygon", "loop_total", count)
+    offsets = np.cumsum(sizes) - sizes
+    return np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
+
+
+def new_mesh(name, vertices, face_sizes, face_indices, materials=(), material_indices=None):
+    """A new mesh of vertices (V,3) and polygons (flat sizes and indices), with ``materials`` in its slots and
+    each polygon's slot from ``material_indices`` (F,)."""
+    mesh = bpy.data.meshes.new(name)
+    _fill_mesh(mesh, vertices, face_sizes, face_indices)
+    for material in materials:
+        mesh.materials.append(material)
+    if material_indices is not None:
+        set_material_indices(mesh, material_indices)
+    return mesh
+
+
+def read_at_positions(mesh, positions, read):
+    """read(mesh) with mesh's vertices at ``positions`` (V,3) for the time of the call (normals follow the
+    vertices: a PIP's corner normals are read at the family's middle, where no face has collapsed)."""
+    basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
+    mesh.vertices.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
+    mesh.update()
+    try:
+        return read(mesh)
+    finally:
+        mesh.vertices.foreach_set("co", basis)
+        mesh.update()

@@ -511,8 +511,8 @@ chosen easing. Your own keys are lost: Start, End and Easing never replace them"
 
 
 class PIP_OT_apply_at_frame(bpy.types.Operator):
-    """Make a plain mesh copy of the active PIP as it is at the current frame: no shape keys or animation, \
-to edit, sculpt or export as a still shape"""
+    """Make a plain mesh of the active PIP as it is at the current frame, no shape keys or animation: the exact \
+solid of a convex PIP, to edit, export, 3D print or use in Booleans"""
     bl_idname = "pip.apply_at_frame"
     bl_label = "Apply PIP at Frame"
     bl_options = {'REGISTER', 'UNDO'}
@@ -522,9 +522,18 @@ to edit, sculpt or export as a still shape"""
         return polled(cls, active_pip_problem(context))
 
     def execute(self, context):
-        obj = context.active_object
-        copy = api.apply_at_frame(obj, context.scene.frame_current)
-        self.report({'INFO'}, f"Made '{copy.name}' from '{obj.name}' at frame {context.scene.frame_current}")
+        obj, frame = context.active_object, context.scene.frame_current
+        try:
+            copy = api.apply_at_frame(obj, frame)
+        except api.PipError as exc:
+            return failure(self, f"Cannot apply '{obj.name}' at frame {frame}", exc)
+        if api.apply_keeps_inner_faces(obj):
+            self.report({'WARNING'}, f"Made '{copy.name}' from '{obj.name}' at frame {frame}, with inner faces: "
+                                     f"'{obj.name}' is not convex, and its exact solid is not made yet. Fine in "
+                                     "opaque renders; X-ray, glass, Solidify, Booleans, Remesh and 3D printing "
+                                     "see the inner faces")
+        else:
+            self.report({'INFO'}, f"Made '{copy.name}', the exact solid of '{obj.name}' at frame {frame}")
         return {'FINISHED'}
 
 
