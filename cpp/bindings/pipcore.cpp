@@ -548,6 +548,10 @@ void bind_boundary(py::module_& m) {
       }))
       .def_property_readonly("num_faces", checked<pip::Boundary>([](const pip::Boundary& b) {
         return static_cast<int>(b.face_sizes.size());
+      }))
+      .def("__repr__", checked<pip::Boundary>([](const pip::Boundary& b) {
+        return "<pipcore.Boundary " + std::to_string(b.vertices.size()) + " vertices, " +
+               std::to_string(b.face_sizes.size()) + " faces>";
       }));
   m.def("combination_boundary", [](const py::object& controls, const py::object& sources, const py::object& face_sizes,
                                    const py::object& face_indices, const py::object& face_dims,

@@ -11,8 +11,13 @@ METHOD_ARGS = {
     (pipcore.Combination, "positions"): ([0.5, 0.5],),
     (pipcore.BezierPIP, "positions"): (0.5,),
     (pipcore.BilinearPatch, "positions"): (0.5, 0.5),
+    (pipcore.PIP, "boundary"): (0.5,),
+    (pipcore.Combination, "boundary"): ([0.5, 0.5],),
+    (pipcore.BezierPIP, "boundary"): (0.5,),
+    (pipcore.BilinearPatch, "boundary"): (0.5, 0.5),
 }
-CLASSES = [pipcore.Polyhedron, pipcore.PIP, pipcore.Combination, pipcore.BezierPIP, pipcore.BilinearPatch]
+CLASSES = [pipcore.Polyhedron, pipcore.PIP, pipcore.Combination, pipcore.BezierPIP, pipcore.BilinearPatch,
+           pipcore.Boundary]
 
 
 def members(cls):
