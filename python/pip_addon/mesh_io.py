@@ -248,7 +248,6 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     mesh.update(calc_edges=True)
 
 
-
 def read_family(mesh):
     """The family a PIP's ``mesh`` holds (core.solid.FamilyArrays): the Basis and each relative key in order as
     controls, its polygons in order, the pip_dim_i face attributes and pip_pair (0 when missing). None when a
