@@ -455,8 +455,15 @@ std::shared_ptr<pip::Boundary> boundary_of(const pip::Combination& c, const std:
   return std::make_shared<pip::Boundary>(pip::boundary(c, weights));
 }
 
-/// The k = 2 combination a PIP reads (interpolate.cpp's as_pip backwards): what boundary() needs of it.
-pip::Combination as_combination(const pip::Pip& p) {
+/// The k = 2 combination behind a PIP. Two overloads so that this file builds before and after #15 makes Pip a
+/// view of its Combination: with Pip::combination() the first is chosen; without, the second builds one from
+/// the PIP's arrays (interpolate.cpp's as_pip backwards). Once #15 has landed, keep only the first.
+template <class P>
+auto as_combination(const P& p, int) -> decltype(p.combination()) {
+  return p.combination();
+}
+template <class P>
+pip::Combination as_combination(const P& p, long) {
   pip::Combination c;
   c.k = 2;
   c.controls = p.v0;
@@ -472,7 +479,7 @@ pip::Combination as_combination(const pip::Pip& p) {
 
 std::shared_ptr<pip::Boundary> pip_boundary(const pip::Pip& p, double t) {
   check_parameter("t", t);
-  return boundary_of(as_combination(p), {1 - t, t});
+  return boundary_of(as_combination(p, 0), {1 - t, t});
 }
 py::array combination_positions(const pip::Combination& c, const std::vector<double>& weights);
 
@@ -528,20 +535,26 @@ pip::Combination combination_from_arrays(const py::object& controls, const py::o
   return c;
 }
 
+/// A property getter for an array member of a Boundary (its own: member_view is about to change with #15).
+template <class V>
+auto boundary_view(V pip::Boundary::*field) {
+  return [field](Self<pip::Boundary> self) { return view_of(constructed(self).*field, self.handle); };
+}
+
 void bind_boundary(py::module_& m) {
   py::class_<pip::Boundary, std::shared_ptr<pip::Boundary>>(m, "Boundary", py::module_local(),
       "The exact solid of a family at given parameters: a closed, oriented 2-manifold mesh.")
-      .def_property_readonly("vertices", member_view(&pip::Boundary::vertices), "(V, 3) float64")
-      .def_property_readonly("face_sizes", member_view(&pip::Boundary::face_sizes), "(F,) int32")
-      .def_property_readonly("face_indices", member_view(&pip::Boundary::face_indices),
+      .def_property_readonly("vertices", boundary_view(&pip::Boundary::vertices), "(V, 3) float64")
+      .def_property_readonly("face_sizes", boundary_view(&pip::Boundary::face_sizes), "(F,) int32")
+      .def_property_readonly("face_indices", boundary_view(&pip::Boundary::face_indices),
                              "(sum(face_sizes),) int32: polygons counter-clockwise seen from outside")
-      .def_property_readonly("face_normals", member_view(&pip::Boundary::face_normals),
+      .def_property_readonly("face_normals", boundary_view(&pip::Boundary::face_normals),
                              "(F, 3) float64: unit outward normals, the family faces' (zeros from arrays)")
-      .def_property_readonly("face_origins", member_view(&pip::Boundary::face_origins),
+      .def_property_readonly("face_origins", boundary_view(&pip::Boundary::face_origins),
                              "(F,) int32: the family face each face is")
-      .def_property_readonly("corner_origins", member_view(&pip::Boundary::corner_origins),
+      .def_property_readonly("corner_origins", boundary_view(&pip::Boundary::corner_origins),
                              "(sum(face_sizes),) int32: the family corner (index into its face_indices) behind each")
-      .def_property_readonly("vertex_origins", member_view(&pip::Boundary::vertex_origins),
+      .def_property_readonly("vertex_origins", boundary_view(&pip::Boundary::vertex_origins),
                              "(V,) int32: a family vertex at each vertex")
       .def_property_readonly("num_vertices", checked<pip::Boundary>([](const pip::Boundary& b) {
         return static_cast<int>(b.vertices.size());
