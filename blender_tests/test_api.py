@@ -333,7 +333,8 @@ def test_panel_shows_the_real_timing_and_create_buttons(api, pair):
     assert shown == ["Custom timing, keys 1-100", "pip.reset_timing"]  # read from the keys, not the settings
     shown = []
     panels.VIEW3D_PT_pip_create.draw(type("Panel", (), {"layout": RecordingLayout(shown)})(), bpy.context)
-    assert ["pip.interpolate", "pip.bezier", "pip.patch"] == [s for s in shown if s.startswith("pip.")]
+    assert ["pip.interpolate", "pip.bezier", "pip.patch", "pip.sequence"] == [s for s in shown
+                                                                             if s.startswith("pip.")]
     assert not hasattr(panels.VIEW3D_PT_pip_create, "poll")  # the PIP tab is there before the first PIP
 
 

@@ -23,7 +23,7 @@ from .core.combine import PATCH_CORNERS
 from .core.interpolate import native_problem
 from .core.motion import KINDS as MOTIONS
 from .guard import quiet
-from .kinds import extended, plain
+from .kinds import extended, plain, sequence
 
 
 class PipError(ValueError):
@@ -95,6 +95,56 @@ def create_patch(corners, *, method="auto", alignment="NONE", motion="RIGID", fr
                             _choices(method, alignment, motion, easing, frame_start, frame_end))
 
 
+def create_sequence(objects, *, frames=None, easing="LINEAR", hide_sources=True):
+    """A new PIP Sequence through the mesh objects ``objects`` (two or more, in order): the shape is
+    objects[i] at frames[i] (whole frames, increasing; default: spread evenly over the scene's range) and
+    exactly PIP(objects[i], objects[i+1]) in between. One shape key per object after the first, its value
+    keyframed (no drivers). easing as for create_pip (linear, or sine easings: every segment keeps the two
+    weights summing to 1). The shapes must be convex for now; a non-convex one raises PipError naming it."""
+    shapes = list(objects)
+    if len(shapes) < 2:
+        raise PipError(f"A PIP Sequence needs at least two shapes ({len(shapes)} given)")
+    _check_choice("easing", easing, properties.EASINGS)
+    if frames is not None:
+        frames = list(frames)
+        if len(frames) != len(shapes) or not all(isinstance(f, int) and not isinstance(f, bool) for f in frames):
+            raise PipError(f"frames must be one whole frame per shape ({len(shapes)}), got {frames!r}")
+        if any(b <= a for a, b in zip(frames, frames[1:])):
+            raise PipError(f"frames must increase, one shape after another (got {frames})")
+    _check_sources([(f"P{i}", shape) for i, shape in enumerate(shapes)])
+    try:
+        obj, _ = sequence.create(bpy.context, shapes, frames, easing)
+    except (ValueError, NativeModuleError) as exc:
+        problems.remember(exc, shapes)
+        names = ", ".join(f"'{shape.name}'" for shape in shapes)
+        raise PipError(f"Cannot create a PIP Sequence of {names}: {exc}") from exc
+    problems.forget()
+    _hide(shapes, hide_sources)
+    return obj
+
+
+def sequence_frames(obj):
+    """The frame each shape of the PIP Sequence ``obj`` is reached at, read from its keys ([f0, …, fn])."""
+    _check_pip(obj, kind="SEQUENCE")
+    frames = sequence.reached_frames(obj)
+    if frames is None:
+        raise PipError(f"'{obj.name}' has a shape key without keyframes: reset_timing writes them")
+    return [round(frame) for frame in frames]
+
+
+def set_sequence_frame(obj, index, frame):
+    """Reach shape ``index`` of the PIP Sequence ``obj`` at ``frame`` by moving its keys (and stretching the
+    keys of its two segments, the user's included); PipError outside its neighbours' frames."""
+    _check_pip(obj, kind="SEQUENCE")
+    if not isinstance(frame, int) or isinstance(frame, bool):
+        raise PipError(f"frame must be a whole frame (got {frame!r})")
+    try:
+        sequence.move_shape(obj, index, frame)
+    except ValueError as exc:
+        raise PipError(f"Cannot move shape P{index} of '{obj.name}': {exc}") from exc
+    return obj
+
+
 def rebuild(obj):
     """Rebuild the PIP ``obj`` from its sources in place (keyframes, materials, modifiers, name and place stay);
     returns obj. Raises PipError, and obj is unchanged then (its panel status says why)."""
@@ -127,8 +177,9 @@ def set_controls(obj, shapes):
             raise PipError("A PIP patch needs its corners as a 2 × 2 list [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]")
         shapes = [rows[u][v] for u, v in PATCH_CORNERS]
     shapes = list(shapes)
-    if kind == "BEZIER" and len(shapes) < 2:
-        raise PipError(f"A Bézier PIP needs at least two control shapes ({len(shapes)} given)")
+    if kind in ("BEZIER", "SEQUENCE") and len(shapes) < 2:
+        raise PipError(f"A {'Bézier PIP' if kind == 'BEZIER' else 'PIP Sequence'} needs at least two control "
+                       f"shapes ({len(shapes)} given)")
     _check_sources([(extended.role(kind, i), shape) for i, shape in enumerate(shapes)])
     if obj in shapes:
         raise PipError(f"'{obj.name}' cannot be a control of itself")
@@ -262,8 +313,9 @@ def controls_problem(obj):
     """Why the extended PIP ``obj`` cannot be built from its control list (one sentence), or None."""
     settings = obj.pip
     count = len(settings.controls)
-    if settings.kind == "BEZIER" and count < 2:
-        return f"Bézier PIP '{obj.name}' needs at least two control shapes ({count} in its list)"
+    if settings.kind in ("BEZIER", "SEQUENCE") and count < 2:
+        label = "Bézier PIP" if settings.kind == "BEZIER" else "PIP Sequence"
+        return f"{label} '{obj.name}' needs at least two control shapes ({count} in its list)"
     if settings.kind == "PATCH" and count != 4:
         return f"PIP patch '{obj.name}' needs four shapes ({count} in its list)"
     for i, control in enumerate(settings.controls):
@@ -280,6 +332,8 @@ def extended_problem(obj, baked=None):
     to be baked / driven, None either."""
     if not is_pip(obj) or obj.pip.kind == "PIP":
         return f"'{getattr(obj, 'name', obj)}' is not a Bézier PIP or PIP patch"
+    if obj.pip.kind == "SEQUENCE":
+        return f"'{obj.name}' is a PIP Sequence: its key values are keyframes already, nothing to bake"
     if obj.data.shape_keys is None:
         return f"'{obj.name}' has no shape keys: rebuild it"
     if baked is True and not obj.pip.baked:
@@ -357,7 +411,8 @@ def _check_pip(obj, kind=None):
     if not is_pip(obj):
         raise PipError(f"'{getattr(obj, 'name', obj)}' is not a PIP (make one with create_pip)")
     if kind and obj.pip.kind != kind:
-        raise PipError(f"'{obj.name}' is a {obj.pip.kind.lower()} PIP, not a plain one")
+        wanted = {"PIP": "a plain one", "SEQUENCE": "a PIP Sequence"}.get(kind, kind.lower())
+        raise PipError(f"'{obj.name}' is a {obj.pip.kind.lower()} PIP, not {wanted}")
 
 
 def _check_extended(obj, baked):
@@ -384,5 +439,5 @@ def _is_sequence(value):
 
 
 __all__ = ["PipError", "Timing", "apply_at_frame", "auto_pairs", "bake", "create_bezier_pip", "create_patch",
-           "create_pip", "is_pip", "rebuild", "reset_timing", "set_controls", "set_easing", "set_frame_range",
-           "timing", "unbake"]
+           "create_pip", "create_sequence", "is_pip", "rebuild", "reset_timing", "sequence_frames", "set_controls",
+           "set_easing", "set_frame_range", "set_sequence_frame", "timing", "unbake"]

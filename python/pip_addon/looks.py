@@ -38,7 +38,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import compat, mesh_io
-from .core.family import middle
 
 #: Attribute names Blender itself keeps on meshes (positions, creases, bevel weights, normals): not copied.
 BUILTIN_ATTRIBUTES = frozenset({"position", "crease_vert", "bevel_weight_vert", "custom_normal"})
@@ -239,7 +238,7 @@ class Corners:
         offset = np.arange(len(self.vertex)) - starts
         self.next = starts + (offset + 1) % sizes[self.face]
         self.previous = starts + (offset - 1) % sizes[self.face]
-        points = family.positions(middle(family.kind))
+        points = family.interior_positions()
         here, following = points[self.vertex], points[self.vertex[self.next]]
         first = np.cumsum(sizes) - sizes  # every face has at least three corners, so reduceat sees no empty run
         self.face_normal = _unit(np.add.reduceat(np.cross(here, following), first, axis=0))

@@ -7,7 +7,6 @@ from contextlib import contextmanager
 import bpy
 
 from . import looks, materials, mesh_io
-from .core.family import middle
 from .core.interpolate import check_cancelled, monitored, native
 from .guard import quiet
 
@@ -143,7 +142,7 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
     mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
     if source_looks:
         mesh_io.write_looks(mesh, looks.pip_looks(family, source_looks, looks.alignments(result)),
-                            family.positions(middle(family.kind)))
+                            family.interior_positions())
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
         mesh_io.set_face_ints(mesh, f"pip_dim_{i}", family.face_dims[:, i])

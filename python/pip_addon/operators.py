@@ -1,4 +1,4 @@
-"""Operators: Create PIP, Bézier PIP, PIP Patch, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, Reset
+"""Operators: Create PIP, Bézier PIP, PIP Patch, PIP Sequence, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, Reset
 Timing, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in the Object menu.
 
 Each is a thin wrapper over pip_addon.api (one code path for scripts and clicks): it reads the selection and
@@ -66,7 +66,7 @@ def extended_selection_problem(context, kind):
     if context.mode != 'OBJECT':
         return "Switch to Object Mode to create a PIP"
     selected = context.selected_objects
-    if kind == "BEZIER" and len(selected) < 2:
+    if kind in ("BEZIER", "SEQUENCE") and len(selected) < 2:
         return f"Select at least two mesh objects, the active one being the last control ({len(selected)} selected)"
     if kind == "PATCH" and len(selected) != 4:
         return f"Select exactly four mesh objects for a patch ({len(selected)} selected)"
@@ -440,6 +440,37 @@ rearrange them in the PIP panel. Key values are driven by the object's propertie
                                    items=properties.EASINGS, default="LINEAR")
 
 
+class PIP_OT_sequence(ModalBuild, bpy.types.Operator):
+    """Create one object that morphs through the selected meshes, one after another, each reached at a keyframe: ordered by name, the active one last; reorder them and move their frames in the PIP panel"""
+    bl_idname = "pip.sequence"
+    bl_label = "PIP Sequence"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
+                                    description="Face count estimated by invoke (for the confirmation)")
+    easing: bpy.props.EnumProperty(name="Easing", description="How each shape turns into the next (ease: sine)",
+                                   items=properties.EASINGS, default="LINEAR")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_selection_problem(context, "SEQUENCE"))
+
+    def invoke(self, context, event):
+        return invoke_extended(self, context, event)
+
+    def build_now(self, context):
+        shapes = extended.ordered_selection(context)
+        try:
+            obj = api.create_sequence(shapes, easing=self.easing)
+        except Exception as exc:  # Blender must never show a traceback for a user action
+            names = ", ".join(f"'{o.name}'" for o in shapes)
+            return failure(self, f"Cannot create a PIP Sequence of {names}", exc)
+        objects.show_result(context, obj, shapes)
+        self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
+                              f"{obj.pip.stat_faces} faces through {len(shapes)} shapes")
+        return {'FINISHED'}
+
+
 class PIP_OT_bake_weights(bpy.types.Operator):
     """Turn the driven shape-key values into keyframes at every frame (for glTF export), removing the drivers"""
     bl_idname = "pip.bake_weights"
@@ -531,8 +562,8 @@ to edit, sculpt or export as a still shape"""
 def bezier_list_problem(context):
     """Why the control list of the active object cannot be edited, or None."""
     obj = context.active_object
-    if obj is None or not obj.pip.is_pip or obj.pip.kind != "BEZIER":
-        return "The active object is not a Bézier PIP"
+    if obj is None or not obj.pip.is_pip or obj.pip.kind not in ("BEZIER", "SEQUENCE"):
+        return "The active object is not a Bézier PIP or PIP Sequence"
     return None
 
 
@@ -641,7 +672,7 @@ so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
         return {'FINISHED'}
 
 
-CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
+CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_sequence, PIP_OT_rebuild, PIP_OT_auto_pairs,
            PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame,
            PIP_OT_select_problem,
            PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
@@ -653,6 +684,7 @@ def menu_func(self, context):
     self.layout.operator(PIP_OT_interpolate.bl_idname, icon='SHAPEKEY_DATA')
     self.layout.operator(PIP_OT_bezier.bl_idname, icon='IPO_BEZIER')
     self.layout.operator(PIP_OT_patch.bl_idname, icon='MESH_GRID')
+    self.layout.operator(PIP_OT_sequence.bl_idname, icon='SEQUENCE')
     self.layout.operator(PIP_OT_rebuild.bl_idname, icon='FILE_REFRESH')
     self.layout.operator(PIP_OT_apply_at_frame.bl_idname, icon='MESH_DATA')
 

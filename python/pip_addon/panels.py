@@ -4,7 +4,7 @@ import bpy
 from . import problems
 
 #: What each Create button needs selected (the line the Create panel shows above the buttons).
-SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2 or more shapes", "PIP Patch: 4 shapes")
+SELECT_HINT = ("Select A, then B (active)", "Bézier PIP, Sequence: 2+ shapes", "PIP Patch: 4 shapes")
 
 #: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
 EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out", "EASE_IN": "ease in", "EASE_OUT": "ease out"}
@@ -26,6 +26,8 @@ class PIP_UL_controls(bpy.types.UIList):
         row = layout.row(align=True)
         row.label(text=f"P{index}")
         row.prop(item, "shape", text="")
+        if data.kind == "SEQUENCE":
+            row.prop(item, "frame", text="")
 
 
 def draw_timing(layout, obj):
@@ -66,6 +68,7 @@ class VIEW3D_PT_pip_create(bpy.types.Panel):
         column.operator("pip.interpolate", icon='SHAPEKEY_DATA')
         column.operator("pip.bezier", icon='IPO_BEZIER')
         column.operator("pip.patch", icon='MESH_GRID')
+        column.operator("pip.sequence", icon='SEQUENCE')
         found = problems.last()
         if found:
             box = layout.box()
@@ -90,6 +93,9 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         settings = obj.pip
         layout = self.layout
         layout.use_property_split = True
+        if settings.kind == "SEQUENCE":
+            self.draw_sequence(layout, obj)
+            return
         if settings.kind != "PIP":
             self.draw_extended(layout, obj)
             return
@@ -138,10 +144,24 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             layout.operator("pip.bake_weights", icon='KEYFRAME')
         self.draw_figures(layout.box(), settings)
 
+    def draw_sequence(self, layout, obj):
+        """A PIP Sequence: its shapes with the frame each is reached at (editable), the range, easing, figures."""
+        settings = obj.pip
+        self.draw_control_list(layout, settings, "Shapes, and the frame of each")
+        column = layout.column(align=True)
+        column.prop(settings, "frame_start", text="Start")
+        column.prop(settings, "frame_end", text="End")
+        layout.prop(settings, "easing")
+        draw_timing(layout, obj)
+        layout.prop(settings, "live_update")
+        layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.apply_at_frame", icon='MESH_DATA')
+        self.draw_figures(layout.box(), settings)
+
     @staticmethod
-    def draw_control_list(layout, settings):
+    def draw_control_list(layout, settings, title=None):
         """The ordered control list with add, remove and move buttons beside it."""
-        layout.label(text=f"Control Shapes (degree {max(len(settings.controls) - 1, 0)})")
+        layout.label(text=title or f"Control Shapes (degree {max(len(settings.controls) - 1, 0)})")
         row = layout.row()
         row.template_list("PIP_UL_controls", "", settings, "controls", settings, "control_index", rows=4)
         buttons = row.column(align=True)
@@ -186,7 +206,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         box.label(text=f"{settings.stat_faces:,} faces")
         box.label(text="Exact boundary" if settings.stat_exact else "Superset: has inner faces")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
-        middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
+        middle = {"PATCH": "u = v = 0.5", "SEQUENCE": "P0-P1 middle"}.get(settings.kind, "t = 0.5")
         if settings.stat_exact:  # a superset's faces overlap: their volume integral is not the solid's
             box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
         if settings.status:

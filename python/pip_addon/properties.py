@@ -31,6 +31,7 @@ KINDS = [
     ("PIP", "PIP", "(1-t)·A ⊕ t·B of two shapes, key value keyframed"),
     ("BEZIER", "Bézier PIP", "Σ Bernstein weight · control shape, key values driven by the property t"),
     ("PATCH", "PIP Patch", "Bilinear patch of four shapes, key values driven by the properties u and v"),
+    ("SEQUENCE", "PIP Sequence", "One shape after another, each reached at a keyframe; key values keyframed"),
 ]
 
 #: The 4×4 identity, row major: the alignment of a shape that is not moved.
@@ -139,6 +140,32 @@ def _is_control_candidate(control, obj):
     return obj.type == 'MESH' and obj != control.id_data
 
 
+def _control_index(control):
+    """The position of ``control`` in its object's list (from its path, "pip.controls[2]")."""
+    path = control.path_from_id()
+    return int(path[path.rindex("[") + 1:-1])
+
+
+def _get_reached_frame(control):
+    """get() of a sequence shape's Frame: read from the keys (kinds.sequence.reached_frames), 0 without keys."""
+    obj = control.id_data
+    frames = kinds.sequence.reached_frames(obj) if obj.pip.kind == "SEQUENCE" and obj.data.shape_keys else None
+    index = _control_index(control)
+    return round(frames[index]) if frames and index < len(frames) else 0
+
+
+def _set_reached_frame(control, value):
+    """set() of Frame: move that shape's keys (kinds.sequence.move_shape); a refusal goes into the status."""
+    obj = control.id_data
+    if is_quiet() or obj.pip.kind != "SEQUENCE":
+        return
+    try:
+        kinds.sequence.move_shape(obj, _control_index(control), value)
+    except ValueError as exc:
+        with quiet():
+            obj.pip.status = f"Frame not changed: {exc}"
+
+
 class PIP_PG_control(bpy.types.PropertyGroup):
     """One control shape of a Bézier PIP or patch, in order."""
     shape: bpy.props.PointerProperty(name="Shape", description="Mesh object used as this control shape",
@@ -148,6 +175,10 @@ class PIP_PG_control(bpy.types.PropertyGroup):
     alignment_matrix: bpy.props.FloatVectorProperty(name="Alignment Matrix", size=16, default=IDENTITY,
                                                     description="M of the last build (this shape moved onto the "
                                                                 "first: P' = M·P), row major")
+    frame: bpy.props.IntProperty(name="Frame", description="Frame where a PIP Sequence is this shape (read "
+                                                           "from its keys; a change moves that shape's keys, "
+                                                           "between the neighbouring shapes' frames)",
+                                 get=_get_reached_frame, set=_set_reached_frame)
 
 
 class PIP_PG_settings(bpy.types.PropertyGroup):

@@ -337,6 +337,30 @@ def test_expressions_evaluate_to_the_values(rng, kind, k):
             assert abs(got - term.value(names)) < 1e-14  # same arithmetic in another order
 
 
+@pytest.mark.parametrize("k", [2, 3, 5])
+def test_sequence_weights_are_hats(rng, k):
+    for s in np.concatenate([np.arange(k), rng.uniform(0, k - 1, 10)]):
+        w = combine.weights("SEQUENCE", k, {"s": s})
+        i = min(int(np.floor(s)), k - 2)  # the segment s lies in
+        expected = np.zeros(k)
+        expected[i], expected[i + 1] = 1 - (s - i), s - i  # PIP(Pᵢ, Pᵢ₊₁) at t = s - i
+        np.testing.assert_allclose(w, expected, atol=1e-15)
+    np.testing.assert_allclose(combine.weights("SEQUENCE", k, {"s": -1.0}), np.eye(k)[0])  # clamped to P0
+    assert combine.middle("SEQUENCE") == {"s": 0.5}
+
+
+def test_sequence_of_boxes_is_each_pair_pip_and_refuses_non_convex():
+    result = combine.build("SEQUENCE", [mesh(shapes.box(*b)) for b in BOXES[:3]])
+    assert result.exact and result.mesh.controls.shape[0] == 3
+    for s, (i, t) in ((0.5, (0, 0.5)), (1.25, (1, 0.25)), (2.0, (1, 1.0))):
+        # (1-t)·boxᵢ ⊕ t·boxᵢ₊₁ of axis-aligned boxes is the box of the blended extents and centres
+        box = [(1 - t) * np.array(BOXES[i][n], float) + t * np.array(BOXES[i + 1][n], float) for n in (0, 1)]
+        assert same_points(result.mesh.positions({"s": s}), shapes.box(*box)[0])
+    np.testing.assert_allclose(result.mesh.interior_positions(), result.mesh.controls.mean(axis=0))
+    with pytest.raises(ValueError, match="^End is not convex: a PIP Sequence needs convex shapes"):
+        combine.build("SEQUENCE", [mesh(shapes.cube()), mesh(shapes.l_prism())], labels=["Start", "End"])
+
+
 def test_middle_and_material_shapes():
     assert combine.middle("BEZIER") == {"t": 0.5} and combine.middle("PATCH") == {"u": 0.5, "v": 0.5}
     dims = np.array([[2, 0, 0], [0, 2, 2], [1, 1, 0], [0, 1, 2], [0, 0, 0], [0, 1, 1], [1, 0, 2]])

@@ -17,7 +17,7 @@ from .interpolate import (MeshArrays, build_arguments, build_polyhedron, invalid
 
 
 def build(kind, meshes, labels=None, progress=None, method="auto", alignment_method="NONE"):
-    """BuildResult of the extended PIP ``kind`` ("BEZIER" or "PATCH") of ``meshes`` (MeshArrays).
+    """BuildResult of the extended PIP ``kind`` ("BEZIER", "PATCH" or "SEQUENCE") of ``meshes`` (MeshArrays).
 
     The same preprocessing of the operand list as a plain PIP (core.pipeline): every control i >= 1 is aligned
     onto control 0 by ``alignment_method`` (alignment.METHODS; the objective is the volume of PIP(P₀, Pᵢ) at
@@ -26,15 +26,17 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     centroid), so a part grows from or shrinks to a point there. labels name the shapes in messages (default
     "shape 1", ...). method: "auto", "convex" or "general", as for a plain PIP. Raises ValueError
     (pipcore.GeometryError) for a shape with no faces, an invalid part, or a non-convex part with method
-    "convex"; nothing is partial. result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
+    "convex" (a sequence always takes the convex method: SEQUENCE_NOT_CONVEX); nothing is partial. result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
     """
     started = time.perf_counter()
     report = steps(progress)  # checks for a cancellation, too
     labels = labels or [f"shape {i + 1}" for i in range(len(meshes))]
     _check_count(kind, len(meshes))
+    if kind == "SEQUENCE":
+        method = "convex"  # the k-shape superset of non-convex shapes is not bounded yet (#13): refused, not built
     matrices, notes = _alignments(meshes, labels, method, alignment_method)
     report(0.3)
-    controls = [_Control(mesh, label, method, matrix, i)
+    controls = [_Control(mesh, label, method, matrix, i, kind)
                 for i, (mesh, label, matrix) in enumerate(zip(meshes, labels, matrices))]
     tuples = part_tuples([c.arrays for c in controls])
     pieces = []
@@ -72,7 +74,7 @@ def _alignments(meshes, labels, method, alignment_method):
 class _Control:
     """One control shape moved by its alignment: its loose parts (planar), their polyhedra, input polygon ids."""
 
-    def __init__(self, mesh, label, method, matrix, index):
+    def __init__(self, mesh, label, method, matrix, index, kind="BEZIER"):
         parts = pipeline.planar_parts(solids.transformed(mesh, matrix) if not np.array_equal(matrix, np.eye(4))
                                        else mesh, label, index)
         if not parts:
@@ -80,7 +82,7 @@ class _Control:
         self.label, self.parts = label, parts
         self.arrays = [part for part, _ in parts]
         self.polys = [_operand(part, label if len(parts) == 1 else f"{label} (part {i + 1} of {len(parts)})",
-                               method, index) for i, part in enumerate(parts)]
+                               method, index, kind) for i, part in enumerate(parts)]
 
 
 def part_tuples(controls):
@@ -167,11 +169,19 @@ def _check_count(kind, count):
         raise ValueError(f"unknown extended PIP kind {kind!r} (expected one of {', '.join(EXTENDED_KINDS)})")
     if kind == "BEZIER" and count < 2:
         raise ValueError(f"a Bézier PIP needs at least two control shapes ({count} given)")
+    if kind == "SEQUENCE" and count < 2:
+        raise ValueError(f"a PIP Sequence needs at least two shapes ({count} given)")
     if kind == "PATCH" and count != PATCH_CONTROLS:
         raise ValueError(f"a PIP patch needs exactly four shapes ({count} given)")
 
 
-def _operand(part, label, method, index):
+#: Why a sequence refuses a non-convex shape, and what to do instead.
+SEQUENCE_NOT_CONVEX = ("a PIP Sequence needs convex shapes for now (the superset of several non-convex shapes "
+                       "is not bounded yet, #13): make one Create PIP per pair, or use a convex shape "
+                       "(Edit Mode > Mesh > Convex Hull)")
+
+
+def _operand(part, label, method, index, kind="BEZIER"):
     """pipcore.Polyhedron of one planar loose part (MeshArrays, polygon ids) of control ``index``; errors name
     the shape (and the part) and use the source mesh's vertex and face numbers."""
     arrays, ids = part
@@ -180,6 +190,8 @@ def _operand(part, label, method, index):
     except ValueError as exc:
         raise invalid_operand(label, exc, arrays, ids, operand=index) from exc
     if method == "convex" and not poly.is_convex:
+        if kind == "SEQUENCE":
+            raise ValueError(f"{label} is not convex: {SEQUENCE_NOT_CONVEX}")
         raise ValueError(f"{label} is not convex: the Convex method needs convex shapes; choose Automatic or "
                          f"General for non-convex ones")
     return poly

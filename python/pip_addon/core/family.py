@@ -3,7 +3,7 @@
 Σ wᵢ·Pᵢ of k shapes has one structure for all positive weights (docs/design.md, "One structure for all
 weights"), so one mesh with k control position arrays (pipcore.Combination.controls) serves every t, or every
 (u, v). A plain PIP is the family of k = 2 with weights (1 - t, t), a Bézier PIP of degree k - 1 the
-Bernstein weights, a patch the bilinear ones. In Blender control 0 is the Basis and every further control a
+Bernstein weights, a patch the bilinear ones, a sequence (PIP Sequence) the hat functions of s ∈ [0, k-1]. In Blender control 0 is the Basis and every further control a
 relative shape key whose value is that control's weight: Basis + Σₖ wₖ(keyₖ − Basis) = Σᵢ wᵢ·Pᵢ because
 the weights sum to 1.
 
@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: The kinds of family, as stored in PIP_PG_settings.kind: a plain PIP, a Bézier PIP, a patch.
-KINDS = ("PIP", "BEZIER", "PATCH")
+#: The kinds of family, as stored in PIP_PG_settings.kind: a plain PIP, a Bézier PIP, a patch, a sequence.
+KINDS = ("PIP", "BEZIER", "PATCH", "SEQUENCE")
 #: The kinds built from an ordered list of control shapes (a plain PIP has sources A and B).
-EXTENDED_KINDS = ("BEZIER", "PATCH")
+EXTENDED_KINDS = ("BEZIER", "PATCH", "SEQUENCE")
 #: Number of control shapes of a patch: S(0,0), S(0,1), S(1,0), S(1,1).
 PATCH_CONTROLS = 4
 #: The patch's corners in control order, as (u, v), the paper's S(0,0)=A, S(0,1)=B, S(1,0)=C, S(1,1)=D.
@@ -53,8 +53,9 @@ class WeightTerm:
 
 
 def parameters_of(kind):
-    """The parameters of a family of ``kind``: ("t",) for a PIP or Bézier PIP, ("u", "v") for a patch."""
-    return ("u", "v") if kind == "PATCH" else ("t",)
+    """The parameters of a family of ``kind``: ("t",) for a PIP or Bézier PIP, ("u", "v") for a patch, ("s",)
+    for a sequence (s = i at shape Pᵢ; a sequence keys its weights directly, s only names a point of it)."""
+    return {"PATCH": ("u", "v"), "SEQUENCE": ("s",)}.get(kind, ("t",))
 
 
 def weight_terms(kind, k):
@@ -68,12 +69,27 @@ def weight_terms(kind, k):
 
 def weights(kind, k, parameters):
     """(k,) weights of the controls for ``parameters`` (dict name → value); they sum to 1."""
+    if kind == "SEQUENCE":
+        return hat_weights(k, parameters["s"])
     return np.array([term.value(parameters) for term in weight_terms(kind, k)])
 
 
+def hat_weights(k, s):
+    """(k,) the hat functions max(0, 1 - |s - i|) of a sequence of k shapes at s ∈ [0, k-1] (clamped): between
+    shapes i and i+1 only those two are non-zero, 1 - (s - i) and s - i, so the segment is PIP(Pᵢ, Pᵢ₊₁)."""
+    s = min(max(float(s), 0.0), k - 1.0)
+    return np.maximum(0.0, 1.0 - np.abs(s - np.arange(k)))
+
+
 def middle(kind):
-    """The parameters of the middle of the family: t = 0.5, or u = v = 0.5."""
+    """The parameters of the middle of the family: t = 0.5, or u = v = 0.5; a sequence: halfway P0 → P1."""
     return {name: 0.5 for name in parameters_of(kind)}
+
+
+def interior_weights(kind, k):
+    """(k,) weights at which every control counts (no face of the family collapses): the middle's, or equal
+    weights for a sequence, whose middle has only two non-zero weights."""
+    return np.full(k, 1.0 / k) if kind == "SEQUENCE" else weights(kind, k, middle(kind))
 
 
 @dataclass
@@ -104,6 +120,10 @@ class CombinationMesh:
     def positions(self, parameters):
         """(M,3) vertex positions for ``parameters`` (dict name → value): Σ wᵢ·controls[i]."""
         return np.tensordot(weights(self.kind, self.k, parameters), self.controls, axes=1)
+
+    def interior_positions(self):
+        """(M,3) vertex positions at interior_weights, where no face is degenerate (for normals and looks)."""
+        return np.tensordot(interior_weights(self.kind, self.k), self.controls, axes=1)
 
 
 def material_shapes(face_dims):

@@ -12,6 +12,9 @@ Every kind module has:
   timing_curves(obj) -> [F-curves]             the keyed curves that time the morph (t, or u and v)
   after_timing(obj)                             re-bake what follows those curves (motion, baked weights)
   bake_motion(obj)                              key the object's transform from the sources' alignments
+and, for a kind whose keys are not 0 → 1 ramps (the sequence's hats), optionally:
+  timing(obj) -> (first, last, easing) | None   what its keys are (default: ramps read by animation.ramp_easing)
+  set_curve_easing(curve, easing)               give a curve an easing (default: animation.set_easing)
 A kind's mesh is always a core.family.CombinationMesh written by objects.apply_mesh. Live update, the
 properties' callbacks, the operators and the panel reach a kind only through this table.
 
@@ -20,10 +23,10 @@ Keyframes the user made are theirs (issue #14): a new frame range stretches the 
 retime replaces them.
 """
 from .. import animation
-from . import extended, plain
+from . import extended, plain, sequence
 
 #: PIP_PG_settings.kind → the module that builds it.
-KINDS = {"PIP": plain, "BEZIER": extended, "PATCH": extended}
+KINDS = {"PIP": plain, "BEZIER": extended, "PATCH": extended, "SEQUENCE": sequence}
 
 #: The easing timing() reports for curves the user reshaped (more keys, other values or handles).
 CUSTOM = "CUSTOM"
@@ -64,6 +67,8 @@ def timing(obj):
     """(first key frame, last key frame, easing) that the timing curves of ``obj`` really have, read from them:
     easing is an animation.EASING_KEYS choice while every curve is still the add-on's ramp, else CUSTOM.
     None when nothing is keyed."""
+    if hasattr(of(obj), "timing"):
+        return of(obj).timing(obj) if obj.data.shape_keys else None
     curves = of(obj).timing_curves(obj) if obj.data.shape_keys else []
     span = animation.key_range(curves)
     if span is None:
@@ -94,7 +99,8 @@ def set_easing(obj, easing):
     if now is None:
         of(obj).write_ramp(obj, obj.pip.frame_start, obj.pip.frame_end, easing)
     else:
+        set_curve_easing = getattr(of(obj), "set_curve_easing", animation.set_easing)
         for curve in of(obj).timing_curves(obj):
-            animation.set_easing(curve, easing)
+            set_curve_easing(curve, easing)
     of(obj).after_timing(obj)
     return True

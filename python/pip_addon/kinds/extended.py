@@ -32,14 +32,14 @@ WEIGHTS_GROUP = "PIP Weights"
 
 def key_names(kind, k):
     """Names of the shape keys of controls 1..k-1 (control 0 is the Basis)."""
-    if kind == "BEZIER":
+    if kind != "PATCH":
         return [f"P{i}" for i in range(1, k)]
     return [f"S({u},{v})" for u, v in combine.PATCH_CORNERS[1:k]]
 
 
 def role(kind, index):
-    """How the panel and messages name control ``index``: P0.. for a Bézier PIP, S(u,v) for a patch."""
-    return f"P{index}" if kind == "BEZIER" else "S({},{})".format(*combine.PATCH_CORNERS[index])
+    """How the panel and messages name control ``index``: P0.. for a Bézier PIP or sequence, S(u,v) for a patch."""
+    return f"P{index}" if kind != "PATCH" else "S({},{})".format(*combine.PATCH_CORNERS[index])
 
 
 def ordered_selection(context):
@@ -102,7 +102,7 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     label = "Bezier" if kind == "BEZIER" else "Patch"
     obj = objects.new_object(context, f"PIP_{label}_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
-    _store_choices(obj.pip, kind, shapes, [len(s) for s in slots], context.scene, easing)
+    store_choices(obj.pip, kind, shapes, [len(s) for s in slots], context.scene, easing)
     with quiet():
         obj.pip.method, obj.pip.alignment, obj.pip.motion = method, alignment, motion
         if frame_start is not None:
@@ -116,7 +116,7 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     return obj, result
 
 
-def _store_choices(settings, kind, shapes, slot_counts, scene, easing):
+def store_choices(settings, kind, shapes, slot_counts, scene, easing):
     """Write kind, controls (with their first material slot), frames and easing without triggering updates."""
     with quiet():
         settings.is_pip, settings.kind = True, kind
