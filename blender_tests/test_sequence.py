@@ -15,7 +15,6 @@ from helpers import (add_primitive, addon_part, blender_triangles, compat, fibon
 from test_errors import l_shape
 from test_portability import read_glb_json
 from test_extended import GridLayout
-from test_settings import RecordingLayout
 
 VOLUME_RTOL = 1e-6  # float32 storage and mixing of shape keys (test_geometry's module docstring)
 SUM_ATOL = 1e-6  # the key values are float32 curve evaluations of values 0..1
@@ -228,18 +227,26 @@ def test_api_refuses_bad_arguments(api, frames):
         api.set_sequence_frame(obj, 7, 5)
 
 
+class SplitLayout(GridLayout):
+    """GridLayout that also splits (the sequence's list rows)."""
+
+    def split(self, **_):
+        return self
+
+
 def test_panel_lists_the_shapes_with_their_frames(frames):
     _, obj = make_sequence()
     panel = bpy.types.VIEW3D_PT_pip
     shown = []
     fake = type("Panel", (), {})()
-    fake.layout = GridLayout(shown)  # a real UILayout exists only while Blender draws: record instead
+    fake.layout = SplitLayout(shown)  # a real UILayout exists only while Blender draws: record instead
     fake.draw_sequence = lambda layout, o: panel.draw_sequence(fake, layout, o)
     fake.draw_control_list, fake.draw_figures = panel.draw_control_list, panel.draw_figures
     panel.draw(fake, bpy.context)
     for name in ("controls", "pip.control_add", "pip.control_move", "frame_start", "easing", "pip.rebuild"):
         assert name in shown
     row = []
-    bpy.types.PIP_UL_controls.draw_item(None, bpy.context, RecordingLayout(row), obj.pip, obj.pip.controls[1], 0,
+    bpy.types.PIP_UL_controls.draw_item(None, bpy.context, SplitLayout(row), obj.pip, obj.pip.controls[1], 0,
                                         None, "", 1)
-    assert row == ["P1", "shape", "frame"]
+    assert row == ["P1 S1", "frame"]
+    assert "shape" in shown  # the active shape's field under the list

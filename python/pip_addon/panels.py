@@ -4,7 +4,8 @@ import bpy
 from . import problems
 
 #: What each Create button needs selected (the line the Create panel shows above the buttons).
-SELECT_HINT = ("Select A, then B (active)", "Bézier PIP, Sequence: 2+ shapes", "PIP Patch: 4 shapes")
+SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2 or more shapes", "PIP Patch: 4 shapes",
+               "PIP Sequence: 2 or more shapes")
 
 #: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
 EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out", "EASE_IN": "ease in", "EASE_OUT": "ease out"}
@@ -23,11 +24,15 @@ class PIP_UL_controls(bpy.types.UIList):
     """Control shapes of a Bézier PIP in order, P0 first (reorder with the arrows)"""
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        layout.use_property_split = False  # no decorator column: the sidebar is narrow
+        if data.kind == "SEQUENCE":  # "P0 name" | its frame; the active shape is picked below the list
+            row = layout.split(factor=0.68, align=True)
+            row.label(text=f"P{index} {item.shape.name if item.shape else '(empty)'}")
+            row.prop(item, "frame", text="")
+            return
         row = layout.row(align=True)
         row.label(text=f"P{index}")
         row.prop(item, "shape", text="")
-        if data.kind == "SEQUENCE":
-            row.prop(item, "frame", text="")
 
 
 def draw_timing(layout, obj):
@@ -148,6 +153,10 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         """A PIP Sequence: its shapes with the frame each is reached at (editable), the range, easing, figures."""
         settings = obj.pip
         self.draw_control_list(layout, settings, "Shapes, and the frame of each")
+        if settings.control_index < len(settings.controls):
+            row = layout.row()
+            row.use_property_split = False  # the name needs the width
+            row.prop(settings.controls[settings.control_index], "shape", text=f"P{settings.control_index}")
         column = layout.column(align=True)
         column.prop(settings, "frame_start", text="Start")
         column.prop(settings, "frame_end", text="End")
@@ -206,7 +215,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         box.label(text=f"{settings.stat_faces:,} faces")
         box.label(text="Exact boundary" if settings.stat_exact else "Superset: has inner faces")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
-        middle = {"PATCH": "u = v = 0.5", "SEQUENCE": "P0-P1 middle"}.get(settings.kind, "t = 0.5")
+        middle = {"PATCH": "u = v = 0.5", "SEQUENCE": "P0→P1 ½"}.get(settings.kind, "t = 0.5")
         if settings.stat_exact:  # a superset's faces overlap: their volume integral is not the solid's
             box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
         if settings.status:
