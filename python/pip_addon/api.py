@@ -423,14 +423,20 @@ def _check_extended(obj, baked):
 
 
 def _hide(sources, hide):
-    """Hide the sources in the viewport (where the view layer has them) and in renders."""
-    if not hide:
-        return
-    layer_objects = bpy.context.view_layer.objects
-    for source in sources:
-        if source.name in layer_objects:
-            source.hide_set(True)
-        source.hide_render = True
+    """Hide the sources in the viewport (where the view layer has them) and in renders, in the scene's
+    "PIP Sources" collection (show_sources puts them back)."""
+    if hide:
+        objects.hide_sources(bpy.context.scene, bpy.context.view_layer, sources)
+
+
+def show_sources(obj):
+    """Put the sources of the PIP ``obj`` back where they were before it hid them: their own collections (the
+    scene's when those are gone), visible and rendered; the "PIP Sources" collection goes once it is empty.
+    Returns the sources."""
+    _check_pip(obj)
+    shown = [source for source in kinds.sources(obj.pip) if source is not None]
+    objects.show_sources(bpy.context.scene, bpy.context.view_layer, shown)
+    return shown
 
 
 def _is_sequence(value):
@@ -440,4 +446,4 @@ def _is_sequence(value):
 
 __all__ = ["PipError", "Timing", "apply_at_frame", "auto_pairs", "bake", "create_bezier_pip", "create_patch",
            "create_pip", "create_sequence", "is_pip", "rebuild", "reset_timing", "sequence_frames", "set_controls",
-           "set_easing", "set_frame_range", "set_sequence_frame", "timing", "unbake"]
+           "set_easing", "set_frame_range", "set_sequence_frame", "show_sources", "timing", "unbake"]

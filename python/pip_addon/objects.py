@@ -1,6 +1,7 @@
 """What every kind of PIP object shares: a new object, a build with progress, the mesh and its attributes,
 material slots per face, and the figures of the last build (one path for a plain PIP, a Bézier PIP and a
 patch: each is a core.family.CombinationMesh of k controls)."""
+import json
 import threading
 from contextlib import contextmanager
 
@@ -164,11 +165,78 @@ def store_figures(settings, result):
             f"; {result.note}" if result.note else "")
 
 
-def show_result(context, obj, sources):
-    """Hide the sources (viewport and render), select only ``obj`` and make it active."""
+#: The collection hidden sources move into, so that they do not fill the Outliner (#14); marked by the custom
+#: property SOURCES_MARK, so a renamed one is still found.
+SOURCES_COLLECTION = "PIP Sources"
+SOURCES_MARK = "pip_sources"
+#: Custom property of a moved source: the names of the scene's collections it was in (JSON), for show_sources.
+HOME_PROPERTY = "pip_collections"
+
+
+def scene_collections(scene):
+    """Every collection of ``scene``'s hierarchy, its own master collection first."""
+    found, pending = [], [scene.collection]
+    while pending:
+        collection = pending.pop(0)
+        if collection not in found:
+            found.append(collection)
+            pending.extend(collection.children)
+    return found
+
+
+def sources_collection(scene, create=False):
+    """The scene's PIP Sources collection (excluded from renders), made and linked when ``create``; or None."""
+    found = next((c for c in scene.collection.children if c.get(SOURCES_MARK)), None)
+    if found is None and create:
+        found = bpy.data.collections.new(SOURCES_COLLECTION)
+        found[SOURCES_MARK] = True
+        found.hide_render = True
+        scene.collection.children.link(found)
+    return found
+
+
+def hide_sources(scene, view_layer, sources):
+    """Hide the sources (viewport, render) and move them from the scene's collections into its PIP Sources
+    collection, remembering where they were (HOME_PROPERTY) unless an earlier PIP moved them already."""
+    home = sources_collection(scene, create=True)
+    ours = scene_collections(scene)
     for source in sources:
-        source.hide_set(True)
+        mine = [c for c in source.users_collection if c in ours and c != home]
+        if HOME_PROPERTY not in source:
+            source[HOME_PROPERTY] = json.dumps([c.name for c in mine])
+        if home not in source.users_collection:
+            home.objects.link(source)
+        for collection in mine:
+            collection.objects.unlink(source)
+        if source.name in view_layer.objects:
+            source.hide_set(True)
         source.hide_render = True
+
+
+def show_sources(scene, view_layer, sources):
+    """Undo hide_sources: put each source back into the collections it was in (the scene's own collection when
+    none of them is left), visible and rendered; drop the PIP Sources collection once it is empty."""
+    home = sources_collection(scene)
+    ours = {c.name: c for c in scene_collections(scene)}
+    for source in sources:
+        names = json.loads(source.get(HOME_PROPERTY, "[]"))
+        targets = [ours[name] for name in names if name in ours] or [scene.collection]
+        for collection in targets:
+            if collection.objects.get(source.name) is None:
+                collection.objects.link(source)
+        if home is not None and home.objects.get(source.name) is not None:
+            home.objects.unlink(source)
+        if HOME_PROPERTY in source:
+            del source[HOME_PROPERTY]
+        if source.name in view_layer.objects:
+            source.hide_set(False)
+        source.hide_render = False
+    if home is not None and not home.objects and not home.children:
+        bpy.data.collections.remove(home)
+
+
+def show_result(context, obj, sources):
+    """Select only ``obj`` and make it active (the API has hidden the sources)."""
     for selected in context.selected_objects:
         selected.select_set(False)
     obj.select_set(True)

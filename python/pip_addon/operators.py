@@ -541,6 +541,22 @@ chosen easing. Your own keys are lost: Start, End and Easing never replace them"
         return {'FINISHED'}
 
 
+class PIP_OT_show_sources(bpy.types.Operator):
+    """Put the active PIP's sources back where they were: out of the "PIP Sources" collection into their own collections, visible and rendered"""
+    bl_idname = "pip.show_sources"
+    bl_label = "Show Sources"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, active_pip_problem(context))
+
+    def execute(self, context):
+        shown = api.show_sources(context.active_object)
+        self.report({'INFO'}, f"Shown {len(shown)} sources: " + ", ".join(f"'{s.name}'" for s in shown))
+        return {'FINISHED'}
+
+
 class PIP_OT_apply_at_frame(bpy.types.Operator):
     """Make a plain mesh copy of the active PIP as it is at the current frame: no shape keys or animation, \
 to edit, sculpt or export as a still shape"""
@@ -673,8 +689,8 @@ so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
 
 
 CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_sequence, PIP_OT_rebuild, PIP_OT_auto_pairs,
-           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame,
-           PIP_OT_select_problem,
+           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_show_sources,
+           PIP_OT_apply_at_frame, PIP_OT_select_problem,
            PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
 
 

@@ -117,6 +117,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             layout.prop(settings, "ee_slot")
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
         layout.operator("pip.apply_at_frame", icon='MESH_DATA')
         self.draw_pairs(layout, settings)
         self.draw_figures(layout.box(), settings)
@@ -143,6 +144,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         draw_motion_note(layout, settings)
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
         if settings.baked:
             layout.operator("pip.unbake_weights", icon='DRIVER')
         else:
@@ -164,6 +166,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         draw_timing(layout, obj)
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
         layout.operator("pip.apply_at_frame", icon='MESH_DATA')
         self.draw_figures(layout.box(), settings)
 
