@@ -47,7 +47,7 @@ copy_addon() {
   trap 'rm -rf "$stage"' EXIT  # global: the trap runs after this function has returned
   tar -C "$(dirname "$source_dir")" --exclude=__pycache__ --exclude='*.pyc' --exclude='*.so' \
     -cf - "$(basename "$source_dir")" | tar -C "$stage" -xf -
-  cp "$module" "$stage/pip_addon/"
+  cp "$module" "$REPO/README.md" "$stage/pip_addon/"  # the README: the add-on's preferences open it
   rm -rf "$dest"
   mv "$stage/pip_addon" "$dest"
   log "installed $dest ($(find "$dest" -type f | wc -l) files, module $(basename "$module"))"

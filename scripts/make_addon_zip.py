@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Build the installable add-on zip: pip_addon/ with the native module pipcore*.so and its .pyi inside.
+"""Build the installable add-on zip: pip_addon/ with the native module pipcore*.so, its .pyi and the README inside.
 
     /usr/bin/python3 scripts/make_addon_zip.py [--module PATH]... [--output PATH]
 
@@ -21,6 +21,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 SOURCE = REPO / "python" / "pip_addon"
 STUB = REPO / "cpp" / "bindings" / "pipcore.pyi"
+#: The documentation shipped inside the add-on (its preferences open it: there is no project web page).
+README = REPO / "README.md"
 #: Files of the source tree that never go into the zip (build products, caches, a stale module).
 EXCLUDED_SUFFIXES = {".pyc", ".so", ".pyd"}
 
@@ -55,7 +57,7 @@ def write_zip(output, modules, stub):
     """Write the zip to ``output``; returns the number of files written."""
     output.parent.mkdir(parents=True, exist_ok=True)
     entries = list(sources(SOURCE)) + [(m, Path("pip_addon") / m.name) for m in modules]
-    entries.append((stub, Path("pip_addon") / stub.name))
+    entries += [(stub, Path("pip_addon") / stub.name), (README, Path("pip_addon") / README.name)]
     with zipfile.ZipFile(output, "w", zipfile.ZIP_DEFLATED) as archive:
         for path, name in entries:
             archive.write(path, name.as_posix())

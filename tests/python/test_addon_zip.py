@@ -29,7 +29,8 @@ def test_two_pythons_go_side_by_side(tmp_path):
     assert done.returncode == 0, done.stderr
     names = zipfile.ZipFile(out).namelist()
     assert {f"pip_addon/{m311.name}", f"pip_addon/{m313.name}", "pip_addon/__init__.py",
-            "pip_addon/blender_manifest.toml", "pip_addon/compat.py", "pip_addon/pipcore.pyi"} <= set(names)
+            "pip_addon/blender_manifest.toml", "pip_addon/compat.py", "pip_addon/pipcore.pyi",
+            "pip_addon/README.md"} <= set(names)  # the README: the preferences' documentation (#14)
     assert not any(name.endswith((".pyc", "/")) or "__pycache__" in name for name in names)
     # every source file of the add-on is shipped, under pip_addon/ (the manifest's folder)
     sources = {f"pip_addon/{p.relative_to(REPO / 'python' / 'pip_addon').as_posix()}"
