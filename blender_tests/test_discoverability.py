@@ -1,11 +1,16 @@
-"""Discoverability items of #14: where the documentation is (no project URL exists, so no links to nowhere).
+"""Discoverability items of #14: where the documentation is (no project URL exists, so no links to nowhere) and
+the F3 order (the entries that can run first).
 
-References: the files on disk and Blender's own operator registry.
+References: the files on disk, Blender's own operator registry and polls, and the order Blender 3.4's F3 search
+gave under Xvfb (equal scores, shortest label first).
 """
 from pathlib import Path
 from types import SimpleNamespace
 
-from helpers import addon_part
+import bpy
+import pytest
+
+from helpers import add_primitive, addon_part, run_pip, select_pair
 from test_extended import GridLayout
 
 
@@ -27,3 +32,38 @@ def test_preferences_open_the_readme_and_the_metadata_has_no_links_to_nowhere(ad
     assert any("Reporting a problem" in text for text in shown if isinstance(text, str))
     for key in ("doc_url", "tracker_url", "wiki_url"):
         assert key not in addon.bl_info  # no project URL exists (README, "Reporting a problem")
+
+
+def menu_labels(context):
+    """(idname, label, enabled) of each PIP entry the Object menu draws in ``context``, enabled by the poll."""
+    operators, drawn = addon_part("operators"), []
+    layout = SimpleNamespace(separator=lambda: None,
+                             operator=lambda idname, text="", **_: drawn.append((idname, text)))
+    operators.menu_func(SimpleNamespace(layout=layout), context)
+    polls = {cls.bl_idname: cls for cls in operators.CLASSES}
+    return [(idname, text, polls[idname].poll(context)) for idname, text in drawn]
+
+
+@pytest.mark.parametrize("selection", ["pair", "four", "pip", "none"])
+def test_f3_lists_the_entries_that_can_run_first(selection):
+    """F3 menu search orders results of equal score by label length, shortest first (Blender 3.4, seen under
+    Xvfb: "PIP Patch" came before "Create PIP"); every entry that can run must be shorter than every one that
+    cannot, in every selection."""
+    shapes = [add_primitive(kind, name, location=(3 * i, 0, 0))
+              for i, (kind, name) in enumerate([("cube", "A"), ("cone", "B"), ("icosphere", "C"), ("cube", "D")])]
+    if selection == "pip":
+        select_pair(shapes[0], shapes[1])
+        assert run_pip() == {'FINISHED'}
+    else:
+        chosen = {"pair": shapes[:2], "four": shapes, "none": []}[selection]
+        for obj in bpy.context.view_layer.objects:
+            obj.select_set(obj in chosen)
+        bpy.context.view_layer.objects.active = chosen[-1] if chosen else None
+    entries = menu_labels(bpy.context)
+    assert len(entries) == 6
+    enabled = [len(text.encode()) for _, text, ok in entries if ok]  # Blender compares lengths in bytes
+    disabled = [len(text.encode()) for _, text, ok in entries if not ok]
+    assert enabled or selection == "none"
+    assert not enabled or not disabled or max(enabled) < min(disabled), entries
+    for idname, text, ok in entries:
+        assert ok == ("(" not in text), (idname, text)  # what a greyed entry needs, after its name

@@ -694,15 +694,34 @@ CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_sequence, PIP
            PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
 
 
+#: The Object menu's entries: operator, icon, why it cannot run now (None: it can), what it needs (shown after
+#: its label while it cannot run).
+MENU_ENTRIES = (
+    (PIP_OT_interpolate, 'SHAPEKEY_DATA', selection_problem, "select 2 meshes"),
+    (PIP_OT_bezier, 'IPO_BEZIER', lambda context: extended_selection_problem(context, "BEZIER"), "select 2+ meshes"),
+    (PIP_OT_patch, 'MESH_GRID', lambda context: extended_selection_problem(context, "PATCH"), "select 4 meshes"),
+    (PIP_OT_sequence, 'SEQUENCE', lambda context: extended_selection_problem(context, "SEQUENCE"),
+     "select 2+ meshes"),
+    (PIP_OT_rebuild, 'FILE_REFRESH', rebuild_problem, "pick a PIP"),
+    (PIP_OT_apply_at_frame, 'MESH_DATA', active_pip_problem, "pick a PIP"),
+)
+
+
+def menu_label(context, operator, problem, needs):
+    """An entry's label: its name while it can run, else followed by what it needs ("PIP Patch (select 4
+    meshes)"). F3 menu search lists results of equal score shortest label first (seen in Blender 3.4 under Xvfb;
+    Blender's string search sorts its best matches by length) and highlights the first, so the longer labels
+    of entries that cannot run put the ones that can first; the tooltip gives the full reason."""
+    if problem(context) is None:
+        return operator.bl_label
+    return f"{operator.bl_label} ({'Object Mode' if context.mode != 'OBJECT' else needs})"
+
+
 def menu_func(self, context):
-    """Entries in View3D > Object (also found by F3 menu search)."""
+    """Entries in View3D > Object (also found by F3 menu search, those that can run first: menu_label)."""
     self.layout.separator()
-    self.layout.operator(PIP_OT_interpolate.bl_idname, icon='SHAPEKEY_DATA')
-    self.layout.operator(PIP_OT_bezier.bl_idname, icon='IPO_BEZIER')
-    self.layout.operator(PIP_OT_patch.bl_idname, icon='MESH_GRID')
-    self.layout.operator(PIP_OT_sequence.bl_idname, icon='SEQUENCE')
-    self.layout.operator(PIP_OT_rebuild.bl_idname, icon='FILE_REFRESH')
-    self.layout.operator(PIP_OT_apply_at_frame.bl_idname, icon='MESH_DATA')
+    for operator, icon, problem, needs in MENU_ENTRIES:
+        self.layout.operator(operator.bl_idname, icon=icon, text=menu_label(context, operator, problem, needs))
 
 
 def register():
