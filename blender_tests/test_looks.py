@@ -201,6 +201,8 @@ def test_textured_render_at_an_end_is_the_source_s(textured_scene, tmp_path, end
     at_end(textured_scene, end)
     pip_pixels = render_rgba(textured_scene, tmp_path / "pip.png")
     pip.hide_render, source.hide_render = True, False
+    for collection in source.users_collection:  # "PIP Sources", excluded from renders (#14)
+        collection.hide_render = False
     source_pixels = render_rgba(textured_scene, tmp_path / "source.png")
     difference = np.abs(pip_pixels[..., :3] - source_pixels[..., :3])
     covered = np.abs(source_pixels[..., :3] - source_pixels[0, 0, :3]).max(axis=2) > 3 / 255

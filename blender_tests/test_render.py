@@ -56,6 +56,8 @@ def test_render_at_an_end_matches_the_source(scene, tmp_path, end):
     pip_mask = foreground(render_rgba(scene, tmp_path / "pip.png"))
     pip_object().hide_render = True
     source.hide_render = False
+    for collection in source.users_collection:  # "PIP Sources", excluded from renders (#14)
+        collection.hide_render = False
     source_mask = foreground(render_rgba(scene, tmp_path / "source.png"))
     union = np.logical_or(pip_mask, source_mask).sum()
     assert union > 0.03 * WIDTH * HEIGHT
