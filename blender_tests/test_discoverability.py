@@ -8,6 +8,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import bpy
+import numpy as np
 import pytest
 
 from helpers import add_primitive, addon_part, run_pip, select_pair
@@ -67,3 +68,52 @@ def test_f3_lists_the_entries_that_can_run_first(selection):
     assert not enabled or not disabled or max(enabled) < min(disabled), entries
     for idname, text, ok in entries:
         assert ok == ("(" not in text), (idname, text)  # what a greyed entry needs, after its name
+
+
+#: Four shapes whose names disagree with their places: (name, location); seen from the front (X right, Z up).
+UPRIGHT = [("D", (-2, 0, -2)), ("C", (-2, 0, 2)), ("B", (2, 0, -2)), ("A", (2, 0, 2))]
+
+
+def patch_of(placed, active):
+    """pip.patch of cubes at ``placed`` (name, location), ``active`` active; returns the patch's controls in
+    S(0,0), S(0,1), S(1,0), S(1,1) order, by name."""
+    shapes = [add_primitive("cube", name, location=location, scale=(0.5, 0.5, 0.5)) for name, location in placed]
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(True)
+    bpy.context.view_layer.objects.active = bpy.data.objects[active]
+    assert bpy.ops.pip.patch('EXEC_DEFAULT', True) == {'FINISHED'}
+    return [c.shape.name for c in bpy.context.active_object.pip.controls], shapes
+
+
+def test_patch_corners_follow_positions_not_names():
+    names, _ = patch_of(UPRIGHT, "A")
+    assert names == ["D", "C", "B", "A"]  # u: left → right, v: bottom → top (world X and Z without a view)
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    on_ground = [("D", (-2, -2, 0)), ("C", (-2, 2, 0)), ("B", (2, -2, 0)), ("A", (2, 2, 0))]
+    names, _ = patch_of(on_ground, "D")  # the active one is no longer last: only positions count
+    assert names == ["D", "C", "B", "A"]  # laid on the ground: seen from above, Y is up
+
+
+def test_patch_corners_follow_the_3d_view():
+    extended = addon_part("kinds.extended")
+    shapes = [add_primitive("cube", name, location=location) for name, location in UPRIGHT]
+    turned = np.array([[-1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=float)  # the back view: world -X is right
+    corners = extended.corners_by_position(shapes, turned)
+    assert [[o.name for o in column] for column in corners] == [["B", "A"], ["D", "C"]]
+
+
+def test_panel_grid_reads_like_the_view():
+    names, _ = patch_of(UPRIGHT, "A")
+    panel, shown = bpy.types.VIEW3D_PT_pip, []
+
+    class Grid(GridLayout):
+        def prop(self, data, name, **kwargs):
+            super().prop(data, name, **kwargs)
+            if name == "shape":
+                shown.append(data.shape.name)
+
+    panel.draw_patch_grid(Grid(shown), bpy.context.active_object.pip)
+    cells = [s for s in shown if s in "ABCD" and len(s) == 1]
+    assert cells == ["C", "A", "D", "B"]  # top row v = 1: left C, right A; bottom row v = 0: D, B
+    assert shown.index("v = 1") < shown.index("v = 0")

@@ -10,6 +10,7 @@ import bpy
 
 from . import api, kinds, live, materials, objects, preferences, problems, properties
 from .core import NativeModuleError
+from .core.combine import PATCH_CORNERS
 from .core.interpolate import FaceLimit, native, native_problem
 from .guard import quiet
 from .kinds import extended, plain
@@ -370,7 +371,9 @@ def create_extended(operator, context, kind):
         if kind == "BEZIER":
             obj = api.create_bezier_pip(shapes, **choices)
         else:
-            obj = api.create_patch([shapes[0:2], shapes[2:4]], **choices)  # control order is PATCH_CORNERS'
+            corners = extended.corners_by_position(shapes, view_rotation(context))
+            shapes = [corners[u][v] for u, v in PATCH_CORNERS]
+            obj = api.create_patch(corners, **choices)
     except Exception as exc:  # Blender must never show a traceback for a user action
         names = ", ".join(f"'{o.name}'" for o in shapes)
         return failure(operator, f"Cannot create a {operator.bl_label} of {names}", exc)
@@ -380,6 +383,15 @@ def create_extended(operator, context, kind):
     if not obj.pip.stat_exact:
         operator.report({'WARNING'}, NON_CONVEX_WARNING)
     return {'FINISHED'}
+
+
+def view_rotation(context):
+    """The 3×3 world → view rotation of the 3D view the operator runs in (its main region's, also from the
+    sidebar), or None outside a 3D view (a script, background mode)."""
+    space = context.space_data
+    if space is None or space.type != 'VIEW_3D' or space.region_3d is None:
+        return None
+    return [list(row) for row in space.region_3d.view_matrix.to_3x3()]
 
 
 def invoke_extended(operator, context, event):
@@ -430,8 +442,8 @@ reorder them in the PIP panel. Key values are driven by the object's property t"
 
 
 class PIP_OT_patch(_ExtendedPipOperator, bpy.types.Operator):
-    """Create a PIP patch of four selected meshes: S(0,0), S(0,1), S(1,0) by name, the active one S(1,1); \
-rearrange them in the PIP panel. Key values are driven by the object's properties u and v"""
+    """Create a PIP patch of four selected meshes, their corners by where they are in the view: u from left \
+to right, v from bottom to top; rearrange them in the PIP panel. Key values are driven by the properties u and v"""
     bl_idname = "pip.patch"
     bl_label = "PIP Patch"
     kind = "PATCH"

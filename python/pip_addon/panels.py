@@ -185,15 +185,16 @@ class VIEW3D_PT_pip(bpy.types.Panel):
 
     @staticmethod
     def draw_patch_grid(layout, settings):
-        """The four shapes as a grid: rows u = 0, 1 and columns v = 0, 1 (S(u, v))."""
+        """The four shapes S(u, v) as a grid laid out like the view Create placed them by: columns u = 0, 1 from
+        left to right, rows v = 1, 0 from top to bottom (kinds.extended.corners_by_position); each editable."""
         from .core.combine import PATCH_CORNERS
         grid = layout.grid_flow(row_major=True, columns=3, even_columns=False, align=True)
         grid.use_property_split = False
-        for text in ("", "v = 0", "v = 1"):
+        for text in ("", "u = 0", "u = 1"):
             grid.label(text=text)
-        for u in (0, 1):
-            grid.label(text=f"u = {u}")
-            for v in (0, 1):
+        for v in (1, 0):
+            grid.label(text=f"v = {v}")
+            for u in (0, 1):
                 index = PATCH_CORNERS.index((u, v))
                 if index < len(settings.controls):
                     grid.prop(settings.controls[index], "shape", text="")

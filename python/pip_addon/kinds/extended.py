@@ -49,6 +49,28 @@ def ordered_selection(context):
     return others + [active]
 
 
+def corners_by_position(shapes, view_rotation=None):
+    """The four ``shapes`` as a patch's corners by where they are, [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]: u = 0
+    for the left two and 1 for the right two, v = 0 for the lower and 1 for the upper of each pair, as the PIP
+    panel's grid draws them (issue #14: Blender 3.x has no selection order for objects).
+
+    Left/right and up/down are the 3D view's when ``view_rotation`` (its 3×3 world → view rotation) is given;
+    else world X, and world Z or, for shapes spread more along Y than Z (laid out on the ground), world Y as
+    seen from above. Each shape is placed by the centre of its world bounding box.
+    """
+    centres = np.array([np.mean([np.array(obj.matrix_world) @ np.array([*corner, 1.0]) for corner in obj.bound_box],
+                                axis=0)[:3] for obj in shapes])
+    if view_rotation is not None:
+        seen = centres @ np.asarray(view_rotation, dtype=np.float64).T
+        right, up = seen[:, 0], seen[:, 1]
+    else:
+        spread = np.ptp(centres, axis=0)
+        right, up = centres[:, 0], centres[:, 2] if spread[2] >= spread[1] else centres[:, 1]
+    by_right = sorted(range(len(shapes)), key=lambda i: right[i])
+    columns = [sorted(by_right[:2], key=lambda i: up[i]), sorted(by_right[2:], key=lambda i: up[i])]
+    return [[shapes[i] for i in column] for column in columns]
+
+
 def read_controls(kind, shapes, depsgraph):
     """([MeshArrays in world space], [material index per polygon]) of the control objects.
 
