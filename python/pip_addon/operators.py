@@ -1,5 +1,6 @@
-"""Operators: Create PIP, Bézier PIP, PIP Patch, PIP Sequence, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, Reset
-Timing, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in the Object menu.
+"""Operators: Create PIP, Bézier PIP, PIP Patch, PIP Sequence, Rebuild PIP, Automatic Pairs, Bake / Unbake
+Weights, Reset Timing, Show Sources, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in
+the Object menu.
 
 Each is a thin wrapper over pip_addon.api (one code path for scripts and clicks): it reads the selection and
 the active object, calls the API and turns its PipError into a report.
@@ -453,7 +454,8 @@ to right, v from bottom to top; rearrange them in the PIP panel. Key values are 
 
 
 class PIP_OT_sequence(ModalBuild, bpy.types.Operator):
-    """Create one object that morphs through the selected meshes, one after another, each reached at a keyframe: ordered by name, the active one last; reorder them and move their frames in the PIP panel"""
+    """Create one object that morphs through the selected meshes, one after another, each reached at a \
+keyframe: ordered by name, the active one last; reorder them and move their frames in the PIP panel"""
     bl_idname = "pip.sequence"
     bl_label = "PIP Sequence"
     bl_options = {'REGISTER', 'UNDO'}
@@ -554,7 +556,8 @@ chosen easing. Your own keys are lost: Start, End and Easing never replace them"
 
 
 class PIP_OT_show_sources(bpy.types.Operator):
-    """Put the active PIP's sources back where they were: out of the "PIP Sources" collection into their own collections, visible and rendered"""
+    """Put the active PIP's sources back where they were: out of the "PIP Sources" collection into their own \
+collections, visible and rendered"""
     bl_idname = "pip.show_sources"
     bl_label = "Show Sources"
     bl_options = {'REGISTER', 'UNDO'}

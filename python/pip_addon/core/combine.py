@@ -26,7 +26,8 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     centroid), so a part grows from or shrinks to a point there. labels name the shapes in messages (default
     "shape 1", ...). method: "auto", "convex" or "general", as for a plain PIP. Raises ValueError
     (pipcore.GeometryError) for a shape with no faces, an invalid part, or a non-convex part with method
-    "convex" (a sequence always takes the convex method: SEQUENCE_NOT_CONVEX); nothing is partial. result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
+    "convex" (a sequence always takes the convex method: SEQUENCE_NOT_CONVEX); nothing is partial.
+    result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
     """
     started = time.perf_counter()
     report = steps(progress)  # checks for a cancellation, too

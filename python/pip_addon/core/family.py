@@ -3,9 +3,9 @@
 Σ wᵢ·Pᵢ of k shapes has one structure for all positive weights (docs/design.md, "One structure for all
 weights"), so one mesh with k control position arrays (pipcore.Combination.controls) serves every t, or every
 (u, v). A plain PIP is the family of k = 2 with weights (1 - t, t), a Bézier PIP of degree k - 1 the
-Bernstein weights, a patch the bilinear ones, a sequence (PIP Sequence) the hat functions of s ∈ [0, k-1]. In Blender control 0 is the Basis and every further control a
-relative shape key whose value is that control's weight: Basis + Σₖ wₖ(keyₖ − Basis) = Σᵢ wᵢ·Pᵢ because
-the weights sum to 1.
+Bernstein weights, a patch the bilinear ones, a sequence (PIP Sequence) the hat functions of s ∈ [0, k-1].
+In Blender control 0 is the Basis and every further control a relative shape key whose value is that
+control's weight: Basis + Σₖ wₖ(keyₖ − Basis) = Σᵢ wᵢ·Pᵢ because the weights sum to 1.
 
 The weights are WeightTerms: products of a parameter or its complement raised to a power, times an integer.
 The same terms give the driver expressions (plain arithmetic that Blender's simple-expression evaluator runs
