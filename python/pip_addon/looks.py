@@ -38,7 +38,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import compat, mesh_io
-from .core.family import middle
 
 #: Attribute names Blender itself keeps on meshes (positions, creases, bevel weights, normals): not copied.
 BUILTIN_ATTRIBUTES = frozenset({"position", "crease_vert", "bevel_weight_vert", "custom_normal"})
@@ -285,7 +284,7 @@ class Corners:
         self.previous = np.arange(-1, len(self.vertex) - 1)
         self.previous[first] = ends - 1
         # Newell's normal, Σ p × p_next per face, a coordinate at a time: np.cross on (L,3) rows costs 5× this
-        x, y, z = (np.ascontiguousarray(column) for column in family.positions(middle(family.kind)).T)
+        x, y, z = (np.ascontiguousarray(column) for column in family.interior_positions().T)
         here, following = self.vertex, self.vertex[self.next]
         newell = [np.add.reduceat(u[here] * v[following] - v[here] * u[following], first)
                   for u, v in ((y, z), (z, x), (x, y))]

@@ -1,5 +1,6 @@
-"""Operators: Create PIP, Bézier PIP, PIP Patch, Rebuild PIP, Automatic Pairs, Bake / Unbake Weights, Reset
-Timing, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in the Object menu.
+"""Operators: Create PIP, Bézier PIP, PIP Patch, PIP Sequence, Rebuild PIP, Automatic Pairs, Bake / Unbake
+Weights, Reset Timing, Show Sources, Apply PIP at Frame, the control list's Add / Remove / Move; their entries in
+the Object menu.
 
 Each is a thin wrapper over pip_addon.api (one code path for scripts and clicks): it reads the selection and
 the active object, calls the API and turns its PipError into a report.
@@ -10,6 +11,7 @@ import bpy
 
 from . import api, kinds, live, materials, objects, preferences, problems, properties
 from .core import NativeModuleError
+from .core.combine import PATCH_CORNERS
 from .core.interpolate import FaceLimit, native, native_problem
 from .guard import quiet
 from .kinds import extended, plain
@@ -66,7 +68,7 @@ def extended_selection_problem(context, kind):
     if context.mode != 'OBJECT':
         return "Switch to Object Mode to create a PIP"
     selected = context.selected_objects
-    if kind == "BEZIER" and len(selected) < 2:
+    if kind in ("BEZIER", "SEQUENCE") and len(selected) < 2:
         return f"Select at least two mesh objects, the active one being the last control ({len(selected)} selected)"
     if kind == "PATCH" and len(selected) != 4:
         return f"Select exactly four mesh objects for a patch ({len(selected)} selected)"
@@ -370,7 +372,9 @@ def create_extended(operator, context, kind):
         if kind == "BEZIER":
             obj = api.create_bezier_pip(shapes, **choices)
         else:
-            obj = api.create_patch([shapes[0:2], shapes[2:4]], **choices)  # control order is PATCH_CORNERS'
+            corners = extended.corners_by_position(shapes, view_rotation(context))
+            shapes = [corners[u][v] for u, v in PATCH_CORNERS]
+            obj = api.create_patch(corners, **choices)
     except Exception as exc:  # Blender must never show a traceback for a user action
         names = ", ".join(f"'{o.name}'" for o in shapes)
         return failure(operator, f"Cannot create a {operator.bl_label} of {names}", exc)
@@ -380,6 +384,15 @@ def create_extended(operator, context, kind):
     if not obj.pip.stat_exact:
         operator.report({'WARNING'}, NON_CONVEX_WARNING)
     return {'FINISHED'}
+
+
+def view_rotation(context):
+    """The 3×3 world → view rotation of the 3D view the operator runs in (its main region's, also from the
+    sidebar), or None outside a 3D view (a script, background mode)."""
+    space = context.space_data
+    if space is None or space.type != 'VIEW_3D' or space.region_3d is None:
+        return None
+    return [list(row) for row in space.region_3d.view_matrix.to_3x3()]
 
 
 def invoke_extended(operator, context, event):
@@ -430,14 +443,46 @@ reorder them in the PIP panel. Key values are driven by the object's property t"
 
 
 class PIP_OT_patch(_ExtendedPipOperator, bpy.types.Operator):
-    """Create a PIP patch of four selected meshes: S(0,0), S(0,1), S(1,0) by name, the active one S(1,1); \
-rearrange them in the PIP panel. Key values are driven by the object's properties u and v"""
+    """Create a PIP patch of four selected meshes, their corners by where they are in the view: u from left \
+to right, v from bottom to top; rearrange them in the PIP panel. Key values are driven by the properties u and v"""
     bl_idname = "pip.patch"
     bl_label = "PIP Patch"
     kind = "PATCH"
 
     easing: bpy.props.EnumProperty(name="Easing", description="How u and v follow the frame",
                                    items=properties.EASINGS, default="LINEAR")
+
+
+class PIP_OT_sequence(ModalBuild, bpy.types.Operator):
+    """Create one object that morphs through the selected meshes, one after another, each reached at a \
+keyframe: ordered by name, the active one last; reorder them and move their frames in the PIP panel"""
+    bl_idname = "pip.sequence"
+    bl_label = "PIP Sequence"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    estimate: bpy.props.IntProperty(name="Estimated Faces", options={'HIDDEN', 'SKIP_SAVE'},
+                                    description="Face count estimated by invoke (for the confirmation)")
+    easing: bpy.props.EnumProperty(name="Easing", description="How each shape turns into the next (ease: sine)",
+                                   items=properties.EASINGS, default="LINEAR")
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, extended_selection_problem(context, "SEQUENCE"))
+
+    def invoke(self, context, event):
+        return invoke_extended(self, context, event)
+
+    def build_now(self, context):
+        shapes = extended.ordered_selection(context)
+        try:
+            obj = api.create_sequence(shapes, easing=self.easing)
+        except Exception as exc:  # Blender must never show a traceback for a user action
+            names = ", ".join(f"'{o.name}'" for o in shapes)
+            return failure(self, f"Cannot create a PIP Sequence of {names}", exc)
+        objects.show_result(context, obj, shapes)
+        self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
+                              f"{obj.pip.stat_faces} faces through {len(shapes)} shapes")
+        return {'FINISHED'}
 
 
 class PIP_OT_bake_weights(bpy.types.Operator):
@@ -510,6 +555,23 @@ chosen easing. Your own keys are lost: Start, End and Easing never replace them"
         return {'FINISHED'}
 
 
+class PIP_OT_show_sources(bpy.types.Operator):
+    """Put the active PIP's sources back where they were: out of the "PIP Sources" collection into their own \
+collections, visible and rendered"""
+    bl_idname = "pip.show_sources"
+    bl_label = "Show Sources"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return polled(cls, active_pip_problem(context))
+
+    def execute(self, context):
+        shown = api.show_sources(context.active_object)
+        self.report({'INFO'}, f"Shown {len(shown)} sources: " + ", ".join(f"'{s.name}'" for s in shown))
+        return {'FINISHED'}
+
+
 class PIP_OT_apply_at_frame(bpy.types.Operator):
     """Make a plain mesh of the active PIP as it is at the current frame, no shape keys or animation: the exact \
 solid of a convex PIP, to edit, export, 3D print or use in Booleans"""
@@ -540,8 +602,8 @@ solid of a convex PIP, to edit, export, 3D print or use in Booleans"""
 def bezier_list_problem(context):
     """Why the control list of the active object cannot be edited, or None."""
     obj = context.active_object
-    if obj is None or not obj.pip.is_pip or obj.pip.kind != "BEZIER":
-        return "The active object is not a Bézier PIP"
+    if obj is None or not obj.pip.is_pip or obj.pip.kind not in ("BEZIER", "SEQUENCE"):
+        return "The active object is not a Bézier PIP or PIP Sequence"
     return None
 
 
@@ -650,20 +712,40 @@ so that Fill Holes, Merge by Distance or Recalculate Outside can act on them"""
         return {'FINISHED'}
 
 
-CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_rebuild, PIP_OT_auto_pairs,
-           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_apply_at_frame,
-           PIP_OT_select_problem,
+CLASSES = (PIP_OT_interpolate, PIP_OT_bezier, PIP_OT_patch, PIP_OT_sequence, PIP_OT_rebuild, PIP_OT_auto_pairs,
+           PIP_OT_bake_weights, PIP_OT_unbake_weights, PIP_OT_reset_timing, PIP_OT_show_sources,
+           PIP_OT_apply_at_frame, PIP_OT_select_problem,
            PIP_OT_control_add, PIP_OT_control_remove, PIP_OT_control_move)
 
 
+#: The Object menu's entries: operator, icon, why it cannot run now (None: it can), what it needs (shown after
+#: its label while it cannot run).
+MENU_ENTRIES = (
+    (PIP_OT_interpolate, 'SHAPEKEY_DATA', selection_problem, "select 2 meshes"),
+    (PIP_OT_bezier, 'IPO_BEZIER', lambda context: extended_selection_problem(context, "BEZIER"), "select 2+ meshes"),
+    (PIP_OT_patch, 'MESH_GRID', lambda context: extended_selection_problem(context, "PATCH"), "select 4 meshes"),
+    (PIP_OT_sequence, 'SEQUENCE', lambda context: extended_selection_problem(context, "SEQUENCE"),
+     "select 2+ meshes"),
+    (PIP_OT_rebuild, 'FILE_REFRESH', rebuild_problem, "pick a PIP"),
+    (PIP_OT_apply_at_frame, 'MESH_DATA', active_pip_problem, "pick a PIP"),
+)
+
+
+def menu_label(context, operator, problem, needs):
+    """An entry's label: its name while it can run, else followed by what it needs ("PIP Patch (select 4
+    meshes)"). F3 menu search lists results of equal score shortest label first (seen in Blender 3.4 under Xvfb;
+    Blender's string search sorts its best matches by length) and highlights the first, so the longer labels
+    of entries that cannot run put the ones that can first; the tooltip gives the full reason."""
+    if problem(context) is None:
+        return operator.bl_label
+    return f"{operator.bl_label} ({'Object Mode' if context.mode != 'OBJECT' else needs})"
+
+
 def menu_func(self, context):
-    """Entries in View3D > Object (also found by F3 menu search)."""
+    """Entries in View3D > Object (also found by F3 menu search, those that can run first: menu_label)."""
     self.layout.separator()
-    self.layout.operator(PIP_OT_interpolate.bl_idname, icon='SHAPEKEY_DATA')
-    self.layout.operator(PIP_OT_bezier.bl_idname, icon='IPO_BEZIER')
-    self.layout.operator(PIP_OT_patch.bl_idname, icon='MESH_GRID')
-    self.layout.operator(PIP_OT_rebuild.bl_idname, icon='FILE_REFRESH')
-    self.layout.operator(PIP_OT_apply_at_frame.bl_idname, icon='MESH_DATA')
+    for operator, icon, problem, needs in MENU_ENTRIES:
+        self.layout.operator(operator.bl_idname, icon=icon, text=menu_label(context, operator, problem, needs))
 
 
 def register():

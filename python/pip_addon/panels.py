@@ -4,7 +4,8 @@ import bpy
 from . import problems
 
 #: What each Create button needs selected (the line the Create panel shows above the buttons).
-SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2 or more shapes", "PIP Patch: 4 shapes")
+SELECT_HINT = ("Select A, then B (active)", "Bézier PIP: 2 or more shapes", "PIP Patch: 4 shapes",
+               "PIP Sequence: 2 or more shapes")
 
 #: How the timing line names the interpolation of the first key (animation.EASING_KEYS' choices).
 EASING_NAMES = {"LINEAR": "linear", "EASE_IN_OUT": "ease in-out", "EASE_IN": "ease in", "EASE_OUT": "ease out"}
@@ -23,6 +24,12 @@ class PIP_UL_controls(bpy.types.UIList):
     """Control shapes of a Bézier PIP in order, P0 first (reorder with the arrows)"""
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        layout.use_property_split = False  # no decorator column: the sidebar is narrow
+        if data.kind == "SEQUENCE":  # "P0 name" | its frame; the active shape is picked below the list
+            row = layout.split(factor=0.68, align=True)
+            row.label(text=f"P{index} {item.shape.name if item.shape else '(empty)'}")
+            row.prop(item, "frame", text="")
+            return
         row = layout.row(align=True)
         row.label(text=f"P{index}")
         row.prop(item, "shape", text="")
@@ -66,6 +73,7 @@ class VIEW3D_PT_pip_create(bpy.types.Panel):
         column.operator("pip.interpolate", icon='SHAPEKEY_DATA')
         column.operator("pip.bezier", icon='IPO_BEZIER')
         column.operator("pip.patch", icon='MESH_GRID')
+        column.operator("pip.sequence", icon='SEQUENCE')
         found = problems.last()
         if found:
             box = layout.box()
@@ -90,6 +98,9 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         settings = obj.pip
         layout = self.layout
         layout.use_property_split = True
+        if settings.kind == "SEQUENCE":
+            self.draw_sequence(layout, obj)
+            return
         if settings.kind != "PIP":
             self.draw_extended(layout, obj)
             return
@@ -106,6 +117,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             layout.prop(settings, "ee_slot")
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
         layout.operator("pip.apply_at_frame", icon='MESH_DATA')
         self.draw_pairs(layout, settings)
         self.draw_figures(layout.box(), settings)
@@ -132,16 +144,36 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         draw_motion_note(layout, settings)
         layout.prop(settings, "live_update")
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
         if settings.baked:
             layout.operator("pip.unbake_weights", icon='DRIVER')
         else:
             layout.operator("pip.bake_weights", icon='KEYFRAME')
         self.draw_figures(layout.box(), settings)
 
+    def draw_sequence(self, layout, obj):
+        """A PIP Sequence: its shapes with the frame each is reached at (editable), the range, easing, figures."""
+        settings = obj.pip
+        self.draw_control_list(layout, settings, "Shapes, and the frame of each")
+        if settings.control_index < len(settings.controls):
+            row = layout.row()
+            row.use_property_split = False  # the name needs the width
+            row.prop(settings.controls[settings.control_index], "shape", text=f"P{settings.control_index}")
+        column = layout.column(align=True)
+        column.prop(settings, "frame_start", text="Start")
+        column.prop(settings, "frame_end", text="End")
+        layout.prop(settings, "easing")
+        draw_timing(layout, obj)
+        layout.prop(settings, "live_update")
+        layout.operator("pip.rebuild", icon='FILE_REFRESH')
+        layout.operator("pip.show_sources", icon='HIDE_OFF')
+        layout.operator("pip.apply_at_frame", icon='MESH_DATA')
+        self.draw_figures(layout.box(), settings)
+
     @staticmethod
-    def draw_control_list(layout, settings):
+    def draw_control_list(layout, settings, title=None):
         """The ordered control list with add, remove and move buttons beside it."""
-        layout.label(text=f"Control Shapes (degree {max(len(settings.controls) - 1, 0)})")
+        layout.label(text=title or f"Control Shapes (degree {max(len(settings.controls) - 1, 0)})")
         row = layout.row()
         row.template_list("PIP_UL_controls", "", settings, "controls", settings, "control_index", rows=4)
         buttons = row.column(align=True)
@@ -153,15 +185,16 @@ class VIEW3D_PT_pip(bpy.types.Panel):
 
     @staticmethod
     def draw_patch_grid(layout, settings):
-        """The four shapes as a grid: rows u = 0, 1 and columns v = 0, 1 (S(u, v))."""
+        """The four shapes S(u, v) as a grid laid out like the view Create placed them by: columns u = 0, 1 from
+        left to right, rows v = 1, 0 from top to bottom (kinds.extended.corners_by_position); each editable."""
         from .core.combine import PATCH_CORNERS
         grid = layout.grid_flow(row_major=True, columns=3, even_columns=False, align=True)
         grid.use_property_split = False
-        for text in ("", "v = 0", "v = 1"):
+        for text in ("", "u = 0", "u = 1"):
             grid.label(text=text)
-        for u in (0, 1):
-            grid.label(text=f"u = {u}")
-            for v in (0, 1):
+        for v in (1, 0):
+            grid.label(text=f"v = {v}")
+            for u in (0, 1):
                 index = PATCH_CORNERS.index((u, v))
                 if index < len(settings.controls):
                     grid.prop(settings.controls[index], "shape", text="")
@@ -186,7 +219,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         box.label(text=f"{settings.stat_faces:,} faces")
         box.label(text="Exact boundary" if settings.stat_exact else "Superset: has inner faces")
         box.label(text=f"Build time {settings.stat_build_ms:.1f} ms")
-        middle = "u = v = 0.5" if settings.kind == "PATCH" else "t = 0.5"
+        middle = {"PATCH": "u = v = 0.5", "SEQUENCE": "P0→P1 ½"}.get(settings.kind, "t = 0.5")
         if settings.stat_exact:  # a superset's faces overlap: their volume integral is not the solid's
             box.label(text=f"Volume at {middle}: {settings.stat_mid_volume:.4g}")
         if settings.status:

@@ -32,14 +32,14 @@ WEIGHTS_GROUP = "PIP Weights"
 
 def key_names(kind, k):
     """Names of the shape keys of controls 1..k-1 (control 0 is the Basis)."""
-    if kind == "BEZIER":
+    if kind != "PATCH":
         return [f"P{i}" for i in range(1, k)]
     return [f"S({u},{v})" for u, v in combine.PATCH_CORNERS[1:k]]
 
 
 def role(kind, index):
-    """How the panel and messages name control ``index``: P0.. for a Bézier PIP, S(u,v) for a patch."""
-    return f"P{index}" if kind == "BEZIER" else "S({},{})".format(*combine.PATCH_CORNERS[index])
+    """How the panel and messages name control ``index``: P0.. for a Bézier PIP or sequence, S(u,v) for a patch."""
+    return f"P{index}" if kind != "PATCH" else "S({},{})".format(*combine.PATCH_CORNERS[index])
 
 
 def ordered_selection(context):
@@ -47,6 +47,28 @@ def ordered_selection(context):
     active = context.active_object
     others = sorted((obj for obj in context.selected_objects if obj != active), key=lambda obj: obj.name)
     return others + [active]
+
+
+def corners_by_position(shapes, view_rotation=None):
+    """The four ``shapes`` as a patch's corners by where they are, [[S(0,0), S(0,1)], [S(1,0), S(1,1)]]: u = 0
+    for the left two and 1 for the right two, v = 0 for the lower and 1 for the upper of each pair, as the PIP
+    panel's grid draws them (issue #14: Blender 3.x has no selection order for objects).
+
+    Left/right and up/down are the 3D view's when ``view_rotation`` (its 3×3 world → view rotation) is given;
+    else world X, and world Z or, for shapes spread more along Y than Z (laid out on the ground), world Y as
+    seen from above. Each shape is placed by the centre of its world bounding box.
+    """
+    centres = np.array([np.mean([np.array(obj.matrix_world) @ np.array([*corner, 1.0]) for corner in obj.bound_box],
+                                axis=0)[:3] for obj in shapes])
+    if view_rotation is not None:
+        seen = centres @ np.asarray(view_rotation, dtype=np.float64).T
+        right, up = seen[:, 0], seen[:, 1]
+    else:
+        spread = np.ptp(centres, axis=0)
+        right, up = centres[:, 0], centres[:, 2] if spread[2] >= spread[1] else centres[:, 1]
+    by_right = sorted(range(len(shapes)), key=lambda i: right[i])
+    columns = [sorted(by_right[:2], key=lambda i: up[i]), sorted(by_right[2:], key=lambda i: up[i])]
+    return [[shapes[i] for i in column] for column in columns]
 
 
 def read_controls(kind, shapes, depsgraph):
@@ -102,7 +124,7 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     label = "Bezier" if kind == "BEZIER" else "Patch"
     obj = objects.new_object(context, f"PIP_{label}_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
-    _store_choices(obj.pip, kind, shapes, [len(s) for s in slots], context.scene, easing)
+    store_choices(obj.pip, kind, shapes, [len(s) for s in slots], context.scene, easing)
     with quiet():
         obj.pip.method, obj.pip.alignment, obj.pip.motion = method, alignment, motion
         if frame_start is not None:
@@ -116,7 +138,7 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     return obj, result
 
 
-def _store_choices(settings, kind, shapes, slot_counts, scene, easing):
+def store_choices(settings, kind, shapes, slot_counts, scene, easing):
     """Write kind, controls (with their first material slot), frames and easing without triggering updates."""
     with quiet():
         settings.is_pip, settings.kind = True, kind
