@@ -124,9 +124,11 @@ def retime_curve(fcurve, old, new):
     (a0, a1), (b0, b1) = old, new
     scale = (b1 - b0) / (a1 - a0) if a1 - a0 > FRAME_TOLERANCE else 1.0
 
-    def moved(x):
-        return b0 + (x - a0) * scale
+    move_keys(fcurve, lambda x: b0 + (x - a0) * scale)
 
+
+def move_keys(fcurve, moved):
+    """Move every keyframe of ``fcurve`` and both its handles to frame ``moved(x)``, keeping their values."""
     for point in fcurve.keyframe_points:
         left, right = point.handle_left.copy(), point.handle_right.copy()
         point.co.x = moved(point.co.x)

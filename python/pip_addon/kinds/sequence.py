@@ -218,12 +218,7 @@ def _map_curve(curve, old, new):
             return x + new[-1] - old[-1]
         return float(np.interp(x, old, new))
 
-    for point in curve.keyframe_points:
-        left, right = point.handle_left.copy(), point.handle_right.copy()
-        point.co.x = moved(point.co.x)
-        point.handle_left = (moved(left.x), left.y)
-        point.handle_right = (moved(right.x), right.y)
-    curve.update()
+    animation.move_keys(curve, moved)
 
 
 def retime(obj):
