@@ -4,6 +4,7 @@ the F3 order (the entries that can run first).
 References: the files on disk, Blender's own operator registry and polls, and the order Blender 3.4's F3 search
 gave under Xvfb (equal scores, shortest label first).
 """
+import ast
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -31,8 +32,18 @@ def test_preferences_open_the_readme_and_the_metadata_has_no_links_to_nowhere(ad
     readme = Path(opened[0].filepath)
     assert readme.name == "README.md" and "## Reporting a problem" in readme.read_text()
     assert any("Reporting a problem" in text for text in shown if isinstance(text, str))
-    for key in ("doc_url", "tracker_url", "wiki_url"):
-        assert key not in addon.bl_info  # no project URL exists (README, "Reporting a problem")
+    # No project URL exists (README, "Reporting a problem"). Read the metadata from the installed files: Blender
+    # 4.2+ does not keep bl_info on an extension's module, and the manifest is what it reads instead.
+    package = Path(addon.__file__).parent
+    tree = ast.parse((package / "__init__.py").read_text())
+    info = next(ast.literal_eval(node.value) for node in tree.body if isinstance(node, ast.Assign)
+                and any(getattr(target, "id", None) == "bl_info" for target in node.targets))
+    assert info["name"] and not {"doc_url", "tracker_url", "wiki_url"} & set(info)
+    manifest = package / "blender_manifest.toml"
+    assert manifest.exists() or not hasattr(bpy.utils, "extension_path_user")  # extensions need one
+    if manifest.exists():
+        keys = {line.split("=")[0].strip() for line in manifest.read_text().splitlines() if "=" in line}
+        assert "id" in keys and "website" not in keys
 
 
 def menu_labels(context):
