@@ -20,7 +20,7 @@ import numpy as np
 from . import kinds, looks, materials, mesh_io, objects, problems, properties
 from .core import NativeModuleError
 from .core.alignment import METHODS as ALIGNMENTS
-from .core import solid
+from .core import exact_solid
 from .core.family import middle, weights
 from .core.combine import PATCH_CORNERS
 from .core.interpolate import native_problem
@@ -314,14 +314,14 @@ def apply_keeps_inner_faces(obj):
 
 
 def _exact_solid(obj, name):
-    """A new mesh: the exact solid of the convex PIP ``obj`` at its current key values (core.solid), with the
+    """A new mesh: the exact solid of the convex PIP ``obj`` at its current key values (core.exact_solid), with the
     looks of the PIP's own faces (looks.of_boundary)."""
     pip_mesh = obj.data
     arrays = mesh_io.read_family(pip_mesh)
     if arrays is None:
         raise PipError(f"'{obj.name}' has no family data in its mesh (made by an older version): rebuild it")
     try:
-        boundary = solid.exact_solid(arrays, mesh_io.key_weights(pip_mesh))
+        boundary = exact_solid.exact_solid(arrays, mesh_io.key_weights(pip_mesh))
     except ValueError as exc:
         raise PipError(f"Cannot make the exact solid of '{obj.name}' ({exc}): rebuild it") from exc
     loops = mesh_io.flat_loops(pip_mesh)
@@ -332,7 +332,7 @@ def _exact_solid(obj, name):
     at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
     own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
     mesh_io.write_looks(mesh, looks.of_boundary(own, boundary, loops[boundary.corner_origins],
-                                                loops[solid.edge_corners(boundary, arrays.face_sizes)]),
+                                                loops[exact_solid.edge_corners(boundary, arrays.face_sizes)]),
                         boundary.vertices)
     return mesh
 

@@ -3,7 +3,7 @@ import bpy
 import numpy as np
 
 from . import compat
-from .core import MeshArrays, solid
+from .core import MeshArrays, exact_solid
 
 
 def with_evaluated_mesh(obj, depsgraph, read):
@@ -249,8 +249,8 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
 
 
 def read_family(mesh):
-    """The family a PIP's ``mesh`` holds (core.solid.FamilyArrays): the Basis and each relative key in order as
-    controls, its polygons in order, the pip_dim_i face attributes and pip_pair (0 when missing). None when a
+    """The family a PIP's ``mesh`` holds (core.exact_solid.FamilyArrays): the Basis and each relative key in order
+    as controls, its polygons in order, the pip_dim_i face attributes and pip_pair (0 when missing). None when a
     pip_dim_i attribute is missing (a mesh from before they were written)."""
     blocks = mesh.shape_keys.key_blocks if mesh.shape_keys else []
     count = len(mesh.vertices)
@@ -261,7 +261,7 @@ def read_family(mesh):
     sizes, indices = _polygon_loops(mesh)
     faces = len(mesh.polygons)
     pairs = mesh.attributes.get("pip_pair")
-    return solid.FamilyArrays(
+    return exact_solid.FamilyArrays(
         controls=controls.astype(np.float64), face_sizes=sizes, face_indices=indices,
         face_dims=np.stack([_get(d.data, "value", np.int32, faces) for d in dims], axis=1),
         face_pairs=_get(pairs.data, "value", np.int32, faces) if pairs else np.zeros(faces, dtype=np.int32))

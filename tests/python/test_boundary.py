@@ -217,36 +217,36 @@ def test_errors():
 
 @pytest.mark.parametrize("t", [0.0, 0.5, 1.0])
 def test_addon_reads_the_solid_from_mesh_arrays(t):
-    """pip_addon.core.solid as Apply at Frame uses it (arrays of a two-part PIP in float32, as a mesh stores them):
-    parts that touch at a vertex stay apart, and the edge corners name the family edge that runs to the next
+    """pip_addon.core.exact_solid as Apply at Frame uses it (arrays of a two-part PIP in float32, as a mesh stores
+    them): parts that touch at a vertex stay apart, and the edge corners name the family edge that runs to the next
     boundary corner (its end is at that corner's position)."""
-    from pip_addon.core import solid
+    from pip_addon.core import exact_solid
     cube, octahedron = S.cube(), S.octahedron()
     parts = [pipcore.interpolate(pipcore.Polyhedron(*cube), pipcore.Polyhedron(*octahedron)),
              pipcore.interpolate(pipcore.Polyhedron(*S.cube(2.0, (2.0, 2.0, 2.0))),  # shares the corner (1, 1, 1)
                                  pipcore.Polyhedron(*S.octahedron()))]
     offset = parts[0].num_vertices
-    arrays = solid.FamilyArrays(
+    arrays = exact_solid.FamilyArrays(
         controls=np.stack([np.concatenate([p.v0 for p in parts]), np.concatenate([p.v1 for p in parts])])
         .astype(np.float32).astype(np.float64),
         face_sizes=np.concatenate([p.face_sizes for p in parts]),
         face_indices=np.concatenate([parts[0].face_indices, parts[1].face_indices + offset]),
         face_dims=np.concatenate([np.stack([p.face_kinds // 3, p.face_kinds % 3], axis=1) for p in parts]),
         face_pairs=np.repeat([0, 1], [p.num_faces for p in parts]))
-    boundary = solid.exact_solid(arrays, [1 - t, t])
+    boundary = exact_solid.exact_solid(arrays, [1 - t, t])
     faces = checks.faces_of(boundary)
     directed = {(f[k], f[(k + 1) % len(f)]) for f in faces for k in range(len(f))}
     assert len(directed) == len(boundary.face_indices) and all((w, u) in directed for u, w in directed)
     assert boundary.num_vertices - len(directed) // 2 + len(faces) == 4  # two spheres, not pinched at (1, 1, 1)
     assert boundary.num_faces == sum(p.boundary(t).num_faces for p in parts)
     positions = np.tensordot([1 - t, t], arrays.controls, axes=1)
-    ends = arrays.face_indices[solid.edge_corners(boundary, arrays.face_sizes)]
+    ends = arrays.face_indices[exact_solid.edge_corners(boundary, arrays.face_sizes)]
     sizes = boundary.face_sizes
     starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
     following = boundary.face_indices[starts + (np.arange(len(starts)) - starts + 1) % np.repeat(sizes, sizes)]
     # the family corner after the edge corner in its face is where the next boundary corner is
     family_starts = np.repeat(np.cumsum(arrays.face_sizes) - arrays.face_sizes, arrays.face_sizes)
-    corner = solid.edge_corners(boundary, arrays.face_sizes)
+    corner = exact_solid.edge_corners(boundary, arrays.face_sizes)
     size = np.repeat(arrays.face_sizes, arrays.face_sizes)[corner]
     after = arrays.face_indices[family_starts[corner] + (corner - family_starts[corner] + 1) % size]
     assert np.array_equal(positions[after], boundary.vertices[following])

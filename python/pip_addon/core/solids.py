@@ -39,7 +39,7 @@ def split_parts(mesh):
     return [_subset(mesh, face_part, vertex_part, k) for k in range(count)]
 
 
-def _next_loop(face_sizes):
+def next_loop(face_sizes):
     """Index of the loop that follows each loop in its polygon (cyclically)."""
     starts = np.repeat(np.cumsum(face_sizes) - face_sizes, face_sizes)
     local = np.arange(int(face_sizes.sum())) - starts
@@ -177,7 +177,7 @@ def _bent(mesh, sin_tolerance):
     starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
     owner = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
     relative = mesh.vertices[mesh.face_indices] - mesh.vertices[mesh.face_indices[starts]][owner]
-    normals = np.add.reduceat(np.cross(relative, relative[_next_loop(mesh.face_sizes)]), starts, axis=0)
+    normals = np.add.reduceat(np.cross(relative, relative[next_loop(mesh.face_sizes)]), starts, axis=0)
     length = np.linalg.norm(normals, axis=1)
     unit = normals / np.where(length > 0, length, 1.0)[:, None]
     off = np.maximum.reduceat(np.abs(np.einsum("ij,ij->i", relative, unit[owner])), starts)

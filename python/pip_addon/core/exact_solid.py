@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .interpolate import native
+from .solids import next_loop
 
 
 @dataclass
@@ -50,9 +51,7 @@ def edge_corners(boundary, family_face_sizes):
     into it (corner_origins names the first)."""
     sizes = np.asarray(boundary.face_sizes, dtype=np.int64)
     first = np.asarray(boundary.corner_origins, dtype=np.int64)
-    starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
-    position = np.arange(len(first)) - starts
-    following = first[starts + (position + 1) % np.repeat(sizes, sizes)]  # the first corner of the next one
+    following = first[next_loop(sizes)]  # the first corner of the next one
     family_sizes = np.asarray(family_face_sizes, dtype=np.int64)
     family_starts = np.cumsum(family_sizes) - family_sizes
     origin = np.repeat(np.asarray(boundary.face_origins, dtype=np.int64), sizes)
