@@ -8,10 +8,10 @@
 #include <string>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 
 #include "orient.hpp"
 #include "pip/errors.hpp"
-#include "plane.hpp"
 
 namespace pip::detail {
 namespace {
@@ -169,6 +169,97 @@ bool strictly_convex(const std::vector<const glm::dvec3*>& q, int axis, int turn
   return changes <= 2;
 }
 
+// The corners of q that are not strictly convex, bucketed by their projected coordinates (those other than
+// `axis`) in a uniform grid of about one corner per cell: an ear's triangle is only tested against the corners
+// in the cells its bounding box covers, which hold every corner inside it (floor of a monotone division is
+// monotone, so a point within the box falls in a cell within the box's cells).
+class ReflexGrid {
+ public:
+  ReflexGrid(const std::vector<const glm::dvec3*>& q, const std::vector<int>& corners, int axis)
+      : q_(q), i_((axis + 1) % 3), j_((axis + 2) % 3) {
+    lo_ = hi_ = glm::dvec2(0.0);
+    for (size_t k = 0; k < corners.size(); ++k) {
+      const glm::dvec2 p = at(corners[k]);
+      lo_ = k ? glm::min(lo_, p) : p, hi_ = k ? glm::max(hi_, p) : p;
+    }
+    side_ = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(corners.size()))));
+    const glm::dvec2 span = hi_ - lo_;
+    cell_ = glm::dvec2(span.x > 0 ? span.x / side_ : 1.0, span.y > 0 ? span.y / side_ : 1.0);
+    start_.assign(static_cast<size_t>(side_) * side_ + 1, 0);
+    for (int c : corners) ++start_[cell_of(at(c)) + 1];
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    items_.resize(corners.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (int c : corners) items_[fill[cell_of(at(c))]++] = c;
+  }
+
+  /// Calls visit(corner) for every bucketed corner whose cell meets the box of a, b, c, until visit returns true;
+  /// returns whether one did.
+  template <class Visit>
+  bool any_near(int a, int b, int c, Visit&& visit) const {
+    const glm::dvec2 pa = at(a), pb = at(b), pc = at(c);
+    const glm::dvec2 lo = glm::max(glm::min(pa, glm::min(pb, pc)), lo_);
+    const glm::dvec2 hi = glm::min(glm::max(pa, glm::max(pb, pc)), hi_);
+    if (lo.x > hi.x || lo.y > hi.y) return false;
+    const int x0 = axis_cell(lo.x, 0), x1 = axis_cell(hi.x, 0), y0 = axis_cell(lo.y, 1), y1 = axis_cell(hi.y, 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (int k = start_[y * side_ + x]; k < start_[y * side_ + x + 1]; ++k)
+          if (visit(items_[k])) return true;
+    return false;
+  }
+
+ private:
+  glm::dvec2 at(int k) const { return {(*q_[k])[i_], (*q_[k])[j_]}; }
+  int axis_cell(double x, int d) const {
+    return std::clamp(static_cast<int>(std::floor((x - lo_[d]) / cell_[d])), 0, side_ - 1);
+  }
+  int cell_of(const glm::dvec2& p) const { return axis_cell(p.y, 1) * side_ + axis_cell(p.x, 0); }
+
+  const std::vector<const glm::dvec3*>& q_;
+  int i_, j_, side_ = 1;
+  glm::dvec2 lo_, hi_, cell_;
+  std::vector<int> start_, items_;
+};
+
+// Ear clipping of the polygon q[0..n) seen along `axis` (its corners turning `turn` where convex), in out. An
+// ear's triangle is tested only against corners that are not strictly convex: in a simple polygon, if the closed
+// triangle a b c holds any other corner, the one nearest b (sweeping a line parallel to a c from b) has the
+// polygon's inside on b's side and both its edges on the other, so it is not strictly convex. A corner never turns
+// from convex to reflex as ears are clipped, so the grid of the corners that were not convex at the start holds
+// every candidate. The walk goes on past each ear instead of back to the start, so a long near-convex cap (float32
+// rounding makes a 24,000-gon's rim wobble) is clipped in rounds of small triangles like balanced_triangles, each
+// with a small box: about O(n log n), where testing every corner for every ear was O(n²). A walk once around
+// without an ear (a projection that is not simple) ends with a fan of what is left.
+void clip_ears(const std::vector<const glm::dvec3*>& q, int axis, int turn, std::vector<std::array<int, 3>>& out) {
+  const int n = static_cast<int>(q.size());
+  std::vector<int> prev(n), next(n), reflex;
+  for (int k = 0; k < n; ++k) prev[k] = (k + n - 1) % n, next[k] = (k + 1) % n;
+  auto convex = [&](int b) { return orient2d(*q[prev[b]], *q[b], *q[next[b]], axis) == turn; };
+  for (int k = 0; k < n; ++k)
+    if (!convex(k)) reflex.push_back(k);
+  const ReflexGrid grid(q, reflex, axis);
+  std::vector<char> gone(n, 0);
+  auto blocks = [&](int x, int a, int b, int c) {  // as polyhedron.cpp's ear_clip: corners at a, b, c do not block
+    if (gone[x] || x == a || x == b || x == c || *q[x] == *q[a] || *q[x] == *q[b] || *q[x] == *q[c]) return false;
+    return orient2d(*q[a], *q[b], *q[x], axis) * turn >= 0 && orient2d(*q[b], *q[c], *q[x], axis) * turn >= 0 &&
+           orient2d(*q[c], *q[a], *q[x], axis) * turn >= 0;
+  };
+  int left = n, b = 1 % n, misses = 0;
+  while (left > 3 && misses < left) {
+    const int a = prev[b], c = next[b];
+    if (convex(b) && !grid.any_near(a, b, c, [&](int x) { return blocks(x, a, b, c); })) {
+      out.push_back({a, b, c});
+      gone[b] = 1, next[a] = c, prev[c] = a, --left, misses = 0;
+      b = next[c];  // past the ear: the next round's triangles are built on what this one leaves
+    } else {
+      b = c, ++misses;
+    }
+  }
+  const int first = b;
+  for (int k = next[first]; next[k] != first; k = next[k]) out.push_back({first, k, next[k]});
+}
+
 // Triangles (corner positions in the polygon) of the polygon q[0..n), n > 3, seen along its Newell normal, in out.
 void triangulate(const std::vector<const glm::dvec3*>& q, std::vector<std::array<int, 3>>& out) {
   const int n = static_cast<int>(q.size());
@@ -188,22 +279,7 @@ void triangulate(const std::vector<const glm::dvec3*>& q, std::vector<std::array
     balanced_triangles(std::move(left), out);
     return;
   }
-  std::vector<int> left(n);
-  std::iota(left.begin(), left.end(), 0);
-  auto convex = [&](int a, int b, int c) { return orient2d(*q[a], *q[b], *q[c], axis) == turn; };
-  auto inside = [&](int x, int a, int b, int c) {  // as polyhedron.cpp's ear_clip: corners at a, b, c do not block
-    if (*q[x] == *q[a] || *q[x] == *q[b] || *q[x] == *q[c]) return false;
-    return orient2d(*q[a], *q[b], *q[x], axis) * turn >= 0 && orient2d(*q[b], *q[c], *q[x], axis) * turn >= 0 &&
-           orient2d(*q[c], *q[a], *q[x], axis) * turn >= 0;
-  };
-  while (left.size() > 3) {
-    const int s = static_cast<int>(left.size());
-    const int ear = find_ear(left, 1, convex, inside);
-    if (ear < 0) break;  // no ear: not simple in projection; a fan of what is left
-    out.push_back({left[(ear + s - 1) % s], left[ear], left[(ear + 1) % s]});
-    left.erase(left.begin() + ear);
-  }
-  for (size_t k = 1; k + 1 < left.size(); ++k) out.push_back({left[0], left[k], left[k + 1]});
+  clip_ears(q, axis, turn, out);
 }
 
 // The triangles of every polygon, in mesh vertex indices, those of zero area left out.

@@ -3,9 +3,11 @@
 // another's interior or boundary, and coplanar faces that overlap (two coincident cubes) all count.
 //
 // Each polygon is tested as triangles (a strictly convex one in a balanced triangulation, so that a 24,000-gon
-// cap gives small triangles; any other by ear clipping, plane.hpp's find_ear) and every decision is an
-// exact orientation of the input's double coordinates (orient.hpp), so there is no tolerance: touching is
-// touching. The broad phase sorts the triangles' bounding boxes and sweeps them along their longest axis.
+// cap gives small triangles; any other by ear clipping that tests an ear only against the corners that are not
+// convex, found through a grid, so that a float32 24,000-gon whose rim wobbles is O(n log n) too) and every
+// decision is an exact orientation of the input's double coordinates (orient.hpp), so there is no tolerance:
+// touching is touching. The broad phase sorts the triangles' bounding boxes and sweeps them along their longest
+// axis.
 #pragma once
 
 #include <array>

@@ -295,3 +295,124 @@ def test_argument_errors():
         pipcore.self_intersections(v, s, i.astype(np.float64))
     with pytest.raises(ValueError):
         pipcore.self_intersections(v[:, :2], s, i)
+
+
+# ------------------------------------------------------------------- ear clipping of non-convex caps (#11)
+# A cap that is not strictly convex is cut by ear clipping that tests each ear only against the corners that are
+# not convex (through a grid). A triangle outside the cap would cross the prism's side walls and a region of the
+# cap left uncovered would let a needle through unseen: both are checked on random star-shaped caps, in float32
+# as Blender stores them, and on a 24,000-gon whose float32 rim wobbles (the case that was O(n²), 15 s).
+
+def prism(ring):
+    """A prism of height 2 over the simple counter-clockwise polygon `ring`, in float32 as Blender stores it."""
+    ring = np.asarray(ring, np.float32).astype(np.float64)
+    if np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1]) < 0:
+        ring = ring[::-1]
+    n = len(ring)
+    v = np.concatenate([np.c_[ring, -np.ones(n)], np.c_[ring, np.ones(n)]])
+    faces = [list(range(n))[::-1], list(range(n, 2 * n))] + [[i, (i + 1) % n, n + (i + 1) % n, n + i] for i in range(n)]
+    return v, faces, ring
+
+
+def spiral(rng, n):
+    """A spiral arm of random width winding 1.5 to 4 turns: far from star-shaped, so that late ears span turns."""
+    turns = rng.uniform(1.5, 4.0)
+    theta = np.linspace(0, 2 * np.pi * turns, n // 2)
+    r = 0.2 + 0.15 * theta / (2 * np.pi)
+    width = 0.1 * rng.uniform(0.3, 0.9) * (1 + 0.2 * rng.uniform(-1, 1, len(theta)))  # turns are 0.15 apart
+    outer = np.c_[(r + width) * np.cos(theta), (r + width) * np.sin(theta)]
+    inner = np.c_[r * np.cos(theta), r * np.sin(theta)]
+    return np.concatenate([inner, outer[::-1]])[::-1]
+
+
+def comb(rng, n):
+    """A comb of n // 4 teeth of random heights and widths on a bar."""
+    teeth = max(2, n // 4)
+    x = (np.arange(2 * teeth) + rng.uniform(0.1, 0.9, 2 * teeth)) / (2 * teeth)  # teeth and gaps of random width
+    top = rng.uniform(0.3, 1.0, teeth)
+    pts = [(1.0, -0.1), (1.0, 0.0)]
+    for k in range(teeth - 1, -1, -1):
+        pts += [(x[2 * k + 1], 0.0), (x[2 * k + 1], top[k]), (x[2 * k], top[k] * rng.uniform(0.9, 1.0)), (x[2 * k], 0.0)]
+    pts += [(0.0, 0.0), (0.0, -0.1)]
+    return np.array(pts)
+
+
+def star(rng, n):
+    angle = np.sort(rng.uniform(0, 2 * np.pi, n))
+    return np.stack([np.cos(angle), np.sin(angle)], 1) * rng.uniform(0.3, 1.0, n)[:, None]
+
+
+def inside(ring, p):
+    """p strictly inside the polygon (crossing number), in double."""
+    x, y = ring[:, 0], ring[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = (y > p[1]) != (yn > p[1])
+    at = x + (p[1] - y) * (xn - x) / np.where(yn != y, yn - y, 1)
+    return np.count_nonzero(cross & (p[0] < at)) % 2 == 1
+
+
+def needle_through_top(rng, ring):
+    """A thin tetrahedron crossing the top cap (z = 1) at a random point inside the cap, clear of its edges."""
+    lo, hi = ring.min(0), ring.max(0)
+    e = 1e-6 * np.linalg.norm(hi - lo)
+    while True:
+        p = rng.uniform(lo, hi)
+        if all(inside(ring, p + d) for d in e * 3 * np.array([[0, 0], [1, 1], [-1, 1], [1, -1], [-1, -1]])):
+            break
+    v = np.array([[p[0] - e, p[1] - e, 0.99], [p[0] + e, p[1] - e, 0.99], [p[0], p[1] + e, 0.99], [p[0], p[1], 1.01]])
+    return v, [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]
+
+
+def needles_in_dents(ring):
+    """A thin tetrahedron crossing z = 1 just outside every reflex corner of the cap, in its dent (along the
+    bisector of the two edges, whose smaller angle is outside there): outside the prism, and inside any triangle
+    that would hold the corner."""
+    n, out = len(ring), []
+    for i in range(n):
+        a, b, c = ring[i - 1], ring[i], ring[(i + 1) % n]
+        turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
+        if turn < -1e-9:
+            ua, uc = (a - b) / np.linalg.norm(a - b), (c - b) / np.linalg.norm(c - b)
+            d = 1e-4 * min(np.linalg.norm(a - b), np.linalg.norm(c - b))
+            half = np.arccos(np.clip(ua @ uc, -1, 1)) / 2  # half the angle outside: p is d·sin(half) off each edge
+            p, e = b + d * (ua + uc) / np.linalg.norm(ua + uc), d * np.sin(half) / 10
+            out.append(np.array([[p[0] - e, p[1] - e, 0.99], [p[0] + e, p[1] - e, 0.99], [p[0], p[1] + e, 0.99],
+                                 [p[0], p[1], 1.01]]))
+    return out
+
+
+@pytest.mark.parametrize("shape", [star, spiral, comb])
+@pytest.mark.parametrize("seed", range(6))
+def test_non_convex_caps_are_cut_inside_and_whole(shape, seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.choice([8, 12, 40, 300, 1000]))
+    v, faces, ring = prism(shape(rng, n))
+    assert pairs(v, faces) == []
+    tet = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]
+    dents = needles_in_dents(ring)
+    assert dents
+    mesh = (v, faces)
+    for d in dents:
+        mesh = joined(mesh, (d, tet))
+    # No cap triangle reaches into a dent (needles of neighbouring dents may cross each other; that is theirs).
+    assert [p for p in pairs(*mesh) if p[0] < len(faces)] == []
+    nv, nf = needle_through_top(rng, ring)
+    found = pairs(*joined((v, faces), (nv, nf)))
+    top, needle = 1, set(range(len(faces), len(faces) + 4))
+    assert any(a == top and b in needle for a, b in found), (n, found)
+
+
+def test_float32_24000_gon_cap_is_cut_inside_and_whole():
+    rng = np.random.default_rng(7)
+    angle = np.arange(24000) * 2 * np.pi / 24000
+    v, faces, ring = prism(np.stack([np.cos(angle), np.sin(angle)], 1))
+    assert pairs(v, faces) == []
+    # Close to the rim, where float32 rounding makes corners reflex.
+    for angle in rng.uniform(0, 2 * np.pi, 3):
+        p = 0.99999 * np.array([np.cos(angle), np.sin(angle)])
+        e = 1e-6
+        nv = np.array([[p[0] - e, p[1] - e, 0.99], [p[0] + e, p[1] - e, 0.99], [p[0], p[1] + e, 0.99],
+                       [p[0], p[1], 1.01]])
+        nf = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]
+        found = pairs(*joined((v, faces), (nv, nf)))
+        assert any(a == 1 and b >= len(faces) for a, b in found)
