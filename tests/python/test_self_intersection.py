@@ -332,7 +332,8 @@ def comb(rng, n):
     top = rng.uniform(0.3, 1.0, teeth)
     pts = [(1.0, -0.1), (1.0, 0.0)]
     for k in range(teeth - 1, -1, -1):
-        pts += [(x[2 * k + 1], 0.0), (x[2 * k + 1], top[k]), (x[2 * k], top[k] * rng.uniform(0.9, 1.0)), (x[2 * k], 0.0)]
+        slant = top[k] * rng.uniform(0.9, 1.0)
+        pts += [(x[2 * k + 1], 0.0), (x[2 * k + 1], top[k]), (x[2 * k], slant), (x[2 * k], 0.0)]
     pts += [(0.0, 0.0), (0.0, -0.1)]
     return np.array(pts)
 
