@@ -305,14 +305,14 @@ class Monitor {
   std::shared_ptr<py::error_already_set> error_;
 };
 
-template <class Result>
+template <class Result, pip::Weights kWeights = pip::Weights::kAny>
 std::shared_ptr<Result> combined(const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes, const std::string& method,
                                  py::object progress = py::none(), std::shared_ptr<CancelToken> cancel = nullptr) {
   const auto list = shape_list(shapes);
   const pip::Method how = parse_method(method);
   return Monitor(std::move(progress), std::move(cancel)).run([&] {
     auto out = std::make_shared<Result>();
-    static_cast<pip::Combination&>(*out) = pip::combine(list, how);
+    static_cast<pip::Combination&>(*out) = pip::combine(list, how, kWeights);
     return out;
   });
 }
@@ -747,6 +747,12 @@ bilinear take the same two arguments.)doc");
 The structure of Σ wᵢ·Pᵢ of Polyhedron objects. method: "auto" (convex when every shape is convex),
 "convex" (exact; GeometryError if a shape is not convex) or "general" (the locally supporting tentative
 faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and cover its boundary).)doc");
+  m.def("sequence", &combined<pip::Combination, pip::Weights::kNeighbours>, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS, R"doc(
+The structure of Σ wᵢ·Pᵢ for neighbour weights only: at most two shapes i and i + 1 non-zero at a time, as a
+PIP sequence's hat weights are (P₀ → P₁ → … → Pₙ). method as for combine. For convex shapes the same exact
+result as combine; for the general method the faces of each neighbouring pair's superset, each completed with
+one supporting feature of every other shape, so that its size is the sum of the pairs' and not their product:
+they lie in Σ wᵢ·Pᵢ and cover its boundary for such weights (not for others: use combine).)doc");
   m.def("bezier", &bezier, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS,
         "The Bézier PIP through control shapes P₀..Pₙ: degree n = len(shapes) - 1. method as for combine.");
   m.def("bilinear", &bilinear, py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"), py::arg("method") = "auto",

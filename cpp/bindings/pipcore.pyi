@@ -204,6 +204,13 @@ def combine(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progre
     is not convex) or "general" (the direct sum's locally supporting tentative faces, any closed shapes: they
     lie in Σ wᵢ·Pᵢ and cover its boundary for all positive weights). Releases the GIL."""
 
+def sequence(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
+             cancel: Optional[CancelToken] = None) -> Combination:
+    """Σ wᵢ·Pᵢ for neighbour weights only (at most wᵢ and wᵢ₊₁ non-zero: a PIP sequence's hat weights); method as
+    for combine. Convex: combine's exact result. General: each neighbouring pair's superset, completed with one
+    supporting feature of every other shape (size the sum of the pairs', not their product); it lies in the sum
+    and covers its boundary for neighbour weights only. Releases the GIL."""
+
 def bezier(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
            cancel: Optional[CancelToken] = None) -> BezierPIP:
     """The Bézier PIP through control shapes P₀..Pₙ, n = len(shapes) - 1 >= 1; method as for combine."""

@@ -325,22 +325,34 @@ class Events {
  public:
   Events(std::vector<Operand<Candidates>>& ops, Builder& out) : ops_(ops), out_(out), k_(static_cast<int>(ops.size())) {}
 
+  /// A vertex of feature x: x if it is one (the first of the lowest dimension in supporting()'s order).
+  static Feature a_vertex(const GaussMap& m, const Feature& x) {
+    if (x.dim == 0) return x;
+    return {0, m.from(x.dim == 1 ? 2 * x.id : m.face_first(x.id))};
+  }
+
   /// Completes the features fixed by an event (dims >= 0 at the operands in `fixed`) with every choice of
   /// locally supporting features of the other operands at the event's direction n = direction() (asked
   /// for only if some operand is not fixed: a crossing point costs 512-bit products), and adds their sums,
   /// which lie in the plane with exact normal `plane` and unit normal `normal`. Faces are asked for from the
-  /// operands after `faces_from` only (see Asked).
-  template <class Direction>
+  /// operands after `faces_from` only (see Asked). An operand i with !every(i) takes one point instead of
+  /// every supporting feature, a vertex of its first supporting one: for neighbour weights its weight is zero
+  /// wherever the event's face has area, and elsewhere any point of it keeps the face in the combination
+  /// (see general_with). A point adds no edges, so a non-convex face there is not cut into triangles.
+  template <class Direction, class Every>
   void complete(const std::vector<Feature>& fixed, Direction&& direction, const IVec3& plane, const glm::dvec3& normal,
-                int faces_from) {
+                int faces_from, Every&& every) {
     lists_.resize(k_), pieces_.resize(k_), tuple_.resize(k_), pick_.assign(k_, 0);
     for (int i = 0; i < k_; ++i) {
       lists_[i].clear();
       if (fixed[i].dim >= 0) {
         lists_[i].push_back(fixed[i]);
         pieces_of(ops_[i], fixed[i], pieces_[i]);  // once for all the tuples below
-      } else {
+      } else if (every(i)) {
         supporting(ops_[i], direction(), i > faces_from ? Asked::kAll : Asked::kNoFaces, k_ == 2, lists_[i], scratch_);
+      } else {
+        supporting(ops_[i], direction(), Asked::kAll, true, lists_[i], scratch_);
+        if (!lists_[i].empty()) lists_[i] = {a_vertex(ops_[i].map, lists_[i][0])};
       }
       if (lists_[i].empty()) return;  // operand i has no locally supporting feature at n
     }
@@ -388,9 +400,11 @@ std::vector<Operand<Candidates>> operands(const std::vector<const Polyhedron*>& 
   return ops;
 }
 
-/// The faces at every face normal of every operand. O(Σ F_i · q) for q the cost of a candidate query.
+/// The faces at every face normal of every operand. O(Σ F_i · q) for q the cost of a candidate query. For
+/// Weights::kNeighbours only one neighbour, i - 1 or i + 1, of the face's operand i at a time takes every
+/// supporting feature.
 template <class Candidates>
-void face_events(const std::vector<Operand<Candidates>>& ops, Events<Candidates>& events) {
+void face_events(const std::vector<Operand<Candidates>>& ops, Weights weights, Events<Candidates>& events) {
   const int k = static_cast<int>(ops.size());
   std::vector<Feature> fixed(k);
   for (int i = 0; i < k; ++i) {
@@ -398,7 +412,16 @@ void face_events(const std::vector<Operand<Candidates>>& ops, Events<Candidates>
     for (int f = 0; f < m.num_faces(); ++f) {
       std::fill(fixed.begin(), fixed.end(), Feature{-1, -1});
       fixed[i] = {2, f};
-      events.complete(fixed, [&]() -> const IVec3& { return m.normal[f]; }, m.normal[f], m.unit[f], i);
+      auto normal = [&]() -> const IVec3& { return m.normal[f]; };
+      if (weights == Weights::kAny) {
+        events.complete(fixed, normal, m.normal[f], m.unit[f], i, [](int) { return true; });
+        continue;
+      }
+      // The faces of the pair (i - 1, i), then of (i, i + 1): each with one feature of the other neighbour,
+      // which has weight zero there (every supporting feature of both would make their product).
+      for (const int side : {i - 1, i + 1})
+        if (side >= 0 && side < k)
+          events.complete(fixed, normal, m.normal[f], m.unit[f], i, [side](int j) { return j == side; });
     }
   }
 }
@@ -407,7 +430,7 @@ void face_events(const std::vector<Operand<Candidates>>& ops, Events<Candidates>
 /// cross properly.
 template <class Candidates>
 void crossing_event(const std::vector<const Polyhedron*>& shapes, const std::vector<Operand<Candidates>>& ops, int i,
-                    int ea, int j, int eb, Events<Candidates>& events, std::vector<Feature>& fixed) {
+                    int ea, int j, int eb, Weights weights, Events<Candidates>& events, std::vector<Feature>& fixed) {
   const GaussMap &ma = ops[i].map, &mb = ops[j].map;
   const IVec3 &p = ma.normal[ma.face(2 * ea)], &q = ma.normal[ma.across(2 * ea)];
   const IVec3 &r = mb.normal[mb.face(2 * eb)], &s = mb.normal[mb.across(2 * eb)];
@@ -435,36 +458,45 @@ void crossing_event(const std::vector<const Polyhedron*>& shapes, const std::vec
     return *n;
   };
   // Every face of an operand at n was found in its face event.
-  events.complete(fixed, direction, plane, normal, static_cast<int>(ops.size()));
+  events.complete(fixed, direction, plane, normal, static_cast<int>(ops.size()),
+                  [&](int) { return weights == Weights::kAny; });
 }
 
 /// The E⊕E faces: every proper crossing of two operands' convex edge arcs, each A arc walked through the
 /// cells of B's index it passes. O(Σ E_i · (s + r) + X · q) for X crossings (edges_along in sphere_index.hpp).
+/// For Weights::kNeighbours, of neighbouring operands only, the others taking one feature each.
 template <class Candidates>
 void crossing_events(const std::vector<const Polyhedron*>& shapes, const std::vector<Operand<Candidates>>& ops,
-                     Events<Candidates>& events) {
+                     Weights weights, Events<Candidates>& events) {
   const int k = static_cast<int>(ops.size());
   std::vector<Feature> fixed(k);
   std::vector<int> found;
   for (int i = 0; i < k; ++i)
-    for (int j = i + 1; j < k; ++j) {
+    for (int j = i + 1; j < (weights == Weights::kAny ? k : std::min(k, i + 2)); ++j) {
       const GaussMap& ma = ops[i].map;
       for (int ea = 0; ea < ma.num_halfedges() / 2; ++ea) {
         if (!ops[i].features.convex_edge[ea]) continue;
         ops[j].near->edges_along(ma.normal[ma.face(2 * ea)], ma.normal[ma.across(2 * ea)], found);
         for (int eb : found)
-          if (ops[j].features.convex_edge[eb]) crossing_event(shapes, ops, i, ea, j, eb, events, fixed);
+          if (ops[j].features.convex_edge[eb]) crossing_event(shapes, ops, i, ea, j, eb, weights, events, fixed);
       }
     }
 }
 
+/// Weights::kNeighbours (a PIP sequence: only w_i and w_(i+1) non-zero at a time) needs, for each i, the faces
+/// of the two-shape superset of P_i and P_(i+1) only: a face with area there is a sum of features of those two
+/// alone, found in a face event of one of them (with every supporting feature of the other, its neighbour) or
+/// in a crossing of their arcs. The other operands have weight zero on that segment, so one point of each
+/// completes the tuple (a vertex of its support at n, so the extra faces stay near the boundary), and any point
+/// keeps the face in the combination on the other segments too (guarantee a). So the faces grow as the sum of
+/// the pairs' supersets, not as their product.
 template <class Candidates>
-Combination general_with(const std::vector<const Polyhedron*>& shapes) {
+Combination general_with(const std::vector<const Polyhedron*>& shapes, Weights weights) {
   std::vector<Operand<Candidates>> ops = operands<Candidates>(shapes);
   Builder out(shapes);
   Events<Candidates> events(ops, out);
-  face_events(ops, events);
-  crossing_events(shapes, ops, events);
+  face_events(ops, weights, events);
+  crossing_events(shapes, ops, weights, events);
   return out.take();
 }
 
@@ -484,26 +516,26 @@ double candidate_pairs(const std::vector<const Polyhedron*>& shapes) {
 }  // namespace
 }  // namespace detail
 
-Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search) {
+Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search, Weights weights) {
   if (shapes.empty()) throw std::invalid_argument("combine needs at least one shape");
   // Below some 30,000 candidate pairs, testing them all is faster than building the index (kIndexAbovePairs).
   if (search == Search::kAuto) search = detail::candidate_pairs(shapes) < kIndexAbovePairs ? Search::kAll : Search::kIndex;
-  return search == Search::kIndex ? detail::general_with<detail::SphereIndex>(shapes)
-                                  : detail::general_with<detail::AllCandidates>(shapes);
+  return search == Search::kIndex ? detail::general_with<detail::SphereIndex>(shapes, weights)
+                                  : detail::general_with<detail::AllCandidates>(shapes, weights);
 }
 
-Combination combine(const std::vector<const Polyhedron*>& shapes, Method method) {
-  if (method == Method::kGeneral) return combine_general(shapes);
+Combination combine(const std::vector<const Polyhedron*>& shapes, Method method, Weights weights) {
+  if (method == Method::kGeneral) return combine_general(shapes, Search::kAuto, weights);
   if (method == Method::kConvex) return combine(shapes);
   for (const Polyhedron* p : shapes)
-    if (!p->is_convex()) return combine_general(shapes);
+    if (!p->is_convex()) return combine_general(shapes, Search::kAuto, weights);
   try {
     return combine(shapes);
   } catch (const GeometryError& e) {
     // A partial sum with faces too thin for its normals ("convex only within tolerance"): the general
     // method needs no partial sum, so it still finds the faces, as a superset.
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
-    return combine_general(shapes);
+    return combine_general(shapes, Search::kAuto, weights);
   }
 }
 

@@ -39,6 +39,12 @@ struct Combination {
 /// Complexity: Σ over the k-1 overlays of O(input + output) as for interpolate_convex (pip.hpp).
 Combination combine(const std::vector<const Polyhedron*>& shapes);
 
+/// For which weights a general combination is made: any positive weights (a Bézier PIP, a patch), or
+/// neighbours, where at most two operands with neighbouring indices, i and i + 1, are non-zero at a time (a PIP
+/// sequence's hat weights), for which the faces of each neighbouring pair's superset suffice (general.cpp).
+/// The convex method is exact for any weights and does not look at it.
+enum class Weights { kAny, kNeighbours };
+
 /// How combine_general finds the candidate features: through a grid over the sphere of directions
 /// (SphereIndex), by testing them all (the test oracle), or by the number of candidate pairs.
 enum class Search { kAuto, kIndex, kAll };
@@ -52,12 +58,16 @@ enum class Search { kAuto, kIndex, kAll };
 /// Complexity: every face of every shape and every crossing of two shapes' edge arcs (found as in
 /// interpolate_general) is completed with the locally supporting features of the other shapes at its
 /// normal: O(Σ F_i · q + X · q + output) with q the cost of a candidate query, X the number of crossings.
-Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search = Search::kAuto);
+/// With Weights::kNeighbours the guarantees hold for neighbour weights only, and the faces are those of the
+/// pairs' supersets, each completed with one supporting feature of every other shape: O(Σ pairs), not their
+/// product.
+Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search = Search::kAuto,
+                            Weights weights = Weights::kAny);
 
 /// kConvex: combine(shapes) (GeometryError if a shape is not convex); kGeneral: combine_general(shapes);
 /// kAuto: kConvex when every shape is convex, else kGeneral; and kGeneral where kConvex finds a partial sum
 /// convex only within tolerance (GeometryProblem::kUnresolvable), so that the result is then not exact.
-Combination combine(const std::vector<const Polyhedron*>& shapes, Method method);
+Combination combine(const std::vector<const Polyhedron*>& shapes, Method method, Weights weights = Weights::kAny);
 
 /// Σ weights[i]·controls[i]. @pre weights.size() == c.k
 std::vector<glm::dvec3> positions(const Combination& c, const std::vector<double>& weights);
