@@ -747,7 +747,8 @@ bilinear take the same two arguments.)doc");
 The structure of Σ wᵢ·Pᵢ of Polyhedron objects. method: "auto" (convex when every shape is convex),
 "convex" (exact; GeometryError if a shape is not convex) or "general" (the locally supporting tentative
 faces of the direct sum, for any closed shapes: they lie in Σ wᵢ·Pᵢ and cover its boundary).)doc");
-  m.def("sequence", &combined<pip::Combination, pip::Weights::kNeighbours>, py::arg("shapes"), py::arg("method") = "auto", PIP_PROGRESS_ARGS, R"doc(
+  m.def("sequence", &combined<pip::Combination, pip::Weights::kNeighbours>, py::arg("shapes"), py::arg("method") = "auto",
+        PIP_PROGRESS_ARGS, R"doc(
 The structure of Σ wᵢ·Pᵢ for neighbour weights only: at most two shapes i and i + 1 non-zero at a time, as a
 PIP sequence's hat weights are (P₀ → P₁ → … → Pₙ). method as for combine. For convex shapes the same exact
 result as combine; for the general method the faces of each neighbouring pair's superset, each completed with
