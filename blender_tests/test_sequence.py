@@ -198,16 +198,41 @@ def test_gltf_has_one_morph_target_per_further_shape(frames, tmp_path):
     assert any(c["target"]["path"] == "weights" for c in channels)  # animated as keyed, no bake needed
 
 
-def test_a_non_convex_shape_is_refused_by_name(api, frames):
-    cube = add_primitive("cube", "Box")
-    ell = l_shape("Ell")
-    with pytest.raises(api.PipError, match="'Ell' .*is not convex.*Create PIP per pair"):
-        api.create_sequence([cube, ell])
-    assert [o.name for o in bpy.data.objects] == ["Box", "Ell"]
-    select([cube, ell], ell)
-    with pytest.raises(RuntimeError, match="'Ell' \\(P1\\) is not convex"):  # the popup's one line
-        bpy.ops.pip.sequence('EXEC_DEFAULT', True)
-    assert [o.name for o in bpy.data.objects] == ["Box", "Ell"]
+def near_every(points, of, atol):
+    """Every point of ``of`` lies within atol of some point of ``points``."""
+    from scipy.spatial import cKDTree
+    distance, _ = cKDTree(points).query(of)
+    return float(distance.max()) <= atol, float(distance.max())
+
+
+def test_non_convex_shapes_make_a_sequence_of_their_pair_pips(addon, api, frames):
+    """#13: a sequence through a non-convex shape is built (pipcore.sequence, the neighbouring pairs' supersets):
+    at each key the source's vertices are the mesh's and its support is the source's; halfway through each
+    segment every vertex of pipcore.interpolate(a, b, general) of the two sources' world arrays is one of the
+    mesh's, and the supports agree. Its size is the pairs' sum, far below the k-shape product."""
+    sources = [add_primitive("cube", "Box", location=(-3, 0, 0), rotation=(0.3, 0.2, 0.1)), l_shape("Ell"),
+               add_primitive("cone", "Tip", location=(3, 0, 0), rotation=(0.2, 0.0, 0.7))]
+    obj = api.create_sequence(sources)
+    pipcore = addon.pipcore
+    polys = [pipcore.Polyhedron(*world_mesh(source)) for source in sources]
+    pairs = [pipcore.interpolate(a, b, method="general") for a, b in zip(polys, polys[1:])]
+    assert not polys[1].is_convex and obj.pip.stat_faces <= sum(len(p.face_sizes) for p in pairs)
+    assert obj.pip.stat_faces < len(pipcore.combine(polys, method="general").face_sizes)
+    directions = fibonacci_directions()
+    size = max(np.ptp(world_mesh(source)[0], axis=0).max() for source in sources)
+    for frame, source in zip((1, 11, 21), sources):
+        frames.frame_set(frame)
+        ok, worst = near_every(world_mesh(obj)[0], world_mesh(source)[0], 1e-6 * size)
+        assert ok, (frame, worst)
+        np.testing.assert_allclose(support(world_mesh(obj)[0], directions),
+                                   support(world_mesh(source)[0], directions), atol=1e-6 * size)
+    for frame, pair in zip((6, 16), pairs):
+        frames.frame_set(frame)
+        ok, worst = near_every(world_mesh(obj)[0], pair.positions(0.5), 1e-6 * size)
+        assert ok, (frame, worst)
+        np.testing.assert_allclose(support(world_mesh(obj)[0], directions), support(pair.positions(0.5), directions),
+                                   atol=1e-6 * size)
+    assert api.sequence_frames(obj) == [1, 11, 21]
 
 
 def test_api_refuses_bad_arguments(api, frames):

@@ -395,10 +395,10 @@ def view_rotation(context):
     return [list(row) for row in space.region_3d.view_matrix.to_3x3()]
 
 
-def invoke_extended(operator, context, event):
-    """invoke() of Bézier PIP and PIP Patch: confirm first when the estimate is large."""
+def invoke_extended(operator, context, event, kind="BEZIER"):
+    """invoke() of Bézier PIP, PIP Patch and PIP Sequence: confirm first when the estimate is large."""
     try:
-        guess = extended.estimate_objects(context.selected_objects, context.evaluated_depsgraph_get())
+        guess = extended.estimate_objects(context.selected_objects, context.evaluated_depsgraph_get(), kind)
     except Exception as exc:  # noqa: BLE001 — a failed estimate must not block; execute() reports
         print(f"PIP: no size estimate ({exc})")
         guess = 0
@@ -470,7 +470,7 @@ keyframe: ordered by name, the active one last; reorder them and move their fram
         return polled(cls, extended_selection_problem(context, "SEQUENCE"))
 
     def invoke(self, context, event):
-        return invoke_extended(self, context, event)
+        return invoke_extended(self, context, event, "SEQUENCE")
 
     def build_now(self, context):
         shapes = extended.ordered_selection(context)

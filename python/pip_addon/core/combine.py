@@ -26,15 +26,14 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     centroid), so a part grows from or shrinks to a point there. labels name the shapes in messages (default
     "shape 1", ...). method: "auto", "convex" or "general", as for a plain PIP. Raises ValueError
     (pipcore.GeometryError) for a shape with no faces, an invalid part, or a non-convex part with method
-    "convex" (a sequence always takes the convex method: SEQUENCE_NOT_CONVEX); nothing is partial.
+    "convex"; nothing is partial. A sequence is built for its hat weights only (pipcore.sequence: for non-convex
+    shapes the neighbouring pairs' supersets, not their product).
     result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
     """
     started = time.perf_counter()
     report = steps(progress)  # checks for a cancellation, too
     labels = labels or [f"shape {i + 1}" for i in range(len(meshes))]
     _check_count(kind, len(meshes))
-    if kind == "SEQUENCE":
-        method = "convex"  # the k-shape superset of non-convex shapes is not bounded yet (#13): refused, not built
     matrices, notes = _alignments(meshes, labels, method, alignment_method)
     report(0.3)
     controls = [_Control(mesh, label, method, matrix, i, kind)
@@ -134,7 +133,8 @@ def _piece(kind, controls, parts, method):
                                face_dims=dims, face_features=features, face_polygons=polygons,
                                face_shape=material_shapes(dims), exact=True, method="point")
     operands = [(controls[i].polys[parts[i]], np.asarray(controls[i].parts[parts[i]][1])) for i in present]
-    combo = native().combine([poly for poly, _ in operands], method, **build_arguments())
+    build = native().sequence if kind == "SEQUENCE" else native().combine  # hat weights: neighbours only
+    combo = build([poly for poly, _ in operands], method, **build_arguments())
     inner = _mesh_of(kind, combo, operands)
     m, f = inner.controls.shape[1], len(inner.face_sizes)
     stacked = np.broadcast_to(point, (k, m, 3)).copy()
@@ -176,12 +176,6 @@ def _check_count(kind, count):
         raise ValueError(f"a PIP patch needs exactly four shapes ({count} given)")
 
 
-#: Why a sequence refuses a non-convex shape, and what to do instead.
-SEQUENCE_NOT_CONVEX = ("a PIP Sequence needs convex shapes for now (the superset of several non-convex shapes "
-                       "is not bounded yet, #13): make one Create PIP per pair, or use a convex shape "
-                       "(Edit Mode > Mesh > Convex Hull)")
-
-
 def _operand(part, label, method, index, kind="BEZIER"):
     """pipcore.Polyhedron of one planar loose part (MeshArrays, polygon ids) of control ``index``; errors name
     the shape (and the part) and use the source mesh's vertex and face numbers."""
@@ -191,8 +185,6 @@ def _operand(part, label, method, index, kind="BEZIER"):
     except ValueError as exc:
         raise invalid_operand(label, exc, arrays, ids, operand=index) from exc
     if method == "convex" and not poly.is_convex:
-        if kind == "SEQUENCE":
-            raise ValueError(f"{label} is not convex: {SEQUENCE_NOT_CONVEX}")
         raise ValueError(f"{label} is not convex: the Convex method needs convex shapes; choose Automatic or "
                          f"General for non-convex ones")
     return poly

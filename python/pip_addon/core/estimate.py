@@ -76,13 +76,16 @@ def _general_faces(shapes):
 TRIAL_LIMIT = 50_000
 
 
-def estimated_combination_faces(meshes, method="auto", limit=TRIAL_LIMIT):
+def estimated_combination_faces(meshes, method="auto", limit=TRIAL_LIMIT, sequence=False):
     """Estimated face count of Σ wᵢ·Pᵢ built with ``method`` as pipcore picks it: the convex formula when the
-    build is convex ("convex", or "auto" and every mesh a convex polyhedron), else the general estimate."""
+    build is convex ("convex", or "auto" and every mesh a convex polyhedron), else the general estimate; for a
+    general ``sequence`` (pipcore.sequence) the sum of the neighbouring pairs' estimates."""
     try:
         convex = all(build_polyhedron(mesh).is_convex for mesh in meshes)
     except ValueError:
         convex = True  # not one polyhedron (loose parts): the build pairs parts; the formula is all there is
     if method == "convex" or (method == "auto" and convex):
         return estimated_faces_of(meshes)
+    if sequence:
+        return sum(estimated_general_faces_of(list(pair), limit) for pair in zip(meshes, meshes[1:]))
     return estimated_general_faces_of(meshes, limit)

@@ -103,12 +103,13 @@ def build(kind, shapes, depsgraph, window_manager=None, method="auto", alignment
 def estimate(settings, depsgraph):
     """Estimated face count of the extended PIP the settings build (see core.estimate)."""
     meshes, _ = read_controls(settings.kind, sources(settings), depsgraph)
-    return estimated_combination_faces(meshes, settings.method)
+    return estimated_combination_faces(meshes, settings.method, sequence=settings.kind == "SEQUENCE")
 
 
-def estimate_objects(shapes, depsgraph):
+def estimate_objects(shapes, depsgraph, kind="BEZIER"):
     """Estimated face count of the extended PIP of ``shapes``, before it exists."""
-    return estimated_combination_faces([mesh_io.read_world_mesh(obj, depsgraph) for obj in shapes])
+    return estimated_combination_faces([mesh_io.read_world_mesh(obj, depsgraph) for obj in shapes],
+                                       sequence=kind == "SEQUENCE")
 
 
 def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", alignment="NONE", motion="RIGID",

@@ -1,7 +1,7 @@
 """The PIP Sequence: one object through an ordered list of shapes P0 … Pn, each reached at a keyframe (#14).
 
 One of the kinds (kinds/__init__.py). The mesh is the k-shape combination Σ wᵢ·Pᵢ (core.combine, kind
-"SEQUENCE": convex shapes only) with hat-function weights: Basis = P0 and one relative shape key "Pi" per
+"SEQUENCE", pipcore.sequence: convex or not) with hat-function weights: Basis = P0 and one relative shape key "Pi" per
 further shape, whose value is keyframed (no drivers, so it plays, renders and exports to glTF as it is).
 Shape Pᵢ is reached at frame fᵢ: key Pᵢ is 0 at fᵢ₋₁, 1 at fᵢ and 0 at fᵢ₊₁ (the last one stays 1), so
 between fᵢ and fᵢ₊₁ only the values of Pᵢ and Pᵢ₊₁ are non-zero, they sum to 1 (the Basis weight is
@@ -33,7 +33,11 @@ CUSTOM = "CUSTOM"
 
 sources = extended.sources
 estimate = extended.estimate
-estimate_objects = extended.estimate_objects
+
+
+def estimate_objects(shapes, depsgraph):
+    """Estimated face count of the sequence of ``shapes``, before it exists (the neighbouring pairs' sum)."""
+    return extended.estimate_objects(shapes, depsgraph, KIND)
 
 
 def even_frames(frame_start, frame_end, k):
@@ -48,12 +52,12 @@ def create(context, shapes, frames=None, easing="LINEAR"):
     over the scene's range); return (obj, result). Raises ValueError before anything is added to the file."""
     scene, depsgraph = context.scene, context.evaluated_depsgraph_get()
     frames = list(frames) if frames else even_frames(scene.frame_start, scene.frame_end, len(shapes))
-    result, polygon_materials = extended.build(KIND, shapes, depsgraph, context.window_manager, "convex", "NONE")
+    result, polygon_materials = extended.build(KIND, shapes, depsgraph, context.window_manager, "auto", "NONE")
     obj = objects.new_object(context, "PIP_Sequence_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
     extended.store_choices(obj.pip, KIND, shapes, [len(s) for s in slots], scene, easing)
     with quiet():
-        obj.pip.method, obj.pip.alignment, obj.pip.motion = "convex", "NONE", "NONE"
+        obj.pip.method, obj.pip.alignment, obj.pip.motion = "auto", "NONE", "NONE"
         obj.pip.frame_start, obj.pip.frame_end = frames[0], frames[-1]
     has_materials = any(source.data.materials for source in shapes)
     apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else (),
@@ -73,7 +77,8 @@ def rebuild(obj, depsgraph, window_manager=None):
     if before is None or len(before) != len(settings.controls):
         span = (before[0], before[-1]) if before else (settings.frame_start, settings.frame_end)
         frames = even_frames(round(span[0]), round(span[1]), len(settings.controls))
-    result, polygon_materials = extended.build(KIND, sources(settings), depsgraph, window_manager, "convex", "NONE")
+    result, polygon_materials = extended.build(KIND, sources(settings), depsgraph, window_manager, settings.method,
+                                               "NONE")
     apply(obj, result, polygon_materials, source_looks=looks.read_sources(sources(settings), depsgraph))
     if frames is not None:
         write_keys(obj, frames, easing if easing in EASING_KEYS else "LINEAR")
