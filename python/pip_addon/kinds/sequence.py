@@ -77,8 +77,8 @@ def rebuild(obj, depsgraph, window_manager=None):
     if before is None or len(before) != len(settings.controls):
         span = (before[0], before[-1]) if before else (settings.frame_start, settings.frame_end)
         frames = even_frames(round(span[0]), round(span[1]), len(settings.controls))
-    result, polygon_materials = extended.build(KIND, sources(settings), depsgraph, window_manager, settings.method,
-                                               "NONE")
+    # Always "auto" (the panel offers no method for a sequence; files from before #13 stored "convex").
+    result, polygon_materials = extended.build(KIND, sources(settings), depsgraph, window_manager, "auto", "NONE")
     apply(obj, result, polygon_materials, source_looks=looks.read_sources(sources(settings), depsgraph))
     if frames is not None:
         write_keys(obj, frames, easing if easing in EASING_KEYS else "LINEAR")
