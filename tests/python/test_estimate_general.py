@@ -60,3 +60,14 @@ def test_convex_shapes_keep_the_convex_formula():
 def test_trial_builds_stop_at_the_limit_and_say_more():
     meshes = [CASES["tori side by side"](j) for j in range(4)]  # its three-torus trials make ~7,000 faces
     assert estimate.estimated_general_faces_of(meshes, limit=1000) > 1000
+
+
+@pytest.mark.parametrize("k", [2, 3, 5])
+@pytest.mark.parametrize("case", list(CASES))
+def test_sequence_estimate_is_within_2x(case, k):
+    """A PIP Sequence is built by pipcore.sequence (the neighbouring pairs' supersets): its estimate is theirs."""
+    meshes = [CASES[case](j) for j in range(k)]
+    real = native().sequence([build_polyhedron(m) for m in meshes], "auto").num_faces
+    guess = estimate.estimated_combination_faces(meshes, sequence=True)
+    print(f"{case}, sequence of {k}: estimated {guess}, built {real}")
+    assert real / 2 <= guess <= 2 * real
