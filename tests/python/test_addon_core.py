@@ -349,7 +349,7 @@ def test_sequence_weights_are_hats(rng, k):
     assert combine.middle("SEQUENCE") == {"s": 0.5}
 
 
-def test_sequence_of_boxes_is_each_pair_pip_and_refuses_non_convex():
+def test_sequence_of_boxes_is_each_pair_pip_and_takes_non_convex_shapes():
     result = combine.build("SEQUENCE", [mesh(shapes.box(*b)) for b in BOXES[:3]])
     assert result.exact and result.mesh.controls.shape[0] == 3
     for s, (i, t) in ((0.5, (0, 0.5)), (1.25, (1, 0.25)), (2.0, (1, 1.0))):
@@ -357,8 +357,12 @@ def test_sequence_of_boxes_is_each_pair_pip_and_refuses_non_convex():
         box = [(1 - t) * np.array(BOXES[i][n], float) + t * np.array(BOXES[i + 1][n], float) for n in (0, 1)]
         assert same_points(result.mesh.positions({"s": s}), shapes.box(*box)[0])
     np.testing.assert_allclose(result.mesh.interior_positions(), result.mesh.controls.mean(axis=0))
-    with pytest.raises(ValueError, match="^End is not convex: a PIP Sequence needs convex shapes"):
-        combine.build("SEQUENCE", [mesh(shapes.cube()), mesh(shapes.l_prism())], labels=["Start", "End"])
+    # A non-convex shape takes the general method (pipcore.sequence): a superset that starts and ends on the shapes.
+    ends = [mesh(shapes.cube()), mesh(shapes.l_prism())]
+    result = combine.build("SEQUENCE", ends, labels=["Start", "End"])
+    assert not result.exact
+    for s, end in ((0.0, ends[0]), (1.0, ends[1])):
+        assert same_points(np.unique(result.mesh.positions({"s": s}), axis=0), end.vertices)
 
 
 def test_middle_and_material_shapes():
