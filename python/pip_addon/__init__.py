@@ -108,8 +108,8 @@ pipcore, NATIVE_ERROR = _load_native()
 
 def _parts():
     """The bpy modules with register()/unregister(), in registration order."""
-    from . import live, operators, panels, preferences, properties
-    return (preferences, properties, operators, panels, live)
+    from . import live, operators, panels, preferences, properties, render
+    return (preferences, properties, operators, panels, live, render)
 
 
 def register():

@@ -316,25 +316,38 @@ def apply_keeps_inner_faces(obj):
 def _exact_solid(obj, name):
     """A new mesh: the exact solid of the convex PIP ``obj`` at its current key values (core.exact_solid), with the
     looks of the PIP's own faces (looks.of_boundary)."""
+    return exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name)
+
+
+def exact_solid_maker(obj):
+    """make(weights, name): a new mesh, the exact solid of the convex PIP ``obj`` at ``weights`` (k,) of its
+    controls, with the looks of the PIP's own faces. What does not depend on the weights (the family, the looks
+    at the family's middle) is read here once, so a render reads it once for all its frames. Raises PipError
+    when the mesh no longer holds the family."""
     pip_mesh = obj.data
     arrays = mesh_io.read_family(pip_mesh)
     if arrays is None:
         raise PipError(f"'{obj.name}' has no family data in its mesh (made by an older version): rebuild it")
-    try:
-        boundary = exact_solid.exact_solid(arrays, mesh_io.key_weights(pip_mesh))
-    except ValueError as exc:
-        raise PipError(f"Cannot make the exact solid of '{obj.name}' ({exc}): rebuild it") from exc
     loops = mesh_io.flat_loops(pip_mesh)
-    mesh = mesh_io.new_mesh(name, boundary.vertices, boundary.face_sizes, boundary.face_indices,
-                            pip_mesh.materials, mesh_io.material_indices(pip_mesh)[boundary.face_origins])
     # Corner normals are read with the vertices at the family's middle, where no face has collapsed.
     kind = obj.pip.kind
     at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
     own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
-    mesh_io.write_looks(mesh, looks.of_boundary(own, boundary, loops[boundary.corner_origins],
-                                                loops[exact_solid.edge_corners(boundary, arrays.face_sizes)]),
-                        boundary.vertices)
-    return mesh
+    materials_of_faces = mesh_io.material_indices(pip_mesh)
+    object_name = obj.name
+
+    def make(at_weights, name):
+        try:
+            boundary = exact_solid.exact_solid(arrays, at_weights)
+        except ValueError as exc:
+            raise PipError(f"Cannot make the exact solid of '{object_name}' ({exc}): rebuild it") from exc
+        mesh = mesh_io.new_mesh(name, boundary.vertices, boundary.face_sizes, boundary.face_indices,
+                                pip_mesh.materials, materials_of_faces[boundary.face_origins])
+        mesh_io.write_looks(mesh, looks.of_boundary(own, boundary, loops[boundary.corner_origins],
+                                                    loops[exact_solid.edge_corners(boundary, arrays.face_sizes)]),
+                            boundary.vertices)
+        return mesh
+    return make
 
 
 def _copy_modifiers(source, target):

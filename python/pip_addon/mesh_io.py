@@ -270,7 +270,12 @@ def read_family(mesh):
 def key_weights(mesh):
     """(k,) the weight of each control at the current key values: Blender's relative keys give Basis +
     Σ vₖ·(keyₖ − Basis), that is Σ wᵢ·controlᵢ with wₖ = vₖ (0 when muted) and the Basis weight 1 − Σ vₖ."""
-    values = np.array([0.0 if block.mute else block.value for block in mesh.shape_keys.key_blocks[1:]])
+    return key_block_weights(mesh.shape_keys)
+
+
+def key_block_weights(key):
+    """key_weights of the shape keys ``key`` (a Key datablock: a mesh's own, or one evaluated in a depsgraph)."""
+    values = np.array([0.0 if block.mute else block.value for block in key.key_blocks[1:]])
     return np.concatenate([[max(0.0, 1.0 - values.sum())], values])
 
 

@@ -57,6 +57,15 @@ def draw_motion_note(layout, settings):
         column.label(text="stays, the shape travels")
 
 
+def draw_render_option(layout, settings):
+    """Exact Solid in Renders, and what it does for a PIP that is not convex."""
+    layout.prop(settings, "exact_in_renders")
+    if settings.exact_in_renders and not settings.stat_exact:
+        column = layout.column(align=True)
+        column.label(text="Not convex: renders keep", icon='ERROR')
+        column.label(text="their inner faces")
+
+
 class VIEW3D_PT_pip_create(bpy.types.Panel):
     """Create a PIP, a Bézier PIP or a PIP patch from the selected meshes"""
     bl_space_type = 'VIEW_3D'
@@ -119,6 +128,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
         layout.operator("pip.show_sources", icon='HIDE_OFF')
         layout.operator("pip.apply_at_frame", icon='MESH_DATA')
+        draw_render_option(layout, settings)
         self.draw_pairs(layout, settings)
         self.draw_figures(layout.box(), settings)
 
@@ -149,6 +159,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
             layout.operator("pip.unbake_weights", icon='DRIVER')
         else:
             layout.operator("pip.bake_weights", icon='KEYFRAME')
+        draw_render_option(layout, settings)
         self.draw_figures(layout.box(), settings)
 
     def draw_sequence(self, layout, obj):
@@ -168,6 +179,7 @@ class VIEW3D_PT_pip(bpy.types.Panel):
         layout.operator("pip.rebuild", icon='FILE_REFRESH')
         layout.operator("pip.show_sources", icon='HIDE_OFF')
         layout.operator("pip.apply_at_frame", icon='MESH_DATA')
+        draw_render_option(layout, settings)
         self.draw_figures(layout.box(), settings)
 
     @staticmethod

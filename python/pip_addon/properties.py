@@ -106,6 +106,13 @@ def _rebake(settings, context):
         kinds.of(settings.id_data).bake_motion(settings.id_data)
 
 
+def _lock_interface(settings, context):
+    """Update callback of Exact Solid in Renders: turning it on turns on Render > Lock Interface, which Blender
+    asks for when render handlers change data (render.py swaps the PIP's mesh during the render)."""
+    if settings.exact_in_renders and context is not None and context.scene is not None:
+        context.scene.render.use_lock_interface = True
+
+
 def _pair_edited(pair, context):
     """Update callback of a part pair: the user now owns the pairing."""
     if not is_quiet():
@@ -222,6 +229,11 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
     live_update: bpy.props.BoolProperty(name="Live Update", default=True, update=_rebuild_if_live,
                                         description="Rebuild when a source's geometry, modifiers or "
                                                     "transform change (debounced)")
+    exact_in_renders: bpy.props.BoolProperty(
+        name="Exact Solid in Renders", default=False, update=_lock_interface,
+        description="Final renders (F12, command line) show the exact solid at each frame: no inner faces, for "
+                    "glass and transparency; the file keeps its animated mesh. Convex PIPs only. Turns on "
+                    "Render > Lock Interface")
     custom_pairs: bpy.props.BoolProperty(name="Custom Pairs", update=_rebuild_if_live,
                                          description="Use the part pairs of the list instead of the automatic "
                                                      "assignment")

@@ -17,7 +17,7 @@ LAYERS = {
     "live": 5,
     "properties": 6, "preferences": 6,
     "api": 7,  # the scripting API: the operators are thin wrappers over it
-    "operators": 8, "panels": 8,
+    "operators": 8, "panels": 8, "render": 8,
     "": 9,  # the package's __init__: registration, above everything
 }
 
