@@ -323,3 +323,26 @@ def test_the_render_is_apply_at_frames_solid(api, cube_to_sphere, scene, tmp_pat
     applied = xray_render(scene, tmp_path / "applied.png")
     assert (np.abs(exact - applied).max(axis=2) > 3 / 255).mean() == 0  # 8-bit PNG steps
     assert (np.abs(exact - exact[0, 0]).max(axis=2) > 3 / 255).mean() > 0.02  # and it drew something
+
+
+def draw_panel():
+    """What the PIP tab shows for the active object (drawn into a recording stand-in for UILayout)."""
+    from types import SimpleNamespace
+    from test_settings import RecordingLayout
+    shown = []
+    panel = bpy.types.VIEW3D_PT_pip
+    panel.draw(SimpleNamespace(layout=RecordingLayout(shown), draw_pairs=panel.draw_pairs,
+                               draw_figures=panel.draw_figures), bpy.context)
+    return shown
+
+
+def test_the_panel_shows_the_option_and_warns_for_a_non_convex_pip(cube_to_sphere, torus_to_cube):
+    convex, _ = cube_to_sphere
+    for obj in (convex, torus_to_cube):
+        obj.pip.exact_in_renders = True
+    bpy.context.view_layer.objects.active = convex
+    shown = draw_panel()
+    assert "exact_in_renders" in shown and "Not convex: renders keep" not in shown
+    bpy.context.view_layer.objects.active = torus_to_cube
+    shown = draw_panel()
+    assert "exact_in_renders" in shown and "Not convex: renders keep" in shown

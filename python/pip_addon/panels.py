@@ -59,7 +59,9 @@ def draw_motion_note(layout, settings):
 
 def draw_render_option(layout, settings):
     """Exact Solid in Renders, and what it does for a PIP that is not convex."""
-    layout.prop(settings, "exact_in_renders")
+    row = layout.row()
+    row.use_property_split = False  # the label needs the width
+    row.prop(settings, "exact_in_renders")
     if settings.exact_in_renders and not settings.stat_exact:
         column = layout.column(align=True)
         column.label(text="Not convex: renders keep", icon='ERROR')

@@ -26,7 +26,7 @@ from . import api, mesh_io
 
 _rendering = [False]  # between render_init and render_complete / render_cancel
 _makers = {}          # PIP object name → api.exact_solid_maker for this render (None: it failed, reported)
-_reported = set()     # PIP object names reported during this render
+_reported = set()     # (PIP object name, message) reported during this render
 _reports = []         # every report made, oldest first (read by reports())
 _swaps = {}           # PIP object name → _Swap, while its exact solid stands in for its mesh
 _set_aside = []       # the swaps undone for a file save, done again after it
@@ -57,9 +57,9 @@ def opted_in(scene):
 
 def _report_once(obj, message):
     """Print ``message`` about ``obj`` once per render (the console is where a render's messages go)."""
-    if obj.name in _reported:
+    if (obj.name, message) in _reported:
         return
-    _reported.add(obj.name)
+    _reported.add((obj.name, message))
     _reports.append(message)
     print(f"PIP: {message}")
 
@@ -128,6 +128,10 @@ def on_render_init(scene, depsgraph=None):
     """render_init: a final render starts (F12, blender -b -f / -a)."""
     _end()
     _rendering[0] = True
+    if not bpy.app.background and not scene.render.use_lock_interface:
+        for obj in opted_in(scene):
+            _report_once(obj, f"'{obj.name}' gets its exact solid during the render: turn on Render > Lock "
+                              f"Interface, or Blender may crash if the file is edited while it renders")
 
 
 @bpy.app.handlers.persistent
