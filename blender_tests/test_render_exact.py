@@ -159,6 +159,22 @@ def test_an_animation_renders_each_frames_own_solid(cube_to_sphere, scene):
     assert state(obj) == before
 
 
+def test_linked_duplicates_share_their_mesh_again_afterwards(cube_to_sphere, scene):
+    """Two PIP objects on one mesh (Alt+D): each renders its solid, and the shared mesh comes back as it was."""
+    obj, ends = cube_to_sphere
+    twin = obj.copy()
+    scene.collection.objects.link(twin)
+    twin.location.x += 5.0
+    obj.pip.exact_in_renders = twin.pip.exact_in_renders = True
+    scene.frame_set(51)
+    before = state(obj)
+    with Rendered(obj) as rendered, Rendered(twin) as twin_rendered:
+        bpy.ops.render.render(write_still=True)
+    assert rendered.frames[0]["mesh"] != twin_rendered.frames[0]["mesh"] != before["mesh"][0]
+    assert_is_the_solid_at(twin_rendered.frames[0], ends, t_of(51))
+    assert state(obj) == state(twin) == before
+
+
 def test_option_off_swaps_nothing(cube_to_sphere, scene):
     obj, _ = cube_to_sphere
     assert not obj.pip.exact_in_renders  # off by default

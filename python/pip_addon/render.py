@@ -104,8 +104,9 @@ def _swap(obj, depsgraph):
 
 
 def restore():
-    """Put every PIP's own mesh back and delete the exact solids (safe to call at any time)."""
-    for swap in _swaps.values():
+    """Put every PIP's own mesh back and delete the exact solids (safe to call at any time). Newest first: PIPs
+    that share one mesh (linked duplicates) then leave its fake user as the first swap found it."""
+    for swap in reversed(list(_swaps.values())):
         try:
             swap.obj.data = swap.mesh
             swap.mesh.use_fake_user = swap.fake_user
@@ -162,8 +163,9 @@ def on_render_end(scene, depsgraph=None):
 
 @bpy.app.handlers.persistent
 def on_save_pre(*args):
-    """save_pre: no file may hold a swapped mesh; the PIPs get their own meshes back for the save."""
-    for swap in _swaps.values():
+    """save_pre: no file may hold a swapped mesh; the PIPs get their own meshes back for the save (newest first,
+    as in restore)."""
+    for swap in reversed(list(_swaps.values())):
         swap.obj.data = swap.mesh
         swap.mesh.use_fake_user = swap.fake_user
     _set_aside.extend(_swaps.values())
