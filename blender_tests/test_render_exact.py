@@ -175,6 +175,26 @@ def test_linked_duplicates_share_their_mesh_again_afterwards(cube_to_sphere, sce
     assert state(obj) == state(twin) == before
 
 
+def test_a_pip_whose_solid_cannot_be_made_renders_as_it_is_and_the_others_still_swap(cube_to_sphere, scene,
+                                                                                      render_module):
+    obj, ends = cube_to_sphere
+    broken = obj.copy()
+    broken.data = obj.data.copy()
+    broken.data.attributes.remove(broken.data.attributes["pip_dim_0"])  # as a mesh from an older version
+    scene.collection.objects.link(broken)
+    obj.pip.exact_in_renders = broken.pip.exact_in_renders = True
+    scene.frame_set(51)
+    before, broken_before = state(obj), state(broken)
+    count = len(render_module.reports())
+    with Rendered(obj) as rendered, Rendered(broken) as broken_rendered:
+        bpy.ops.render.render(write_still=True)
+    assert broken_rendered.frames[0]["mesh"] == broken_before["mesh"][0]
+    assert_is_the_solid_at(rendered.frames[0], ends, t_of(51))
+    new = render_module.reports()[count:]
+    assert len(new) == 1 and f"'{broken.name}' is rendered as it is" in new[0] and "rebuild it" in new[0]
+    assert state(obj) == before and state(broken) == broken_before
+
+
 def test_option_off_swaps_nothing(cube_to_sphere, scene):
     obj, _ = cube_to_sphere
     assert not obj.pip.exact_in_renders  # off by default

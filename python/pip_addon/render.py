@@ -139,14 +139,17 @@ def on_render_init(scene, depsgraph=None):
 def on_frame_change_post(scene, depsgraph=None):
     """frame_change_post: in a render's depsgraph, swap in the exact solids; outside a render, restore leftovers
     (never raises: Blender would print a traceback for every frame)."""
-    try:
-        if _rendering[0] and depsgraph is not None and depsgraph.mode == 'RENDER':
-            for obj in opted_in(scene):
+    if _rendering[0] and depsgraph is not None and depsgraph.mode == 'RENDER':
+        for obj in opted_in(scene):
+            try:
                 _swap(obj, depsgraph)
-        elif not _rendering[0] and _swaps:
+            except Exception:  # one PIP's failure must not keep the others from their solids
+                traceback.print_exc()
+    elif not _rendering[0] and _swaps:
+        try:
             restore()
-    except Exception:
-        traceback.print_exc()
+        except Exception:
+            traceback.print_exc()
 
 
 @bpy.app.handlers.persistent
