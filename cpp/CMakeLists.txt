@@ -12,6 +12,7 @@ add_library(pip_kernel STATIC
   src/interpolate.cpp
   src/boundary.cpp
   src/measures.cpp
+  src/looks.cpp
   src/progress.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -28,7 +29,7 @@ if(PIP_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   set(PYBIND11_FINDPYTHON ON)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(pipcore bindings/pipcore.cpp)
+  pybind11_add_module(pipcore bindings/pipcore.cpp bindings/looks.cpp)
   target_link_libraries(pipcore PRIVATE pip_kernel)
   target_compile_definitions(pipcore PRIVATE PIP_VERSION="${PROJECT_VERSION}")
 endif()

@@ -22,6 +22,8 @@
 
 namespace py = pybind11;
 
+void bind_looks(py::module_& m);  // bindings/looks.cpp: the add-on's corner matching (#13)
+
 namespace bind {
 /// The `self` of a method of T: a handle that pybind11 accepts only for an instance of T and names as T in the
 /// signatures (a plain py::handle would read "self: handle"). constructed() below checks that it holds a T.
@@ -867,5 +869,6 @@ PYBIND11_MODULE(pipcore, m) {
   bind_functions(m);
   bind_measures(m);
   bind_self_intersections(m);
+  bind_looks(m);
   bind_testing(m);
 }

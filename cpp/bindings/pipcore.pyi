@@ -226,6 +226,15 @@ def mesh_parts(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike,
 def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
     """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""
 
+def corner_looks(face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, face_shape: npt.ArrayLike,
+                 face_dims: npt.ArrayLike, face_polygons: npt.ArrayLike, middle: npt.ArrayLike,
+                 ends: Sequence[npt.ArrayLike], sources: Sequence[object]
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(loops (C,) int32, normals (C, 3), smooth (F,) bool, sharp (S, 2), seam (S, 2), face_normals (F, 3)): the
+    source loop every corner of a family takes its looks from, with its normal and edge flags (the rules of the
+    add-on's looks.py). ends: k arrays (M,), the source vertex of each family vertex; sources: k objects with
+    looks.SourceLooks' array attributes. One pass in C++, GIL released; ValueError for a bad shape or index."""
+
 # pipcore._testing is a submodule at run time (`import pipcore._testing` works); this stub is one file, so it is
 # written as a namespace here.
 class _testing:

@@ -38,6 +38,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import compat, mesh_io
+from .core.interpolate import native
 
 #: Attribute names Blender itself keeps on meshes (positions, creases, bevel weights, normals): not copied.
 BUILTIN_ATTRIBUTES = frozenset({"position", "crease_vert", "bevel_weight_vert", "custom_normal"})
@@ -75,7 +76,10 @@ class SourceLooks:
     colours: tuple = ("", "")
 
     def moved(self, matrix):
-        """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment)."""
+        """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment);
+        themselves for the identity (a source that is not moved keeps its lookup tables)."""
+        if np.array_equal(matrix, np.eye(4)):
+            return self
         rotation = matrix[:3, :3]
         given = {f.name: getattr(self, f.name) for f in fields(self)}
         return SourceLooks(**{**given, "positions": self.positions @ rotation.T + matrix[:3, 3],
@@ -245,139 +249,21 @@ def alignments(result):
 
 def pip_looks(family, sources, matrices):
     """PipLooks of the core.family.CombinationMesh ``family`` from its sources' SourceLooks (control order),
-    each moved by its matrix (alignments)."""
+    each moved by its matrix (alignments). Which loop each PIP corner takes its looks from, the normals, smooth
+    flags and edge flags come from pipcore.corner_looks (one pass in C++, the rules of this module's docstring);
+    the UVs and attributes are then those loops' values."""
     moved = [source.moved(matrix) for source, matrix in zip(sources, matrices)]
-    corners = Corners(family)
-    shape = family.face_shape[corners.face]
     ends = [source.nearest_vertex(controls) for source, controls in zip(moved, family.controls)]  # (M,) each
-    loops = np.full(len(shape), -1, dtype=np.int64)
-    for i, source in enumerate(moved):
-        rows = np.flatnonzero(shape == i)
-        loops[rows] = match_loops(source, ends[i][corners.vertex[rows]], family.face_polygons[corners.face[rows], i],
-                                  corners.normal[rows])
-    if any(source.smooth.any() for source in moved):
-        normals, smooth = _normals(family, moved, corners, shape, loops, ends)
-    else:  # flat sources: every face of the PIP is flat, edge ⊕ edge faces too (no smooth edge to blend)
-        normals, smooth = corners.normal, np.zeros(len(family.face_sizes), dtype=bool)
+    loops, normals, smooth, sharp, seam, _ = native().corner_looks(
+        family.face_sizes, family.face_indices, family.face_shape, family.face_dims, family.face_polygons,
+        family.interior_positions(), ends, moved)
+    shape = np.repeat(np.asarray(family.face_shape), np.asarray(family.face_sizes, dtype=np.int64))
     # Blender shades a face that is not smooth with its own normal whatever custom normals its corners have,
     # so a PIP with no smooth face needs none (setting them costs 0.8 s per 130,000 corners in Blender)
-    flat = not smooth.any()
     return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
-                    attributes=_gather(moved, shape, loops, "attributes"),
-                    **_edge_flags(moved, corners, shape, loops, family.face_dims),
+                    attributes=_gather(moved, shape, loops, "attributes"), sharp=sharp, seam=seam,
                     active_uv=next((s.active_uv for s in moved if s.active_uv), ""),
-                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")), flat=flat)
-
-
-class Corners:
-    """The corners of a family's faces: face (L,), vertex (L,), next and previous corner in the face, and the
-    face's normal at each corner (Newell's normal at the family's middle, where no face is degenerate)."""
-
-    def __init__(self, family):
-        sizes = np.asarray(family.face_sizes, dtype=np.int64)
-        self.vertex = np.asarray(family.face_indices, dtype=np.int64)
-        self.face = np.repeat(np.arange(len(sizes)), sizes)
-        ends = np.cumsum(sizes)
-        first = ends - sizes  # every face has at least three corners, so reduceat sees no empty run
-        self.next = np.arange(1, len(self.vertex) + 1)
-        self.next[ends - 1] = first  # the last corner of a face is followed by its first
-        self.previous = np.arange(-1, len(self.vertex) - 1)
-        self.previous[first] = ends - 1
-        # Newell's normal, Σ p × p_next per face, a coordinate at a time: np.cross on (L,3) rows costs 5× this
-        x, y, z = (np.ascontiguousarray(column) for column in family.interior_positions().T)
-        here, following = self.vertex, self.vertex[self.next]
-        newell = [np.add.reduceat(u[here] * v[following] - v[here] * u[following], first)
-                  for u, v in ((y, z), (z, x), (x, y))]
-        self.face_normal = _unit(np.column_stack(newell))
-        self.normal = self.face_normal[self.face]
-
-
-def match_loops(source, vertex, polygons, normals):
-    """(C,) the loop of ``source`` at each of its vertices ``vertex`` (C,): the loop in polygon ``polygons`` (C,)
-    when it has one, else the loop at that vertex whose polygon normal is nearest ``normals`` (C,3) (a face
-    merged from coplanar polygons, an edge's end not in the polygon face_polygons names)."""
-    if len(vertex) == 0:
-        return np.zeros(0, dtype=np.int64)
-    count = np.int64(len(source.polygon_normals) + 1)
-    keys = source.loop_vertex.astype(np.int64) * count + source.loop_polygon
-    order = np.argsort(keys, kind="stable")
-    wanted = vertex * count + np.maximum(polygons, 0)
-    found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
-    loops = np.where((keys[found] == wanted) & (polygons >= 0), found, -1)
-    missing = np.flatnonzero(loops < 0)
-    if len(missing):
-        loops[missing] = _best_loop_at(source, vertex[missing], normals[missing])
-    return loops
-
-
-def _best_loop_at(source, vertex, normals):
-    """(C,) the loop at each ``vertex`` whose polygon normal is nearest ``normals`` (C,3), vectorised over a
-    vertex → loops table."""
-    order = np.argsort(source.loop_vertex, kind="stable")
-    counts = np.bincount(source.loop_vertex, minlength=len(source.positions))
-    starts = np.cumsum(counts) - counts
-    per = counts[vertex]
-    row = np.repeat(np.arange(len(vertex)), per)
-    candidate = order[np.repeat(starts[vertex], per) + np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)]
-    score = np.einsum("ij,ij->i", source.polygon_normals[source.loop_polygon[candidate]], normals[row])
-    best = np.lexsort((-score, row))  # per row, the highest score first
-    first = np.cumsum(per) - per
-    return candidate[best[first]]
-
-
-def _normals(family, moved, corners, shape, loops, ends):
-    """((L,3) corner normals, (F,) smooth flags): a face of a source its loops' normals and flag, an
-    edge ⊕ edge face the blend of its smooth edges' normals (the module's docstring)."""
-    normals = np.zeros((len(loops), 3))
-    smooth = np.zeros(len(family.face_sizes), dtype=bool)
-    from_face = (family.face_dims == 2).any(axis=1)
-    for i, source in enumerate(moved):
-        rows = np.flatnonzero((shape == i) & from_face[corners.face])
-        normals[rows] = source.corner_normals[loops[rows]]
-        smooth[corners.face[rows]] = source.smooth[source.loop_polygon[loops[rows]]]
-    blended = np.flatnonzero(~from_face[corners.face])
-    touched = np.zeros((len(moved), len(family.controls[0])), dtype=bool)  # a face of shape i at the vertex
-    for i in range(len(moved)):
-        touched[i, corners.vertex[(shape == i) & from_face[corners.face]]] = True
-    parts = np.zeros((len(moved), len(blended), 3))
-    for i, source in enumerate(moved):
-        edge_rows = family.face_dims[corners.face[blended], i] == 1
-        parts[i, edge_rows] = _edge_normals(source, ends[i], corners, blended[edge_rows])
-    given = np.linalg.norm(parts, axis=2) > 0.0
-    near = given & touched[:, corners.vertex[blended]]
-    total = np.einsum("irj,ir->rj", parts, np.where(near.any(axis=0), near, given))
-    given = given.any(axis=0)
-    normals[blended] = np.where(given[:, None], _unit(total), corners.normal[blended])
-    smooth[corners.face[blended[given]]] = True
-    return normals, smooth
-
-
-def _edge_normals(source, ends, corners, rows):
-    """(R,3) the shaded normal of ``source``'s edge at the end where each PIP corner of ``rows`` lies (the edge
-    of its face's feature, ending at the neighbour corner with another source vertex; ``ends`` (M,) is the
-    source vertex of every PIP vertex), zero where the edge is sharp or not found (an edge the conditioning
-    merged from several)."""
-    here = ends[corners.vertex[rows]]
-    after = ends[corners.vertex[corners.next[rows]]]
-    before = ends[corners.vertex[corners.previous[rows]]]
-    other = np.where(after != here, after, before)
-    count = np.int64(len(source.positions))
-    keys = source.loop_vertex.astype(np.int64) * count + source.loop_vertex[source.loop_next]
-    order = np.argsort(keys, kind="stable")
-
-    def loop_of(first, second):  # the loop running first → second, or -1
-        wanted = first * count + second
-        found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
-        return np.where(keys[found] == wanted, found, -1)
-
-    forward, backward = loop_of(here, other), loop_of(other, here)
-    ok = (forward >= 0) & (backward >= 0)
-    one = source.corner_normals[np.maximum(forward, 0)]
-    two = source.corner_normals[source.loop_next[np.maximum(backward, 0)]]  # the loop at ``here`` beside it
-    ok &= np.einsum("ij,ij->i", one, two) > SMOOTH_EDGE_COSINE
-    ok &= source.smooth[source.loop_polygon[np.maximum(forward, 0)]]
-    ok &= source.smooth[source.loop_polygon[np.maximum(backward, 0)]]
-    return np.where(ok[:, None], _unit(one + two), 0.0)
+                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")), flat=not smooth.any())
 
 
 def _gather(moved, shape, loops, which):
@@ -402,39 +288,6 @@ def _gather(moved, shape, loops, which):
             values[rows] = data[loops[rows]]
         result[name] = (kind, values) if which == "attributes" else values
     return result
-
-
-def _edge_flags(moved, corners, shape, loops, face_dims):
-    """{"sharp", "seam"}: (S,2) PIP vertex pairs of edges that run along a sharp / seam edge of the source whose
-    looks their face takes, plus, as sharp, the edges between faces of different kinds (face_dims rows).
-
-    The second kind keeps every smooth fan of the PIP within faces that flatten at the same ends: Blender stores
-    custom normals relative to a fan's own normal, so a fan that also held faces collapsed at t = 0 (their
-    corner angles undefined there) would turn the normals of A's faces at exactly t = 0.
-    """
-    sharp, seam = [_kind_borders(corners, face_dims)], []
-    for i, source in enumerate(moved):
-        rows = np.flatnonzero(shape == i)
-        after = loops[corners.next[rows]]
-        along = source.loop_next[loops[rows]] == after
-        edges = source.loop_edge[loops[rows]]
-        pairs = np.stack([corners.vertex[rows], corners.vertex[corners.next[rows]]], axis=1)
-        sharp.append(pairs[along & source.edge_sharp[edges]])
-        seam.append(pairs[along & source.edge_seam[edges]])
-    return {"sharp": np.concatenate(sharp + [np.zeros((0, 2), np.int64)]),
-            "seam": np.concatenate(seam + [np.zeros((0, 2), np.int64)])}
-
-
-def _kind_borders(corners, face_dims):
-    """(S,2) PIP vertex pairs of the edges whose two faces have different face_dims rows."""
-    first, second = corners.vertex, corners.vertex[corners.next]
-    keys = np.minimum(first, second) * (int(max(first.max(initial=0), 0)) + 1) + np.maximum(first, second)
-    order = np.argsort(keys, kind="stable")
-    same = keys[order][1:] == keys[order][:-1]
-    left, right = corners.face[order][:-1][same], corners.face[order][1:][same]
-    differ = (face_dims[left] != face_dims[right]).any(axis=1)
-    corner = order[:-1][same][differ]
-    return np.stack([first[corner], second[corner]], axis=1)
 
 
 def read_own(mesh):
