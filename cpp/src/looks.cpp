@@ -27,8 +27,11 @@ glm::dvec3 unit(const glm::dvec3& v) {
   return length > 0.0 ? v / length : v;
 }
 
-void check(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("corner_looks: " + what);
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("corner_looks: " + what); }
+
+// A plain message, so that the check costs nothing when it passes (these run once per corner and loop).
+void check(bool ok, const char* what) {
+  if (!ok) fail(what);
 }
 
 /// The face, next and previous corner of every corner of the family's faces.
@@ -41,7 +44,7 @@ Ring ring_of(const FamilyCorners& f) {
   int start = 0;
   for (int face = 0; face < f.num_faces; ++face) {
     const int n = f.face_sizes[face];
-    check(n >= 3 && start + n <= f.num_corners, "face " + std::to_string(face) + " has a bad size");
+    if (n < 3 || start + n > f.num_corners) fail("face " + std::to_string(face) + " has a bad size");
     for (int j = 0; j < n; ++j) {
       r.face[start + j] = face;
       r.next[start + j] = start + (j + 1) % n;
@@ -81,12 +84,14 @@ struct LoopsAt {
 };
 
 void check_source(const SourceCorners& s, int index) {
-  const std::string which = "source " + std::to_string(index);
+  const auto in = [](int32_t x, int n) { return x >= 0 && x < n; };
   for (int l = 0; l < s.num_loops; ++l) {
-    check(s.loop_vertex[l] >= 0 && s.loop_vertex[l] < s.num_vertices, which + " loop_vertex out of range");
-    check(s.loop_polygon[l] >= 0 && s.loop_polygon[l] < s.num_polygons, which + " loop_polygon out of range");
-    check(s.loop_next[l] >= 0 && s.loop_next[l] < s.num_loops, which + " loop_next out of range");
-    check(s.loop_edge[l] >= 0 && s.loop_edge[l] < s.num_edges, which + " loop_edge out of range");
+    const char* bad = !in(s.loop_vertex[l], s.num_vertices)   ? "loop_vertex"
+                      : !in(s.loop_polygon[l], s.num_polygons) ? "loop_polygon"
+                      : !in(s.loop_next[l], s.num_loops)       ? "loop_next"
+                      : !in(s.loop_edge[l], s.num_edges)       ? "loop_edge"
+                                                               : nullptr;
+    if (bad) fail("source " + std::to_string(index) + " " + bad + " out of range");
   }
 }
 
