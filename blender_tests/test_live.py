@@ -231,3 +231,80 @@ def test_latency_for_a_2000_face_pair(empty_scene, live):
           f"build {obj.pip.stat_build_ms:.0f} ms, {obj.pip.stat_faces} faces)")
     assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=1e-5)  # many faces: more rounding
     assert latency < 5.0  # interactive enough to follow an edit; the measured value is printed above
+
+
+class Counted:
+    """Counts mesh_io.with_evaluated_mesh reads per object and Polyhedron.from_arrays builds (through the
+    native module core.interpolate hands out), for the tests of what a live rebuild reads again."""
+
+    def __init__(self, monkeypatch):
+        self.reads, self.polyhedra = {}, 0
+        mesh_io, interpolate = addon_part("mesh_io"), addon_part("core.interpolate")
+        real_read, real_native = mesh_io.with_evaluated_mesh, interpolate.native
+
+        def read(obj, depsgraph, reader):
+            self.reads[obj.name] = self.reads.get(obj.name, 0) + 1
+            return real_read(obj, depsgraph, reader)
+
+        counter = self
+
+        class Native:
+            def __getattr__(self, name):
+                return getattr(real_native(), name)
+
+            class Polyhedron:
+                @staticmethod
+                def from_arrays(*arrays):
+                    counter.polyhedra += 1
+                    return real_native().Polyhedron.from_arrays(*arrays)
+
+        monkeypatch.setattr(mesh_io, "with_evaluated_mesh", read)
+        monkeypatch.setattr(interpolate, "native", Native)
+
+    def clear(self):
+        self.reads, self.polyhedra = {}, 0
+
+
+def test_drag_reads_the_unchanged_source_once_and_follows_its_edits(made, live, monkeypatch):
+    """While A is edited step by step, B's arrays, looks and Polyhedron are reused (#13); once B is edited, or
+    moved, the next rebuild reads it again and ends on its new shape: the reuse is never stale."""
+    a, b, obj = made
+    counted = Counted(monkeypatch)
+    for step in range(3):  # three steps of an edit of A (a stretch: A stays convex, for the hull reference)
+        for vertex in a.data.vertices:
+            vertex.co.x *= 1.1
+        a.data.update()
+        bpy.context.view_layer.update()
+        counted.clear()
+        assert live.flush() == [obj.name], obj.pip.status
+        assert counted.reads.get(a.name) == 2  # the solid and the looks
+        if step:  # B was kept by the first step's rebuild
+            assert b.name not in counted.reads and counted.polyhedra == 1, (counted.reads, counted.polyhedra)
+        assert_end_is(obj, 0, a)
+        assert_end_is(obj, 1, b)
+    for edit in ("geometry", "transform"):
+        if edit == "geometry":
+            for vertex in b.data.vertices:
+                vertex.co.z *= 1.7
+            b.data.update()
+        else:
+            b.location.x += 0.4
+        bpy.context.view_layer.update()
+        counted.clear()
+        assert live.flush() == [obj.name], obj.pip.status
+        assert counted.reads.get(b.name) == 2 and counted.polyhedra == 1  # B read and built again, A reused
+        assert_end_is(obj, 1, b)
+        assert_end_is(obj, 0, a)
+        assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
+
+
+def test_a_rebuild_outside_live_update_reads_every_source(made, live, monkeypatch):
+    """kinds.rebuild from an operator or the API reuses nothing, even right after a live rebuild kept B."""
+    a, b, obj = made
+    a.data.vertices[0].co *= 1.1
+    a.data.update()
+    bpy.context.view_layer.update()
+    assert live.flush() == [obj.name]
+    counted = Counted(monkeypatch)
+    addon_part("kinds").rebuild(obj, bpy.context.evaluated_depsgraph_get())
+    assert counted.reads == {a.name: 2, b.name: 2} and counted.polyhedra == 2

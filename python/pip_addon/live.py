@@ -18,7 +18,8 @@ import traceback
 
 import bpy
 
-from . import kinds
+from . import kinds, mesh_io
+from .core.interpolate import forget_polyhedra, reusing_polyhedra
 from .guard import quiet
 
 #: Quiet time before the first live rebuild of a PIP, whose rebuild time is not known yet.
@@ -49,6 +50,10 @@ def users_of(changed_names):
 @bpy.app.handlers.persistent
 def on_depsgraph_update(scene, depsgraph):
     """depsgraph_update_post handler: queue the PIPs whose sources changed (never raises)."""
+    try:
+        mesh_io.forget_changed(depsgraph)  # first, even for the updates of flush's own rebuilds
+    except Exception:
+        traceback.print_exc()
     if _building[0]:
         return
     try:
@@ -108,18 +113,22 @@ def _tick():
 
 def flush():
     """Rebuild every queued PIP now; a failure becomes the PIP's status text. Returns the names rebuilt."""
-    names, done = sorted(_pending), []
+    names = sorted(_pending)
     _pending.clear()
     _building[0] = True
     try:
         depsgraph = bpy.context.evaluated_depsgraph_get()
-        for name in names:
-            obj = bpy.data.objects.get(name)
-            if obj is not None and obj.pip.is_pip and _rebuild_quietly(obj, depsgraph):
-                done.append(name)
+        with mesh_io.keeping_reads(), reusing_polyhedra():  # the sources that did not change are not read again
+            rebuilt = [name for name in names if _rebuild_named(name, depsgraph)]
     finally:
         _building[0] = False
-    return done
+    return rebuilt
+
+
+def _rebuild_named(name, depsgraph):
+    """Rebuild the PIP object ``name`` if it is still one; True on success."""
+    obj = bpy.data.objects.get(name)
+    return obj is not None and obj.pip.is_pip and _rebuild_quietly(obj, depsgraph)
 
 
 def _rebuild_quietly(obj, depsgraph):
@@ -142,14 +151,26 @@ def on_load(*_):
     build times."""
     _pending.clear()
     _build_seconds.clear()
+    mesh_io.forget_reads()
+    forget_polyhedra()
+
+
+@bpy.app.handlers.persistent
+def on_undo(*_):
+    """undo_post / redo_post handler: an undo step may restore a source without a depsgraph update of its own,
+    so nothing read before it is reused."""
+    mesh_io.forget_reads()
 
 
 def register():
-    """Install the depsgraph and load handlers (persistent: they survive loading another file)."""
+    """Install the depsgraph, load and undo handlers (persistent: they survive loading another file)."""
     if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
     if on_load not in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.append(on_load)
+    for handlers in (bpy.app.handlers.undo_post, bpy.app.handlers.redo_post):
+        if on_undo not in handlers:
+            handlers.append(on_undo)
 
 
 def unregister():
@@ -158,7 +179,12 @@ def unregister():
         bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
     if on_load in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.remove(on_load)
+    for handlers in (bpy.app.handlers.undo_post, bpy.app.handlers.redo_post):
+        if on_undo in handlers:
+            handlers.remove(on_undo)
     if bpy.app.timers.is_registered(_tick):
         bpy.app.timers.unregister(_tick)
     _pending.clear()
     _build_seconds.clear()
+    mesh_io.forget_reads()
+    forget_polyhedra()

@@ -1,4 +1,6 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
+from contextlib import contextmanager
+
 import bpy
 import numpy as np
 
@@ -88,15 +90,76 @@ def read_world_source_at(obj, depsgraph, frame):
     return at_frame(obj, depsgraph, frame, read_world_source)
 
 
+#: What at_frame read inside keeping_reads: (object pointer, reader) → (proof, value), proof = what says the
+#: object is as it was (_proof); forget_changed drops an entry when the depsgraph reports its object changed.
+_kept_reads = {}
+_keeping = [False]
+
+
+@contextmanager
+def keeping_reads():
+    """Within the block, at_frame hands out again what it read of a source that is not animated, as long as
+    forget_changed has seen no geometry or transform update of it, its mesh or its shape keys since, and its
+    matrix_world, mode and mesh are the same (_proof). Live rebuilds use it (issue #13): while the user drags
+    a vertex of A in Edit Mode, B is read once. Outside the block nothing is kept or reused."""
+    previous, _keeping[0] = _keeping[0], True
+    try:
+        yield
+    finally:
+        _keeping[0] = previous
+
+
+def forget_changed(depsgraph):
+    """Drop the kept reads of every object the ``depsgraph`` update reports changed (geometry or transform):
+    an object, or one whose mesh or shape keys are the changed ID. Called by live's depsgraph handler on every
+    update, whoever made it."""
+    if not _kept_reads:
+        return
+    changed = {u.id.original.as_pointer() for u in depsgraph.updates if u.is_updated_geometry or
+               u.is_updated_transform}
+    for key, (proof, _) in list(_kept_reads.items()):
+        if changed.intersection(proof[:3]):
+            del _kept_reads[key]
+
+
+def forget_reads():
+    """Drop every kept read (another file was loaded, or an undo step restored the file)."""
+    _kept_reads.clear()
+
+
+def _proof(obj):
+    """(object, mesh, shape keys pointers, mode, matrix_world): what must be unchanged to reuse a read."""
+    data = obj.data
+    key = getattr(data, "shape_keys", None)
+    return (obj.as_pointer(), data.as_pointer() if data else 0, key.as_pointer() if key else 0, obj.mode,
+            tuple(value for column in obj.matrix_world for value in column))
+
+
+def _kept(obj, depsgraph, reader):
+    """reader(obj, depsgraph), reused from _kept_reads inside keeping_reads (see there)."""
+    if not _keeping[0]:
+        return reader(obj, depsgraph)
+    key, proof = (obj.as_pointer(), reader), _proof(obj)
+    found = _kept_reads.get(key)
+    if found is not None and found[0] == proof:
+        return found[1]
+    value = reader(obj, depsgraph)
+    _kept_reads[key] = (proof, value)
+    return value
+
+
 def at_frame(obj, depsgraph, frame, reader):
     """reader(obj, depsgraph) with ``obj`` as it is at ``frame`` (None: the current frame).
 
     An animated source (keyframes or drivers on it, its parents, its mesh or its shape keys) is read at that
     frame, with the scene's frame put back afterwards, so a PIP built at any frame starts on A as it is at the
-    first frame and ends on B as it is at the last; anything else is read as it is now, with no frame change.
+    first frame and ends on B as it is at the last; anything else is read as it is now, with no frame change
+    (and inside keeping_reads, reused while it has not changed).
     """
     scene = depsgraph.scene
-    if frame is None or int(frame) == scene.frame_current or not is_animated(obj):
+    if not is_animated(obj):
+        return _kept(obj, depsgraph, reader)
+    if frame is None or int(frame) == scene.frame_current:
         return reader(obj, depsgraph)
     current, subframe = scene.frame_current, scene.frame_subframe
     scene.frame_set(int(frame))

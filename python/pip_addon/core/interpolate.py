@@ -115,11 +115,46 @@ class MeshArrays:
         return [f.tolist() for f in np.split(self.face_indices, ends)]
 
 
+#: Polyhedra kept by reusing_polyhedra, newest last: [(vertices, face_sizes, face_indices), Polyhedron].
+_kept_polyhedra = []
+_reusing = [False]
+#: How many polyhedra reusing_polyhedra keeps: a drag rebuilds one PIP of A and B, so A's new one and B's.
+KEPT_POLYHEDRA = 3
+
+
+@contextmanager
+def reusing_polyhedra():
+    """Within the block, build_polyhedron hands out again a Polyhedron it built earlier (in this block or an
+    earlier one) from the same arrays, compared element by element, so it can never be another mesh's. Live
+    rebuilds use it (issue #13): while the user drags a vertex of A, B's Polyhedron is built once."""
+    previous, _reusing[0] = _reusing[0], True
+    try:
+        yield
+    finally:
+        _reusing[0] = previous
+
+
+def forget_polyhedra():
+    """Drop the polyhedra reusing_polyhedra kept (another file was loaded)."""
+    _kept_polyhedra.clear()
+
+
 def build_polyhedron(mesh):
     """Validate and condition a MeshArrays as pipcore.Polyhedron; raises pipcore.GeometryError/ValueError."""
-    return native().Polyhedron.from_arrays(np.ascontiguousarray(mesh.vertices, dtype=np.float64),
-                                           np.ascontiguousarray(mesh.face_sizes, dtype=np.int32),
-                                           np.ascontiguousarray(mesh.face_indices, dtype=np.int32))
+    arrays = (np.ascontiguousarray(mesh.vertices, dtype=np.float64),
+              np.ascontiguousarray(mesh.face_sizes, dtype=np.int32),
+              np.ascontiguousarray(mesh.face_indices, dtype=np.int32))
+    if not _reusing[0]:
+        return native().Polyhedron.from_arrays(*arrays)
+    for i, (kept, polyhedron) in enumerate(_kept_polyhedra):
+        if all(mine.shape == theirs.shape and np.array_equal(mine.view(np.uint8), theirs.view(np.uint8))
+               for mine, theirs in zip(arrays, kept)):
+            _kept_polyhedra.append(_kept_polyhedra.pop(i))  # the newest last
+            return polyhedron
+    polyhedron = native().Polyhedron.from_arrays(*arrays)
+    _kept_polyhedra.append((tuple(a.copy() for a in arrays), polyhedron))
+    del _kept_polyhedra[:-KEPT_POLYHEDRA]
+    return polyhedron
 
 
 def build_pip(mesh_a, mesh_b, method="auto"):
