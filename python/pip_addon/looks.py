@@ -183,15 +183,19 @@ def _source_looks(mesh, matrix):
     local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3).astype(np.float64)
     uv = {layer.name: _get(layer.data, "uv", np.float32, 2 * loops).reshape(-1, 2) for layer in mesh.uv_layers}
     render_uv = [layer.name for layer in mesh.uv_layers if layer.active_render]
+    polygon_normals = _unit(_get(mesh.polygons, "normal", np.float32, 3 * polygons).reshape(-1, 3)
+                            .astype(np.float64) @ normal_matrix.T)
+    smooth = _get(mesh.polygons, "use_smooth", bool, polygons)
+    if smooth.any() or mesh.has_custom_normals:
+        corner_normals = _unit(compat.corner_normals(mesh).astype(np.float64) @ normal_matrix.T)
+    else:  # Blender shades every corner of a flat face with the face's normal: no split normals to compute
+        corner_normals = polygon_normals[owner]
     return SourceLooks(
         positions=local @ matrix[:3, :3].T + matrix[:3, 3],
         loop_vertex=_get(mesh.loops, "vertex_index", np.int32, loops), loop_polygon=owner,
         loop_next=(starts[owner] + (position + 1) % sizes[owner]).astype(np.int32),
         loop_edge=_get(mesh.loops, "edge_index", np.int32, loops),
-        corner_normals=_unit(compat.corner_normals(mesh).astype(np.float64) @ normal_matrix.T),
-        polygon_normals=_unit(_get(mesh.polygons, "normal", np.float32, 3 * polygons).reshape(-1, 3)
-                              .astype(np.float64) @ normal_matrix.T),
-        smooth=_get(mesh.polygons, "use_smooth", bool, polygons),
+        corner_normals=corner_normals, polygon_normals=polygon_normals, smooth=smooth,
         edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
         edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
         uv=uv, attributes=_corner_attributes(mesh, set(uv)), active_uv=(render_uv or [""])[0],
@@ -268,24 +272,25 @@ def pip_looks(family, sources, matrices):
 
 def _gather(moved, shape, loops, which):
     """name → values per PIP corner of the sources' ``which`` ("uv" or "attributes"): each corner the values of
-    its matched loop; zero for a source without that name; the first source's data type for attributes."""
+    its matched loop; zero for a source without that name; the first source's data type for attributes. One
+    gather per name from the sources' values stacked in control order."""
     names = {}
     for source in moved:
         for name, values in getattr(source, which).items():
             names.setdefault(name, values)
+    offsets = np.cumsum([0] + [len(source.loop_vertex) for source in moved[:-1]])
+    stacked_loops = loops + offsets[shape]
     result = {}
     for name, first in names.items():
         kind, sample = first if which == "attributes" else (None, first)
-        values = np.zeros((len(loops), sample.shape[1]), dtype=sample.dtype)
-        for i, source in enumerate(moved):
+        blocks = []
+        for source in moved:
             data = getattr(source, which).get(name)
-            if data is None:
-                continue
-            data = data[1] if which == "attributes" else data
-            if data.shape[1] != values.shape[1]:
-                continue  # the same name with another width in another source: left at zero there
-            rows = np.flatnonzero(shape == i)
-            values[rows] = data[loops[rows]]
+            data = data[1] if which == "attributes" and data is not None else data
+            if data is None or data.shape[1] != sample.shape[1]:  # missing, or the same name with another width
+                data = np.zeros((len(source.loop_vertex), sample.shape[1]), dtype=sample.dtype)
+            blocks.append(data.astype(sample.dtype, copy=False))
+        values = np.concatenate(blocks)[stacked_loops]
         result[name] = (kind, values) if which == "attributes" else values
     return result
 

@@ -243,8 +243,8 @@ def _indices(values, struct, attribute):
 
 
 def write_looks(mesh, looks, middle):
-    """Write the looks.PipLooks ``looks`` into the PIP's ``mesh``: face smooth flags, sharp edges and seams, UV
-    maps, corner attributes, and the custom split normals.
+    """Write the looks.PipLooks ``looks`` into the PIP's new ``mesh`` (mesh_io.new_mesh, replace_family_mesh):
+    face smooth flags, sharp edges and seams, UV maps, corner attributes, and the custom split normals.
 
     Blender stores custom normals relative to each smooth fan's own normal, computed from the vertex positions
     when they are set; they are set with the vertices at ``middle`` (M,3), the family's middle, where no face
@@ -280,7 +280,12 @@ def _set_colour_names(colours, active, render):
 
 
 def _set_edge_flags(mesh, flags):
-    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the mesh's edges between those vertices."""
+    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the new ``mesh``'s edges between those
+    vertices. A new mesh has every flag off, so a flag with no pairs is not written (Blender 3.4 sets edge
+    flags one edge at a time: 25 ms per 100,000 edges)."""
+    flags = {name: pairs for name, pairs in flags.items() if len(pairs)}
+    if not flags:
+        return
     ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
     count = np.int64(len(mesh.vertices))
     keys = ends.min(axis=1) * count + ends.max(axis=1)
