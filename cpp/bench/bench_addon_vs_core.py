@@ -15,7 +15,10 @@ general position) it prints, in one run:
 - ratio:  add-on / core;
 - Blender's fixed cost: what any rebuild of this pair pays Blender with no geometry to move (fixed_run: the
           sources' evaluated meshes handed over, an empty PIP mesh written with its key and attributes), min of
-          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs.
+          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs;
+- drag step: one step of a drag of A as Live Update follows it (A's vertices moved, live.flush), which reuses
+          what it read and built of B at the step before; min of --repeat, and its ratio to the core (which
+          builds both polyhedra every time).
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
@@ -153,6 +156,26 @@ def fixed_run(a, b, obj):
     return run
 
 
+def drag_run(a, obj):
+    """run() of one step of a drag of A as Live Update follows it (issue #13): A's vertices moved a little (a
+    stretch, so A keeps its kind of faces), the depsgraph updated (untimed: Blender's own work for the edit),
+    then live.flush(), which rebuilds the PIP reusing B's arrays, looks and Polyhedron kept by the last step."""
+    live = addon("live")
+
+    def setup():
+        scale = np.array([1.0 + 1e-3, 1.0, 1.0], dtype=np.float32)
+        positions = np.empty(3 * len(a.data.vertices), dtype=np.float32)
+        a.data.vertices.foreach_get("co", positions)
+        a.data.vertices.foreach_set("co", (positions.reshape(-1, 3) * scale).ravel())
+        a.data.update()
+        bpy.context.view_layer.update()
+        assert live.pending() == {obj.name}
+
+    def run(_):
+        assert live.flush() == [obj.name], obj.pip.status
+    return run, setup
+
+
 def evaluated():
     """The evaluated depsgraph, untimed: it evaluates the PIP written by the previous run (Blender drawing it)."""
     return bpy.context.evaluated_depsgraph_get()
@@ -173,8 +196,8 @@ def main():
         profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
-    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it |",
-             "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it | "
+             "drag step | ratio |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
@@ -183,8 +206,12 @@ def main():
         faces = len(obj.data.polygons)
         fixed = best(fixed_run(a, b, obj), args.repeat, evaluated)
         best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
+        step, setup = drag_run(a, obj)
+        best(step, 1, setup)  # the first step of a drag reads B and keeps it
+        drag = best(step, args.repeat, setup)
         lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(rebuild)} | "
-                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× |")
+                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× | "
+                     f"{milliseconds(drag)} | {drag / core:.2f}× |")
         print(lines[-1], flush=True)
     if args.out:
         Path(args.out).write_text("\n".join(lines) + "\n")

@@ -174,6 +174,8 @@ def split_bent(mesh, angle):
 def _bent(mesh, sin_tolerance):
     """(F,) bool: polygons with a corner off their Newell plane by more than sin_tolerance times their size
     (their largest distance from their first corner), pipcore's own test."""
+    if not (mesh.face_sizes > 3).any():  # a triangle is never bent (an icosphere's every face)
+        return np.zeros(len(mesh.face_sizes), dtype=bool)
     starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
     owner = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
     relative = mesh.vertices[mesh.face_indices] - mesh.vertices[mesh.face_indices[starts]][owner]
