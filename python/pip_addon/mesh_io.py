@@ -251,7 +251,8 @@ def write_looks(mesh, looks, middle):
     is degenerate, and the Basis positions put back. A PIP's faces keep their normals and corner angles for
     every t, so the normals stay the ones given at every frame.
     """
-    mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
+    if looks.smooth.any():  # the new mesh's faces are flat (_fill_mesh), and 3.4 sets this one face at a time
+        mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
     _set_edge_flags(mesh, {"use_edge_sharp": looks.sharp, "use_seam": looks.seam})
     for name, values in looks.uv.items():
         layer = mesh.uv_layers.new(name=name)
