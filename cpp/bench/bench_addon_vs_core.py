@@ -16,9 +16,9 @@ general position) it prints, in one run:
 - Blender's fixed cost: what any rebuild of this pair pays Blender with no geometry to move (fixed_run: the
           sources' evaluated meshes handed over, an empty PIP mesh written with its key and attributes), min of
           --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs;
-- drag step: one step of a drag of A as Live Update follows it (A's vertices moved, live.flush), which reuses
-          what it read and built of B at the step before; min of --repeat, and its ratio to the core (which
-          builds both polyhedra every time).
+- drag step of A / of B: one step of a drag of that source as Live Update follows it (its vertices moved,
+          live.flush), which reuses what it read and built of the other source at the step before; min of
+          --repeat, and its ratio to the core (which builds both polyhedra every time).
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
@@ -157,9 +157,10 @@ def fixed_run(a, b, obj):
 
 
 def drag_run(a, obj):
-    """run() of one step of a drag of A as Live Update follows it (issue #13): A's vertices moved a little (a
-    stretch, so A keeps its kind of faces), the depsgraph updated (untimed: Blender's own work for the edit),
-    then live.flush(), which rebuilds the PIP reusing B's arrays, looks and Polyhedron kept by the last step."""
+    """(run, setup) of one step of a drag of the source ``a`` as Live Update follows it (issue #13): its vertices
+    moved a little (a stretch, so it keeps its kind of faces) and the depsgraph updated in setup (Blender's own
+    work for the edit, untimed), then live.flush(), which rebuilds the PIP reusing the other source's arrays,
+    looks and Polyhedron kept by the step before."""
     live = addon("live")
 
     def setup():
@@ -197,7 +198,7 @@ def main():
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
     lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it | "
-             "drag step | ratio |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "drag step of A (ratio) | drag step of B (ratio) |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
@@ -206,12 +207,14 @@ def main():
         faces = len(obj.data.polygons)
         fixed = best(fixed_run(a, b, obj), args.repeat, evaluated)
         best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
-        step, setup = drag_run(a, obj)
-        best(step, 1, setup)  # the first step of a drag reads B and keeps it
-        drag = best(step, args.repeat, setup)
+        drags = []
+        for dragged in (a, b):
+            step, setup = drag_run(dragged, obj)
+            best(step, 1, setup)  # the first step of a drag reads the other source and keeps it
+            drags.append(best(step, args.repeat, setup))
         lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(rebuild)} | "
                      f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× | "
-                     f"{milliseconds(drag)} | {drag / core:.2f}× |")
+                     + " | ".join(f"{milliseconds(drag)} ({drag / core:.2f}×)" for drag in drags) + " |")
         print(lines[-1], flush=True)
     if args.out:
         Path(args.out).write_text("\n".join(lines) + "\n")
