@@ -106,9 +106,30 @@ py::tuple corner_looks(const py::object& face_sizes, const py::object& face_indi
                         adopt(std::move(r.sharp), 2), adopt(std::move(r.seam), 2), adopt(std::move(r.face_normals), 3));
 }
 
+py::array exact_vertices(const py::object& positions, const py::object& loop_vertex, const py::object& points) {
+  Borrowed b;
+  const int nv = length(positions), nl = length(loop_vertex), np = length(points);
+  const double* xyz = b.floats(positions, "positions", 3 * static_cast<py::ssize_t>(nv));
+  const int32_t* loops = b.ints(loop_vertex, "loop_vertex", nl);
+  const double* query = b.floats(points, "points", 3 * static_cast<py::ssize_t>(np));
+  std::vector<int32_t> found;
+  {
+    py::gil_scoped_release release;
+    found = pip::exact_vertices(xyz, nv, loops, nl, query, np);
+  }
+  auto* heap = new std::vector<int32_t>(std::move(found));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<int32_t>*>(p); });
+  return py::array(py::dtype::of<int32_t>(), {static_cast<py::ssize_t>(heap->size())}, {}, heap->data(), owner);
+}
+
 }  // namespace
 
 void bind_looks(py::module_& m) {
+  m.def("exact_vertices", &exact_vertices, py::arg("positions"), py::arg("loop_vertex"), py::arg("points"),
+        R"doc(
+(P,) int32: for each of the points (P, 3), the vertex of positions (V, 3) at exactly that position (bit for
+bit) that some loop of loop_vertex (L,) uses, else -1; every answer is -1 when two used vertices share a
+position (then a k-d tree must pick the nearest). ValueError for a bad shape or index. Releases the GIL.)doc");
   m.def("corner_looks", &corner_looks, py::arg("face_sizes"), py::arg("face_indices"), py::arg("face_shape"),
         py::arg("face_dims"), py::arg("face_polygons"), py::arg("middle"), py::arg("ends"), py::arg("sources"),
         R"doc(

@@ -235,6 +235,10 @@ def corner_looks(face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, face_sh
     add-on's looks.py). ends: k arrays (M,), the source vertex of each family vertex; sources: k objects with
     looks.SourceLooks' array attributes. One pass in C++, GIL released; ValueError for a bad shape or index."""
 
+def exact_vertices(positions: npt.ArrayLike, loop_vertex: npt.ArrayLike, points: npt.ArrayLike) -> np.ndarray:
+    """(P,) int32: the vertex some loop uses at exactly each point's position (bit for bit), else -1; all -1
+    when two used vertices share a position (a k-d tree must then pick the nearest)."""
+
 # pipcore._testing is a submodule at run time (`import pipcore._testing` works); this stub is one file, so it is
 # written as a namespace here.
 class _testing:

@@ -1,10 +1,13 @@
 #include "pip/looks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <cstring>
 #include <string>
+#include <unordered_map>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -247,6 +250,54 @@ CornerLooks corner_looks(const FamilyCorners& f, const std::vector<SourceCorners
     if (s.edge_seam[edge]) out.seam.insert(out.seam.end(), {a, b});
   }
   return out;
+}
+
+namespace {
+
+/// The bits of a point's three coordinates, and splitmix64's mixer over them (as looks._position_keys).
+struct Bits {
+  std::array<uint64_t, 3> words;
+  bool operator==(const Bits& o) const { return words == o.words; }
+};
+
+Bits bits_of(const double* xyz) {
+  Bits b;
+  std::memcpy(b.words.data(), xyz, sizeof(b.words));
+  return b;
+}
+
+struct HashBits {
+  size_t operator()(const Bits& b) const {
+    uint64_t h = 0;
+    for (uint64_t w : b.words) {
+      h += w;
+      h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ULL;
+      h = (h ^ (h >> 27)) * 0x94D049BB133111EBULL;
+      h ^= h >> 31;
+    }
+    return static_cast<size_t>(h);
+  }
+};
+
+}  // namespace
+
+std::vector<int32_t> exact_vertices(const double* positions, int num_vertices, const int32_t* loop_vertex,
+                                    int num_loops, const double* points, int num_points) {
+  std::vector<uint8_t> used(num_vertices, 0);
+  for (int l = 0; l < num_loops; ++l) {
+    check(loop_vertex[l] >= 0 && loop_vertex[l] < num_vertices, "loop_vertex out of range");
+    used[loop_vertex[l]] = 1;
+  }
+  std::unordered_map<Bits, int32_t, HashBits> at;
+  at.reserve(num_vertices);
+  std::vector<int32_t> found(num_points, -1);
+  for (int v = 0; v < num_vertices; ++v)
+    if (used[v] && !at.emplace(bits_of(positions + 3 * static_cast<size_t>(v)), v).second) return found;
+  for (int p = 0; p < num_points; ++p) {
+    const auto hit = at.find(bits_of(points + 3 * static_cast<size_t>(p)));
+    if (hit != at.end()) found[p] = hit->second;
+  }
+  return found;
 }
 
 }  // namespace pip

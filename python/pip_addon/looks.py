@@ -92,53 +92,19 @@ class SourceLooks:
         used = np.unique(self.loop_vertex)
         return cKDTree(self.positions[used]), used
 
-    @cached_property
-    def _exact(self):
-        """(sorted position keys of the used vertices, their indices), or None when two of them share a key
-        (then the k-d tree decides which of two coincident vertices is nearest, as always)."""
-        used = np.unique(self.loop_vertex)
-        keys = _position_keys(self.positions[used])
-        order = np.argsort(keys)
-        keys = keys[order]
-        return None if (keys[1:] == keys[:-1]).any() else (keys, used[order])
-
     def nearest_vertex(self, points):
         """(C,) the used vertex nearest each of the (C,3) ``points``.
 
         A PIP's vertex at a source's end is usually that source vertex's position to the bit, so it is looked
-        up exactly first (a sort and a search: half the tree's time at 40,000 vertices); only the points
-        that are not (moved by an alignment, conditioned by the kernel) ask the k-d tree.
+        up exactly first (pipcore.exact_vertices, a hash table); only the points that are not (moved by an
+        alignment, conditioned by the kernel) ask the k-d tree.
         """
-        found = np.full(len(points), -1, dtype=np.int64)
-        exact = self._exact
-        if exact is not None and len(exact[0]):
-            keys, vertices = exact
-            at = np.minimum(np.searchsorted(keys, _position_keys(points)), len(keys) - 1)
-            hit = (self.positions[vertices[at]] == points).all(axis=1)
-            found[hit] = vertices[at[hit]]
+        found = native().exact_vertices(self.positions, self.loop_vertex, points).astype(np.int64)
         missing = np.flatnonzero(found < 0)
         if len(missing):
             tree, used = self._tree
             found[missing] = used[tree.query(points[missing])[1]]
         return found
-
-
-def _position_keys(points):
-    """(N,) uint64 hash of the bits of each (N,3) float64 row: equal rows, equal keys (callers compare the rows
-    themselves after a match, so a collision costs a k-d tree query, never a wrong vertex). Each coordinate
-    goes through splitmix64's mixer, so that mirror images (sign bits) and permutations do not collide."""
-    bits = np.ascontiguousarray(points, dtype=np.float64).view(np.uint64).reshape(-1, 3)
-    key = np.zeros(len(bits), dtype=np.uint64)
-    for column in range(3):
-        key = _mix(key + bits[:, column])
-    return key
-
-
-def _mix(values):
-    """splitmix64's finaliser on a uint64 array (wrapping arithmetic)."""
-    values = (values ^ (values >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    values = (values ^ (values >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return values ^ (values >> np.uint64(31))
 
 
 @dataclass

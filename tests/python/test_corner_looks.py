@@ -195,3 +195,20 @@ def test_errors_name_what_is_wrong():
     with pytest.raises(ValueError, match="dtype"):
         call(family, [SimpleNamespace(**{**vars(sources[0]), "loop_vertex": sources[0].loop_vertex + 0.5}),
                       sources[1]], ends)
+
+
+def test_exact_vertices_finds_used_vertices_bit_for_bit():
+    """A point finds the used vertex at its position to the bit; an unused vertex at that place, a point a
+    rounding step away, and every point once two used vertices coincide find -1 (the k-d tree's cases)."""
+    positions = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [0.1, 0.2, 0.3], [5.0, 5.0, 5.0]])
+    loop_vertex = np.array([0, 1, 2, 1], np.int32)  # vertex 3 is loose
+    points = np.array([[0.1, 0.2, 0.3], [1.0, 2.0, 3.0], [5.0, 5.0, 5.0], [np.nextafter(1.0, 2.0), 2.0, 3.0],
+                       [0.0, 0.0, 0.0]])
+    found = native().exact_vertices(positions, loop_vertex, points)
+    assert found.tolist() == [2, 1, -1, -1, 0]
+    twice = np.vstack([positions, positions[1:2]])
+    assert native().exact_vertices(twice, np.array([0, 1, 2, 4], np.int32), points).tolist() == [-1] * 5
+    with pytest.raises(ValueError, match="loop_vertex out of range"):
+        native().exact_vertices(positions, np.array([0, 4], np.int32), points)
+    with pytest.raises(ValueError, match="points has"):
+        native().exact_vertices(positions, loop_vertex, np.zeros((2, 2)))

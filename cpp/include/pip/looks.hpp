@@ -59,4 +59,11 @@ struct CornerLooks {
 /// used by some loop. Complexity O(C·d + L + C log C), d the largest number of loops at one source vertex.
 CornerLooks corner_looks(const FamilyCorners& family, const std::vector<SourceCorners>& sources);
 
+/// #P: for each of the `num_points` points (#P by 3), the vertex of `positions` (#V by 3) at exactly that
+/// position (bit for bit, +0 and -0 apart) that some loop of `loop_vertex` (#L) uses, else -1. When two used
+/// vertices share one position every answer is -1: which of them is nearest is then the caller's k-d tree's
+/// call (looks.SourceLooks.nearest_vertex). @pre loop_vertex in [0, #V). Complexity O(V + L + P) expected.
+std::vector<int32_t> exact_vertices(const double* positions, int num_vertices, const int32_t* loop_vertex,
+                                    int num_loops, const double* points, int num_points);
+
 }  // namespace pip
