@@ -788,6 +788,13 @@ the vertex mean and a zero covariance. ValueError for bad shapes, sizes or indic
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
 (count, face_part (F,) int32, vertex_part (N,) int32): the loose parts (polygons joined through shared
 vertices), numbered in order of their lowest vertex; vertex_part is -1 for a vertex no polygon uses.)doc");
+  m.def("opposite_faces", [](const py::object& v, const py::object& sizes, const py::object& indices) {
+    std::vector<uint8_t> dropped = on_loops(v, sizes, indices, pip::opposite_faces);
+    const auto n = static_cast<py::ssize_t>(dropped.size());
+    return adopt(std::move(dropped), n, 0).attr("astype")("bool");
+  }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
+(F,) bool: the polygons that cancel in pairs, two polygons with the same vertex indices in opposite cyclic
+order; in increasing order, each is paired with the lowest-numbered opposite polygon not paired yet (#13).)doc");
   m.def("gauss_arc_length", [](const py::object& v, const py::object& sizes, const py::object& indices) {
     return on_loops(v, sizes, indices, pip::gauss_arc_length);
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(

@@ -223,6 +223,10 @@ def mesh_parts(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike,
     """(count, face_part (F,) int32, vertex_part (N,) int32, -1 where unused): loose parts by shared vertices,
     numbered in order of their lowest vertex."""
 
+def opposite_faces(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> np.ndarray:
+    """(F,) bool: polygons that cancel in pairs (same vertices, opposite cyclic order), each with the
+    lowest-numbered opposite polygon not paired yet."""
+
 def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
     """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""
 

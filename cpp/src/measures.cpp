@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -170,6 +171,49 @@ double gauss_arc_length(const LoopMesh& m) {
     }
   return total;
 }
+
+namespace {
+
+/// A polygon's vertices as a cycle from its lowest vertex (the first place it occurs), forward or backward.
+std::vector<int> cycle_of(const LoopMesh& m, int start, int n, bool forward) {
+  const int* loops = m.face_indices.data() + start;
+  const int lowest = static_cast<int>(std::min_element(loops, loops + n) - loops);
+  std::vector<int> cycle(n);
+  for (int j = 0; j < n; ++j) cycle[j] = loops[((forward ? lowest + j : lowest - j) % n + n) % n];
+  return cycle;
+}
+
+struct HashCycle {
+  size_t operator()(const std::vector<int>& c) const {
+    uint64_t h = c.size();
+    for (int v : c) h = (h ^ static_cast<uint32_t>(v)) * 0x100000001B3ULL;
+    return static_cast<size_t>(h);
+  }
+};
+
+}  // namespace
+
+std::vector<uint8_t> opposite_faces(const LoopMesh& m) {
+  const size_t count = m.face_sizes.size();
+  std::vector<int> starts(count);
+  for (size_t f = 0, at = 0; f < count; at += m.face_sizes[f], ++f) starts[f] = static_cast<int>(at);
+  std::unordered_map<std::vector<int>, std::vector<int>, HashCycle> by_cycle;  // forward cycle → polygons
+  for (size_t f = 0; f < count; ++f)
+    if (m.face_sizes[f] > 0) by_cycle[cycle_of(m, starts[f], m.face_sizes[f], true)].push_back(static_cast<int>(f));
+  std::vector<uint8_t> dropped(count, 0);
+  for (size_t f = 0; f < count; ++f) {
+    if (dropped[f] || m.face_sizes[f] == 0) continue;
+    const auto found = by_cycle.find(cycle_of(m, starts[f], m.face_sizes[f], false));
+    if (found == by_cycle.end()) continue;
+    for (int g : found->second)
+      if (!dropped[g] && g != static_cast<int>(f)) {
+        dropped[f] = dropped[g] = 1;
+        break;
+      }
+  }
+  return dropped;
+}
+
 
 std::vector<int> edge_faces(const Polyhedron& p) {
   const Mesh& mesh = p.mesh();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "pip/polyhedron.hpp"
@@ -49,6 +50,12 @@ Parts mesh_parts(const LoopMesh& mesh);
 /// total length of the Gauss-map arcs. Edges with no opposite loop are skipped; degenerate polygons have a
 /// zero normal (angle π/2 against any other). @pre check_loops. Complexity O(V + loops·d), d the vertex degree.
 double gauss_arc_length(const LoopMesh& mesh);
+
+/// #F: the polygons that cancel in pairs, each pair two polygons with the same vertices in opposite cyclic
+/// order (a wall inside a solid with nothing on either side, where an Array modifier glues copies): polygons
+/// taken in increasing order, each paired with the lowest-numbered opposite one not paired yet. Vertices are
+/// compared by index. @pre check_loops. Complexity O(loops) expected (a hash table of cycles).
+std::vector<uint8_t> opposite_faces(const LoopMesh& mesh);
 
 /// #E: the lower-numbered of the two faces of every edge of `p` (edge ids as in Polyhedron::edges), which the
 /// add-on maps to an input polygon for an edge's material. Complexity O(E).

@@ -71,50 +71,18 @@ def cancel_opposite_faces(mesh):
 
     Such a pair is a wall inside the solid with nothing on either side of it, such as the faces where an
     Array modifier with Merge glues copies together, or two cubes joined face to face: the solid is the union
-    and the wall is not part of its boundary. Vertices kept as they are. Cost O(loops log loops).
+    and the wall is not part of its boundary. Vertices kept as they are. The pairs come from
+    pipcore.opposite_faces (a hash table of cycles): O(loops).
     """
     count = len(mesh.face_sizes)
     if count < 2:
         return mesh, np.arange(count)
-    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
-    owner = np.repeat(np.arange(count), mesh.face_sizes)
-    # a polygon's key: its vertices in cyclic order from its lowest one; the opposite polygon's key is the
-    # same cycle reversed, so a polygon and its reversal are told apart by the key of the next corner
-    loops = mesh.face_indices
-    lowest = np.minimum.reduceat(loops, starts)
-    at = np.flatnonzero(loops == lowest[owner])
-    first = np.full(count, -1)
-    first[owner[at[::-1]]] = at[::-1]
-    local = np.arange(len(loops)) - starts[owner]
-    size = mesh.face_sizes[owner]
-    forward = loops[starts[owner] + (first[owner] - starts[owner] + local) % size]
-    backward = loops[starts[owner] + (first[owner] - starts[owner] - local) % size]
-    width = int(mesh.face_sizes.max())
-    keys = np.full((count, width + 1), -1, dtype=np.int64)
-    reverse = keys.copy()
-    keys[:, 0] = reverse[:, 0] = mesh.face_sizes
-    keys[owner, 1 + local] = forward
-    reverse[owner, 1 + local] = backward
-    # hashed rows find the few candidates in O(loops); only those are compared exactly
-    weights = np.random.default_rng(0).integers(1, 2 ** 63, size=width + 1, dtype=np.uint64)
-    with np.errstate(over="ignore"):
-        hash_forward = (keys.astype(np.uint64) * weights).sum(axis=1)
-        hash_reverse = (reverse.astype(np.uint64) * weights).sum(axis=1)
-    candidates = np.flatnonzero(np.isin(hash_reverse, hash_forward))
-    if not len(candidates):
-        return mesh, np.arange(count)
-    table = {}
-    for f in np.flatnonzero(np.isin(hash_forward, hash_reverse[candidates])):
-        table.setdefault(keys[f].tobytes(), []).append(f)
-    dropped = np.zeros(count, dtype=bool)
-    for f in candidates:
-        partner = next((g for g in table.get(reverse[f].tobytes(), ()) if not dropped[g] and g != f), None)
-        if partner is not None and not dropped[f]:
-            dropped[f] = dropped[partner] = True
+    dropped = native().opposite_faces(*_loops(mesh))
     if not dropped.any():
         return mesh, np.arange(count)
     kept = np.flatnonzero(~dropped)
-    loop_kept = ~dropped[owner]
+    loops = mesh.face_indices
+    loop_kept = ~dropped[np.repeat(np.arange(count), mesh.face_sizes)]
     triangles = owners = None
     if mesh.triangles is not None:
         inside = ~dropped[mesh.triangle_polygons]
