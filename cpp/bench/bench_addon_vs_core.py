@@ -1,7 +1,7 @@
 """Benchmark inside Blender: one rebuild of an existing PIP by the add-on against the core alone (issue #13).
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
-        [--rows 0,1,2,3] [--repeat 3] [--out TABLE.md] [--profile ROW [--sort tottime]]
+        [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--out TABLE.md] [--profile ROW [--sort tottime]]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
@@ -57,6 +57,8 @@ def arguments():
     parser.add_argument("--out", default=None, help="also write the table to this Markdown file")
     parser.add_argument("--profile", type=int, default=None, help="profile one add-on rebuild of this row")
     parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
 
 
@@ -103,14 +105,18 @@ def addon(dotted):
     return importlib.import_module(f"{common.addon_module_name()}.{dotted}")
 
 
+#: The clock best() reads: time.perf_counter (wall) or time.process_time (--clock cpu).
+CLOCK = [time.perf_counter]
+
+
 def best(run, repeat, setup=lambda: None):
-    """Minimum wall time of ``repeat`` calls of run(setup()), in seconds (setup untimed)."""
+    """Minimum time of ``repeat`` calls of run(setup()) on CLOCK, in seconds (setup untimed)."""
     times = []
     for _ in range(repeat):
         prepared = setup()
-        started = time.perf_counter()
+        started = CLOCK[0]()
         run(prepared)
-        times.append(time.perf_counter() - started)
+        times.append(CLOCK[0]() - started)
     return min(times)
 
 
@@ -191,6 +197,7 @@ def milliseconds(seconds):
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
+    CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
         profile = cProfile.Profile()
@@ -199,7 +206,7 @@ def main():
         return
     lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it | "
              "drag step of A (ratio) | drag step of B (ratio) |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
+    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum {args.clock} time\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
