@@ -174,46 +174,57 @@ double gauss_arc_length(const LoopMesh& m) {
 
 namespace {
 
-/// A polygon's vertices as a cycle from its lowest vertex (the first place it occurs), forward or backward.
-std::vector<int> cycle_of(const LoopMesh& m, int start, int n, bool forward) {
-  const int* loops = m.face_indices.data() + start;
-  const int lowest = static_cast<int>(std::min_element(loops, loops + n) - loops);
-  std::vector<int> cycle(n);
-  for (int j = 0; j < n; ++j) cycle[j] = loops[((forward ? lowest + j : lowest - j) % n + n) % n];
-  return cycle;
-}
+/// A polygon's loops read as a cycle from its lowest vertex (the first place it occurs), forward or backward,
+/// without copying them.
+struct Cycle {
+  const int* loops;
+  int n, lowest;
+  bool forward;
 
-struct HashCycle {
-  size_t operator()(const std::vector<int>& c) const {
-    uint64_t h = c.size();
-    for (int v : c) h = (h ^ static_cast<uint32_t>(v)) * 0x100000001B3ULL;
-    return static_cast<size_t>(h);
+  Cycle(const LoopMesh& m, int start, int size, bool ahead)
+      : loops(m.face_indices.data() + start), n(size),
+        lowest(static_cast<int>(std::min_element(loops, loops + size) - loops)), forward(ahead) {}
+  int operator[](int j) const { return loops[((forward ? lowest + j : lowest - j) % n + n) % n]; }
+  uint64_t hash() const {
+    uint64_t h = static_cast<uint64_t>(n);
+    for (int j = 0; j < n; ++j) h = (h ^ static_cast<uint32_t>((*this)[j])) * 0x100000001B3ULL;  // FNV-1a
+    return h;
+  }
+  bool operator==(const Cycle& o) const {
+    if (n != o.n) return false;
+    for (int j = 0; j < n; ++j)
+      if ((*this)[j] != o[j]) return false;
+    return true;
   }
 };
 
 }  // namespace
 
 std::vector<uint8_t> opposite_faces(const LoopMesh& m) {
-  const size_t count = m.face_sizes.size();
+  const int count = static_cast<int>(m.face_sizes.size());
   std::vector<int> starts(count);
-  for (size_t f = 0, at = 0; f < count; at += m.face_sizes[f], ++f) starts[f] = static_cast<int>(at);
-  std::unordered_map<std::vector<int>, std::vector<int>, HashCycle> by_cycle;  // forward cycle → polygons
-  for (size_t f = 0; f < count; ++f)
-    if (m.face_sizes[f] > 0) by_cycle[cycle_of(m, starts[f], m.face_sizes[f], true)].push_back(static_cast<int>(f));
+  for (int f = 0, at = 0; f < count; at += m.face_sizes[f], ++f) starts[f] = at;
+  std::unordered_multimap<uint64_t, int> by_hash;  // hash of the forward cycle → polygons, lowest first
+  by_hash.reserve(count);
+  for (int f = count - 1; f >= 0; --f)  // a multimap hands out equal keys newest first: insert from the top
+    if (m.face_sizes[f] > 0) by_hash.emplace(Cycle(m, starts[f], m.face_sizes[f], true).hash(), f);
   std::vector<uint8_t> dropped(count, 0);
-  for (size_t f = 0; f < count; ++f) {
+  std::vector<int> partners;
+  for (int f = 0; f < count; ++f) {
     if (dropped[f] || m.face_sizes[f] == 0) continue;
-    const auto found = by_cycle.find(cycle_of(m, starts[f], m.face_sizes[f], false));
-    if (found == by_cycle.end()) continue;
-    for (int g : found->second)
-      if (!dropped[g] && g != static_cast<int>(f)) {
+    const Cycle back(m, starts[f], m.face_sizes[f], false);
+    const auto range = by_hash.equal_range(back.hash());
+    partners.clear();
+    for (auto it = range.first; it != range.second; ++it) partners.push_back(it->second);
+    std::sort(partners.begin(), partners.end());  // the lowest-numbered partner, whatever the table's order
+    for (int g : partners)
+      if (!dropped[g] && g != f && Cycle(m, starts[g], m.face_sizes[g], true) == back) {
         dropped[f] = dropped[g] = 1;
         break;
       }
   }
   return dropped;
 }
-
 
 std::vector<int> edge_faces(const Polyhedron& p) {
   const Mesh& mesh = p.mesh();
