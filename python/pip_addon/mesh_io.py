@@ -100,7 +100,7 @@ _keeping = [False]
 def keeping_reads():
     """Within the block, at_frame hands out again what it read of a source that is not animated, as long as
     forget_changed has seen no geometry or transform update of it, its mesh or its shape keys since, and its
-    matrix_world, mode and mesh are the same (_proof). Live rebuilds use it (issue #13): while the user drags
+    matrix_world, mode and mesh (_proof) and the scene's frame are the same. Live rebuilds use it (issue #13): while the user drags
     a vertex of A in Edit Mode, B is read once. Outside the block nothing is kept or reused."""
     previous, _keeping[0] = _keeping[0], True
     try:
@@ -139,7 +139,8 @@ def _kept(obj, depsgraph, reader):
     """reader(obj, depsgraph), reused from _kept_reads inside keeping_reads (see there)."""
     if not _keeping[0]:
         return reader(obj, depsgraph)
-    key, proof = (obj.as_pointer(), reader), _proof(obj)
+    scene = depsgraph.scene  # a frame change need not reach the handler: a texture may animate a modifier
+    key, proof = (obj.as_pointer(), reader), (*_proof(obj), scene.frame_current, scene.frame_subframe)
     found = _kept_reads.get(key)
     if found is not None and found[0] == proof:
         return found[1]
