@@ -47,7 +47,8 @@ COPIED_TYPES = {"FLOAT": ("value", 1), "INT": ("value", 1), "FLOAT2": ("vector",
                 "FLOAT_COLOR": ("color", 4), "BYTE_COLOR": ("color", 4), "BOOLEAN": ("value", 1)}
 #: Cosine above which the two shaded normals of an edge's end count as one (the edge is smooth there): a
 #: smooth edge's two loops carry the same float normal, a sharp one differs by at least Blender's own
-#: LNOR_SPACE_TRIGO_THRESHOLD (1 - 1e-4) for custom normals.
+#: LNOR_SPACE_TRIGO_THRESHOLD (1 - 1e-4) for custom normals. pipcore.corner_looks applies it (cpp/src/looks.cpp,
+#: kSmoothEdgeCosine, the same value); tests/python/test_corner_looks.py repeats it for its reference.
 SMOOTH_EDGE_COSINE = 1.0 - 1e-5
 
 
