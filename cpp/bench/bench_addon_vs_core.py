@@ -1,7 +1,7 @@
 """Benchmark inside Blender: one rebuild of an existing PIP by the add-on against the core alone (issue #13).
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
-        [--rows 0,1,2,3] [--repeat 3] [--out TABLE.md] [--profile ROW [--sort tottime]]
+        [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--out TABLE.md] [--profile ROW [--sort tottime]]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
@@ -15,7 +15,10 @@ general position) it prints, in one run:
 - ratio:  add-on / core;
 - Blender's fixed cost: what any rebuild of this pair pays Blender with no geometry to move (fixed_run: the
           sources' evaluated meshes handed over, an empty PIP mesh written with its key and attributes), min of
-          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs.
+          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs;
+- drag step of A / of B: one step of a drag of that source as Live Update follows it (its vertices moved,
+          live.flush), which reuses what it read and built of the other source at the step before; min of
+          --repeat, and its ratio to the core (which builds both polyhedra every time).
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
@@ -54,6 +57,8 @@ def arguments():
     parser.add_argument("--out", default=None, help="also write the table to this Markdown file")
     parser.add_argument("--profile", type=int, default=None, help="profile one add-on rebuild of this row")
     parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
 
 
@@ -100,14 +105,18 @@ def addon(dotted):
     return importlib.import_module(f"{common.addon_module_name()}.{dotted}")
 
 
+#: The clock best() reads: time.perf_counter (wall) or time.process_time (--clock cpu).
+CLOCK = [time.perf_counter]
+
+
 def best(run, repeat, setup=lambda: None):
-    """Minimum wall time of ``repeat`` calls of run(setup()), in seconds (setup untimed)."""
+    """Minimum time of ``repeat`` calls of run(setup()) on CLOCK, in seconds (setup untimed)."""
     times = []
     for _ in range(repeat):
         prepared = setup()
-        started = time.perf_counter()
+        started = CLOCK[0]()
         run(prepared)
-        times.append(time.perf_counter() - started)
+        times.append(CLOCK[0]() - started)
     return min(times)
 
 
@@ -153,6 +162,27 @@ def fixed_run(a, b, obj):
     return run
 
 
+def drag_run(a, obj):
+    """(run, setup) of one step of a drag of the source ``a`` as Live Update follows it (issue #13): its vertices
+    moved a little (a stretch, so it keeps its kind of faces) and the depsgraph updated in setup (Blender's own
+    work for the edit, untimed), then live.flush(), which rebuilds the PIP reusing the other source's arrays,
+    looks and Polyhedron kept by the step before."""
+    live = addon("live")
+
+    def setup():
+        scale = np.array([1.0 + 1e-3, 1.0, 1.0], dtype=np.float32)
+        positions = np.empty(3 * len(a.data.vertices), dtype=np.float32)
+        a.data.vertices.foreach_get("co", positions)
+        a.data.vertices.foreach_set("co", (positions.reshape(-1, 3) * scale).ravel())
+        a.data.update()
+        bpy.context.view_layer.update()
+        assert live.pending() == {obj.name}
+
+    def run(_):
+        assert live.flush() == [obj.name], obj.pip.status
+    return run, setup
+
+
 def evaluated():
     """The evaluated depsgraph, untimed: it evaluates the PIP written by the previous run (Blender drawing it)."""
     return bpy.context.evaluated_depsgraph_get()
@@ -167,15 +197,16 @@ def milliseconds(seconds):
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
+    CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
         profile = cProfile.Profile()
         profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
-    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it |",
-             "|---|---:|---:|---:|---:|---:|---:|"]
-    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum\n" + "\n".join(lines))
+    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it | "
+             "drag step of A (ratio) | drag step of B (ratio) |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum {args.clock} time\n" + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
@@ -183,8 +214,14 @@ def main():
         faces = len(obj.data.polygons)
         fixed = best(fixed_run(a, b, obj), args.repeat, evaluated)
         best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
+        drags = []
+        for dragged in (a, b):
+            step, setup = drag_run(dragged, obj)
+            best(step, 1, setup)  # the first step of a drag reads the other source and keeps it
+            drags.append(best(step, args.repeat, setup))
         lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(rebuild)} | "
-                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× |")
+                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× | "
+                     + " | ".join(f"{milliseconds(drag)} ({drag / core:.2f}×)" for drag in drags) + " |")
         print(lines[-1], flush=True)
     if args.out:
         Path(args.out).write_text("\n".join(lines) + "\n")

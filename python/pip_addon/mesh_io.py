@@ -1,4 +1,6 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
+from contextlib import contextmanager
+
 import bpy
 import numpy as np
 
@@ -88,15 +90,77 @@ def read_world_source_at(obj, depsgraph, frame):
     return at_frame(obj, depsgraph, frame, read_world_source)
 
 
+#: What at_frame read inside keeping_reads: (object pointer, reader) → (proof, value), proof = what says the
+#: object is as it was (_proof); forget_changed drops an entry when the depsgraph reports its object changed.
+_kept_reads = {}
+_keeping = [False]
+
+
+@contextmanager
+def keeping_reads():
+    """Within the block, at_frame hands out again what it read of a source that is not animated, as long as
+    forget_changed has seen no geometry or transform update of it, its mesh or its shape keys since, and its
+    matrix_world, mode and mesh (_proof) and the scene's frame are the same. Live rebuilds use it (issue #13): while the user drags
+    a vertex of A in Edit Mode, B is read once. Outside the block nothing is kept or reused."""
+    previous, _keeping[0] = _keeping[0], True
+    try:
+        yield
+    finally:
+        _keeping[0] = previous
+
+
+def forget_changed(depsgraph):
+    """Drop the kept reads of every object the ``depsgraph`` update reports changed (geometry or transform):
+    an object, or one whose mesh or shape keys are the changed ID. Called by live's depsgraph handler on every
+    update, whoever made it."""
+    if not _kept_reads:
+        return
+    changed = {u.id.original.as_pointer() for u in depsgraph.updates if u.is_updated_geometry or
+               u.is_updated_transform}
+    for key, (proof, _) in list(_kept_reads.items()):
+        if changed.intersection(proof[:3]):
+            del _kept_reads[key]
+
+
+def forget_reads():
+    """Drop every kept read (another file was loaded, or an undo step restored the file)."""
+    _kept_reads.clear()
+
+
+def _proof(obj):
+    """(object, mesh, shape keys pointers, mode, matrix_world): what must be unchanged to reuse a read."""
+    data = obj.data
+    key = getattr(data, "shape_keys", None)
+    return (obj.as_pointer(), data.as_pointer() if data else 0, key.as_pointer() if key else 0, obj.mode,
+            tuple(value for column in obj.matrix_world for value in column))
+
+
+def _kept(obj, depsgraph, reader):
+    """reader(obj, depsgraph), reused from _kept_reads inside keeping_reads (see there)."""
+    if not _keeping[0]:
+        return reader(obj, depsgraph)
+    scene = depsgraph.scene  # a frame change need not reach the handler: a texture may animate a modifier
+    key, proof = (obj.as_pointer(), reader), (*_proof(obj), scene.frame_current, scene.frame_subframe)
+    found = _kept_reads.get(key)
+    if found is not None and found[0] == proof:
+        return found[1]
+    value = reader(obj, depsgraph)
+    _kept_reads[key] = (proof, value)
+    return value
+
+
 def at_frame(obj, depsgraph, frame, reader):
     """reader(obj, depsgraph) with ``obj`` as it is at ``frame`` (None: the current frame).
 
     An animated source (keyframes or drivers on it, its parents, its mesh or its shape keys) is read at that
     frame, with the scene's frame put back afterwards, so a PIP built at any frame starts on A as it is at the
-    first frame and ends on B as it is at the last; anything else is read as it is now, with no frame change.
+    first frame and ends on B as it is at the last; anything else is read as it is now, with no frame change
+    (and inside keeping_reads, reused while it has not changed).
     """
     scene = depsgraph.scene
-    if frame is None or int(frame) == scene.frame_current or not is_animated(obj):
+    if not is_animated(obj):
+        return _kept(obj, depsgraph, reader)
+    if frame is None or int(frame) == scene.frame_current:
         return reader(obj, depsgraph)
     current, subframe = scene.frame_current, scene.frame_subframe
     scene.frame_set(int(frame))
@@ -180,15 +244,16 @@ def _indices(values, struct, attribute):
 
 
 def write_looks(mesh, looks, middle):
-    """Write the looks.PipLooks ``looks`` into the PIP's ``mesh``: face smooth flags, sharp edges and seams, UV
-    maps, corner attributes, and the custom split normals.
+    """Write the looks.PipLooks ``looks`` into the PIP's new ``mesh`` (mesh_io.new_mesh, replace_family_mesh):
+    face smooth flags, sharp edges and seams, UV maps, corner attributes, and the custom split normals.
 
     Blender stores custom normals relative to each smooth fan's own normal, computed from the vertex positions
     when they are set; they are set with the vertices at ``middle`` (M,3), the family's middle, where no face
     is degenerate, and the Basis positions put back. A PIP's faces keep their normals and corner angles for
     every t, so the normals stay the ones given at every frame.
     """
-    mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
+    if looks.smooth.any():  # the new mesh's faces are flat (_fill_mesh), and 3.4 sets this one face at a time
+        mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
     _set_edge_flags(mesh, {"use_edge_sharp": looks.sharp, "use_seam": looks.seam})
     for name, values in looks.uv.items():
         layer = mesh.uv_layers.new(name=name)
@@ -217,7 +282,12 @@ def _set_colour_names(colours, active, render):
 
 
 def _set_edge_flags(mesh, flags):
-    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the mesh's edges between those vertices."""
+    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the new ``mesh``'s edges between those
+    vertices. A new mesh has every flag off, so a flag with no pairs is not written (Blender 3.4 sets edge
+    flags one edge at a time: 25 ms per 100,000 edges)."""
+    flags = {name: pairs for name, pairs in flags.items() if len(pairs)}
+    if not flags:
+        return
     ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
     count = np.int64(len(mesh.vertices))
     keys = ends.min(axis=1) * count + ends.max(axis=1)
