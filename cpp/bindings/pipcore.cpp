@@ -368,22 +368,27 @@ void bind_face_kind(py::module_& m) {
 }
 
 std::shared_ptr<pip::Polyhedron> polyhedron_from_faces(const py::object& vertices, const py::object& faces,
-                                                       double coplanar_tolerance) {
+                                                       double coplanar_tolerance, bool hull_within_rounding) {
   check_tolerance(coplanar_tolerance);
   std::vector<double> xyz = read_vertices(vertices);
   std::vector<int> sizes, indices;
   read_faces(faces, sizes, indices);
   py::gil_scoped_release release;
-  return std::make_shared<pip::Polyhedron>(xyz, sizes, indices, pip::PolyhedronOptions{coplanar_tolerance});
+  pip::PolyhedronOptions options{coplanar_tolerance};
+  options.hull_within_rounding = hull_within_rounding;
+  return std::make_shared<pip::Polyhedron>(xyz, sizes, indices, options);
 }
 
 std::shared_ptr<pip::Polyhedron> polyhedron_from_loops(const py::object& vertices, const py::object& face_sizes,
-                                                       const py::object& face_indices, double coplanar_tolerance) {
+                                                       const py::object& face_indices, double coplanar_tolerance,
+                                                       bool hull_within_rounding) {
   check_tolerance(coplanar_tolerance);
   std::vector<double> xyz = read_vertices(vertices);
   std::vector<int> s = read_ints(face_sizes, "face_sizes", 1), i = read_ints(face_indices, "face_indices", 1);
   py::gil_scoped_release release;
-  return std::make_shared<pip::Polyhedron>(xyz, s, i, pip::PolyhedronOptions{coplanar_tolerance});
+  pip::PolyhedronOptions options{coplanar_tolerance};
+  options.hull_within_rounding = hull_within_rounding;
+  return std::make_shared<pip::Polyhedron>(xyz, s, i, options);
 }
 
 py::array polyhedron_vertices(const pip::Polyhedron& p) {
@@ -416,9 +421,10 @@ Raises GeometryError (a ValueError) naming the problem: not closed, not 2-manifo
 oriented, inside-out, NaN or infinite coordinates, index out of range, degenerate face, zero volume,
 self-intersecting (faces that cross, touch or overlap: pipcore.self_intersections lists them).)doc")
       .def(py::init(&polyhedron_from_faces), py::arg("vertices"), py::arg("faces"),
-           py::arg("coplanar_tolerance") = pip::kCoplanarAngle)
+           py::arg("coplanar_tolerance") = pip::kCoplanarAngle, py::arg("hull_within_rounding") = true)
       .def_static("from_arrays", &polyhedron_from_loops, py::arg("vertices"), py::arg("face_sizes"),
                   py::arg("face_indices"), py::arg("coplanar_tolerance") = pip::kCoplanarAngle,
+                  py::arg("hull_within_rounding") = true,
                   "Builds from Blender-style loops: face_sizes (F,) and face_indices (sum(face_sizes),) integer arrays.")
       .def_property_readonly("vertices", checked<pip::Polyhedron>(&polyhedron_vertices), "(N, 3) float64: the conditioned vertices")
       .def_property_readonly("face_sizes", checked<pip::Polyhedron>([](const pip::Polyhedron& p) { return flat_int(p.face_sizes()); }),
@@ -434,6 +440,12 @@ self-intersecting (faces that cross, touch or overlap: pipcore.self_intersection
       .def_property_readonly("face_map", [](Self<pip::Polyhedron> self) { return view_of(constructed(self).face_map(), self.handle); },
                              "(F_in,) int32: input face -> conditioned face it was merged into (-1 if it collapsed)")
       .def_property_readonly("is_convex", checked<pip::Polyhedron>(&pip::Polyhedron::is_convex))
+      .def_property_readonly("replaced_by_hull", checked<pip::Polyhedron>(&pip::Polyhedron::replaced_by_hull),
+                             "True when the mesh was convex only up to float32 rounding and is its exact convex hull")
+      .def_property_readonly("hull_dropped", checked<pip::Polyhedron>(&pip::Polyhedron::hull_dropped),
+                             "input vertices not on that hull (0 unless replaced_by_hull)")
+      .def_property_readonly("hull_deviation", checked<pip::Polyhedron>(&pip::Polyhedron::hull_deviation),
+                             "how far, at most, the mesh's surface lay inside that hull (0 unless replaced_by_hull)")
       .def_property_readonly("volume", checked<pip::Polyhedron>(&pip::Polyhedron::volume))
       .def_property_readonly("num_vertices", checked<pip::Polyhedron>(&pip::Polyhedron::num_vertices))
       .def_property_readonly("num_faces", checked<pip::Polyhedron>(&pip::Polyhedron::num_faces))

@@ -61,10 +61,10 @@ class Polyhedron:
     self_intersections).
     """
     def __init__(self, vertices: npt.ArrayLike, faces: Sequence[Sequence[int]] | npt.ArrayLike,
-                 coplanar_tolerance: float = ...) -> None: ...
+                 coplanar_tolerance: float = ..., hull_within_rounding: bool = True) -> None: ...
     @staticmethod
     def from_arrays(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
-                    coplanar_tolerance: float = ...) -> "Polyhedron": ...
+                    coplanar_tolerance: float = ..., hull_within_rounding: bool = True) -> "Polyhedron": ...
     @property
     def vertices(self) -> np.ndarray: ...      # (N,3) float64, conditioned vertices
     @property
@@ -81,6 +81,12 @@ class Polyhedron:
     def face_map(self) -> np.ndarray: ...      # (F_in,) int32: input face -> conditioned face it was merged into
     @property
     def is_convex(self) -> bool: ...
+    @property
+    def replaced_by_hull(self) -> bool: ...    # convex only up to float32 rounding: built from its exact hull
+    @property
+    def hull_dropped(self) -> int: ...         # input vertices not on that hull
+    @property
+    def hull_deviation(self) -> float: ...     # how far, at most, the surface lay inside that hull
     @property
     def volume(self) -> float: ...
     @property

@@ -236,6 +236,8 @@ inline void run_bent_multiscale(const std::uint8_t* data, size_t size) {
   try {
     const Polyhedron pa = s.build(), pb = part.build();
     alone = pa.num_vertices() + pb.num_vertices(), smallest = std::min(pa.diagonal(), pb.diagonal());
+    // A part convex up to rounding is its hull alone (one part), not beside another (docs/design.md, Numbers).
+    if (pa.replaced_by_hull() || pb.replaced_by_hull()) alone = -1;
   } catch (const GeometryError&) {
   }
   try {

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -24,6 +25,7 @@
 #include <glm/vec3.hpp>
 
 #include "grid.hpp"
+#include "hull.hpp"
 #include "mesh.hpp"
 #include "plane.hpp"
 #include "self_intersection.hpp"
@@ -946,6 +948,60 @@ std::shared_ptr<Mesh> build_mesh(const std::vector<glm::dvec3>& input, const Pol
   return mesh;
 }
 
+// docs/design.md, Numbers: a closed mesh of sphere topology whose surface lies within float32 rounding of its
+// hull (detail::rounding_bound) is the hull, exactly: the hull's triangles, conditioned as input faces are, with
+// `c` and `compact` following (every input face goes to the hull face nearest to it in direction), or nothing.
+struct HullSwap {
+  Conditioned c;
+  std::shared_ptr<Mesh> mesh;
+  std::vector<int> compact;
+  double deviation = 0;
+  int dropped = 0;  // input vertices of faces that are not on the hull
+};
+
+std::optional<HullSwap> near_convex_hull(const std::vector<glm::dvec3>& input, const std::vector<int>& face_indices,
+                                         const Conditioned& c, const Mesh& mesh) {
+  if (mesh.n_vertices() - mesh.n_edges() + mesh.n_faces() != 2 || count_components(c.polygons, input.size()) != 1)
+    return std::nullopt;
+  std::vector<int> local(input.size(), -1), id;  // the welded vertices (those dissolved too) <-> input vertices
+  for (int v : face_indices)
+    if (local[c.rep[v]] < 0) local[c.rep[v]] = static_cast<int>(id.size()), id.push_back(c.rep[v]);
+  std::vector<glm::dvec3> points(id.size());
+  double radius = 0;
+  for (size_t k = 0; k < id.size(); ++k) points[k] = input[id[k]], radius = std::max(radius, glm::length(points[k]));
+  std::vector<int> corners(c.polygons.index.size());
+  for (size_t k = 0; k < corners.size(); ++k) corners[k] = local[c.polygons.index[k]];
+  const detail::NearHull near =
+      detail::near_convex_hull(points, c.polygons.offset, corners, c.volume, detail::rounding_bound(radius));
+  if (near.triangles.empty()) return std::nullopt;
+  HullSwap out{c, nullptr, {}, near.deviation};
+  Polygons hull;
+  for (const auto& t : near.triangles)
+    hull.index.insert(hull.index.end(), {id[t[0]], id[t[1]], id[t[2]]}), hull.close_face();
+  std::vector<int> kept(hull.size()), into;
+  std::iota(kept.begin(), kept.end(), 0);
+  out.c.volume = signed_volumes(input, hull, LooseParts{std::vector<int>(input.size(), 0), 1})[0];
+  // Only facets coplanar up to double rounding merge, and only exactly straight corners go: the hull is exact.
+  out.c.polygons = merge_coplanar(input, hull, check_edges(hull, input.size(), kept), 0.0, into);
+  dissolve_straight(input, out.c.polygons, 0.0);
+  out.mesh = build_mesh(input, out.c.polygons, out.compact);
+  if (!out.mesh) return std::nullopt;
+  for (size_t v = 0; v < input.size(); ++v) out.dropped += local[c.rep[v]] >= 0 && out.compact[c.rep[v]] < 0;
+  // Old polygon -> the new face at its corners' nearest hull corners whose normal is nearest to its own.
+  std::vector<int> to_new(c.polygons.size(), -1);
+  for (int f = 0; f < c.polygons.size(); ++f) {
+    const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));
+    double best = -INFINITY;
+    for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v)
+      for (auto g : out.mesh->vf_range(Mesh::VertexHandle(out.compact[id[near.nearest[local[*v]]]]))) {
+        const double d = glm::dot(n, newell(input, out.c.polygons.begin(g.idx()), out.c.polygons.count(g.idx())));
+        if (d > best) best = d, to_new[f] = g.idx();
+      }
+  }
+  for (int& f : out.c.into) f = to_new[f];
+  return out;
+}
+
 }  // namespace
 
 Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& face_sizes,
@@ -966,17 +1022,27 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
     mesh = build_mesh(input, c.polygons, compact);
   }
   if (!mesh) fail(GeometryProblem::kNotManifold, "the polyhedron is not 2-manifold after merging coplanar faces");
+  auto classify = [&] {
+    normals_.clear(), normals_.reserve(c.polygons.size());
+    for (int f = 0; f < c.polygons.size(); ++f) {
+      const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));  // same points as the mesh's
+      normals_.push_back(glm::length(n) > 0 ? glm::normalize(n) : n);
+    }
+    convex_ = is_convex_mesh(*mesh, normals_, c.polygons, input.size(), options.coplanar_angle);
+  };
+  classify();
+  if (!convex_ && options.hull_within_rounding)
+    if (auto swap = near_convex_hull(input, face_indices, c, *mesh)) {
+      hull_dropped_ = swap->dropped;
+      c = std::move(swap->c), mesh = std::move(swap->mesh), compact = std::move(swap->compact);
+      from_hull_ = true, hull_deviation_ = swap->deviation;
+      classify();
+    }
   volume_ = c.volume;
   vertex_map_.resize(input.size());
   for (size_t v = 0; v < input.size(); ++v) vertex_map_[v] = compact[c.rep[v]];
   face_map_.assign(face_sizes.size(), -1);
   for (size_t k = 0; k < c.kept.size(); ++k) face_map_[c.kept[k]] = c.into[k];
-  normals_.reserve(c.polygons.size());
-  for (int f = 0; f < c.polygons.size(); ++f) {
-    const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));  // same points as the mesh's
-    normals_.push_back(glm::length(n) > 0 ? glm::normalize(n) : n);
-  }
-  convex_ = is_convex_mesh(*mesh, normals_, c.polygons, input.size(), options.coplanar_angle);
   num_vertices_ = static_cast<int>(mesh->n_vertices());
   num_faces_ = static_cast<int>(mesh->n_faces());
   num_edges_ = static_cast<int>(mesh->n_edges());

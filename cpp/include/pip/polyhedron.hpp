@@ -33,6 +33,8 @@ struct PolyhedronOptions {
   double weld_distance = kWeldDistance;  ///< fraction of the bounding-box diagonal; 0 turns welding off
   /// Split faces bent beyond coplanar_angle into triangles (then face_map names one of the triangles).
   bool split_bent_faces = true;
+  /// Take a closed mesh that is convex up to float32 rounding for its exact convex hull (docs/design.md, Numbers).
+  bool hull_within_rounding = true;
 };
 
 /// A validated polyhedron. Construction welds coincident vertices, merges neighbouring faces that are
@@ -72,6 +74,11 @@ class Polyhedron {
   const std::vector<int>& face_map() const { return face_map_; }
 
   bool is_convex() const { return convex_; }
+  /// The mesh was convex only up to float32 rounding and was replaced by its exact convex hull; hull_dropped()
+  /// input vertices are not on it, and its surface lay at most hull_deviation() inside it (all 0 otherwise).
+  bool replaced_by_hull() const { return from_hull_; }
+  int hull_dropped() const { return hull_dropped_; }
+  double hull_deviation() const { return hull_deviation_; }
   double volume() const { return volume_; }
   /// Length of the bounding-box diagonal (the scale every distance tolerance is relative to).
   double diagonal() const { return diagonal_; }
@@ -83,6 +90,9 @@ class Polyhedron {
   std::vector<int> vertex_map_;
   std::vector<int> face_map_;
   bool convex_ = false;
+  bool from_hull_ = false;
+  int hull_dropped_ = 0;
+  double hull_deviation_ = 0.0;
   double volume_ = 0.0;
   double diagonal_ = 0.0;
 };
