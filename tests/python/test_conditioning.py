@@ -223,21 +223,48 @@ def float32_cylinder(n):
     return ring, v, faces
 
 
-@pytest.mark.parametrize("n", [
-    1000,
-    # Not fixed yet (#11): at 24k segments float32 rounding makes the ring non-convex (2D Qhull keeps 22,036 of
-    # its 24,000 points; at 100k, 31,472), so the mesh is convex only up to rounding and takes the general
-    # method. Needs an exact hull of a mesh that is convex within float32 rounding.
-    pytest.param(24000, marks=pytest.mark.xfail(strict=True, reason="float32 ring not exactly convex (#11)")),
-    pytest.param(100000, marks=pytest.mark.xfail(strict=True, reason="float32 ring not exactly convex (#11)")),
-])
+def exact_hull_2d(points):
+    """Corners of the 2D convex hull (Andrew's monotone chain) in exact integer arithmetic: every double is an
+    integer times 2^-1074, and float32 coordinates in [-1, 1] are integers times 2^-149, so scaling by 2^149
+    makes them exact Python integers. Collinear points are not corners."""
+    pts = sorted({(int(x * 2.0**149), int(y * 2.0**149)) for x, y in points})  # 24 bits below 2^149: exact
+
+    def chain(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+    return chain(pts) + chain(pts[::-1])
+
+
+def float32_bound(vertices):
+    """The rounding bound docs/design.md states: 8·2^-24 of the largest vertex norm (four float32 ulps)."""
+    return 8 * 2.0**-24 * np.linalg.norm(vertices, axis=1).max()
+
+
+# Before (#11): at 24k segments float32 rounding makes the ring non-convex (2D Qhull keeps 22,036 of its 24,000
+# points; at 100k, 31,472), so the mesh was convex only up to rounding and took the general method (240,444
+# faces in a PIP with a cube where the exact result has about 24,000). Now it is its exact hull.
+@pytest.mark.parametrize("n", [1000, 24000, 100000])
 def test_float32_cylinder_stays_convex_with_the_hulls_volume(n):
     """Reference: both rings lie in z = -1 and z = 1 exactly, so the hull is the prism over the rings' 2D hull
-    (Qhull in 2D; in 3D it does not finish on these rings)."""
+    (Qhull in 2D for the area; an exact integer hull for the corners, since Qhull keeps some corners that are
+    collinear up to its rounding)."""
     from scipy.spatial import ConvexHull
     ring, v, faces = float32_cylinder(n)
     hull = ConvexHull(ring)
+    corners = len(exact_hull_2d(ring.tolist()))
+    assert (corners < n) == (n >= 24000)  # at 24k and 100k segments the float32 ring is truly non-convex
     p = pipcore.Polyhedron(v, faces)
     assert p.is_convex
     assert p.volume == pytest.approx(2 * hull.volume, rel=1e-12)  # 2D "volume" is the area; height 2
-    assert p.num_vertices == 2 * len(hull.vertices)
+    assert p.num_vertices == 2 * corners
+    assert p.replaced_by_hull == (corners < n)  # an exactly convex ring is kept as it is
+    assert p.hull_dropped == 2 * (n - corners)
+    assert (p.hull_deviation > 0) == (corners < n)
+    assert p.hull_deviation <= float32_bound(v)
+    kept = {(int(x * 2.0**149), int(y * 2.0**149)) for x, y, _ in np.asarray(p.vertices)}
+    assert kept == set(exact_hull_2d(ring.tolist()))  # the very corners, above and below
