@@ -1,5 +1,6 @@
 #include "gauss_map.hpp"
 #include "mesh.hpp"
+#include "snap_grid.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,21 +12,11 @@
 namespace pip::detail {
 
 Snapped snap(const Polyhedron& p) {
-  // The grid is centred on the polyhedron, so a small object far from the origin keeps its resolution; the
-  // centre is itself a grid point, so coordinates on the grid (axis-aligned models) stay exact.
   glm::dvec3 lo(p.vertex(0)), hi(lo);
   for (int v = 1; v < p.num_vertices(); ++v) lo = glm::min(lo, p.vertex(v)), hi = glm::max(hi, p.vertex(v));
-  const glm::dvec3 half = 0.5 * (hi - lo);
-  const double extent = std::max({half.x, half.y, half.z});
-  const int shift = 25 - (std::ilogb(extent) + 1);  // |snapped coordinate| <= 2^25 + 1
-  glm::dvec3 centre = 0.5 * (lo + hi);
-  for (int k = 0; k < 3; ++k) centre[k] = std::ldexp(std::nearbyint(std::ldexp(centre[k], shift)), -shift);
+  const SnapGrid g = snap_grid(lo, hi);
   std::vector<IVec3> grid(p.num_vertices());
-  for (int v = 0; v < p.num_vertices(); ++v) {
-    const glm::dvec3 q = p.vertex(v) - centre;
-    grid[v] = {std::llround(std::ldexp(q.x, shift)), std::llround(std::ldexp(q.y, shift)),
-               std::llround(std::ldexp(q.z, shift))};
-  }
+  for (int v = 0; v < p.num_vertices(); ++v) grid[v] = snap_point(p.vertex(v), g);
   const Mesh& mesh = p.mesh();
   Snapped out;
   out.normals.reserve(p.num_faces());

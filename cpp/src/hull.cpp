@@ -19,6 +19,7 @@
 #include <glm/geometric.hpp>
 
 #include "orient.hpp"
+#include "snap_grid.hpp"
 
 namespace pip::detail {
 namespace {
@@ -274,7 +275,8 @@ struct HullMesh {
     std::vector<std::array<int, 3>> half;  // (from, to, triangle · 3 + edge), sorted to pair twins
     for (size_t t = 0; t < tri.size(); ++t) {
       const auto& v = tri[t];
-      unit[t] = glm::normalize(glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]));
+      const glm::dvec3 n = glm::cross(p[v[1]] - p[v[0]], p[v[2]] - p[v[0]]);
+      unit[t] = glm::length(n) > 0 ? n / glm::length(n) : glm::dvec3(0.0);  // a sliver faces nowhere: never met
       for (int e = 0; e < 3; ++e) {
         at_corner[v[e]] = static_cast<int>(t);
         half.push_back({std::min(v[e], v[(e + 1) % 3]), std::max(v[e], v[(e + 1) % 3]), static_cast<int>(3 * t + e)});
@@ -293,17 +295,6 @@ struct HullMesh {
       nb[half[k][2] / 3][half[k][2] % 3] = half[k + 1][2] / 3;
       nb[half[k + 1][2] / 3][half[k + 1][2] % 3] = half[k][2] / 3;
     }
-  }
-
-  // A corner of the hull: a vertex whose triangles do not all lie in one plane (the hull keeps points that were
-  // corners when they came and lie inside a facet since; they take no part in the walks).
-  bool corner(int v) const {
-    if (star_start[v] == star_start[v + 1]) return false;
-    const auto& t0 = tri[star[star_start[v]]];
-    for (int k = star_start[v] + 1; k < star_start[v + 1]; ++k)
-      for (int c : tri[star[k]])
-        if (orient3d(p[t0[0]], p[t0[1]], p[t0[2]], p[c]) != 0) return true;
-    return false;
   }
 
   // How far the ray from point x along direction u runs inside triangle t's plane (infinity when it does not
@@ -333,16 +324,76 @@ struct HullMesh {
   }
 };
 
+// The hull's triangles merged into its faces: neighbours exactly coplanar on the grid g join one face (the
+// orientation is exact on the grid's integers); each face's boundary runs counter-clockwise without the points
+// that lie on an edge of the hull, which are points of only two faces. A convex polytope's faces are convex
+// polygons, so each face's boundary is one cycle, and every point of it starts one boundary edge of the face.
+// corner[v]: v is a vertex of three faces or more, a corner of the hull. O(T log T) for T triangles.
+struct HullFaces {
+  std::vector<int> offset{0}, index;
+  std::vector<char> corner;
+};
+
+HullFaces merge_faces(const std::vector<glm::dvec3>& g, const HullMesh& hull) {
+  const auto& tri = hull.tri;
+  const int n = static_cast<int>(tri.size());
+  std::vector<int> region(n, -1), stack;
+  int regions = 0;
+  for (int t0 = 0; t0 < n; ++t0) {
+    if (region[t0] >= 0) continue;
+    const auto& v0 = tri[t0];
+    region[t0] = regions, stack.assign(1, t0);
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      for (int u : hull.nb[t]) {
+        if (region[u] >= 0) continue;
+        bool coplanar = true;
+        for (int w : tri[u]) coplanar = coplanar && orient3d(g[v0[0]], g[v0[1]], g[v0[2]], g[w]) == 0;
+        if (coplanar) region[u] = regions, stack.push_back(u);
+      }
+    }
+    ++regions;
+  }
+  std::vector<std::array<int, 3>> edge;  // (face, from, to) of the faces' boundary edges
+  HullFaces out;
+  out.corner.assign(g.size(), 0);
+  std::vector<int> faces_at(g.size(), 0);
+  for (int t = 0; t < n; ++t)
+    for (int e = 0; e < 3; ++e)
+      if (region[hull.nb[t][e]] != region[t])
+        edge.push_back({region[t], tri[t][e], tri[t][(e + 1) % 3]}), ++faces_at[tri[t][e]];
+  for (size_t v = 0; v < g.size(); ++v) out.corner[v] = faces_at[v] >= 3;
+  std::sort(edge.begin(), edge.end());
+  for (size_t first = 0; first < edge.size();) {
+    const int f = edge[first][0];
+    size_t last = first;
+    while (last < edge.size() && edge[last][0] == f) ++last;
+    size_t k = first;
+    for (size_t step = first; step < last; ++step) {  // one cycle through the face's boundary edges
+      if (out.corner[edge[k][1]]) out.index.push_back(edge[k][1]);
+      const std::array<int, 3> key{f, edge[k][2], -1};
+      k = std::lower_bound(edge.begin() + first, edge.begin() + last, key) - edge.begin();
+    }
+    out.offset.push_back(static_cast<int>(out.index.size()));
+    first = last;
+  }
+  return out;
+}
+
 }  // namespace
 
 NearHull near_convex_hull(const std::vector<glm::dvec3>& p, const std::vector<int>& offset,
-                          const std::vector<int>& index, double volume, double bound) {
+                          const std::vector<int>& index, double volume, double bound, const SnapGrid& grid) {
   NearHull out;
-  std::vector<std::array<int, 3>> tri = convex_hull(p);
+  std::vector<glm::dvec3> g(p.size());
+  for (size_t v = 0; v < p.size(); ++v) g[v] = to_dvec(snap_point(p[v], grid));  // integers below 2^26: exact
+  std::vector<std::array<int, 3>> tri = convex_hull(g);
   if (tri.empty()) return out;
-  const HullMesh hull(p, tri);
-  std::vector<char> corner(p.size(), 0);
-  for (size_t v = 0; v < p.size(); ++v) corner[v] = hull.corner(static_cast<int>(v)), out.dropped += !corner[v];
+  const HullMesh hull(p, tri);  // the depths below are measured in the original coordinates
+  HullFaces faces = merge_faces(g, hull);
+  const std::vector<char>& corner = faces.corner;
+  for (size_t v = 0; v < p.size(); ++v) out.dropped += !corner[v];
   std::vector<int> start, to;
   vertex_neighbours(p.size(), offset, index, start, to);
   out.nearest = nearest_corner(corner, start, to);
@@ -371,7 +422,15 @@ NearHull near_convex_hull(const std::vector<glm::dvec3>& p, const std::vector<in
     hull_volume += glm::dot(a, glm::cross(b, c)) / 6, area += glm::length(glm::cross(b - a, c - a)) / 2;
   }
   if (!(hull_volume - volume <= bound * area)) return {};
-  out.triangles = std::move(tri);
+  out.volume = hull_volume;
+  out.offset = std::move(faces.offset), out.index = std::move(faces.index);
+  for (size_t f = 0; f + 1 < out.offset.size(); ++f) {  // Newell's, on integers: planar, and rounded only once
+    glm::dvec3 n(0.0);
+    const glm::dvec3& o = g[out.index[out.offset[f]]];
+    for (int k = out.offset[f]; k < out.offset[f + 1]; ++k)
+      n += glm::cross(g[out.index[k]] - o, g[out.index[k + 1 < out.offset[f + 1] ? k + 1 : out.offset[f]]] - o);
+    out.normals.push_back(glm::normalize(n));
+  }
   return out;
 }
 

@@ -29,6 +29,7 @@
 #include "mesh.hpp"
 #include "plane.hpp"
 #include "self_intersection.hpp"
+#include "snap_grid.hpp"
 
 namespace pip {
 namespace {
@@ -949,15 +950,24 @@ std::shared_ptr<Mesh> build_mesh(const std::vector<glm::dvec3>& input, const Pol
 }
 
 // docs/design.md, Numbers: a closed mesh of sphere topology whose surface lies within float32 rounding of its
-// hull (detail::rounding_bound) is the hull, exactly: the hull's triangles, conditioned as input faces are, with
-// `c` and `compact` following (every input face goes to the hull face nearest to it in direction), or nothing.
+// hull (detail::rounding_bound) is the hull, exactly convex on the grid its Gauss map snaps to: the hull's faces
+// on that grid, on the kept vertices' own coordinates, with `c` and `compact` following (every input face goes
+// to the hull face nearest to it in direction), or nothing.
 struct HullSwap {
   Conditioned c;
   std::shared_ptr<Mesh> mesh;
   std::vector<int> compact;
   double deviation = 0;
   int dropped = 0;  // input vertices of faces that are not on the hull
+  std::vector<glm::dvec3> normals;  // per face, on the grid
 };
+
+// The grid of the points `id` picks from `input` (gauss_map.cpp's snap of a Polyhedron holding them).
+detail::SnapGrid grid_of(const std::vector<glm::dvec3>& input, const std::vector<int>& id) {
+  glm::dvec3 lo = input[id[0]], hi = lo;
+  for (int v : id) lo = glm::min(lo, input[v]), hi = glm::max(hi, input[v]);
+  return detail::snap_grid(lo, hi);
+}
 
 std::optional<HullSwap> near_convex_hull(const std::vector<glm::dvec3>& input, const std::vector<int>& face_indices,
                                          const Conditioned& c, const Mesh& mesh) {
@@ -971,35 +981,46 @@ std::optional<HullSwap> near_convex_hull(const std::vector<glm::dvec3>& input, c
   for (size_t k = 0; k < id.size(); ++k) points[k] = input[id[k]], radius = std::max(radius, glm::length(points[k]));
   std::vector<int> corners(c.polygons.index.size());
   for (size_t k = 0; k < corners.size(); ++k) corners[k] = local[c.polygons.index[k]];
-  const detail::NearHull near =
-      detail::near_convex_hull(points, c.polygons.offset, corners, c.volume, detail::rounding_bound(radius));
-  if (near.triangles.empty()) return std::nullopt;
-  HullSwap out{c, nullptr, {}, near.deviation};
-  Polygons hull;
-  for (const auto& t : near.triangles)
-    hull.index.insert(hull.index.end(), {id[t[0]], id[t[1]], id[t[2]]}), hull.close_face();
-  std::vector<int> kept(hull.size()), into;
-  std::iota(kept.begin(), kept.end(), 0);
-  out.c.volume = signed_volumes(input, hull, LooseParts{std::vector<int>(input.size(), 0), 1})[0];
-  // Only facets coplanar up to double rounding merge, and only exactly straight corners go: the hull is exact.
-  out.c.polygons = merge_coplanar(input, hull, check_edges(hull, input.size(), kept), 0.0, into);
-  dissolve_straight(input, out.c.polygons, 0.0);
-  out.mesh = build_mesh(input, out.c.polygons, out.compact);
-  if (!out.mesh) return std::nullopt;
-  for (size_t v = 0; v < input.size(); ++v) out.dropped += local[c.rep[v]] >= 0 && out.compact[c.rep[v]] < 0;
-  // Old polygon -> the new face at its corners' nearest hull corners whose normal is nearest to its own.
-  std::vector<int> to_new(c.polygons.size(), -1);
-  for (int f = 0; f < c.polygons.size(); ++f) {
-    const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));
-    double best = -INFINITY;
-    for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v)
-      for (auto g : out.mesh->vf_range(Mesh::VertexHandle(out.compact[id[near.nearest[local[*v]]]]))) {
-        const double d = glm::dot(n, newell(input, out.c.polygons.begin(g.idx()), out.c.polygons.count(g.idx())));
-        if (d > best) best = d, to_new[f] = g.idx();
-      }
+  // The hull keeps a point of each extreme coordinate on the grid, but not always the one of the input that is
+  // extreme in double (two may snap to one grid coordinate): then its own grid (snap of the Polyhedron) differs
+  // from the input's, and the hull is built again on that one. Twice is always enough in practice.
+  detail::SnapGrid grid = grid_of(input, id);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const detail::NearHull near = detail::near_convex_hull(points, c.polygons.offset, corners, c.volume,
+                                                           detail::rounding_bound(radius), grid);
+    if (near.index.empty()) return std::nullopt;
+    HullSwap out{c, nullptr, {}, near.deviation};
+    out.c.polygons = Polygons{};
+    for (size_t f = 0; f + 1 < near.offset.size(); ++f) {
+      for (int k = near.offset[f]; k < near.offset[f + 1]; ++k) out.c.polygons.index.push_back(id[near.index[k]]);
+      out.c.polygons.close_face();
+    }
+    out.c.volume = near.volume, out.normals = near.normals;
+    std::vector<int> kept;
+    for (int v : out.c.polygons.index) kept.push_back(v);
+    const detail::SnapGrid own = grid_of(input, kept);
+    if (own != grid) {
+      grid = own;
+      continue;
+    }
+    out.mesh = build_mesh(input, out.c.polygons, out.compact);
+    if (!out.mesh) return std::nullopt;
+    for (size_t v = 0; v < input.size(); ++v) out.dropped += local[c.rep[v]] >= 0 && out.compact[c.rep[v]] < 0;
+    // Old polygon -> the new face at its corners' nearest hull corners whose normal is nearest to its own.
+    std::vector<int> to_new(c.polygons.size(), -1);
+    for (int f = 0; f < c.polygons.size(); ++f) {
+      const glm::dvec3 n = newell(input, c.polygons.begin(f), c.polygons.count(f));
+      double best = -INFINITY;
+      for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v)
+        for (auto g : out.mesh->vf_range(Mesh::VertexHandle(out.compact[id[near.nearest[local[*v]]]]))) {
+          const double d = glm::dot(n, newell(input, out.c.polygons.begin(g.idx()), out.c.polygons.count(g.idx())));
+          if (d > best) best = d, to_new[f] = g.idx();
+        }
+    }
+    for (int& f : out.c.into) f = to_new[f];
+    return out;
   }
-  for (int& f : out.c.into) f = to_new[f];
-  return out;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -1036,7 +1057,10 @@ Polyhedron::Polyhedron(const std::vector<double>& xyz, const std::vector<int>& f
       hull_dropped_ = swap->dropped;
       c = std::move(swap->c), mesh = std::move(swap->mesh), compact = std::move(swap->compact);
       from_hull_ = true, hull_deviation_ = swap->deviation;
-      classify();
+      // Exactly convex on the Gauss map's grid, whose normals the faces take: in the original coordinates faces
+      // bend by rounding, and the normals of nearly coplanar neighbours would be noise (the Gauss map's turns
+      // about a face, gauss_map.cpp, take its neighbours' unit normals).
+      normals_ = std::move(swap->normals), convex_ = true;
     }
   volume_ = c.volume;
   vertex_map_.resize(input.size());
