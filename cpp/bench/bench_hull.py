@@ -2,14 +2,16 @@
 """Benchmark (#11): float32 meshes that are convex only up to rounding, without and with the exact-hull rule.
 
 For each mesh (cylinders of 1k/24k/100k segments with n-gon caps, a 600×300 UV sphere turned by float32 angles,
-all rounded to float32 as Blender stores them) it prints, with hull_within_rounding off ("before") and on
-("after"): the time of Polyhedron.from_arrays, is_convex, the vertices dropped and the deviation, and the faces,
-method and time of interpolate with a cube (method auto). This prints figures; it asserts nothing.
+all rounded to float32 as Blender stores them) it prints, with hull_within_rounding off ("before", the
+same code as main without the rule) and on ("after"): the time of Polyhedron.from_arrays, is_convex, its faces, the
+vertices dropped and the deviation, and the faces, method and time of interpolate with a cube (method auto). This
+prints figures; it asserts nothing. The hull is built on the Gauss map's grid (docs/design.md, Numbers), so
+"after" takes the convex method.
 
 Run:  /usr/bin/python3 cpp/bench/bench_hull.py [--sizes 1000 24000 100000] [--no-sphere] [--no-interpolate]
 pipcore is found like the tests find it: $PIPCORE_PATH, else <repo>/build/cpp.
-Note: at 24k segments and above most of from_arrays' time is the self-intersection check's ear clipping of the
-non-convex float32 caps (O(n²)), before and after alike.
+Note: at 24k segments and above almost all of from_arrays' time is the self-intersection check's ear clipping of
+the non-convex float32 caps (O(n²); perf: the hull is 0.3 % of it at 24k), before and after alike.
 """
 import argparse
 import os
@@ -54,7 +56,7 @@ def run(name, v, faces, cube, interpolate):
         p = pipcore.Polyhedron.from_arrays(v, sizes, idx, hull_within_rounding=hull)
         build = time.perf_counter() - t
         line = (f"{name:>16} {'after' if hull else 'before':>6}  from_arrays {build:7.3f} s  convex {p.is_convex!s:5}"
-                f"  dropped {p.hull_dropped:6d}  deviation {p.hull_deviation:.2e}")
+                f"  {p.num_faces:7d} faces  dropped {p.hull_dropped:6d}  deviation {p.hull_deviation:.2e}")
         if interpolate:
             t = time.perf_counter()
             pip = pipcore.interpolate(p, cube)

@@ -64,7 +64,8 @@ Operand add(const Operand& a, const Operand& b_in) {
   Operand c;
   std::string problem;
   for (double weld : kSliverWeld) {
-    sum.emplace(xyz, o.face_sizes, o.face_indices, PolyhedronOptions{kCoplanarAngle, weld});
+    // Not its hull (docs/design.md, Numbers): a sum's faces and vertices must stay those of the operands'.
+    sum.emplace(xyz, o.face_sizes, o.face_indices, PolyhedronOptions{kCoplanarAngle, weld, true, false});
     // Normals from the snapped coordinates keep exact degeneracies (parallel edges of axis-aligned
     // shapes) exact; where thin faces leave that map a hair off convex, rounded double normals do.
     c.map = build_gauss_map(*sum);

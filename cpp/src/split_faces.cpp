@@ -42,8 +42,9 @@ std::optional<Polyhedron> merge_split_faces(const std::vector<glm::dvec3>& point
   std::vector<double> xyz;
   xyz.reserve(3 * points.size());
   for (const auto& q : points) xyz.insert(xyz.end(), {q.x, q.y, q.z});
-  // No welding (close vertices are distinct pairs) and no splitting: every face keeps one preimage.
-  return Polyhedron(xyz, face_sizes, face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0, false});
+  // No welding (close vertices are distinct pairs), no splitting and no hull (docs/design.md, Numbers): every
+  // face and vertex keeps one preimage.
+  return Polyhedron(xyz, face_sizes, face_indices, PolyhedronOptions{kSplitFaceAngle, 0.0, false, false});
 }
 
 }  // namespace pip::detail
