@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <unordered_set>
 
 #include <glm/geometric.hpp>
 
@@ -297,22 +298,43 @@ struct HullMesh {
     }
   }
 
+  static constexpr double kFar = std::numeric_limits<double>::infinity();
+  double facing(int t, const glm::dvec3& u) const { return glm::dot(unit[t], u); }
+
   // How far the ray from point x along direction u runs inside triangle t's plane (infinity when it does not
   // meet the plane ahead: the plane faces away from u, or nearly: within 1e-3 of a right angle).
   double exit(int t, const glm::dvec3& x, const glm::dvec3& u) const {
     const double along = glm::dot(unit[t], u);
-    return along > 1e-3 ? glm::dot(unit[t], p[tri[t][0]] - x) / along : std::numeric_limits<double>::infinity();
+    return along > 1e-3 ? glm::dot(unit[t], p[tri[t][0]] - x) / along : kFar;
+  }
+
+  // The triangle nearest to t in steps across edges that faces u (exit() is finite there), or -1 if none within
+  // 4096 triangles (breadth first).
+  int nearest_facing(int t, const glm::dvec3& u) const {
+    std::vector<int> queue{t};
+    std::unordered_set<int> seen{t};
+    for (size_t k = 0; k < queue.size() && k < 4096; ++k) {
+      if (facing(queue[k], u) > 1e-3) return queue[k];
+      for (int w : nb[queue[k]])
+        if (seen.insert(w).second) queue.push_back(w);
+    }
+    return -1;
   }
 
   // Where the ray from x along u leaves the hull: the nearest plane it meets, found by a walk from the triangle at
   // `corner` that is best, stepping to a neighbour that is better while there is one. The walk ends at a local
   // minimum: an upper bound of the distance, exact when the walk reaches the facet the ray leaves by. Capped,
-  // since it only has to be good for meshes near their hull, where the walk is a few steps.
+  // since it only has to be good for meshes near their hull, where the walk is a few steps. When no triangle at
+  // the corner faces u (the nearest corner of a vertex on a cylinder's top cap may be on the bottom ring, found
+  // down a side edge), the walk starts from the nearest one that does: a climb towards u would stop in the
+  // side's band of triangles, whose normals' tilt towards u is float noise.
   double walk(int corner, const glm::dvec3& x, const glm::dvec3& u) const {
     int t = at_corner[corner];
     double d = exit(t, x, u);
     for (int k = star_start[corner]; k < star_start[corner + 1]; ++k)
       if (const double dk = exit(star[k], x, u); dk < d) d = dk, t = star[k];
+    if (!(d < kFar)) t = nearest_facing(t, u), d = t < 0 ? kFar : exit(t, x, u);
+    if (t < 0) return kFar;
     for (int step = 0; step < 4096; ++step) {
       int next = -1;
       for (int w : nb[t])
