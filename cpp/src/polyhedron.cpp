@@ -1013,7 +1013,7 @@ std::optional<HullSwap> near_convex_hull(const std::vector<glm::dvec3>& input, c
       double best = -INFINITY;
       for (const int* v = c.polygons.begin(f); v != c.polygons.end(f); ++v)
         for (auto g : out.mesh->vf_range(Mesh::VertexHandle(out.compact[id[near.nearest[local[*v]]]]))) {
-          const double d = glm::dot(n, newell(input, out.c.polygons.begin(g.idx()), out.c.polygons.count(g.idx())));
+          const double d = glm::dot(n, near.normals[g.idx()]);  // not Newell's again: a cap has 10^4 corners
           if (d > best) best = d, to_new[f] = g.idx();
         }
     }
