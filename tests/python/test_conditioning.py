@@ -9,6 +9,7 @@ import pathlib
 import numpy as np
 import pytest
 
+import checks
 import pipcore
 import shapes as S
 
@@ -245,18 +246,27 @@ def float32_bound(vertices):
     return 8 * 2.0**-24 * np.linalg.norm(vertices, axis=1).max()
 
 
+def ring_depths(ring, kept):
+    """How far each ring point lies inside the polygon of the kept points (all on the ring, taken in angular
+    order): its distance from the polygon's edge that spans its angle, negative outside."""
+    ka = np.arctan2(kept[:, 1], kept[:, 0])
+    order = np.argsort(ka)
+    kept, ka = kept[order], ka[order]
+    i = np.searchsorted(ka, np.arctan2(ring[:, 1], ring[:, 0])) % len(kept)
+    a, b = kept[i - 1], kept[i]
+    e = b - a
+    return ((ring - a)[:, 1] * e[:, 0] - (ring - a)[:, 0] * e[:, 1]) / np.hypot(e[:, 0], e[:, 1])
+
+
 # Before (#11): at 24k segments float32 rounding makes the ring non-convex (2D Qhull keeps 22,036 of its 24,000
 # points; at 100k, 31,472), so the mesh was convex only up to rounding and took the general method (240,444
-# faces in a PIP with a cube where the exact result has about 24,000). Now it is its exact hull.
-@pytest.mark.parametrize("n", [
-    1000, 24000,
-    # Not fixed yet (#11): at 100k the hull is refused (the mesh stays non-convex); not diagnosed yet.
-    pytest.param(100000, marks=pytest.mark.xfail(strict=True, reason="100k float32 ring: hull refused (#11)")),
-])
+# faces in a PIP with a cube where the exact result has about 24,000). Now it is its exact hull, built on the
+# Gauss map's grid: its corners are that grid's hull corners, not always the double hull's (docs/design.md), so
+# the test checks the bound: every ring point lies within it of the kept polygon, on either side.
+@pytest.mark.parametrize("n", [1000, 24000, 100000])
 def test_float32_cylinder_stays_convex_with_the_hulls_volume(n):
     """Reference: both rings lie in z = -1 and z = 1 exactly, so the hull is the prism over the rings' 2D hull
-    (Qhull in 2D for the area; an exact integer hull for the corners, since Qhull keeps some corners that are
-    collinear up to its rounding)."""
+    (Qhull in 2D for the area; an exact integer hull to tell whether the float32 ring is convex at all)."""
     from scipy.spatial import ConvexHull
     ring, v, faces = float32_cylinder(n)
     hull = ConvexHull(ring)
@@ -264,19 +274,26 @@ def test_float32_cylinder_stays_convex_with_the_hulls_volume(n):
     assert (corners < n) == (n >= 24000)  # at 24k and 100k segments the float32 ring is truly non-convex
     p = pipcore.Polyhedron(v, faces)
     assert p.is_convex
-    assert p.volume == pytest.approx(2 * hull.volume, rel=1e-12)  # 2D "volume" is the area; height 2
-    kept = {(int(x * 2.0**149), int(y * 2.0**149)) for x, y, _ in np.asarray(p.vertices)}
-    exact = exact_hull_2d(ring.tolist())
-    assert kept <= set(exact)  # no point that is not a corner
-    for i, q in enumerate(exact):  # and a corner is left out only where it turns by less than double rounding
-        if q not in kept:
-            a, b = np.array(exact[i - 1], dtype=object), np.array(exact[(i + 1) % len(exact)], dtype=object)
-            u, w = np.array(q, dtype=object) - a, b - np.array(q, dtype=object)
-            turn = float(u[0] * w[1] - u[1] * w[0]) / (float(np.hypot(*u.astype(float))) *
-                                                      float(np.hypot(*w.astype(float))))
-            assert 0 < turn < 1e-12  # kCoplanarAngle's floor: "coplanar up to double rounding"
-    assert p.num_vertices == 2 * len(kept)
     assert p.replaced_by_hull == (corners < n)  # an exactly convex ring is kept as it is
+    assert p.volume == pytest.approx(2 * hull.volume, rel=1e-9)  # 2D "volume" is the area; height 2
+    out = np.asarray(p.vertices)
+    kept = out[out[:, 2] > 0, :2]
+    assert p.num_vertices == 2 * len(kept)
+    assert set(map(tuple, out[:, :2])) <= set(map(tuple, ring))  # the original coordinates, not the grid's
+    # One face per side quad between kept corners, and the caps as single n-gons (not fans): coplanar on the grid.
+    sizes = np.sort(np.asarray(p.face_sizes))
+    assert p.num_faces == len(kept) + 2 and (sizes[:-2] == 4).all() and (sizes[-2:] == len(kept)).all()
+    assert np.abs(ring_depths(ring, kept)).max() <= float32_bound(v)
     assert p.hull_dropped == 2 * (n - len(kept))
     assert (p.hull_deviation > 0) == (corners < n)
     assert p.hull_deviation <= float32_bound(v)
+    assert 0.5 <= p.num_faces / (len(hull.vertices) + 2) <= 2  # Qhull's prism: a side per 2D corner, two caps
+    # The PIP with the cube [-1, 1]^3 takes the convex method and is exact. At t = 0.5 it is the prism over
+    # (ring + square) / 2 of height 2: Qhull in 2D of those sums gives its volume (Qhull in 3D takes minutes on
+    # these nearly degenerate points).
+    cube = pipcore.Polyhedron(*S.cube())
+    pip = pipcore.interpolate(p, cube)
+    assert pip.exact and pip.method == "convex"
+    square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], np.float64)
+    sums = (0.5 * ring[:, None, :] + 0.5 * square[None, :, :]).reshape(-1, 2)
+    assert checks.pip_volume(pip, 0.5) == pytest.approx(2 * ConvexHull(sums).volume, rel=1e-9)

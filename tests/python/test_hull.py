@@ -85,23 +85,22 @@ def test_float32_uv_sphere_600_by_300_is_convex_with_qhulls_volume():
     p = pipcore.Polyhedron(v, faces)
     assert p.is_convex and p.replaced_by_hull
     assert 0 < p.hull_deviation <= bound_of(v)
-    assert p.volume == pytest.approx(ConvexHull(v).volume, rel=1e-12)
+    # The hull is taken on the Gauss map's grid (docs/design.md, Numbers): its corners are that grid's, so its
+    # volume is Qhull's up to a grid step times the area (at most 2e-7 relative here), not up to double rounding.
+    assert p.volume == pytest.approx(ConvexHull(v).volume, rel=1e-9)
     assert p.hull_dropped == len(v) - p.num_vertices
 
 
-@pytest.mark.xfail(strict=True, reason="the Gauss map snaps coordinates to a 2^-24 grid (gauss_map.cpp, snap), "
-                   "coarser than float32 below 0.5, and the exact hull is convex only up to that snap: the convex "
-                   "method refuses it ('the normal cone of vertex ... is not strictly convex') and auto falls back "
-                   "to the general method (#11)")
 def test_interpolate_auto_takes_the_convex_method_for_a_hull():
-    """The PIP with a cube is the exact convex one, far smaller than the general superset of the plain mesh."""
+    """The PIP with a cube is the exact convex one; the plain mesh (no rule) takes the general method's superset.
+    (The exact PIP has more faces than that superset here: the hull's faces are triangles, the mesh's quads
+    bent by float32 rounding, about 2 triangles a quad.)"""
     v, faces = float32_uv_sphere(600, 300)
     cube = pipcore.Polyhedron(*S.cube())
     exact = pipcore.interpolate(pipcore.Polyhedron(v, faces), cube)
     superset = pipcore.interpolate(pipcore.Polyhedron(v, faces, hull_within_rounding=False), cube)
     assert exact.exact and exact.method == "convex"
-    assert not superset.exact
-    assert exact.num_faces < superset.num_faces
+    assert not superset.exact and superset.method == "general"
 
 
 def test_face_map_sends_every_input_face_to_a_hull_face_that_faces_its_way():
@@ -118,3 +117,34 @@ def test_face_map_sends_every_input_face_to_a_hull_face_that_faces_its_way():
     in_n = np.array([np.cross(vv[f[1]] - vv[f[0]], vv[f[2]] - vv[f[0]]) for f in faces])
     in_n /= np.linalg.norm(in_n, axis=1)[:, None]
     assert np.einsum("ij,ij->i", in_n, hull_n[fm]).min() > 0.99  # neighbours differ by ~0.01 rad
+
+
+def from_arrays(v, faces, **kw):
+    sizes = np.array([len(f) for f in faces], np.int32)
+    return pipcore.Polyhedron.from_arrays(v, sizes, np.concatenate([np.asarray(f, np.int32) for f in faces]), **kw)
+
+
+def qhull_faces(points):
+    """Qhull's facets: its triangles grouped by their (merged) facet's plane, which they share exactly."""
+    from scipy.spatial import ConvexHull
+    return len(np.unique(ConvexHull(points).equations, axis=0))
+
+
+def test_float32_uv_sphere_is_built_convex_and_its_pip_with_a_cube_is_exact():
+    """#11: "a convex mesh from Blender stays convex and exact at any resolution that float32 can represent"
+    (the 24k and 100k float32 cylinders: test_conditioning.py). References: Qhull (scipy) of the same float32
+    points for the volume and the face count, and of the Minkowski sum's points (every a + b) for the PIP's
+    volume at t = 0.5."""
+    from scipy.spatial import ConvexHull
+    import checks
+    import reference
+    v, faces = float32_uv_sphere(600, 300)
+    p = from_arrays(v, faces)
+    assert p.is_convex and p.replaced_by_hull
+    assert p.volume == pytest.approx(ConvexHull(v).volume, rel=1e-9)
+    assert 0.5 <= p.num_faces / qhull_faces(v) <= 2
+    cube = pipcore.Polyhedron(*S.cube())
+    pip = pipcore.interpolate(p, cube)
+    assert pip.exact and pip.method == "convex"
+    sums = reference.pairwise_sums(v, np.asarray(cube.vertices), 0.5)
+    assert checks.pip_volume(pip, 0.5) == pytest.approx(reference.hull_volume(sums), rel=1e-9)
