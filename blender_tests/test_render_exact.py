@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from helpers import add_primitive, addon_part, compat, directed_edges, hull_of_sums, signed_volume, world_mesh
+from helpers import (add_primitive, addon_part, compat, directed_edges, hull_of_sums, render_rgba, signed_volume,
+                     world_mesh)
 
 VOLUME_RTOL = 1e-6  # float32 vertex storage (test_geometry's module docstring)
 WIDTH, HEIGHT = 64, 48
@@ -337,14 +338,7 @@ def xray_render(scene, path):
     """A Workbench X-ray render (see-through faces, so inner faces show) as (H, W, 3) floats."""
     scene.display.shading.show_xray = True
     scene.display.shading.xray_alpha = 0.5
-    scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True)
-    image = bpy.data.images.load(str(path))
-    pixels = np.empty(len(image.pixels), dtype=np.float32)
-    image.pixels.foreach_get(pixels)
-    shape = (image.size[1], image.size[0], 4)
-    bpy.data.images.remove(image)
-    return pixels.reshape(shape)[..., :3]
+    return render_rgba(scene, path)[..., :3]
 
 
 def test_the_render_is_apply_at_frames_solid(api, cube_to_sphere, scene, tmp_path):
