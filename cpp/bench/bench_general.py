@@ -46,6 +46,7 @@ sys.path.insert(0, str(REPO / "tests" / "python"))  # the shape library shared w
 import pipcore  # noqa: E402
 import nonconvex as N  # noqa: E402
 import shapes as S  # noqa: E402
+from scad import scad_polyhedron  # noqa: E402,F401  (bench_boundary reads it as G.scad_polyhedron too)
 
 
 def moved(vertices, rotation=None, translation=(0.0, 0.0, 0.0)):
@@ -93,13 +94,6 @@ def openscad_version():
         return None
     run = subprocess.run(["openscad", "--version"], capture_output=True, text=True)
     return (run.stdout + run.stderr).strip()
-
-
-def scad_polyhedron(vertices, faces):
-    """polyhedron() with faces reversed (OpenSCAD wants them clockwise seen from outside)."""
-    points = ",".join("[" + ",".join(f"{c:.9g}" for c in v) + "]" for v in vertices)
-    polys = ",".join("[" + ",".join(str(i) for i in reversed(f)) + "]" for f in faces)
-    return f"polyhedron(points=[{points}],faces=[{polys}]);"
 
 
 def openscad_time(a, b, timeout):

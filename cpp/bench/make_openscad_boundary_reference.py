@@ -38,6 +38,8 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tests" / "python"))
 import reference as ref  # noqa: E402  (tests/python: the test shapes, in plain numpy)
 import shapes as S  # noqa: E402
+sys.path.insert(0, str(REPO / "cpp" / "bench"))
+from scad import scad_polyhedron  # noqa: E402
 
 DATA = REPO / "tests" / "data"
 #: OpenSCAD 2021.01 snaps every vertex to a grid of 2^-20 (about 1e-6; its GRID_FINE), which alone moves a unit
@@ -67,13 +69,6 @@ PAIRS = {
     "irregular_hulls": (irregular_hull(12, 30, (1.5, 1.0, 0.7)),
                         S.transformed(irregular_hull(13, 24, (0.6, 1.2, 0.9)), None, (1.0, 2.0, 0.0))),
 }
-
-
-def scad_polyhedron(vertices, faces):
-    """polyhedron() of float64 vertices, printed exactly; faces reversed (OpenSCAD: clockwise from outside)."""
-    points = ",\n".join("[" + ", ".join(repr(float(c)) for c in v) + "]" for v in vertices)
-    polygons = ",\n".join("[" + ", ".join(str(i) for i in reversed(f)) + "]" for f in faces)
-    return f"polyhedron(points=[\n{points}],\nfaces=[\n{polygons}]);"
 
 
 def read_binary_stl(path):

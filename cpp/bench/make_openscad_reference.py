@@ -42,6 +42,9 @@ from pathlib import Path
 
 import bpy
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from scad import scad_polyhedron  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "blender_tests" / "data"
 NAME = "openscad_torus_cube"
@@ -72,13 +75,6 @@ def world_polyhedron(obj):
     matrix = obj.matrix_world
     vertices = [tuple(matrix @ v.co) for v in obj.data.vertices]
     return vertices, [tuple(p.vertices) for p in obj.data.polygons]
-
-
-def scad_polyhedron(vertices, polygons):
-    """An OpenSCAD polyhedron() statement; faces reversed (OpenSCAD: clockwise seen from outside)."""
-    points = ",\n".join("[" + ", ".join(f"{c:.9g}" for c in v) + "]" for v in vertices)
-    faces = ",\n".join("[" + ", ".join(str(i) for i in reversed(p)) + "]" for p in polygons)
-    return f"polyhedron(points=[\n{points}],\nfaces=[\n{faces}]);"
 
 
 def ascii_stl_triangles(text):
