@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include "pip/boundary.hpp"
+#include "pip/solid.hpp"
 #include "pip/combine.hpp"
 #include "pip/measures.hpp"
 #include "pip/pip.hpp"
@@ -591,6 +592,15 @@ void bind_boundary(py::module_& m) {
         return "<pipcore.Boundary " + std::to_string(b.vertices.size()) + " vertices, " +
                std::to_string(b.face_sizes.size()) + " faces>";
       }));
+  m.def("general_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const pip::Pip& p, double t) {
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Boundary>(pip::general_boundary(a, b, p, t));
+  }, py::arg("a"), py::arg("b"), py::arg("pip"), py::arg("t"), R"doc(
+The exact solid of C(t) = (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP (interpolate(a, b)):
+the PIP's faces at t cut where they meet, the pieces with the outside in front kept (exact predicates
+throughout; vertices rounded to double at the end). A Boundary: closed, oriented 2-manifold; faces are convex
+pieces of PIP faces (face_origins), not merged with coplanar neighbours; vertex_origins is -1 at cut points.
+GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close.)doc");
   m.def("combination_boundary", [](const py::object& controls, const py::object& sources, const py::object& face_sizes,
                                    const py::object& face_indices, const py::object& face_dims,
                                    const std::vector<double>& weights) {

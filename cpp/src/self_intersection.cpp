@@ -462,6 +462,24 @@ std::vector<std::array<int, 2>> self_intersections(const PolygonMesh& mesh) {
   return pairs;
 }
 
+std::vector<MeshTriangle> polygon_triangles(const PolygonMesh& mesh) {
+  std::vector<MeshTriangle> out;
+  for (const Triangle& t : triangles_of(mesh)) out.push_back({t.v, t.face});
+  return out;
+}
+
+std::vector<MeshTriangle> overlapping_triangles(const PolygonMesh& mesh, std::vector<std::array<int, 2>>& pairs) {
+  const std::vector<Triangle> tris = triangles_of(mesh);
+  pairs.clear();
+  BoxTree(mesh.points, tris).self_pairs([&](int i, int j) {
+    if (tris[i].face != tris[j].face) pairs.push_back({std::min(i, j), std::max(i, j)});
+  });
+  std::vector<MeshTriangle> out;
+  out.reserve(tris.size());
+  for (const Triangle& t : tris) out.push_back({t.v, t.face});
+  return out;
+}
+
 void check_self_intersection(const PolygonMesh& mesh) {
   const std::vector<std::array<int, 2>> pairs = self_intersections(mesh);
   if (pairs.empty()) return;

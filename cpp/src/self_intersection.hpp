@@ -36,6 +36,19 @@ struct PolygonMesh {
 /// are small next to the whole); O(s²) for each non-convex polygon of s corners.
 std::vector<std::array<int, 2>> self_intersections(const PolygonMesh& mesh);
 
+/// A triangle of one of a PolygonMesh's polygons, as self_intersections takes them apart.
+struct MeshTriangle {
+  std::array<int, 3> v;  ///< mesh vertex indices, in the polygon's order
+  int face;              ///< the polygon's face name
+};
+
+/// The triangles of every polygon, those of zero area left out.
+std::vector<MeshTriangle> polygon_triangles(const PolygonMesh& mesh);
+
+/// The triangles of every polygon (those of zero area left out) and, in `pairs`, every pair of them (indices,
+/// i < j) of different faces whose bounding boxes (rounded outward to float) overlap.
+std::vector<MeshTriangle> overlapping_triangles(const PolygonMesh& mesh, std::vector<std::array<int, 2>>& pairs);
+
 /// Throws GeometryError (kSelfIntersecting) naming the number of intersecting pairs and the first of them.
 void check_self_intersection(const PolygonMesh& mesh);
 

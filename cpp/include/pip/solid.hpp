@@ -1,0 +1,31 @@
+// The exact solid of a PIP of any two closed shapes at one t: the superset cut where its faces meet, and the
+// pieces with the outside in front kept (docs/design.md, "Non-convex families").
+#pragma once
+
+#include "pip/boundary.hpp"
+#include "pip/pip.hpp"
+#include "pip/polyhedron.hpp"
+
+namespace pip {
+
+/// The boundary of C(t) = (1-t)·A ⊕ t·B for closed shapes a and b, from their PIP p (any method: the convex
+/// one's faces are the boundary already), as a closed, oriented 2-manifold. The faces of p at t (positions
+/// (1-t)·v0 + t·v1 in double, each polygon taken as the triangles self_intersections uses) are cut along the
+/// planes of the faces they meet, with every cut point kept implicit (three planes through double points) and
+/// every decision an exact sign; each piece is kept when a point in front of it, reached from inside the piece
+/// by a segment that meets no other face, lies outside C(t) by an exact test ((x - t·B) meets (1-t)·A); pieces
+/// are then joined at every vertex that lies on another piece's edge. Last, points closer than 1e-11 of the
+/// size are welded (and joined to edges they lie that near) and slivers that the weld closes are dropped: a face
+/// bent by rounding (merged within the coplanar tolerance) leaves the superset without the strips, 1e-16 wide,
+/// that the exact sum of its triangles would have, and the weld closes those cracks. Faces are the kept pieces (convex
+/// polygons, not merged with their coplanar neighbours); face_origins names the PIP face of each, vertex_origins
+/// is -1 at a cut point, and a cut point's corners take the first corner of their PIP face as corner_origins.
+/// Vertices are the exact points rounded to double.
+/// @pre 0 < t < 1, p = interpolate(a, b, ...) (std::invalid_argument for t outside; GeometryError kUnresolvable
+///      when a piece cannot be classified or the pieces do not close, which an exact superset never gives)
+/// Complexity: O(F log F + K) to find the K pairs of meeting triangles among the F of the superset, the cuts
+/// (each triangle by the planes of those it meets: O(c²) pieces for c cuts), and for every piece a segment test
+/// against the triangles near it and a membership test O(E_A·T_B + E_B·T_A) pruned by boxes.
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t);
+
+}  // namespace pip

@@ -1,0 +1,901 @@
+// The exact solid of a PIP of any two closed shapes (solid.hpp): cut the superset where its faces meet, keep
+// the pieces with the outside in front.
+//
+// Numbers. The superset's corners at t are doubles, so they are integers on the grid of their smallest binary
+// exponent; every plane is spanned by three integer points (its normal and offset are integers), and every cut
+// point is the meeting point of three such planes, kept as integer homogeneous coordinates (Cramer's rule). A
+// point's side of a plane is then the sign of an integer, decided in double first with a bound far above the
+// rounding of the approximations (1e-9 of the magnitudes against errors near 1e-15) and exactly otherwise.
+//
+// Classifying a piece: a point x with integer coordinates is chosen in front of the piece; the line from x
+// back along the piece's normal meets the piece's plane at c (a rational point); when c is strictly inside the
+// piece and the segment c..x meets no other triangle, x lies in the region of space just in front of the
+// piece, which is either wholly inside C(t) or wholly outside it (the boundary of C(t) lies in the superset).
+// x is outside C(t) exactly when x - t·B and (1-t)·A do not meet, which is decided on integers too: the two
+// solids are then apart by a positive distance (x is not on the boundary), so touching never has to be told
+// from crossing.
+//
+// The one tolerance: the superset is exact only for exactly planar faces. Faces merged within the coplanar
+// tolerance are bent by rounding, and the general method leaves out the strips (about 1e-16 wide) that the
+// exact sum of their triangles would add; the pieces then meet across cracks that narrow. join() welds points
+// closer than 1e-11 of the size and drops the slivers this closes (without it, a Blender torus ⊕ cube does not
+// close: test_general_boundary.py).
+#include "pip/solid.hpp"
+
+#include <algorithm>
+#include <array>
+#include <boost/multiprecision/cpp_int.hpp>
+#include <cmath>
+#include <cstdint>
+#include <glm/geometric.hpp>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "pip/combine.hpp"
+#include "pip/errors.hpp"
+#include "self_intersection.hpp"
+
+namespace pip {
+namespace detail {
+namespace {
+
+using Int = boost::multiprecision::cpp_int;
+
+// ---- integers on a binary grid ----
+
+int low_exponent(double v) {  // v = m·2^e with m an integer of at most 53 bits
+  int e = 0;
+  std::frexp(v, &e);
+  return e - 53;
+}
+
+std::int64_t mantissa(double v, int& e) {
+  const double m = std::frexp(std::abs(v), &e);
+  e -= 53;
+  return static_cast<std::int64_t>(std::ldexp(m, 53));
+}
+
+// u·v / 2^e, exact. @pre e <= low_exponent(u) + low_exponent(v) (or v == 1)
+Int product_on_grid(double u, double v, int e) {
+  if (u == 0 || v == 0) return Int(0);
+  int eu = 0, ev = 0;
+  Int r = Int(mantissa(u, eu)) * mantissa(v, ev);
+  const int shift = eu + ev - e;
+  if (shift >= 0) {
+    r <<= static_cast<unsigned>(shift);
+  } else {  // the mantissas' low bits are zero (an integer on a coarser grid)
+    const Int kept = r >> static_cast<unsigned>(-shift);
+    if (Int(kept << static_cast<unsigned>(-shift)) != r) throw std::logic_error("product_on_grid: not on the grid");
+    r = kept;
+  }
+  return (u < 0) != (v < 0) ? Int(-r) : r;
+}
+Int on_grid(double v, int e) { return product_on_grid(v, 1.0, e); }
+
+double to_double(const Int& v, int shift) {  // v / 2^shift
+  if (shift <= 0) return std::ldexp(v.convert_to<double>(), -shift);
+  return Int(v >> static_cast<unsigned>(shift)).convert_to<double>();
+}
+int bits(const Int& v) { return v == 0 ? 0 : static_cast<int>(boost::multiprecision::msb(abs(v))) + 1; }
+
+struct IVec {
+  Int x, y, z;
+};
+IVec operator-(const IVec& a, const IVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+IVec operator+(const IVec& a, const IVec& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+IVec operator*(const Int& s, const IVec& a) { return {s * a.x, s * a.y, s * a.z}; }
+IVec cross(const IVec& a, const IVec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Int dot(const IVec& a, const IVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+int max_bits(const IVec& a) { return std::max({bits(a.x), bits(a.y), bits(a.z)}); }
+IVec on_grid(const glm::dvec3& v, int e) { return {on_grid(v.x, e), on_grid(v.y, e), on_grid(v.z, e)}; }
+IVec rounded(const glm::dvec3& v) {  // the nearest integer point
+  return {on_grid(std::nearbyint(v.x), 0), on_grid(std::nearbyint(v.y), 0), on_grid(std::nearbyint(v.z), 0)};
+}
+
+// ---- points and planes ----
+
+struct HPoint {  // the point p / w, w > 0, with its approximation
+  IVec p;
+  Int w;
+  glm::dvec3 approx;
+};
+
+HPoint point(IVec p, Int w) {
+  if (w < 0) p = Int(-1) * p, w = -w;
+  const int shift = std::max(0, std::max(max_bits(p), bits(w)) - 900);  // keep the doubles finite
+  const double wd = to_double(w, shift);
+  HPoint h{std::move(p), std::move(w), {}};
+  h.approx = {to_double(h.p.x, shift) / wd, to_double(h.p.y, shift) / wd, to_double(h.p.z, shift) / wd};
+  return h;
+}
+HPoint point(const IVec& p) { return point(p, Int(1)); }
+HPoint point(Int x, Int y, Int z, Int w) { return point(IVec{std::move(x), std::move(y), std::move(z)}, std::move(w)); }
+
+struct Plane {  // side(x) = n·x + d
+  IVec n;
+  Int d;
+  glm::dvec3 unit;  // n / |n| in double
+  double offset;    // d / |n| in double
+};
+
+Plane plane(const IVec& p, const IVec& q, const IVec& r) {
+  Plane h{cross(q - p, r - p), {}, {}, 0.0};
+  h.d = -dot(h.n, p);
+  const int shift = std::max(0, std::max(max_bits(h.n), bits(h.d)) - 900);
+  const glm::dvec3 n{to_double(h.n.x, shift), to_double(h.n.y, shift), to_double(h.n.z, shift)};
+  const double len = glm::length(n);
+  h.unit = n / len, h.offset = to_double(h.d, shift) / len;
+  return h;
+}
+
+int sign(const Int& v) { return v.sign(); }
+
+// The side of the plane the point is on: 1 in front (along n), -1 behind, 0 on it.
+int side(const Plane& h, const HPoint& x) {
+  const glm::dvec3 u = h.unit * x.approx;
+  const double f = u.x + u.y + u.z + h.offset;
+  const double size = std::abs(u.x) + std::abs(u.y) + std::abs(u.z) + std::abs(h.offset);
+  if (f > 1e-9 * size) return 1;
+  if (f < -1e-9 * size) return -1;
+  return sign(dot(h.n, x.p) + h.d * x.w);
+}
+
+// The point where three planes meet. @pre they meet in one point
+HPoint meet(const Plane& a, const Plane& b, const Plane& c) {
+  const IVec bc = cross(b.n, c.n), ca = cross(c.n, a.n), ab = cross(a.n, b.n);
+  const Int w = dot(a.n, bc);
+  return point(Int(-1) * (a.d * bc + b.d * ca + c.d * ab), w);
+}
+
+// orient3d of integer points: the sign of (b - a)·((c - a) × (d - a)), in double first.
+int orient(const IVec& a, const IVec& b, const IVec& c, const IVec& d) {
+  const IVec u = b - a, v = c - a, w = d - a;
+  const int shift = std::max({0, max_bits(u) - 300, max_bits(v) - 300, max_bits(w) - 300});
+  auto dv = [shift](const IVec& x) {
+    return glm::dvec3{to_double(x.x, shift), to_double(x.y, shift), to_double(x.z, shift)};
+  };
+  const glm::dvec3 ud = dv(u), vd = dv(v), wd = dv(w);
+  const double det = glm::dot(ud, glm::cross(vd, wd));
+  const glm::dvec3 au = glm::abs(ud), av = glm::abs(vd), aw = glm::abs(wd);
+  const double perm = glm::dot(
+      au, glm::vec<3, double>(av.y * aw.z + av.z * aw.y, av.z * aw.x + av.x * aw.z, av.x * aw.y + av.y * aw.x));
+  if (det > 1e-12 * perm) return 1;
+  if (det < -1e-12 * perm) return -1;
+  return sign(dot(u, cross(v, w)));
+}
+
+// ---- membership: x in (1-t)·A ⊕ t·B ----
+
+struct Box3 {
+  glm::dvec3 lo{INFINITY}, hi{-INFINITY};
+  void add(const glm::dvec3& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); }
+  bool meets(const Box3& o, double margin) const {
+    return lo.x <= o.hi.x + margin && o.lo.x <= hi.x + margin && lo.y <= o.hi.y + margin && o.lo.y <= hi.y + margin &&
+           lo.z <= o.hi.z + margin && o.lo.z <= hi.z + margin;
+  }
+};
+
+glm::dvec3 approx(const IVec& v, int e) {
+  return {std::ldexp(v.x.convert_to<double>(), e), std::ldexp(v.y.convert_to<double>(), e),
+          std::ldexp(v.z.convert_to<double>(), e)};
+}
+
+// A closed triangle mesh as integer points, its triangles and its edges, with boxes (in the grid's units).
+struct Solid {
+  std::vector<IVec> points;
+  std::vector<glm::dvec3> approx;
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<std::array<int, 2>> edges;
+};
+
+Solid triangulated(const Polyhedron& s) {
+  std::vector<glm::dvec3> pts(s.num_vertices());
+  for (int v = 0; v < s.num_vertices(); ++v) pts[v] = s.vertex(v);
+  const std::vector<int> sizes = s.face_sizes(), index = s.face_indices();
+  std::vector<int> offset{0}, face;
+  for (size_t f = 0; f < sizes.size(); ++f)
+    offset.push_back(offset.back() + sizes[f]), face.push_back(static_cast<int>(f));
+  Solid out;
+  for (const MeshTriangle& t : polygon_triangles({pts, offset, index, face})) {
+    out.triangles.push_back(t.v);
+    for (int k = 0; k < 3; ++k)
+      out.edges.push_back({std::min(t.v[k], t.v[(k + 1) % 3]), std::max(t.v[k], t.v[(k + 1) % 3])});
+  }
+  std::sort(out.edges.begin(), out.edges.end());
+  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  return out;
+}
+
+// The closed segment p q meets the closed triangle a b c (all integer points).
+bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const IVec& b, const IVec& c) {
+  const int op = orient(a, b, c, p), oq = orient(a, b, c, q);
+  if (op * oq > 0) return false;
+  if (op != 0 || oq != 0) {
+    const int s1 = orient(p, q, a, b), s2 = orient(p, q, b, c), s3 = orient(p, q, c, a);
+    return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+  }
+  // In the triangle's plane: seen along the axis where its normal is largest.
+  const IVec n = cross(b - a, c - a);
+  const Int ax = abs(n.x), ay = abs(n.y), az = abs(n.z);
+  const int axis = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+  auto uv = [axis](const IVec& v) -> std::array<Int, 2> {
+    return axis == 0   ? std::array<Int, 2>{v.y, v.z}
+           : axis == 1 ? std::array<Int, 2>{v.z, v.x}
+                       : std::array<Int, 2>{v.x, v.y};
+  };
+  const auto P = uv(p), Q = uv(q), A = uv(a), B = uv(b), C = uv(c);
+  auto o2 = [](const std::array<Int, 2>& r, const std::array<Int, 2>& s, const std::array<Int, 2>& u) {
+    return sign((s[0] - r[0]) * (u[1] - r[1]) - (s[1] - r[1]) * (u[0] - r[0]));
+  };
+  auto inside = [&](const std::array<Int, 2>& x) {
+    const int d1 = o2(A, B, x), d2 = o2(B, C, x), d3 = o2(C, A, x);
+    return (d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0);
+  };
+  if (inside(P) || inside(Q)) return true;
+  auto crosses = [&](const std::array<Int, 2>& r, const std::array<Int, 2>& s) {  // closed segments P Q and r s
+    const int d1 = o2(P, Q, r), d2 = o2(P, Q, s), d3 = o2(r, s, P), d4 = o2(r, s, Q);
+    if (d1 * d2 > 0 || d3 * d4 > 0) return false;
+    if (d1 != 0 || d2 != 0 || d3 != 0 || d4 != 0) return true;
+    auto lo = [](const Int& x, const Int& y) { return x < y ? x : y; };
+    auto hi = [](const Int& x, const Int& y) { return x < y ? y : x; };
+    for (int k = 0; k < 2; ++k)  // collinear: the ranges overlap on both axes
+      if (hi(P[k], Q[k]) < lo(r[k], s[k]) || hi(r[k], s[k]) < lo(P[k], Q[k])) return false;
+    return true;
+  };
+  return crosses(A, B) || crosses(B, C) || crosses(C, A);
+}
+
+// A point of the membership test: exact integers and their approximation (each coordinate rounded once from the
+// exact value, so within 2^-53 of its magnitude).
+struct MPoint {
+  const IVec* exact;
+  glm::dvec3 approx;
+};
+
+// orient3d decided on the approximations when they are far from zero: with every coordinate below `m` in
+// magnitude, each difference is within 4.5e-16·m of the exact one and the determinant within 3e-14·m³ (three
+// such errors times products of differences below 3.5·m); 1e-12·m³ leaves a wide margin. Exactly otherwise.
+int orient(const MPoint& a, const MPoint& b, const MPoint& c, const MPoint& d, double m) {
+  const glm::dvec3 u = b.approx - a.approx, v = c.approx - a.approx, w = d.approx - a.approx;
+  const double det = glm::dot(u, glm::cross(v, w)), bound = 1e-12 * m * m * m;
+  if (det > bound) return 1;
+  if (det < -bound) return -1;
+  return orient(*a.exact, *b.exact, *c.exact, *d.exact);
+}
+
+bool segment_meets_triangle(const MPoint& p, const MPoint& q, const MPoint& a, const MPoint& b, const MPoint& c,
+                            double m) {
+  const int op = orient(a, b, c, p, m), oq = orient(a, b, c, q, m);
+  if (op * oq > 0) return false;
+  if (op == 0 && oq == 0) return segment_meets_triangle(*p.exact, *q.exact, *a.exact, *b.exact, *c.exact);
+  const int s1 = orient(p, q, a, b, m), s2 = orient(p, q, b, c, m), s3 = orient(p, q, c, a, m);
+  return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+}
+
+// (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t).
+class Membership {
+ public:
+  Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
+      : a_(triangulated(a)), b_(triangulated(b)) {
+    int lo = superset_exponent;
+    auto low = [&](const Polyhedron& s) {
+      for (int v = 0; v < s.num_vertices(); ++v)
+        for (int k = 0; k < 3; ++k)
+          if (const double x = s.vertex(v)[k]; x != 0)
+            lo = std::min({lo, low_exponent(x), low_exponent(x) + low_exponent(t)});
+    };
+    low(a), low(b);
+    e_ = lo, shift_ = superset_exponent - lo;
+    for (int v = 0; v < a.num_vertices(); ++v) {
+      const glm::dvec3 x = a.vertex(v);
+      a_.points.push_back(on_grid(x, e_) -
+                          IVec{product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
+      a_.approx.push_back(approx(a_.points.back(), e_));
+    }
+    for (int v = 0; v < b.num_vertices(); ++v) {
+      const glm::dvec3 x = b.vertex(v);
+      tb_.push_back({product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
+      tb_approx_.push_back(t * x);
+    }
+    for (const auto& tri : a_.triangles) {
+      Box3 box;
+      for (int v : tri) box.add(a_.approx[v]);
+      a_boxes_.push_back(box);
+    }
+    for (const glm::dvec3& p : a_.approx) {
+      a_box_.add(p);
+      a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    }
+  }
+
+  /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
+  bool contains(const HPoint& x, const glm::dvec3& x_world) {
+    // Everything times x's denominator w: (1-t)·A·w and x·w - t·B·w.
+    const bool whole = x.w == 1;
+    std::vector<IVec> scaled_a;
+    if (!whole) {
+      scaled_a.reserve(a_.points.size());
+      for (const IVec& p : a_.points) scaled_a.push_back(x.w * p);
+    }
+    const std::vector<IVec>& pa = whole ? a_.points : scaled_a;
+    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
+    std::vector<IVec> pb(tb_.size());
+    std::vector<glm::dvec3> pb_approx(tb_.size());
+    Box3 pb_box;
+    for (size_t j = 0; j < tb_.size(); ++j) {
+      pb[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j], pb_approx[j] = x_world - tb_approx_[j];
+      pb_box.add(pb_approx[j]);
+    }
+    const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
+    std::vector<MPoint> ma(pa.size()), mb(pb.size());
+    double m = a_max_;
+    for (size_t i = 0; i < pa.size(); ++i) ma[i] = {&pa[i], a_.approx[i]};
+    for (size_t j = 0; j < pb.size(); ++j) {
+      mb[j] = {&pb[j], pb_approx[j]};
+      m = std::max({m, std::abs(pb_approx[j].x), std::abs(pb_approx[j].y), std::abs(pb_approx[j].z)});
+    }
+    // An edge of one solid meeting a triangle of the other.
+    for (const auto& e : a_.edges) {
+      Box3 eb;
+      eb.add(a_.approx[e[0]]), eb.add(a_.approx[e[1]]);
+      if (!eb.meets(pb_box, margin)) continue;
+      for (const auto& tri : b_.triangles) {
+        Box3 tb;
+        for (int v : tri) tb.add(pb_approx[v]);
+        if (eb.meets(tb, margin) && segment_meets_triangle(ma[e[0]], ma[e[1]], mb[tri[0]], mb[tri[1]], mb[tri[2]], m))
+          return true;
+      }
+    }
+    for (const auto& e : b_.edges) {
+      Box3 eb;
+      eb.add(pb_approx[e[0]]), eb.add(pb_approx[e[1]]);
+      if (!eb.meets(a_box_, margin)) continue;
+      for (size_t i = 0; i < a_.triangles.size(); ++i) {
+        const auto& tri = a_.triangles[i];
+        if (a_boxes_[i].meets(eb, margin) &&
+            segment_meets_triangle(mb[e[0]], mb[e[1]], ma[tri[0]], ma[tri[1]], ma[tri[2]], m))
+          return true;
+      }
+    }
+    // Apart, or one inside the other (then inside the other's box too).
+    auto in_box = [margin](const glm::dvec3& x, const Box3& b) {
+      Box3 p;
+      p.add(x);
+      return p.meets(b, margin);
+    };
+    return (in_box(a_.approx[0], pb_box) && inside(ma[0], mb, b_.triangles, m, x.w)) ||
+           (in_box(pb_approx[0], a_box_) && inside(mb[0], ma, a_.triangles, m, x.w));
+  }
+
+ private:
+  // Whether the point p, on no triangle, is inside the closed mesh (points, triangles): the parity of the
+  // crossings of a segment from p to beyond the mesh, in a direction that meets no edge or corner.
+  bool inside(const MPoint& p, const std::vector<MPoint>& points, const std::vector<std::array<int, 3>>& tris, double m,
+              const Int& w) const {
+    double reach = 0;
+    for (const MPoint& q : points) reach = std::max(reach, glm::length(q.approx - p.approx));
+    static const int kDirections[][3] = {{7919, 10472, 12997},
+                                         {-15485, 32452, 49979},
+                                         {86028, -17942, 20380},
+                                         {-27560, -37358, 47288},
+                                         {96174, 11904, -14003}};
+    for (const auto& d : kDirections) {
+      const glm::dvec3 dir(d[0], d[1], d[2]);
+      const double scale = std::ceil(2 * reach / glm::length(dir)) + 1;
+      const glm::dvec3 grid_step = glm::round(std::ldexp(scale, -e_) * dir);  // in the grid's units (times w)
+      const IVec far_exact = *p.exact + w * rounded(grid_step);
+      const MPoint far{&far_exact, p.approx + std::ldexp(1.0, e_) * grid_step};
+      const double mf = m + 2 * std::ldexp(1.0, e_) * glm::length(grid_step);
+      int crossings = 0;
+      bool clean = true;
+      for (const auto& t : tris) {
+        const MPoint &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
+        const int op = orient(a, b, c, p, mf), of = orient(a, b, c, far, mf);
+        if (of == 0) {
+          clean = false;
+          break;
+        }
+        if (op == 0 || op == of) continue;  // p off every triangle: on its plane it starts beside it
+        const int s1 = orient(p, far, a, b, mf), s2 = orient(p, far, b, c, mf), s3 = orient(p, far, c, a, mf);
+        if (s1 == 0 || s2 == 0 || s3 == 0) {
+          if ((s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0)) {
+            clean = false;
+            break;
+          }
+          continue;
+        }
+        if ((s1 > 0) == (s2 > 0) && (s2 > 0) == (s3 > 0)) ++crossings;
+      }
+      if (clean) return crossings % 2 == 1;
+    }
+    throw GeometryError(GeometryProblem::kUnresolvable, "no ray direction avoids the mesh's edges");
+  }
+
+  Solid a_, b_;
+  std::vector<IVec> tb_;
+  std::vector<glm::dvec3> tb_approx_;
+  std::vector<Box3> a_boxes_;
+  Box3 a_box_;
+  double a_max_ = 0;
+  int e_ = 0, shift_ = 0;
+};
+
+// ---- cutting the superset ----
+
+struct Piece {  // a convex polygon in its triangle's plane
+  int triangle;
+  std::vector<int> v;    // points, counter-clockwise seen from the front
+  std::vector<int> sup;  // sup[i]: the plane that holds the edge v[i] -> v[i + 1] (with the triangle's plane)
+};
+
+class Cutter {
+ public:
+  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris)
+      : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
+    for (const IVec& p : grid_) points_.push_back(point(p));
+    for (const MeshTriangle& t : tris_) {
+      const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
+      planes_.push_back(plane(a, b, c));
+      Box3 box;
+      for (int v : t.v) box.add(points_[v].approx);
+      boxes_.push_back(box);
+    }
+    for (size_t i = 0; i < tris_.size(); ++i)  // the planes through each edge, across the triangle's plane
+      for (int k = 0; k < 3; ++k) {
+        const IVec &p = grid_[tris_[i].v[k]], &q = grid_[tris_[i].v[(k + 1) % 3]];
+        const double len = glm::length(points_[tris_[i].v[k]].approx - points_[tris_[i].v[(k + 1) % 3]].approx);
+        IVec up = rounded(planes_[i].unit * std::max(len, 1.0));
+        edge_planes_.push_back(static_cast<int>(planes_.size()));
+        planes_.push_back(plane(p, q, p + up));
+      }
+  }
+
+  int exponent() const { return exponent_; }
+  const Plane& plane_of(int id) const { return planes_[id]; }
+  const HPoint& point_of(int id) const { return points_[id]; }
+  int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
+  size_t num_points() const { return points_.size(); }
+
+  /// The pieces of triangle t cut by the planes `cuts` (plane ids).
+  std::vector<Piece> cut(int t, const std::vector<int>& cuts) {
+    std::vector<Piece> pieces{
+        {t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
+    std::map<std::array<int, 2>, int> made;  // (edge plane, cut plane) -> point
+    for (int c : cuts) {
+      std::vector<Piece> next;
+      for (Piece& piece : pieces) {
+        std::vector<int> s(piece.v.size());
+        bool pos = false, neg = false;
+        for (size_t i = 0; i < s.size(); ++i)
+          s[i] = side(planes_[c], points_[piece.v[i]]), pos |= s[i] > 0, neg |= s[i] < 0;
+        if (!pos || !neg) {
+          next.push_back(std::move(piece));
+          continue;
+        }
+        for (int keep : {1, -1}) {
+          Piece part = clip(piece, s, keep, c, made);
+          if (part.v.size() >= 3) next.push_back(std::move(part));
+        }
+      }
+      pieces = std::move(next);
+    }
+    return pieces;
+  }
+
+ private:
+  // The part of `piece` on side `keep` of plane c (s: its points' sides).
+  Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
+    Piece out{piece.triangle, {}, {}};
+    const size_t n = piece.v.size();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t j = (i + 1) % n;
+      const int si = s[i] * keep, sj = s[j] * keep;
+      if (si >= 0) out.v.push_back(piece.v[i]), out.sup.push_back(si == 0 && sj < 0 ? c : piece.sup[i]);
+      if (si * sj < 0) {  // the edge crosses the plane: its point there
+        const std::array<int, 2> key{piece.sup[i], c};
+        auto it = made.find(key);
+        if (it == made.end()) {
+          points_.push_back(meet(planes_[piece.triangle], planes_[piece.sup[i]], planes_[c]));
+          it = made.emplace(key, static_cast<int>(points_.size()) - 1).first;
+        }
+        out.v.push_back(it->second), out.sup.push_back(si > 0 ? c : piece.sup[i]);
+      }
+    }
+    return out;
+  }
+
+ public:
+  std::vector<IVec> grid_;
+  std::vector<HPoint> points_;
+  std::vector<Plane> planes_;
+  std::vector<Box3> boxes_;
+  std::vector<int> edge_planes_;
+  const std::vector<MeshTriangle>& tris_;
+  int exponent_ = 0;
+};
+
+// The superset's corners at t exactly, (1-t)·v0 + t·v1 = v0 - t·v0 + t·v1, as integers on the grid of 2^exponent.
+std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent) {
+  const int m = c.num_vertices();
+  exponent = 0;
+  bool any = false;
+  auto lower = [&](int e) { exponent = any ? std::min(exponent, e) : e, any = true; };
+  for (int v = 0; v < m; ++v)
+    for (int k = 0; k < 3; ++k) {
+      if (const double x = c.controls[v][k]; x != 0) lower(low_exponent(x)), lower(low_exponent(x) + low_exponent(t));
+      if (const double y = c.controls[m + v][k]; y != 0) lower(low_exponent(y) + low_exponent(t));
+    }
+  std::vector<IVec> out(m);
+  for (int v = 0; v < m; ++v) {
+    const glm::dvec3 &a = c.controls[v], &b = c.controls[m + v];
+    for (int k = 0; k < 3; ++k) {
+      Int& o = k == 0 ? out[v].x : k == 1 ? out[v].y : out[v].z;
+      o = on_grid(a[k], exponent) - product_on_grid(t, a[k], exponent) + product_on_grid(t, b[k], exponent);
+    }
+  }
+  return out;
+}
+
+// Closed triangles (integer corners) meet: an edge of one meets the other.
+bool triangles_meet(const std::vector<IVec>& p, const std::array<int, 3>& t, const std::array<int, 3>& u) {
+  for (int k = 0; k < 3; ++k)
+    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]]) ||
+        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]]))
+      return true;
+  return false;
+}
+
+// ---- which pieces are on the boundary ----
+
+// An interior point of a convex piece: the mean of three corners that are not on one line (false when there
+// are none: the piece has no area).
+bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
+  const size_t n = piece.v.size();
+  const HPoint& a = cut.point_of(piece.v[0]);
+  for (size_t j = 1; j + 1 < n; ++j) {
+    const HPoint& b = cut.point_of(piece.v[j]);
+    const IVec ab = a.w * b.p - b.w * a.p;
+    for (size_t k = j + 1; k < n; ++k) {
+      const HPoint& c = cut.point_of(piece.v[k]);
+      const IVec x = cross(ab, a.w * c.p - c.w * a.p);
+      if (x.x == 0 && x.y == 0 && x.z == 0) continue;
+      out = point((b.w * c.w) * a.p + (a.w * c.w) * b.p + (a.w * b.w) * c.p, Int(3) * a.w * b.w * c.w);
+      return true;
+    }
+  }
+  return false;
+}
+
+// The segment from c (inside the piece) to x (in front of its plane) meets no other triangle but at c.
+bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack) {
+  Box3 seg;
+  seg.add(c.approx), seg.add(x.approx);
+  const IVec d = c.w * x.p - x.w * c.p;  // along the segment, times c.w·x.w
+  for (size_t u = 0; u < cut.boxes_.size(); ++u) {
+    if (static_cast<int>(u) == piece.triangle || !cut.boxes_[u].meets(seg, slack)) continue;
+    const Plane& other = cut.plane_of(static_cast<int>(u));
+    const int sx = side(other, x), sc = side(other, c);
+    if (sx == 0) return false;
+    if (sc == 0 || sc == sx) continue;  // on it only at c, or not at all
+    const auto& t = cut.tris_[u].v;
+    int s[3];
+    for (int k = 0; k < 3; ++k) {  // the line through c along d about the triangle's edges
+      const IVec a = c.w * cut.grid_[t[k]] - c.p, b = c.w * cut.grid_[t[(k + 1) % 3]] - c.p;
+      s[k] = sign(dot(d, cross(a, b)));
+    }
+    if ((s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0)) return false;
+  }
+  return true;
+}
+
+// Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
+// for the piece's interior point c and its plane's normal n, with λ = 2^-j halved until the segment c..x meets
+// no other triangle but at c.
+bool front_inside(const Cutter& cut, const Piece& piece, Membership& member) {
+  const Plane& own = cut.plane_of(piece.triangle);
+  HPoint c;
+  interior_point(cut, piece, c);
+  std::vector<glm::dvec3> rel;  // the corners less c, exact before they are rounded
+  for (int v : piece.v) {
+    const HPoint& p = cut.point_of(v);
+    rel.push_back(point(c.w * p.p - p.w * c.p, p.w * c.w).approx);
+  }
+  double size = 0;
+  for (const glm::dvec3& r : rel) size = std::max(size, glm::length(r));
+  const int shift = std::max(0, max_bits(own.n) - 900);
+  const double length = std::ldexp(
+      glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
+  const double slack = 1e-12 * glm::length(c.approx) + 1e-9 * size;  // of the approximations, for the boxes
+  for (int attempt = 0; attempt < 80; ++attempt) {
+    const double h = 0.5 * size * std::ldexp(1.0, -attempt);
+    const int j = static_cast<int>(std::ceil(std::log2(length / h)));
+    const HPoint x = j >= 0 ? point(Int(c.p.x << j) + c.w * own.n.x, Int(c.p.y << j) + c.w * own.n.y,
+                                    Int(c.p.z << j) + c.w * own.n.z, Int(c.w << j))
+                            : point(c.p + Int(c.w << -j) * own.n, c.w);
+    // A grid point near x is cheaper to test than x itself: try it first.
+    const HPoint xi = point(rounded(x.approx));
+    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack) ? xi : x;
+    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack);
+    if (clear) return member.contains(chosen, std::ldexp(1.0, cut.exponent()) * chosen.approx);
+  }
+  throw GeometryError(GeometryProblem::kUnresolvable,
+                      "a piece of the superset could not be classified (no clear point in front of it)");
+}
+
+bool same_point(const HPoint& a, const HPoint& b) {
+  return a.p.x * b.w == b.p.x * a.w && a.p.y * b.w == b.p.y * a.w && a.p.z * b.w == b.p.z * a.w;
+}
+
+// c strictly between a and b on the segment a b.
+bool strictly_between(const HPoint& a, const HPoint& b, const HPoint& c) {
+  const IVec ab = a.w * b.p - b.w * a.p, ac = a.w * c.p - c.w * a.p, cb = c.w * b.p - b.w * c.p;
+  const IVec x = cross(ab, ac);
+  return x.x == 0 && x.y == 0 && x.z == 0 && sign(dot(ab, ac)) > 0 && sign(dot(ab, cb)) > 0;
+}
+
+// The kept pieces as one mesh: equal points merged (exactly), every point that lies inside another piece's edge
+// put into that edge, so that pieces meet edge to edge.
+struct Joined {
+  std::vector<int> points;              // merged point -> a point of the cutter
+  std::vector<std::vector<int>> faces;  // merged points
+  std::vector<int> triangles;           // the superset triangle of each face
+};
+
+// Equal points (exactly) as one: `reps` gets one point of the cutter per place; the map sends each of `used` to
+// its place. Points are bucketed by their approximations in cells of `cell`, and compared exactly with the
+// points of the 27 cells around.
+std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<int>& used, const Box3& all, double cell,
+                                         std::vector<int>& reps) {
+  auto key = [&](const glm::dvec3& p, int dx, int dy, int dz) {
+    const glm::dvec3 q = (p - all.lo) / cell;
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(q.x) + dx, static_cast<std::int64_t>(q.y) + dy,
+                                       static_cast<std::int64_t>(q.z) + dz};
+  };
+  std::map<std::array<std::int64_t, 3>, std::vector<int>> cells;
+  std::unordered_map<int, int> merged;
+  for (int v : used) {
+    const HPoint& p = cut.point_of(v);
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx)
+      for (int dy = -1; dy <= 1 && found < 0; ++dy)
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          auto it = cells.find(key(p.approx, dx, dy, dz));
+          if (it == cells.end()) continue;
+          for (int m : it->second)
+            if (same_point(cut.point_of(reps[m]), p)) {
+              found = m;
+              break;
+            }
+        }
+    if (found < 0) {
+      found = static_cast<int>(reps.size());
+      reps.push_back(v);
+      cells[key(p.approx, 0, 0, 0)].push_back(found);
+    }
+    merged[v] = found;
+  }
+  return merged;
+}
+
+// (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
+Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
+  std::vector<int> used;
+  for (const Piece& piece : kept) used.insert(used.end(), piece.v.begin(), piece.v.end());
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  Box3 all;
+  for (int v : used) all.add(cut.point_of(v).approx);
+  const double cell = std::max(1e-7 * glm::length(all.hi - all.lo), 1e-300);
+  Joined out;
+  std::unordered_map<int, int> merged = merge_equal(cut, used, all, cell, out.points);
+  // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding).
+  const double tol = 1e-11 * glm::length(all.hi - all.lo);
+  std::vector<int> root(out.points.size());
+  for (size_t i = 0; i < root.size(); ++i) root[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  if (tol > 0) {
+    std::vector<int> order(out.points.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    auto PX = [&](int m) { return cut.point_of(out.points[m]).approx; };
+    std::sort(order.begin(), order.end(), [&](int i, int j) { return PX(i).x < PX(j).x; });
+    for (size_t i = 0; i < order.size(); ++i)
+      for (size_t j = i + 1; j < order.size() && PX(order[j]).x - PX(order[i]).x <= tol; ++j)
+        if (glm::length(PX(order[j]) - PX(order[i])) <= tol) root[find(order[j])] = find(order[i]);
+  }
+  for (auto& [v, m] : merged) m = find(m);
+  // Points sorted by x, for the points near an edge.
+  std::vector<int> by_x;
+  for (size_t i = 0; i < out.points.size(); ++i)
+    if (find(static_cast<int>(i)) == static_cast<int>(i)) by_x.push_back(static_cast<int>(i));
+  auto X = [&](int m) { return cut.point_of(out.points[m]).approx.x; };
+  std::sort(by_x.begin(), by_x.end(), [&](int i, int j) { return X(i) < X(j); });
+  for (const Piece& piece : kept) {
+    std::vector<int> f;
+    for (int v : piece.v)
+      if (f.empty() || f.back() != merged[v]) f.push_back(merged[v]);
+    while (f.size() > 1 && f.back() == f.front()) f.pop_back();
+    if (f.size() < 3) continue;
+    std::vector<int> full;
+    for (size_t i = 0; i < f.size(); ++i) {
+      const HPoint &a = cut.point_of(out.points[f[i]]), &b = cut.point_of(out.points[f[(i + 1) % f.size()]]);
+      full.push_back(f[i]);
+      Box3 box;
+      box.add(a.approx), box.add(b.approx);
+      const double margin = cell;
+      auto lo =
+          std::lower_bound(by_x.begin(), by_x.end(), box.lo.x - margin, [&](int m, double x) { return X(m) < x; });
+      std::vector<std::pair<double, int>> on;
+      for (auto it = lo; it != by_x.end() && X(*it) <= box.hi.x + margin; ++it) {
+        const HPoint& c = cut.point_of(out.points[*it]);
+        if (*it == f[i] || *it == f[(i + 1) % f.size()] || c.approx.y < box.lo.y - margin ||
+            c.approx.y > box.hi.y + margin || c.approx.z < box.lo.z - margin || c.approx.z > box.hi.z + margin)
+          continue;
+        const glm::dvec3 ab = b.approx - a.approx, ac = c.approx - a.approx;
+        const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
+        const bool near = s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
+                          glm::length(c.approx - b.approx) > tol;
+        if (near || strictly_between(a, b, c)) on.push_back({glm::length(c.approx - a.approx), *it});
+      }
+      std::sort(on.begin(), on.end());
+      for (const auto& o : on) full.push_back(o.second);
+    }
+    // A sliver narrower than the weld (two of its sides welded together) is no face: drop it.
+    glm::dvec3 area(0.0);
+    double extent = 0;
+    const glm::dvec3& o = cut.point_of(out.points[full[0]]).approx;
+    for (size_t i = 1; i + 1 < full.size(); ++i) {
+      const glm::dvec3 &p = cut.point_of(out.points[full[i]]).approx, &q = cut.point_of(out.points[full[i + 1]]).approx;
+      area += glm::cross(p - o, q - o);
+      extent = std::max({extent, glm::length(p - o), glm::length(q - o)});
+    }
+    if (glm::length(area) <= 4 * tol * extent) continue;
+    out.faces.push_back(std::move(full));
+    out.triangles.push_back(piece.triangle);
+  }
+  return out;
+}
+
+// Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
+// pinched). The number of edges that are not so.
+int unmatched_edges(const std::vector<std::vector<int>>& faces) {
+  std::map<std::array<int, 2>, int> count;
+  for (const auto& f : faces)
+    for (size_t i = 0; i < f.size(); ++i) ++count[{f[i], f[(i + 1) % f.size()]}];
+  int bad = 0;
+  for (const auto& [e, n] : count) {
+    auto it = count.find({e[1], e[0]});
+    if (n != 1 || it == count.end() || it->second != 1) ++bad;
+  }
+  return bad;
+}
+
+// The triangles with an area (renumbered) and, in `pairs`, those of the `near` pairs that meet, closed, exactly.
+std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
+                                        const std::vector<std::array<int, 2>>& near,
+                                        std::vector<std::array<int, 2>>& pairs) {
+  std::vector<int> index(tris.size(), -1);
+  std::vector<MeshTriangle> kept;
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const IVec n = cross(grid[tris[i].v[1]] - grid[tris[i].v[0]], grid[tris[i].v[2]] - grid[tris[i].v[0]]);
+    if (n.x != 0 || n.y != 0 || n.z != 0) index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
+  }
+  pairs.clear();
+  for (const auto& [i, j] : near)
+    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(grid, tris[i].v, tris[j].v))
+      pairs.push_back({index[i], index[j]});
+  return kept;
+}
+
+// For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
+// sides, and the edge planes of every coplanar one it meets; and the coplanar ones facing the same way with a
+// lower index, whose copies it does not keep.
+void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs, std::vector<std::vector<int>>& cuts,
+               std::vector<std::vector<int>>& covered_by) {
+  const size_t n = cut.tris_.size();
+  cuts.assign(n, {}), covered_by.assign(n, {});
+  auto sides = [&](int of, int by, bool& pos, bool& neg) {
+    pos = neg = false;
+    for (int v : cut.tris_[of].v) {
+      const int s = side(cut.plane_of(by), cut.point_of(v));
+      pos |= s > 0, neg |= s < 0;
+    }
+  };
+  for (const auto& [i, j] : pairs) {
+    bool ip, in, jp, jn;
+    sides(i, j, ip, in), sides(j, i, jp, jn);
+    if (!ip && !in) {  // coplanar
+      for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
+      if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
+      continue;
+    }
+    if (ip && in) cuts[i].push_back(j);
+    if (jp && jn) cuts[j].push_back(i);
+  }
+  for (auto& c : cuts) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
+}
+
+// The interior point m of a piece lies in one of the triangles `by` (coplanar with it, facing the same way).
+bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
+  for (int k : by) {
+    bool in = true;
+    for (int e = 0; e < 3 && in; ++e) {
+      const Plane& edge = cut.plane_of(cut.edge_plane(k, e));
+      in = side(edge, m) == side(edge, cut.point_of(cut.tris_[k].v[(e + 2) % 3]));
+    }
+    if (in) return true;
+  }
+  return false;
+}
+
+// The joined pieces as a Boundary, with only the points its faces use.
+Boundary to_boundary(const Combination& family, const std::vector<int>& offset, const Cutter& cut,
+                     const Joined& joined) {
+  Boundary out;
+  const double scale = std::ldexp(1.0, cut.exponent());
+  const int m = family.num_vertices();
+  std::vector<int> number(joined.points.size(), -1);
+  for (size_t f = 0; f < joined.faces.size(); ++f) {
+    const int origin = cut.tris_[joined.triangles[f]].face;
+    out.face_sizes.push_back(static_cast<int>(joined.faces[f].size()));
+    out.face_normals.push_back(family.face_normals[origin]);
+    out.face_origins.push_back(origin);
+    for (int v : joined.faces[f]) {
+      if (number[v] < 0) {
+        number[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(scale * cut.point_of(joined.points[v]).approx);
+        out.vertex_origins.push_back(joined.points[v] < m ? joined.points[v] : -1);
+      }
+      out.face_indices.push_back(number[v]);
+      int corner = offset[origin];
+      for (int k = offset[origin]; k < offset[origin + 1]; ++k)
+        if (family.face_indices[k] == joined.points[v]) corner = k;
+      out.corner_origins.push_back(corner);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+}  // namespace detail
+
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t) {
+  using namespace detail;
+  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
+  const Combination& family = p.combination();
+  const std::vector<glm::dvec3> at = positions(family, {1 - t, t});
+  std::vector<int> offset{0}, names;
+  for (size_t f = 0; f < family.face_sizes.size(); ++f)
+    offset.push_back(offset.back() + family.face_sizes[f]), names.push_back(static_cast<int>(f));
+  std::vector<std::array<int, 2>> near, pairs;
+  std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, family.face_indices, names}, near);
+  int exponent = 0;
+  std::vector<IVec> grid = exact_positions(family, t, exponent);
+  tris = meeting_pairs(grid, std::move(tris), near, pairs);
+  Cutter cut(std::move(grid), exponent, tris);
+  std::vector<std::vector<int>> cuts, covered_by;
+  plan_cuts(cut, pairs, cuts, covered_by);
+  Membership member(a, b, t, cut.exponent());
+  std::vector<Piece> kept;
+  for (size_t i = 0; i < tris.size(); ++i)
+    for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
+      HPoint m;
+      if (!interior_point(cut, piece, m)) continue;  // no area
+      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member)) kept.push_back(std::move(piece));
+    }
+  const Joined joined = join(cut, kept);
+  if (const int bad = unmatched_edges(joined.faces); bad > 0)
+    throw GeometryError(GeometryProblem::kUnresolvable,
+                        "the exact solid's pieces do not close: " + std::to_string(bad) +
+                            " edges are not shared by exactly two pieces facing opposite ways");
+  return to_boundary(family, offset, cut, joined);
+}
+
+}  // namespace pip

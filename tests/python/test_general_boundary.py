@@ -1,0 +1,158 @@
+"""general_boundary(a, b, pip, t): the exact solid of a PIP of non-convex shapes at one t (#12).
+
+References, none of them pipcore: the shapes of nonconvex.py are unions of convex pieces, so C(t) is the union
+of the hulls of (1-t)·Aᵢ ⊕ t·Bⱼ (SumOracle, Qhull's half-spaces), and for the rectilinear prisms ⊕ a box it
+is a union of boxes whose volume inclusion-exclusion gives exactly. Checked: a closed, oriented 2-manifold;
+every point sampled on its faces on ∂C(t) (the oracle's depth within 1e-9 of the diagonal); every point
+sampled on the true boundary within 1e-9 of the mesh (so nothing of ∂C(t) is missing); the volume.
+"""
+import numpy as np
+import pytest
+
+import nonconvex as N
+import pipcore
+import shapes as S
+
+DIST_TOL = 1e-9  # of the oracle's diagonal: rounded sums of coordinates of size ~1 (1e-16), far below
+VOLUME_RTOL = 1e-9
+
+
+def polyhedron(shape):
+    return pipcore.Polyhedron(np.asarray(shape.vertices, dtype=np.float64), [list(f) for f in shape.faces])
+
+
+def box(lo, hi):
+    v, f = S.cube(1.0, (0.0, 0.0, 0.0))
+    v = np.asarray(v, dtype=np.float64)
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    v = lo + (v + 0.5) * (hi - lo)
+    return N.Shape("box", v, [list(x) for x in f], [v], float(np.prod(hi - lo)))
+
+
+def faces_of(bd):
+    sizes, index = np.asarray(bd.face_sizes), np.asarray(bd.face_indices)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    return [list(index[s:s + n]) for s, n in zip(starts, sizes)]
+
+
+def triangles(bd):
+    v = np.asarray(bd.vertices)
+    tris = [(f[0], f[k], f[k + 1]) for f in faces_of(bd) for k in range(1, len(f) - 1)]
+    return v, np.asarray(tris)
+
+
+def volume(bd):
+    v, t = triangles(bd)
+    return float(np.einsum("ij,ij->i", v[t[:, 0]], np.cross(v[t[:, 1]], v[t[:, 2]])).sum() / 6.0)
+
+
+def surface_samples(bd, rng, n):
+    v, t = triangles(bd)
+    area = 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1)
+    k = rng.choice(len(t), size=n, p=area / area.sum())
+    r1, r2 = rng.random(n), rng.random(n)
+    flip = r1 + r2 > 1
+    r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
+    a, b, c = v[t[k, 0]], v[t[k, 1]], v[t[k, 2]]
+    return a + r1[:, None] * (b - a) + r2[:, None] * (c - a)
+
+
+def distance_to_triangles(points, v, t, chunk=64):
+    """The distance from each point to the nearest triangle (brute force, exact formula per region)."""
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    out = np.empty(len(points))
+    for s in range(0, len(points), chunk):
+        p = points[s:s + chunk, None, :]
+        best = np.full(p.shape[0], np.inf)
+        n = np.cross(b - a, c - a)
+        nn = np.linalg.norm(n, axis=1)
+        n = n / nn[:, None]
+        d_plane = np.einsum("pti,ti->pt", p - a[None], n)
+        proj = p - d_plane[..., None] * n[None]
+        inside = np.ones(d_plane.shape, dtype=bool)
+        for u, w in ((a, b), (b, c), (c, a)):
+            inside &= np.einsum("pti,ti->pt", np.cross(w - u, proj - u[None]), n) >= 0
+        cand = np.where(inside, np.abs(d_plane), np.inf)
+        for u, w in ((a, b), (b, c), (c, a)):  # distances to the edges
+            e = w - u
+            s_ = np.clip(np.einsum("pti,ti->pt", p - u[None], e) / np.einsum("ti,ti->t", e, e), 0, 1)
+            q = u[None] + s_[..., None] * e[None]
+            cand = np.minimum(cand, np.linalg.norm(p - q, axis=2))
+        best = np.minimum(best, cand.min(axis=1))
+        out[s:s + chunk] = best
+    return out
+
+
+def check_solid(bd, oracle, rng, samples=400):
+    assert N.directed_edge_problems(faces_of(bd)) == []
+    assert volume(bd) > 0
+    tol = DIST_TOL * oracle.diag
+    on_faces = surface_samples(bd, rng, 4 * samples)
+    depth = oracle.depth(on_faces)
+    assert np.abs(depth).max() <= tol, f"a face point is {np.abs(depth).max() / oracle.diag:.2e} off ∂C(t)"
+    truth, _, _ = oracle.sample_boundary(rng, samples, margin=1e-7 * oracle.diag)
+    v, t = triangles(bd)
+    gap = distance_to_triangles(truth, v, t)
+    assert gap.max() <= tol, f"a point of ∂C(t) is {gap.max() / oracle.diag:.2e} from the solid"
+
+
+RECTILINEAR = {"L": N.l_shape, "U": N.u_shape, "cross": N.cross_shape, "comb": N.comb}
+
+
+@pytest.mark.parametrize("name", sorted(RECTILINEAR))
+@pytest.mark.parametrize("t", [0.25, 0.5, 0.8])
+def test_rectilinear_prism_and_box_volume_is_the_union_of_boxes(name, t):
+    shape, other = RECTILINEAR[name](), box((-0.3, -0.2, -0.1), (0.4, 0.5, 0.45))
+    a, b = polyhedron(shape), polyhedron(other)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
+    lo, hi = np.asarray(other.vertices).min(0), np.asarray(other.vertices).max(0)
+    boxes = [((1 - t) * p.min(0) + t * lo, (1 - t) * p.max(0) + t * hi) for p in map(np.asarray, shape.pieces)]
+    assert volume(bd) == pytest.approx(N.union_volume_of_boxes(boxes), rel=VOLUME_RTOL)
+    check_solid(bd, N.SumOracle(shape.pieces, other.pieces, t), np.random.default_rng(7), samples=200)
+
+
+def test_rotated_prism_and_box():
+    rng = np.random.default_rng(3)
+    shape = N.u_shape().transformed(S.random_rotation(rng), (0.2, -0.1, 0.3))
+    other = box((-0.25, -0.25, -0.25), (0.25, 0.25, 0.25)).transformed(S.random_rotation(rng))
+    a, b = polyhedron(shape), polyhedron(other)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.4)
+    check_solid(bd, N.SumOracle(shape.pieces, other.pieces, 0.4), rng)
+
+
+@pytest.mark.parametrize("t", [0.5, 0.3])
+def test_blender_torus_and_cube(t):
+    """The issue's case: a 24×12 torus as Blender makes it ⊕ a cube; its faces are bent by rounding."""
+    torus, cube = N.round_torus(24, 12), box((-0.5, -0.5, -0.5), (0.5, 0.5, 0.5))
+    a, b = polyhedron(torus), polyhedron(cube)
+    pip = pipcore.interpolate(a, b, method="general")
+    bd = pipcore.general_boundary(a, b, pip, t)
+    check_solid(bd, N.SumOracle(torus.pieces, cube.pieces, t), np.random.default_rng(11))
+    assert set(np.asarray(bd.face_origins)) <= set(range(pip.num_faces))
+
+
+def test_two_tori():
+    rng = np.random.default_rng(5)
+    ta, tb = N.round_torus(12, 8), N.round_torus(12, 8, rotation=S.random_rotation(rng))
+    a, b = polyhedron(ta), polyhedron(tb)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.5)
+    check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, 0.5), rng)
+
+
+def test_convex_pair_matches_the_convex_boundary():
+    iv, if_ = S.icosphere(2)
+    ico = pipcore.Polyhedron(np.asarray(iv, dtype=np.float64), [list(x) for x in if_])
+    v, f = S.cube(1.0, (0.1, 0.0, 0.0))
+    cube = pipcore.Polyhedron(np.asarray(v, dtype=np.float64), [list(x) for x in f])
+    exact = pipcore.interpolate(ico, cube, method="convex").boundary(0.4)
+    bd = pipcore.general_boundary(ico, cube, pipcore.interpolate(ico, cube, method="general"), 0.4)
+    assert N.directed_edge_problems(faces_of(bd)) == []
+    assert volume(bd) == pytest.approx(volume(exact), rel=VOLUME_RTOL)
+
+
+@pytest.mark.parametrize("t", [0.0, 1.0, -0.5, float("nan")])
+def test_t_must_be_inside(t):
+    a = polyhedron(N.l_shape())
+    b = polyhedron(box((0, 0, 0), (1, 1, 1)))
+    with pytest.raises(ValueError, match="strictly between 0 and 1"):
+        pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
