@@ -1,26 +1,32 @@
 """Benchmark inside Blender: one rebuild of an existing PIP by the add-on against the core alone (issue #13).
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
-        [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--out TABLE.md] [--profile ROW [--sort tottime]]
+        [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--new-mesh] [--out TABLE.md]
+        [--profile ROW [--sort tottime]]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
 
 - core:   Polyhedron.from_arrays of A and of B plus pipcore.interpolate, on the arrays the add-on reads
           (mesh_io.read_world_mesh), min of --repeat;
-- add-on: kinds.rebuild of the PIP object Create PIP made (read the sources, parts, pairing, build, write the
-          mesh with its key, attributes and materials, figures), min of --repeat; the depsgraph it is given is
-          evaluated before the clock starts (that evaluates the previous run's PIP, which is Blender's cost of
-          showing it, not the rebuild's);
+- rebuild, mesh kept: kinds.rebuild of the PIP object Create PIP made, sources unchanged (read the sources, parts,
+          pairing, build, write), min of --repeat. Its PIP has the polygons its mesh has, so the mesh is kept and
+          only positions and the looks that changed are written (mesh_io.keeps_topology, #13); the depsgraph it
+          is given is evaluated before the clock starts (that evaluates the previous run's PIP, which is
+          Blender's cost of showing it, not the rebuild's);
+- rebuild, new mesh: the same with keeps_topology made to say no, so a new mesh is written with its edges, keys,
+          looks and attributes, as when the topology changed (--new-mesh does this for every column);
 - ratio:  add-on / core;
-- Blender's fixed cost: what any rebuild of this pair pays Blender with no geometry to move (fixed_run: the
-          sources' evaluated meshes handed over, an empty PIP mesh written with its key and attributes), min of
-          --repeat, and the ratio without it, (add-on − fixed) / core, which is what the add-on's own work costs;
-- drag step of A / of B: one step of a drag of that source as Live Update follows it (its vertices moved,
-          live.flush), which reuses what it read and built of the other source at the step before; min of
-          --repeat, and its ratio to the core (which builds both polyhedra every time).
+- drag step of A / of B: one step of a drag of that source as Live Update follows it (its vertices stretched by
+          1e-3 along its local x, live.flush), which reuses what it read and built of the other source at the
+          step before; min of --repeat, its ratio to the core (which builds both polyhedra every time), and
+          whether the step kept the mesh: a stretch turns faces, which changes the structure of a convex pair
+          in general position (its normal fan), so mostly it cannot;
+- move of A: the same with all of A's vertices moved by a small vector (Edit Mode's grab of the whole mesh),
+          which keeps the structure: the mesh is kept.
 
---out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on rebuild of that row (top 25 by cumulative time) instead.
+--out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on
+rebuild of that row (top 30 by cumulative time) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -28,6 +34,7 @@ import cProfile
 import pstats
 import sys
 import time
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import bpy
@@ -57,6 +64,8 @@ def arguments():
     parser.add_argument("--out", default=None, help="also write the table to this Markdown file")
     parser.add_argument("--profile", type=int, default=None, help="profile one add-on rebuild of this row")
     parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
+    parser.add_argument("--new-mesh", action="store_true",
+                        help="write a new mesh on every rebuild, as when the topology changed (no kept mesh)")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                         help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
@@ -109,15 +118,31 @@ def addon(dotted):
 CLOCK = [time.perf_counter]
 
 
-def best(run, repeat, setup=lambda: None):
-    """Minimum time of ``repeat`` calls of run(setup()) on CLOCK, in seconds (setup untimed)."""
+def best(run, repeat, setup=lambda: None, returns=None):
+    """Minimum time of ``repeat`` calls of run(setup()) on CLOCK, in seconds (setup untimed); what each run
+    returned is appended to the list ``returns`` when given."""
     times = []
     for _ in range(repeat):
         prepared = setup()
         started = CLOCK[0]()
-        run(prepared)
+        value = run(prepared)
         times.append(CLOCK[0]() - started)
+        if returns is not None:
+            returns.append(value)
     return min(times)
+
+
+@contextmanager
+def new_meshes():
+    """Within the block every rebuild writes a new mesh (mesh_io.keeps_topology says no), as when the topology
+    changed."""
+    mesh_io = addon("mesh_io")
+    kept = mesh_io.keeps_topology
+    mesh_io.keeps_topology = lambda *_, **__: False
+    try:
+        yield
+    finally:
+        mesh_io.keeps_topology = kept
 
 
 def core_run(a, b):
@@ -138,48 +163,28 @@ def addon_run(obj):
     return lambda depsgraph: kinds.rebuild(obj, depsgraph)
 
 
-def fixed_run(a, b, obj):
-    """run() of what a rebuild pays Blender whatever the geometry: the evaluated mesh of A and B handed over
-    twice (to_mesh, once for the solid and once for the looks) and the PIP written empty, as the rebuild
-    writes it (a new mesh with no faces, Basis and the "PIP" key, the nine integer face attributes, the
-    material indices, the old mesh removed)."""
-    mesh_io, family = addon("mesh_io"), addon("core.family")
-    empty = family.CombinationMesh(kind="PIP", controls=np.zeros((2, 0, 3)), face_sizes=np.zeros(0, np.int32),
-                                   face_indices=np.zeros(0, np.int32), face_dims=np.zeros((0, 2), np.int32),
-                                   face_features=np.zeros((0, 2), np.int32), face_polygons=np.zeros((0, 2), np.int32),
-                                   face_shape=np.zeros(0, np.int32))
-    names = ("pip_shape", "pip_dim_0", "pip_dim_1", "pip_source_0", "pip_source_1", "pip_kind", "pip_source_a",
-             "pip_source_b", "pip_pair")
-
-    def run(depsgraph):
-        for _ in range(2):
-            for source in (a, b):
-                mesh_io.with_evaluated_mesh(source, depsgraph, lambda mesh, matrix: len(mesh.polygons))
-        mesh = mesh_io.replace_family_mesh(obj, empty, ["PIP"])
-        for name in names:
-            mesh_io.set_face_ints(mesh, name, np.zeros(0, np.int32))
-        mesh_io.set_material_indices(mesh, np.zeros(0, np.int32))
-    return run
-
-
-def drag_run(a, obj):
+def drag_run(a, obj, move=False):
     """(run, setup) of one step of a drag of the source ``a`` as Live Update follows it (issue #13): its vertices
-    moved a little (a stretch, so it keeps its kind of faces) and the depsgraph updated in setup (Blender's own
-    work for the edit, untimed), then live.flush(), which rebuilds the PIP reusing the other source's arrays,
-    looks and Polyhedron kept by the step before."""
+    moved a little (a stretch, so it keeps its kind of faces; ``move``: a translation, which keeps the PIP's
+    structure) and the depsgraph updated in setup (Blender's own work for the edit, untimed), then live.flush(),
+    which rebuilds the PIP reusing the other source's arrays, looks and Polyhedron kept by the step before. The
+    run's return value: True when the PIP kept its mesh."""
     live = addon("live")
 
     def setup():
-        scale = np.array([1.0 + 1e-3, 1.0, 1.0], dtype=np.float32)
         positions = np.empty(3 * len(a.data.vertices), dtype=np.float32)
         a.data.vertices.foreach_get("co", positions)
-        a.data.vertices.foreach_set("co", (positions.reshape(-1, 3) * scale).ravel())
+        positions = positions.reshape(-1, 3)
+        positions = positions + np.float32(1e-3) if move else positions * np.array([1.0 + 1e-3, 1.0, 1.0], np.float32)
+        a.data.vertices.foreach_set("co", positions.ravel())
         a.data.update()
         bpy.context.view_layer.update()
         assert live.pending() == {obj.name}
 
     def run(_):
+        mesh = obj.data.as_pointer()
         assert live.flush() == [obj.name], obj.pip.status
+        return obj.data.as_pointer() == mesh
     return run, setup
 
 
@@ -194,6 +199,12 @@ def milliseconds(seconds):
     return f"{ms:,.0f} ms" if ms >= 100 else f"{ms:.1f} ms"
 
 
+def _kept(kept):
+    """"kept" when every step kept the PIP's mesh, "new" when none did, else "kept N of M"."""
+    count = sum(kept)
+    return "kept" if count == len(kept) else "new" if count == 0 else f"kept {count} of {len(kept)}"
+
+
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
@@ -201,27 +212,36 @@ def main():
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
         profile = cProfile.Profile()
-        profile.runcall(addon_run(obj), evaluated())
+        with new_meshes() if args.new_mesh else nullcontext():
+            profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
-    lines = ["| pair | PIP faces | core | add-on rebuild | ratio | Blender's fixed cost | ratio without it | "
-             "drag step of A (ratio) | drag step of B (ratio) |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum {args.clock} time\n" + "\n".join(lines))
+    lines = ["| pair | PIP faces | core | rebuild, mesh kept (ratio) | rebuild, new mesh (ratio) | "
+             "drag step of A (ratio, mesh) | drag step of B (ratio, mesh) | move of A (ratio, mesh) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    path = ", a new mesh every time (--new-mesh)" if args.new_mesh else ""
+    print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum {args.clock} time{path}\n"
+          + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
-        rebuild = best(addon_run(obj), args.repeat, evaluated)
-        faces = len(obj.data.polygons)
-        fixed = best(fixed_run(a, b, obj), args.repeat, evaluated)
-        best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
-        drags = []
-        for dragged in (a, b):
-            step, setup = drag_run(dragged, obj)
-            best(step, 1, setup)  # the first step of a drag reads the other source and keeps it
-            drags.append(best(step, args.repeat, setup))
-        lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(rebuild)} | "
-                     f"{rebuild / core:.2f}× | {milliseconds(fixed)} | {(rebuild - fixed) / core:.2f}× | "
-                     + " | ".join(f"{milliseconds(drag)} ({drag / core:.2f}×)" for drag in drags) + " |")
+        cells = []
+        with new_meshes() if args.new_mesh else nullcontext():
+            cells.append(best(addon_run(obj), args.repeat, evaluated))
+            with new_meshes():
+                cells.append(best(addon_run(obj), args.repeat, evaluated))
+            best(addon_run(obj), 1, evaluated)  # the PIP back, for the next row's scene to be like this one's
+            faces = len(obj.data.polygons)
+            drags = []
+            for dragged, move in ((a, False), (b, False), (a, True)):
+                step, setup = drag_run(dragged, obj, move)
+                best(step, 1, setup)  # the first step of a drag reads the other source and keeps it
+                kept = []
+                drags.append((best(step, args.repeat, setup, kept), kept))
+        lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | "
+                     + " | ".join(f"{milliseconds(cell)} ({cell / core:.2f}×)" for cell in cells) + " | "
+                     + " | ".join(f"{milliseconds(drag)} ({drag / core:.2f}×, {_kept(kept)})" for drag, kept in drags)
+                     + " |")
         print(lines[-1], flush=True)
     if args.out:
         Path(args.out).write_text("\n".join(lines) + "\n")

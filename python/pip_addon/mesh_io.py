@@ -1,4 +1,6 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
+import hashlib
+import json
 from contextlib import contextmanager
 
 import bpy
@@ -222,6 +224,56 @@ def replace_family_mesh(obj, family, key_names, materials=()):
     return mesh
 
 
+def keeps_topology(mesh, family, key_names, looks=None):
+    """True when ``mesh`` can take the core.family.CombinationMesh ``family`` in place (write_family_positions,
+    then write_looks with fresh=False) instead of a new mesh (#13: a drag step that moves vertices but keeps
+    the PIP's structure): it is the PIP's own (no other object uses it, not in Edit Mode), has relative shape
+    keys named Basis-then-``key_names``, the family's vertex count and the same polygons (sizes, then vertex
+    indices; lengths first), and the looks.PipLooks ``looks`` (when given) fit it: the UV maps and corner
+    attributes write_looks wrote last (LOOKS_DIGESTS) are the same names and are there, and it has no custom
+    normals if the looks are flat (write_looks writes no normals then, and only a new mesh has none)."""
+    key = mesh.shape_keys if mesh is not None else None
+    if (key is None or not key.use_relative or mesh.is_editmode or mesh.users - int(mesh.use_fake_user) != 1
+            or [b.name for b in key.key_blocks[1:]] != list(key_names)):
+        return False
+    sizes = np.asarray(family.face_sizes)
+    if (len(mesh.vertices) != family.controls.shape[1] or len(mesh.polygons) != len(sizes)
+            or len(mesh.loops) != len(family.face_indices)):
+        return False
+    if looks is not None and not _looks_fit(mesh, looks):
+        return False
+    have_sizes, have_indices = _polygon_loops(mesh)
+    return np.array_equal(have_sizes, sizes) and np.array_equal(have_indices, family.face_indices)
+
+
+def _looks_fit(mesh, looks):
+    """True when write_looks(mesh, looks, fresh=False) can write ``looks`` (see keeps_topology)."""
+    stored = _stored_digests(mesh)
+    if not stored or (looks.flat and mesh.has_custom_normals):
+        return False
+    uv = {name[3:] for name in stored if name.startswith("uv:")}
+    attributes = {name[10:] for name in stored if name.startswith("attribute:")}
+    if uv != set(looks.uv) or attributes != set(looks.attributes):
+        return False
+    found = mesh.attributes
+    return all(name in mesh.uv_layers for name in uv) and all(
+        found.get(name) is not None and found[name].domain == 'CORNER' and found[name].data_type == kind
+        for name, (kind, _) in looks.attributes.items())
+
+
+def write_family_positions(mesh, family):
+    """Write the controls of ``family`` into the kept ``mesh`` (keeps_topology): control 0 into its vertices
+    and Basis, control k into its key k. Everything else on the mesh (edges, materials, attributes, key values,
+    keyframes) stays as it is."""
+    blocks = mesh.shape_keys.key_blocks
+    basis = np.ascontiguousarray(family.controls[0], dtype=np.float32).ravel()
+    mesh.vertices.foreach_set("co", basis)
+    blocks[0].data.foreach_set("co", basis)
+    for block, positions in zip(blocks[1:], family.controls[1:]):
+        block.data.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
+    mesh.update()
+
+
 def set_face_ints(mesh, name, values):
     """Write the integer face attribute ``name`` (created if missing) from ``values`` (F,)."""
     attribute = mesh.attributes.get(name) or mesh.attributes.new(name, 'INT', 'FACE')
@@ -243,33 +295,75 @@ def _indices(values, struct, attribute):
     return np.ascontiguousarray(values, dtype=compat.index_dtype(struct, attribute))
 
 
-def write_looks(mesh, looks, middle):
-    """Write the looks.PipLooks ``looks`` into the PIP's new ``mesh`` (mesh_io.new_mesh, replace_family_mesh):
-    face smooth flags, sharp edges and seams, UV maps, corner attributes, and the custom split normals.
+#: Hidden custom property of a PIP's mesh (a leading "_" keeps it out of the panel): JSON, each look that
+#: write_looks wrote (smooth, sharp, seam, "uv:NAME", "attribute:NAME", normals) → a digest of its values, so a
+#: rebuild that keeps the topology rewrites only what changed (#13). Undo and saving keep it with the data.
+LOOKS_DIGESTS = "_pip_looks"
+
+
+def write_looks(mesh, looks, middle, fresh=True):
+    """Write the looks.PipLooks ``looks`` into the PIP's ``mesh``: face smooth flags, sharp edges and seams, UV
+    maps, corner attributes, and the custom split normals. ``fresh``: a new mesh (mesh_io.new_mesh,
+    replace_family_mesh), whose flags are all off; else the mesh a rebuild kept (keeps_topology: the same
+    polygons, UV maps and attributes), where only the looks whose values differ from those written last
+    (LOOKS_DIGESTS) are written again.
 
     Blender stores custom normals relative to each smooth fan's own normal, computed from the vertex positions
     when they are set; they are set with the vertices at ``middle`` (M,3), the family's middle, where no face
     is degenerate, and the Basis positions put back. A PIP's faces keep their normals and corner angles for
-    every t, so the normals stay the ones given at every frame.
+    every t, so the normals stay the ones given at every frame; with other positions at the middle (a source
+    moved) they must be set again even when the normals are the same, so their digest covers ``middle``.
     """
-    if looks.smooth.any():  # the new mesh's faces are flat (_fill_mesh), and 3.4 sets this one face at a time
+    stored = {} if fresh else _stored_digests(mesh)
+    digests = {}
+
+    def changed(name, *arrays):
+        digests[name] = _digest(*arrays)
+        return digests[name] != stored.get(name)
+
+    # a new mesh's faces are flat and its edges unflagged (_fill_mesh), and 3.4 sets these one element at a time
+    if changed("smooth", looks.smooth) and (not fresh or looks.smooth.any()):
         mesh.polygons.foreach_set("use_smooth", np.ascontiguousarray(looks.smooth, dtype=bool))
-    _set_edge_flags(mesh, {"use_edge_sharp": looks.sharp, "use_seam": looks.seam})
+    _set_edge_flags(mesh, {name: pairs for name, pairs in (("use_edge_sharp", looks.sharp), ("use_seam", looks.seam))
+                           if changed(name, pairs) and (not fresh or len(pairs))})
     for name, values in looks.uv.items():
-        layer = mesh.uv_layers.new(name=name)
-        layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
+        layer = mesh.uv_layers.new(name=name) if fresh else mesh.uv_layers[name]
+        if changed(f"uv:{name}", values):
+            layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
         layer.active_render = layer.active = name == looks.active_uv or len(mesh.uv_layers) == 1
     for name, (kind, values) in looks.attributes.items():
-        attribute = mesh.attributes.new(name, kind, 'CORNER')
+        attribute = mesh.attributes.new(name, kind, 'CORNER') if fresh else mesh.attributes[name]
         key = "color" if kind.endswith("COLOR") else "vector" if values.shape[1] > 1 else "value"
-        attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
+        if changed(f"attribute:{name}", np.array([kind]), values):
+            attribute.data.foreach_set(key, np.ascontiguousarray(values).ravel())
     _set_colour_names(mesh.color_attributes, *looks.colours)
-    if not looks.flat:  # corners that all shade with their faces' normals need no custom normals (they cost)
+    # corners that all shade with their faces' normals need no custom normals (they cost); keeps_topology
+    # leaves a mesh that has them for a new one when the looks turn flat
+    if changed("normals", *(() if looks.flat else (looks.normals, middle))) and not looks.flat:
         basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
         mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
         compat.set_custom_normals(mesh, looks.normals)
         mesh.vertices.foreach_set("co", basis)
+    mesh[LOOKS_DIGESTS] = json.dumps(digests)
     mesh.update()
+
+
+def _digest(*arrays):
+    """A short hex digest of the arrays' dtypes, shapes and values."""
+    digest = hashlib.blake2b(digest_size=16)
+    for array in arrays:
+        array = np.ascontiguousarray(array)
+        digest.update(f"{array.dtype.str}{array.shape}".encode())
+        digest.update(array.data)
+    return digest.hexdigest()
+
+
+def _stored_digests(mesh):
+    """The LOOKS_DIGESTS of ``mesh`` as a dict ({} when it has none)."""
+    try:
+        return json.loads(mesh.get(LOOKS_DIGESTS, "{}"))
+    except (TypeError, ValueError):
+        return {}
 
 
 def _set_colour_names(colours, active, render):
@@ -282,10 +376,9 @@ def _set_colour_names(colours, active, render):
 
 
 def _set_edge_flags(mesh, flags):
-    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on the new ``mesh``'s edges between those
-    vertices. A new mesh has every flag off, so a flag with no pairs is not written (Blender 3.4 sets edge
+    """Set each edge flag of ``flags`` (name → (S,2) vertex pairs) on ``mesh``'s edges between those vertices
+    and clear it on the others. The caller leaves out a flag that needs no writing (Blender 3.4 sets edge
     flags one edge at a time: 25 ms per 100,000 edges)."""
-    flags = {name: pairs for name, pairs in flags.items() if len(pairs)}
     if not flags:
         return
     ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)

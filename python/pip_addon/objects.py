@@ -136,14 +136,24 @@ class BuildThread:
 
 def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=None, new_materials=(),
                source_looks=None):
-    """Put the BuildResult ``result`` into obj: new mesh data with its shape keys, face attributes, the
-    material slot of every face (materials.indices) and, given the sources' looks.SourceLooks, their normals,
-    UVs and attributes (looks.pip_looks). Returns the new mesh."""
+    """Put the BuildResult ``result`` into obj: its mesh with the shape keys, face attributes, the material
+    slot of every face (materials.indices) and, given the sources' looks.SourceLooks, their normals, UVs and
+    attributes (looks.pip_looks). Returns the mesh.
+
+    When obj's mesh already has the result's polygons (mesh_io.keeps_topology: every live drag step that keeps
+    the PIP's structure, a rebuild of unchanged sources), that mesh is kept and only its positions and the
+    looks that changed are written (#13); it keeps its edges, its own attributes and everything else. Otherwise
+    obj gets a new mesh (mesh_io.replace_family_mesh)."""
     family = result.mesh
-    mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
-    if source_looks:
-        mesh_io.write_looks(mesh, looks.pip_looks(family, source_looks, looks.alignments(result)),
-                            family.interior_positions())
+    pip_looks = looks.pip_looks(family, source_looks, looks.alignments(result)) if source_looks else None
+    mesh = obj.data
+    kept = not new_materials and mesh_io.keeps_topology(mesh, family, key_names, pip_looks)
+    if kept:
+        mesh_io.write_family_positions(mesh, family)
+    else:
+        mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
+    if pip_looks is not None:
+        mesh_io.write_looks(mesh, pip_looks, family.interior_positions(), fresh=not kept)
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
         mesh_io.set_face_ints(mesh, f"pip_dim_{i}", family.face_dims[:, i])
