@@ -277,7 +277,7 @@ def test_drag_reads_the_unchanged_source_once_and_follows_its_edits(made, live, 
         bpy.context.view_layer.update()
         counted.clear()
         assert live.flush() == [obj.name], obj.pip.status
-        assert counted.reads.get(a.name) == 2  # the solid and the looks
+        assert counted.reads.get(a.name) == 1  # the solid and the looks from one evaluated mesh
         if step:  # B was kept by the first step's rebuild
             assert b.name not in counted.reads and counted.polyhedra == 1, (counted.reads, counted.polyhedra)
         assert_end_is(obj, 0, a)
@@ -292,7 +292,7 @@ def test_drag_reads_the_unchanged_source_once_and_follows_its_edits(made, live, 
         bpy.context.view_layer.update()
         counted.clear()
         assert live.flush() == [obj.name], obj.pip.status
-        assert counted.reads.get(b.name) == 2 and counted.polyhedra == 1  # B read and built again, A reused
+        assert counted.reads.get(b.name) == 1 and counted.polyhedra == 1  # B read and built again, A reused
         assert_end_is(obj, 1, b)
         assert_end_is(obj, 0, a)
         assert obj.pip.stat_mid_volume == pytest.approx(mid_reference(a, b), rel=VOLUME_RTOL)
@@ -307,4 +307,4 @@ def test_a_rebuild_outside_live_update_reads_every_source(made, live, monkeypatc
     assert live.flush() == [obj.name]
     counted = Counted(monkeypatch)
     addon_part("kinds").rebuild(obj, bpy.context.evaluated_depsgraph_get())
-    assert counted.reads == {a.name: 2, b.name: 2} and counted.polyhedra == 2
+    assert counted.reads == {a.name: 1, b.name: 1} and counted.polyhedra == 2

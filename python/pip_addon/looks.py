@@ -135,8 +135,26 @@ def read_source(obj, depsgraph):
     return mesh_io.with_evaluated_mesh(obj, depsgraph, _source_looks)
 
 
-def _source_looks(mesh, matrix):
-    """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose."""
+def read_sources_with_looks(objects, depsgraph, frames=None):
+    """([(MeshArrays in world space, material index per polygon)], [SourceLooks]) of ``objects``, each at its
+    frame of ``frames`` as read_sources reads them: the shape and its looks from one evaluated mesh, so a
+    rebuild hands each source's mesh over once (#13), and inside mesh_io.keeping_reads both are kept."""
+    frames = frames or [None] * len(objects)
+    read = [mesh_io.at_frame(obj, depsgraph, frame, read_source_with_looks) for obj, frame in zip(objects, frames)]
+    return [shape for shape, _ in read], [source for _, source in read]
+
+
+def read_source_with_looks(obj, depsgraph):
+    """((MeshArrays, material index per polygon), SourceLooks) of obj's evaluated mesh in world coordinates."""
+    def both(mesh, matrix):
+        shape = mesh_io.world_source(mesh, matrix)
+        return shape, _source_looks(mesh, matrix, shape[0].vertices)
+    return mesh_io.with_evaluated_mesh(obj, depsgraph, both)
+
+
+def _source_looks(mesh, matrix, positions=None):
+    """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose. ``positions``: its
+    vertices in world space when already read (mesh_io.world_source computes them the same way)."""
     loops, polygons = len(mesh.loops), len(mesh.polygons)
     starts, sizes = _get(mesh.polygons, "loop_start", np.int32, polygons), _get(mesh.polygons, "loop_total",
                                                                                np.int32, polygons)
@@ -147,7 +165,9 @@ def _source_looks(mesh, matrix):
     owner = order[owner].astype(np.int32)  # polygons need not store their loops in order
     position = np.arange(loops) - starts[owner]
     normal_matrix = np.linalg.inv(matrix[:3, :3]).T
-    local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3).astype(np.float64)
+    if positions is None:
+        local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3).astype(np.float64)
+        positions = local @ matrix[:3, :3].T + matrix[:3, 3]
     uv = {layer.name: _get(layer.data, "uv", np.float32, 2 * loops).reshape(-1, 2) for layer in mesh.uv_layers}
     render_uv = [layer.name for layer in mesh.uv_layers if layer.active_render]
     polygon_normals = _unit(_get(mesh.polygons, "normal", np.float32, 3 * polygons).reshape(-1, 3)
@@ -158,7 +178,7 @@ def _source_looks(mesh, matrix):
     else:  # Blender shades every corner of a flat face with the face's normal: no split normals to compute
         corner_normals = polygon_normals[owner]
     return SourceLooks(
-        positions=local @ matrix[:3, :3].T + matrix[:3, 3],
+        positions=positions,
         loop_vertex=_get(mesh.loops, "vertex_index", np.int32, loops), loop_polygon=owner,
         loop_next=(starts[owner] + (position + 1) % sizes[owner]).astype(np.int32),
         loop_edge=_get(mesh.loops, "edge_index", np.int32, loops),

@@ -83,8 +83,13 @@ def _get(collection, attribute, dtype, count):
 
 def read_world_source(obj, depsgraph):
     """(MeshArrays in world coordinates, material_index per polygon) of obj's evaluated mesh."""
-    return with_evaluated_mesh(obj, depsgraph, lambda mesh, matrix: (
-        _world_arrays(mesh, matrix), _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))))
+    return with_evaluated_mesh(obj, depsgraph, world_source)
+
+
+def world_source(mesh, matrix):
+    """read_world_source of the evaluated ``mesh`` (with_evaluated_mesh's reader), for readers that also take
+    other data from the same evaluated mesh (looks.read_source_with_looks)."""
+    return _world_arrays(mesh, matrix), _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))
 
 
 def read_world_source_at(obj, depsgraph, frame):

@@ -71,8 +71,9 @@ def corners_by_position(shapes, view_rotation=None):
     return [[shapes[i] for i in column] for column in columns]
 
 
-def read_controls(kind, shapes, depsgraph):
-    """([MeshArrays in world space], [material index per polygon]) of the control objects.
+def read_controls(kind, shapes, depsgraph, with_looks=False):
+    """([MeshArrays in world space], [material index per polygon]) of the control objects; ``with_looks``: and
+    [looks.SourceLooks], read from the same evaluated meshes (looks.read_sources_with_looks).
 
     Raises ValueError naming an empty slot or a non-mesh.
     """
@@ -81,6 +82,9 @@ def read_controls(kind, shapes, depsgraph):
             raise ValueError(f"control {role(kind, i)} is empty: choose a shape in the PIP panel")
         if obj.type != 'MESH':
             raise ValueError(f"control {role(kind, i)} ('{obj.name}') is a {obj.type.lower()}, not a mesh")
+    if with_looks:
+        read, source_looks = looks.read_sources_with_looks(shapes, depsgraph)
+        return [mesh for mesh, _ in read], [mats for _, mats in read], source_looks
     read = [mesh_io.read_world_source(obj, depsgraph) for obj in shapes]
     return [mesh for mesh, _ in read], [mats for _, mats in read]
 
@@ -91,13 +95,14 @@ def sources(settings):
 
 
 def build(kind, shapes, depsgraph, window_manager=None, method="auto", alignment="NONE"):
-    """(core.family.BuildResult, material index per polygon of each control) of ``shapes``: loose parts paired
-    with the first shape's, each shape aligned onto the first by ``alignment`` (core.combine.build)."""
-    meshes, polygon_materials = read_controls(kind, shapes, depsgraph)
+    """(core.family.BuildResult, material index per polygon of each control, [looks.SourceLooks]) of ``shapes``:
+    loose parts paired with the first shape's, each shape aligned onto the first by ``alignment``
+    (core.combine.build); the looks are read with the shapes."""
+    meshes, polygon_materials, source_looks = read_controls(kind, shapes, depsgraph, with_looks=True)
     labels = [f"'{obj.name}' ({role(kind, i)})" for i, obj in enumerate(shapes)]
     result = objects.with_progress(window_manager, lambda progress: combine.build(
         kind, meshes, labels, progress, method, alignment_method=alignment))
-    return result, polygon_materials
+    return result, polygon_materials, source_looks
 
 
 def estimate(settings, depsgraph):
@@ -121,7 +126,8 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
     default to the scene's range. Raises ValueError or NativeModuleError before anything is added to the file.
     """
     depsgraph = context.evaluated_depsgraph_get()
-    result, polygon_materials = build(kind, shapes, depsgraph, context.window_manager, method, alignment)
+    result, polygon_materials, source_looks = build(kind, shapes, depsgraph, context.window_manager, method,
+                                                    alignment)
     label = "Bezier" if kind == "BEZIER" else "Patch"
     obj = objects.new_object(context, f"PIP_{label}_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
@@ -134,7 +140,7 @@ def create(context, shapes, kind="BEZIER", easing="LINEAR", method="auto", align
             obj.pip.frame_end = frame_end
     has_materials = any(source.data.materials for source in shapes)
     apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else (),
-          source_looks=looks.read_sources(shapes, depsgraph))
+          source_looks=source_looks)
     retime(obj)
     return obj, result
 
@@ -161,9 +167,9 @@ def rebuild(obj, depsgraph, window_manager=None):
     settings = obj.pip
     objects.check_sources(obj, [(f"control {role(settings.kind, i)}", shape)
                                 for i, shape in enumerate(sources(settings))])
-    result, polygon_materials = build(settings.kind, sources(settings), depsgraph, window_manager, settings.method,
-                                      settings.alignment)
-    apply(obj, result, polygon_materials, source_looks=looks.read_sources(sources(settings), depsgraph))
+    result, polygon_materials, source_looks = build(settings.kind, sources(settings), depsgraph, window_manager,
+                                                    settings.method, settings.alignment)
+    apply(obj, result, polygon_materials, source_looks=source_looks)
     bake_motion(obj)
     return result
 

@@ -26,11 +26,24 @@ def sources(settings):
 def read_objects(a, b, depsgraph, frames=(None, None)):
     """(mesh A, material indices A, mesh B, material indices B) of objects a and b in world space, A as it is
     at frames[0] (the PIP's first frame) and B at frames[1] (its last); None: the current frame."""
+    _check_meshes(a, b)
+    return (*mesh_io.read_world_source_at(a, depsgraph, frames[0]),
+            *mesh_io.read_world_source_at(b, depsgraph, frames[1]))
+
+
+def read_with_looks(a, b, depsgraph, frames=(None, None)):
+    """(read_objects' tuple, [looks.SourceLooks of A, of B]), each source's shape and looks from one evaluated
+    mesh (looks.read_sources_with_looks)."""
+    _check_meshes(a, b)
+    shapes, source_looks = looks.read_sources_with_looks([a, b], depsgraph, frames)
+    return (*shapes[0], *shapes[1]), source_looks
+
+
+def _check_meshes(a, b):
+    """Raise ValueError unless a and b are mesh objects."""
     for label, obj in (("A", a), ("B", b)):
         if obj is None or obj.type != 'MESH':
             raise ValueError(f"source {label} is missing or not a mesh")
-    return (*mesh_io.read_world_source_at(a, depsgraph, frames[0]),
-            *mesh_io.read_world_source_at(b, depsgraph, frames[1]))
 
 
 def options_of(settings):
@@ -62,7 +75,7 @@ def create(context, pair, **choices):
     a, b = pair
     scene, depsgraph = context.scene, context.evaluated_depsgraph_get()
     frames = (choices.get("frame_start", scene.frame_start), choices.get("frame_end", scene.frame_end))
-    read = read_objects(a, b, depsgraph, frames)
+    read, source_looks = read_with_looks(a, b, depsgraph, frames)
     options = pipeline.BuildOptions(method=choices.get("method", "auto"), alignment=choices.get("alignment", "NONE"))
     result = build(options, read, context.window_manager)
     obj = objects.new_object(context, f"PIP_{a.name}_{b.name}")
@@ -71,7 +84,7 @@ def create(context, pair, **choices):
     with quiet():
         obj.pip.material_offset_b = len(slots_a)
     apply(obj, result, read, new_materials=slots_a + slots_b if (a.data.materials or b.data.materials) else (),
-          source_looks=looks.read_sources(pair, depsgraph, frames))
+          source_looks=source_looks)
     retime(obj)
     return obj, result
 
@@ -93,9 +106,9 @@ def rebuild(obj, depsgraph, window_manager=None):
     """
     objects.check_sources(obj, (("source A", obj.pip.source_a), ("source B", obj.pip.source_b)))
     frames = (obj.pip.frame_start, obj.pip.frame_end)
-    read = read_objects(obj.pip.source_a, obj.pip.source_b, depsgraph, frames)
+    read, source_looks = read_with_looks(obj.pip.source_a, obj.pip.source_b, depsgraph, frames)
     result = build(options_of(obj.pip), read, window_manager)
-    apply(obj, result, read, source_looks=looks.read_sources(sources(obj.pip), depsgraph, frames))
+    apply(obj, result, read, source_looks=source_looks)
     bake_motion(obj)
     return result
 

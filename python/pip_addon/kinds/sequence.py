@@ -18,7 +18,7 @@ the number of shapes and Reset Timing write fresh keys. Alignment and Motion are
 """
 import numpy as np
 
-from .. import animation, compat, looks, materials, objects
+from .. import animation, compat, materials, objects
 from ..guard import quiet
 from . import extended
 
@@ -52,7 +52,8 @@ def create(context, shapes, frames=None, easing="LINEAR"):
     over the scene's range); return (obj, result). Raises ValueError before anything is added to the file."""
     scene, depsgraph = context.scene, context.evaluated_depsgraph_get()
     frames = list(frames) if frames else even_frames(scene.frame_start, scene.frame_end, len(shapes))
-    result, polygon_materials = extended.build(KIND, shapes, depsgraph, context.window_manager, "auto", "NONE")
+    result, polygon_materials, source_looks = extended.build(KIND, shapes, depsgraph, context.window_manager,
+                                                             "auto", "NONE")
     obj = objects.new_object(context, "PIP_Sequence_" + "_".join(obj.name for obj in shapes))
     slots = [materials.slot_materials(source) for source in shapes]
     extended.store_choices(obj.pip, KIND, shapes, [len(s) for s in slots], scene, easing)
@@ -61,7 +62,7 @@ def create(context, shapes, frames=None, easing="LINEAR"):
         obj.pip.frame_start, obj.pip.frame_end = frames[0], frames[-1]
     has_materials = any(source.data.materials for source in shapes)
     apply(obj, result, polygon_materials, new_materials=[m for s in slots for m in s] if has_materials else (),
-          source_looks=looks.read_sources(shapes, depsgraph))
+          source_looks=source_looks)
     write_keys(obj, frames, easing)
     return obj, result
 
@@ -78,8 +79,9 @@ def rebuild(obj, depsgraph, window_manager=None):
         span = (before[0], before[-1]) if before else (settings.frame_start, settings.frame_end)
         frames = even_frames(round(span[0]), round(span[1]), len(settings.controls))
     # Always "auto" (the panel offers no method for a sequence; files from before #13 stored "convex").
-    result, polygon_materials = extended.build(KIND, sources(settings), depsgraph, window_manager, "auto", "NONE")
-    apply(obj, result, polygon_materials, source_looks=looks.read_sources(sources(settings), depsgraph))
+    result, polygon_materials, source_looks = extended.build(KIND, sources(settings), depsgraph, window_manager,
+                                                             "auto", "NONE")
+    apply(obj, result, polygon_materials, source_looks=source_looks)
     if frames is not None:
         write_keys(obj, frames, easing if easing in EASING_KEYS else "LINEAR")
     return result
