@@ -31,12 +31,13 @@ def material(name):
 
 @pytest.fixture
 def made(api, empty_scene):
-    """(A, B, PIP) of a flat cube A with a material and a smooth UV sphere B with another, the PIP carrying a
-    user keyframe at frame 50 and a user point attribute."""
+    """(A, B, PIP) of a flat cube A with two material slots (its faces all in the first) and a smooth UV sphere
+    B with another, the PIP carrying a user keyframe at frame 50 and a user point attribute."""
     empty_scene.frame_start, empty_scene.frame_end = 1, 101
     a = add_primitive("cube", "A", location=(-2, 0, 0), rotation=(0.3, 0.2, 0.1), scale=(1.0, 0.7, 1.2))
     b = add_primitive("uvsphere", "B", location=(2, 0.3, 0.5), rotation=(0.0, 0.4, 0.2))
     a.data.materials.append(material("Red"))
+    a.data.materials.append(material("Green"))  # on no face of A yet
     b.data.materials.append(material("Blue"))
     for polygon in b.data.polygons:
         polygon.use_smooth = True
@@ -128,14 +129,15 @@ def test_a_move_keeps_the_mesh_its_keys_materials_and_attributes(api, made):
     assert not np.allclose(state(obj.data)["keys"]["Basis"], before)  # A's end did move (a real rebuild)
     assert_keys_are_the_sum(obj, a, b)
     assert keyframes(obj) == keys and len(keys) == 3
-    assert [m.name for m in obj.data.materials] == ["Red", "Blue"]
+    assert [m.name for m in obj.data.materials] == ["Red", "Green", "Blue"]
     assert user_attribute(obj.data) == [float(i) for i in range(len(obj.data.vertices))]
     assert_same_mesh(obj.data, fresh_build(api, a, b).data)
 
 
-@pytest.mark.parametrize("edit", ["smooth", "flat", "uv", "seam"])
+@pytest.mark.parametrize("edit", ["smooth", "flat", "uv", "seam", "material"])
 def test_looks_that_change_with_the_same_topology_are_written(api, made, edit):
-    """Shading, UVs or seams of a source change what the PIP's corners carry, not its polygons."""
+    """Shading, UVs, seams or material slots of a source change what the PIP's faces and corners carry, not its
+    polygons."""
     a, b, obj = made
     pointer = obj.data.as_pointer()
     if edit == "smooth":
@@ -147,9 +149,12 @@ def test_looks_that_change_with_the_same_topology_are_written(api, made, edit):
     elif edit == "uv":
         for item in a.data.uv_layers.active.data:
             item.uv = (0.5 * item.uv[0] + 0.25, 0.5 * item.uv[1])
-    else:
+    elif edit == "seam":
         for edge in list(a.data.edges)[:5]:
             edge.use_seam = True
+    else:
+        for polygon in list(a.data.polygons)[:3]:
+            polygon.material_index = 1
     a.data.update()
     api.rebuild(obj)
     assert (obj.data.as_pointer() == pointer) == (edit != "flat")
@@ -163,7 +168,7 @@ def test_a_topology_change_makes_a_new_mesh_equal_to_a_fresh_build(api, made):
     api.rebuild(obj)
     assert len(obj.data.polygons) != faces
     assert user_attribute(obj.data) is None  # a new mesh: the user's attribute went with the old one
-    assert keyframes(obj) == keys and [m.name for m in obj.data.materials] == ["Red", "Blue"]
+    assert keyframes(obj) == keys and [m.name for m in obj.data.materials] == ["Red", "Green", "Blue"]
     assert_keys_are_the_sum(obj, a, b)
     assert_same_mesh(obj.data, fresh_build(api, a, b).data)
 

@@ -25,8 +25,8 @@ general position) it prints, in one run:
 - move of A: the same with all of A's vertices moved by a small vector (Edit Mode's grab of the whole mesh),
           which keeps the structure: the mesh is kept.
 
---out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of one add-on
-rebuild of that row (top 30 by cumulative time) instead.
+--out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of five add-on
+rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime) instead.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -114,6 +114,8 @@ def addon(dotted):
     return importlib.import_module(f"{common.addon_module_name()}.{dotted}")
 
 
+#: Rebuilds --profile adds up.
+PROFILED_RUNS = 5
 #: The clock best() reads: time.perf_counter (wall) or time.process_time (--clock cpu).
 CLOCK = [time.perf_counter]
 
@@ -213,7 +215,9 @@ def main():
         _, _, obj = scene_of(args.profile)
         profile = cProfile.Profile()
         with new_meshes() if args.new_mesh else nullcontext():
-            profile.runcall(addon_run(obj), evaluated())
+            addon_run(obj)(evaluated())  # warm: the first rebuild after Create PIP pays one-time costs
+            for _ in range(PROFILED_RUNS):
+                profile.runcall(addon_run(obj), evaluated())
         pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
         return
     lines = ["| pair | PIP faces | core | rebuild, mesh kept (ratio) | rebuild, new mesh (ratio) | "

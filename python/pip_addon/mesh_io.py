@@ -269,14 +269,13 @@ def _looks_fit(mesh, looks):
 def write_family_positions(mesh, family):
     """Write the controls of ``family`` into the kept ``mesh`` (keeps_topology): control 0 into its vertices
     and Basis, control k into its key k. Everything else on the mesh (edges, materials, attributes, key values,
-    keyframes) stays as it is."""
+    keyframes) stays as it is. The caller calls mesh.update() (write_looks does)."""
     blocks = mesh.shape_keys.key_blocks
     basis = np.ascontiguousarray(family.controls[0], dtype=np.float32).ravel()
     mesh.vertices.foreach_set("co", basis)
     blocks[0].data.foreach_set("co", basis)
     for block, positions in zip(blocks[1:], family.controls[1:]):
         block.data.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
-    mesh.update()
 
 
 def set_face_ints(mesh, name, values):
@@ -290,9 +289,19 @@ def material_indices(mesh):
     return _get_indices(mesh.polygons, "MeshPolygon", "material_index", len(mesh.polygons))
 
 
-def set_material_indices(mesh, indices):
-    """Assign the material slot index of every polygon from ``indices`` (F,)."""
+#: Hidden custom property of a PIP's mesh: the digest of the material indices set_material_indices wrote.
+MATERIALS_DIGEST = "_pip_materials"
+
+
+def set_material_indices(mesh, indices, kept=False):
+    """Assign the material slot index of every polygon from ``indices`` (F,); on a ``kept`` mesh
+    (keeps_topology) only when they differ from those written last (Blender 3.4 writes them one polygon at a
+    time: 3.4 ms per 50,000)."""
+    digest = _digest(np.asarray(indices, dtype=np.int32))
+    if kept and mesh.get(MATERIALS_DIGEST) == digest:
+        return
     mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
+    mesh[MATERIALS_DIGEST] = digest
 
 
 def _indices(values, struct, attribute):
@@ -347,6 +356,7 @@ def write_looks(mesh, looks, middle, fresh=True):
     if changed("normals", *(() if looks.flat else (looks.normals, middle))) and not looks.flat:
         basis = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices))
         mesh.vertices.foreach_set("co", np.ascontiguousarray(middle, dtype=np.float32).ravel())
+        mesh.update()  # foreach_set does not mark the normals stale: the fans must be those at the middle
         compat.set_custom_normals(mesh, looks.normals)
         mesh.vertices.foreach_set("co", basis)
     mesh[LOOKS_DIGESTS] = json.dumps(digests)

@@ -153,13 +153,15 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
     else:
         mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
     if pip_looks is not None:
-        mesh_io.write_looks(mesh, pip_looks, family.interior_positions(), fresh=not kept)
+        mesh_io.write_looks(mesh, pip_looks, family.interior_positions(), fresh=not kept)  # and mesh.update()
+    elif kept:
+        mesh.update()
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
         mesh_io.set_face_ints(mesh, f"pip_dim_{i}", family.face_dims[:, i])
         mesh_io.set_face_ints(mesh, f"pip_source_{i}", family.face_features[:, i])
     mesh_io.set_material_indices(mesh, materials.indices(family, polygon_materials, offsets, len(mesh.materials),
-                                                         edge_faces))
+                                                         edge_faces), kept)
     return mesh
 
 
