@@ -31,12 +31,16 @@ def _world_arrays(mesh, matrix):
     local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3)
     world = local.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
     sizes, indices = _polygon_loops(mesh)
-    triangles, owners = _loop_triangles(mesh)
+    if not (sizes > 3).any():  # a triangle is never bent: no tessellation to split by (core.solids.split_bent)
+        triangles = owners = None
+    else:
+        triangles, owners = _loop_triangles(mesh)
     if np.linalg.det(matrix[:3, :3]) < 0.0:
         indices = _reverse_each(sizes, indices)
-        triangles = triangles[:, ::-1]
+        triangles = None if triangles is None else triangles[:, ::-1]
     return MeshArrays(vertices=world, face_sizes=sizes, face_indices=indices,
-                      triangles=np.ascontiguousarray(triangles), triangle_polygons=owners)
+                      triangles=None if triangles is None else np.ascontiguousarray(triangles),
+                      triangle_polygons=owners)
 
 
 def _loop_triangles(mesh):
@@ -89,7 +93,7 @@ def read_world_source(obj, depsgraph):
 def world_source(mesh, matrix):
     """read_world_source of the evaluated ``mesh`` (with_evaluated_mesh's reader), for readers that also take
     other data from the same evaluated mesh (looks.read_source_with_looks)."""
-    return _world_arrays(mesh, matrix), _get(mesh.polygons, "material_index", np.int32, len(mesh.polygons))
+    return _world_arrays(mesh, matrix), material_indices(mesh)
 
 
 def read_world_source_at(obj, depsgraph, frame):
