@@ -26,7 +26,8 @@ general position) it prints, in one run:
           which keeps the structure: the mesh is kept.
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of five add-on
-rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime) instead.
+rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime) instead, and the share of
+their time spent in the core, in the other pipcore calls, in Blender's calls and in the add-on (SHARE_RULES).
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -201,6 +202,27 @@ def milliseconds(seconds):
     return f"{ms:,.0f} ms" if ms >= 100 else f"{ms:.1f} ms"
 
 
+#: Who spends the time of a profiled rebuild, by the function a call's own time is in (first match wins).
+SHARE_RULES = (
+    ("core", lambda file, name: name in ("<built-in method pip_addon.pipcore.interpolate>",
+                                         "<built-in method pip_addon.pipcore.from_arrays>")),
+    ("pipcore helpers", lambda file, name: "pipcore." in name),
+    ("Blender's calls", lambda file, name: name.startswith("<method '") and "bpy" in name or
+     name in ("<method 'to_mesh' of 'Object' objects>", "<method 'update' of 'Mesh' objects>")),
+    ("add-on Python and numpy", lambda file, name: True),
+)
+
+
+def shares(stats):
+    """One line: the share of the profiled time each SHARE_RULES group spends (own time of its functions)."""
+    spent = dict.fromkeys((name for name, _ in SHARE_RULES), 0.0)
+    for (file, _, name), (_, _, own, _, _) in stats.stats.items():
+        label = name if file == "~" else f"{file}:{name}"
+        spent[next(group for group, rule in SHARE_RULES if rule(file, label))] += own
+    total = sum(spent.values()) or 1.0
+    return "shares: " + ", ".join(f"{group} {100 * value / total:.0f} %" for group, value in spent.items())
+
+
 def _kept(kept):
     """"kept" when every step kept the PIP's mesh, "new" when none did, else "kept N of M"."""
     count = sum(kept)
@@ -218,7 +240,9 @@ def main():
             addon_run(obj)(evaluated())  # warm: the first rebuild after Create PIP pays one-time costs
             for _ in range(PROFILED_RUNS):
                 profile.runcall(addon_run(obj), evaluated())
-        pstats.Stats(profile).sort_stats(args.sort).print_stats(30)
+        stats = pstats.Stats(profile)
+        stats.sort_stats(args.sort).print_stats(30)
+        print(shares(stats))
         return
     lines = ["| pair | PIP faces | core | rebuild, mesh kept (ratio) | rebuild, new mesh (ratio) | "
              "drag step of A (ratio, mesh) | drag step of B (ratio, mesh) | move of A (ratio, mesh) |",
