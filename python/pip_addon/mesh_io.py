@@ -111,8 +111,9 @@ _keeping = [False]
 def keeping_reads():
     """Within the block, at_frame hands out again what it read of a source that is not animated, as long as
     forget_changed has seen no geometry or transform update of it, its mesh or its shape keys since, and its
-    matrix_world, mode and mesh (_proof) and the scene's frame are the same. Live rebuilds use it (issue #13): while the user drags
-    a vertex of A in Edit Mode, B is read once. Outside the block nothing is kept or reused."""
+    matrix_world, mode and mesh (_proof) and the scene's frame are the same. Live rebuilds use it (issue #13):
+    while the user drags a vertex of A in Edit Mode, B is read once. Outside the block nothing is kept or
+    reused."""
     previous, _keeping[0] = _keeping[0], True
     try:
         yield
