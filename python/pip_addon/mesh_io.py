@@ -235,16 +235,16 @@ def replace_family_mesh(obj, family, key_names, materials=()):
 
 
 def keeps_topology(mesh, family, key_names, looks=None):
-    """True when ``mesh`` can take the core.family.CombinationMesh ``family`` in place (write_family_positions,
-    then write_looks with fresh=False) instead of a new mesh (#13: a drag step that moves vertices but keeps
-    the PIP's structure): it is the PIP's own (no other object uses it, not in Edit Mode), has relative shape
-    keys named Basis-then-``key_names``, the family's vertex count and the same polygons (sizes, then vertex
-    indices; lengths first), and the looks.PipLooks ``looks`` (when given) fit it: the UV maps and corner
-    attributes write_looks wrote last (LOOKS_DIGESTS) are the same names and are there, and it has no custom
-    normals if the looks are flat (write_looks writes no normals then, and only a new mesh has none)."""
+    """True when ``mesh`` can take the core.family.CombinationMesh ``family`` in place (write_family_positions, then
+    write_looks with fresh=False) instead of a new mesh (#13: a drag step that moves vertices but keeps the PIP's
+    structure): it is the PIP's own (no other object uses it, not linked, not in Edit Mode), has relative shape keys
+    named Basis-then-``key_names``, the family's vertex count and the same polygons (sizes, then vertex indices;
+    lengths first), and the looks.PipLooks ``looks`` (when given) fit it: the UV maps and corner attributes
+    write_looks wrote last (LOOKS_DIGESTS) are the same names and are there, and it has no custom normals if the
+    looks are flat (write_looks writes no normals then, and only a new mesh has none)."""
     key = mesh.shape_keys if mesh is not None else None
-    if (key is None or not key.use_relative or mesh.is_editmode or mesh.users - int(mesh.use_fake_user) != 1
-            or [b.name for b in key.key_blocks[1:]] != list(key_names)):
+    if (key is None or not key.use_relative or mesh.is_editmode or mesh.library is not None
+            or mesh.users - int(mesh.use_fake_user) != 1 or [b.name for b in key.key_blocks[1:]] != list(key_names)):
         return False
     sizes = np.asarray(family.face_sizes)
     if (len(mesh.vertices) != family.controls.shape[1] or len(mesh.polygons) != len(sizes)
