@@ -235,3 +235,28 @@ def test_a_sequence_keeps_its_mesh_and_keys(api, empty_scene):
     assert obj.data.as_pointer() == pointer and user_attribute(obj.data) is not None
     assert api.sequence_frames(obj) == [1, 20, 40]
     assert_same_mesh(obj.data, api.create_sequence(shapes, frames=[1, 20, 40]).data)
+
+
+def test_a_drag_splits_the_unchanged_source_into_parts_once(api, made, monkeypatch):
+    """Inside Live Update the unchanged source's parts (walls, loose parts, bent polygons split) are reused
+    with its arrays; once it changes they are made again and the PIP follows it."""
+    a, b, obj = made
+    live, pipeline = addon_part("live"), addon_part("core.pipeline")
+    live.flush()
+    obj.pip.live_update = True
+    made_parts, real = [], pipeline._planar_parts
+    monkeypatch.setattr(pipeline, "_planar_parts", lambda mesh, label, operand: (
+        made_parts.append(label), real(mesh, label, operand))[1])
+    for source, steps in ((a, 3), (b, 1), (a, 1)):
+        for _ in range(steps):
+            made_parts.clear()
+            for vertex in source.data.vertices:
+                vertex.co.y += 0.05
+            source.data.update()
+            bpy.context.view_layer.update()
+            assert live.flush() == [obj.name], obj.pip.status
+        assert made_parts == ["A" if source == a else "B"], made_parts  # the other source's were kept
+    assert_keys_are_the_sum(obj, a, b)
+    made_parts.clear()
+    api.rebuild(obj)  # outside Live Update nothing is reused
+    assert sorted(made_parts) == ["A", "B"]

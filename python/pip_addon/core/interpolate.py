@@ -135,8 +135,31 @@ def reusing_polyhedra():
 
 
 def forget_polyhedra():
-    """Drop the polyhedra reusing_polyhedra kept (another file was loaded)."""
+    """Drop the polyhedra and results reusing_polyhedra kept (another file was loaded)."""
     _kept_polyhedra.clear()
+    _kept_results.clear()
+
+
+#: Results reused_for kept, newest last: (the MeshArrays object, key, value); holding the object keeps its id.
+_kept_results = []
+
+
+def reused_for(mesh, key, compute):
+    """compute(), handed out again inside reusing_polyhedra for the same MeshArrays object ``mesh`` (by
+    identity: mesh_io.keeping_reads hands out the very object it read while the source is unchanged, and a
+    MeshArrays is never changed in place) and the same ``key``. Outside the block compute() runs every time.
+    Live drags use it for the unchanged source's parts (pipeline.planar_parts: walls, loose parts, the split of
+    bent polygons), which cost as much as a Polyhedron on a large mesh."""
+    if not _reusing[0]:
+        return compute()
+    for i, (kept, kept_key, value) in enumerate(_kept_results):
+        if kept is mesh and kept_key == key:
+            _kept_results.append(_kept_results.pop(i))
+            return value
+    value = compute()
+    _kept_results.append((mesh, key, value))
+    del _kept_results[:-KEPT_POLYHEDRA]
+    return value
 
 
 def build_polyhedron(mesh):

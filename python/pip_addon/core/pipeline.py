@@ -13,7 +13,7 @@ from scipy.optimize import linear_sum_assignment
 from . import alignment, solids
 from .estimate import estimated_faces
 from .family import BuildResult, CombinationMesh
-from .interpolate import (FIX_HINTS, MeshArrays, build_polyhedron, invalid_operand, native, no_faces,
+from .interpolate import (FIX_HINTS, MeshArrays, build_polyhedron, invalid_operand, native, no_faces, reused_for,
                           pip_of_polyhedra, steps)
 
 
@@ -46,6 +46,11 @@ def planar_parts(mesh, label="the mesh", operand=None):
     walls between glued copies removed (solids.cancel_opposite_faces), then solids.split_parts, with bent
     polygons split as Blender draws them (solids.split_bent). Coincident parts are refused (check_apart);
     ``label`` and ``operand`` (0 = A, 1 = B, i = control i) say whose parts in the error."""
+    return reused_for(mesh, (label, operand), lambda: _planar_parts(mesh, label, operand))
+
+
+def _planar_parts(mesh, label, operand):
+    """planar_parts, computed."""
     angle = native().COPLANAR_TOLERANCE
     walled, outer = solids.cancel_opposite_faces(mesh)
     parts = []
