@@ -11,12 +11,17 @@ over one convex piece of every shape; Qhull, no pipcore), sampling t densely. Pe
 - superset faces F (pipcore.bezier's faces; every face is a sum of convex features, so a convex polygon: the
   script checks that at t = ½ and samples faces as convex combinations of their corners);
 - on ∂C at ½: faces with a sample within tol of ∂C(½) (a lower bound: sampling can miss a small part on ∂C);
+- of them in a supporting plane: those with such a sample x where n·x is within tol of h_C(n) = Σ wᵢ·h_Pᵢ(n),
+  C's own support value in the face's normal direction n (so x is on ∂C because it is in C);
 - boundary planes at ½: those faces clustered by plane (superset_size.py's boundary_planes): a lower bound on
   the true boundary's face count at ½ (coplanar true faces count once); the faces on ∂C at ½ bound it from
   above as a rule (superset_size.py's docstring, "boundary planes");
 - on ∂C at some t: the union over the sampled t (TS, --steps values strictly inside (0, 1), ½ among them) of the
   faces on ∂C(t); what any sound pruning must keep (a lower bound, as sampling t can miss a short interval);
 - never on ∂C: F minus that, the most any pruning could drop (an upper bound);
+- of them a pair inside at every t: those whose samples' pair projections wᵢ·pᵢ + wⱼ·pⱼ lie deeper than tol
+  inside wᵢ·Pᵢ ⊕ wⱼ·Pⱼ at every sampled t, for some pair i < j (pair_interior): the most a sound test on pairs
+  of features (drop a tuple when one of its pairs is interior for every ratio) could drop (an upper bound);
 - outside C: faces with a sample more than tol outside C(t) at some t (a bug if any: the superset lies in C).
 
 Sampling: each face gets its corners' mean and SAMPLES random convex combinations of its corners (Dirichlet(½)
@@ -177,6 +182,30 @@ def classify(samples, comb, piece_lists, t, pushed=0.0, support=None, check=5000
     return on, out, tol, offsets, in_plane
 
 
+def pair_interior(samples, comb, piece_lists, t, faces):
+    """(len(faces), pairs) bool: whether every sample's pair projection wᵢ·pᵢ + wⱼ·pⱼ (pᵢ the sample's point
+    on shape i's feature: the same convex combination of the corners' shape-i vertices) is deeper than tol
+    inside wᵢ·Pᵢ ⊕ wⱼ·Pⱼ at t, for every pair i < j. A partial sum in the interior puts the whole sum there, so a
+    sound pair test could drop a face only where this holds at every t."""
+    w = bernstein(comb.k, t)
+    parts = [samples.at(np.asarray(comb.controls[i]))[0] for i in range(comb.k)]
+    ids = samples.at(np.asarray(comb.controls[0]))[1]
+    chosen = np.zeros(samples.F, dtype=bool)
+    chosen[faces] = True
+    rows = np.flatnonzero(chosen[ids])
+    where = np.full(samples.F, -1)
+    where[faces] = np.arange(len(faces))
+    out = []
+    for i in range(comb.k):
+        for j in range(i + 1, comb.k):
+            hulls = Hulls([piece_lists[i], piece_lists[j]], [w[i], w[j]])
+            tol = Z.TOL * hulls.diag
+            depth = Z.PrunedDepth(hulls, tol, Z.DEEP * hulls.diag).depth(w[i] * parts[i][rows] + w[j] * parts[j][rows])
+            shallow = np.bincount(where[ids[rows]][depth >= -tol], minlength=len(faces))
+            out.append(shallow == 0)
+    return np.stack(out, axis=1) if out else np.zeros((len(faces), 0), dtype=bool)
+
+
 def measure(shapes, ts, count, rng):
     """One Bézier PIP: the table row's numbers."""
     start = time.perf_counter()
@@ -195,12 +224,32 @@ def measure(shapes, ts, count, rng):
         outside |= out
         per_t.append(int(on.sum()))
         if t == 0.5:
-            half, planes = int(on.sum()), Z.boundary_planes(samples.normals[on], offsets[on], tol)
+            half, planes = int(on.sum()), boundary_planes(samples.normals[on], offsets[on], tol)
             flat_half = int(in_plane.sum())
-    return dict(F=F, convex=samples.convex_faces(np.asarray(comb.positions(0.5))), half=half, planes=planes,
+    never = np.flatnonzero(~some)
+    by_pair = np.ones((len(never), comb.k * (comb.k - 1) // 2), dtype=bool)
+    for t in ts:
+        if len(never):
+            by_pair &= pair_interior(samples, comb, pieces, t, never)
+    return dict(F=F, pair=int(by_pair.any(axis=1).sum()), convex=samples.convex_faces(np.asarray(comb.positions(0.5))),
+                half=half, planes=planes,
                 flat_half=flat_half,
                 some=int(some.sum()), outside=int(outside.sum()), per_t=per_t, build=t_build,
                 classify=time.perf_counter() - start, samples=F * samples.per_face)
+
+
+def boundary_planes(normals, offsets, tol):
+    """superset_size.boundary_planes for many coplanar faces: rows of (normal / PLANE_ANGLE, offset / tol) are
+    first merged within cells of side ¼ (points of one cell are within 1 in the max norm, so single linkage joins
+    them anyway), then one point per cell is linked as there. The cells spare query_pairs the ~n² pairs of
+    thousands of faces in one plane; a link between cells is then decided by their first points (within ¼ of
+    every other point of the cell), so the count can differ from the exact single linkage only for clusters
+    closer than 1 ± ½ in the max norm: none in practice, as planes of ∂C are far apart on this scale."""
+    if len(normals) == 0:
+        return 0
+    x = np.hstack([normals / Z.PLANE_ANGLE, offsets[:, None] / tol])
+    _, first = np.unique(np.floor(4.0 * x).astype(np.int64), axis=0, return_index=True)
+    return Z.boundary_planes(normals[first], offsets[first], tol)
 
 
 # ---------------------------------------------------------------------------------------------- self-check
@@ -230,7 +279,8 @@ def self_check(rng):
     pushed, pushed_out, _, _, _ = classify(samples, comb, [s.pieces for s in cs], 0.9, pushed=10.0)
     report("3 turned cubes: every face on ∂C at t = 0.1, 0.5, 0.9", worst == comb.num_faces,
            f"at least {worst}/{comb.num_faces} faces on ∂C at each t")
-    report("3 turned cubes: every face pushed 10·tol out is outside (t = 0.9)", bool(pushed_out.all()) and not pushed.any(),
+    report("3 turned cubes: every face pushed 10·tol out is outside (t = 0.9)",
+           bool(pushed_out.all()) and not pushed.any(),
            f"{int(pushed_out.sum())}/{comb.num_faces} faces outside, {int(pushed.sum())} still on ∂C")
     for turned in (False, True):
         row = torus_row(3, turned)
@@ -240,9 +290,15 @@ def self_check(rng):
         full, full_out, _, _, _ = classify(samples, comb, pieces, 0.3)
         quick, quick_out, _, _, flat = classify(samples, comb, pieces, 0.3, support=support_values(samples.normals,
                                                                                                  pieces), rng=rng)
-        report(f"3 {'turned ' if turned else ''}tori, t = 0.3: the supporting-plane shortcut changes no face's class",
+        name = f"3 {'turned ' if turned else ''}tori, t = 0.3"
+        report(f"{name}: the supporting-plane shortcut changes no face's class",
                bool((full == quick).all() and (full_out == quick_out).all()),
                f"{int(full.sum())} vs {int(quick.sum())} faces on ∂C, {int(flat.sum())} by the shortcut")
+        # A face with a sample on ∂C cannot have a pair projection entirely inside (the partial-sum fact).
+        on_faces = np.flatnonzero(full)
+        bad = int(pair_interior(samples, comb, pieces, 0.3, on_faces).any(axis=1).sum())
+        report(f"{name}: no face on ∂C has a pair of features inside its pair sum", bad == 0,
+               f"{bad} of {len(on_faces)}")
     print(f"\nSelf-check: {'all passed' if all(ok) else 'FAILURES'}\n", flush=True)
 
 
@@ -270,15 +326,16 @@ def main():
     print(f"{len(ts)} values of t from {ts[0]:.4f} to {ts[-1]:.4f} (½ among them); {args.samples} random samples "
           f"per face plus its centre; tol = {Z.TOL:g}·diag\n")
     print("| case | k | superset faces | convex at ½ | on ∂C at ½ | of them in a supporting plane | boundary planes "
-          "at ½ | on ∂C at some t | never on ∂C | outside C | min / max on ∂C over t | samples per t | build "
-          "| classify |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "at ½ | on ∂C at some t | never on ∂C | of them a pair inside at every t | outside C "
+          "| min / max on ∂C over t | samples per t | build | classify |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for case in args.cases.split(","):
         for k in (int(x) for x in args.ks.split(",")):
             m = measure(torus_row(k, case == "turned"), ts, args.samples, rng)
             share = lambda n: f"{n:,} ({100.0 * n / m['F']:.1f} %)"  # noqa: E731
             print(f"| {'turned tori' if case == 'turned' else 'tori'} | {k} | {m['F']:,} | {m['convex']:,} | "
-                  f"{share(m['half'])} | {m['flat_half']:,} | {m['planes']:,} | {share(m['some'])} | {share(m['F'] - m['some'])} | "
+                  f"{share(m['half'])} | {m['flat_half']:,} | {m['planes']:,} | {share(m['some'])} | "
+                  f"{share(m['F'] - m['some'])} | {m['pair']:,} | "
                   f"{m['outside']} | {min(m['per_t']):,} / {max(m['per_t']):,} | {m['samples']:,} | "
                   f"{Z.fmt(m['build'])} | {Z.fmt(m['classify'])} |", flush=True)
 
