@@ -18,7 +18,10 @@ over one convex piece of every shape; Qhull, no pipcore), sampling t densely. Pe
   above as a rule (superset_size.py's docstring, "boundary planes");
 - on ∂C at some t: the union over the sampled t (TS, --steps values strictly inside (0, 1), ½ among them) of the
   faces on ∂C(t); what any sound pruning must keep (a lower bound, as sampling t can miss a short interval);
-- never on ∂C: F minus that, the most any pruning could drop (an upper bound);
+- whole face in a supporting plane at every t: faces whose every corner is within tol of C(t)'s supporting plane
+  n·x = h_C(n) at every sampled t (flat_at_every_t). Being convex and inside C(t), such a face lies in ∂C(t) at
+  all those t; this needs no piece hulls and no face samples, so it is the one column for k = 5 (--flat-ks 5);
+- never on ∂C: F minus "on ∂C at some t", the most any pruning could drop (an upper bound);
 - of them a pair inside at every t: those whose samples' pair projections wᵢ·pᵢ + wⱼ·pⱼ lie deeper than tol
   inside wᵢ·Pᵢ ⊕ wⱼ·Pⱼ at every sampled t, for some pair i < j (pair_interior): the most a sound test on pairs
   of features (drop a tuple when one of its pairs is interior for every ratio) could drop (an upper bound);
@@ -37,8 +40,9 @@ and a pushed-out check (samples pushed 10·tol out along the face normal must be
 Cases: "tori": k copies of nonconvex.round_torus(8, 6) (48 faces) side by side, 2.5 apart (bench_sequence_size.py,
 the issue's case); "turned tori": the same, each copy turned by its own generic rotation (fewer parallel faces).
 
-Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_bezier_superset.py [--check] [--ks 2,3,4]
-      [--cases tori,turned] [--steps 33] [--samples 8]
+Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_bezier_superset.py [--check] [--ks 2,3,4,5]
+      [--flat-ks 5] [--cases tori,turned] [--steps 33] [--samples 8]
+(about 25 minutes with the defaults on a shared 2-core machine; k = 4 side by side takes half of it.)
 """
 import argparse
 import math
@@ -140,7 +144,36 @@ class Samples:
 
 def support_values(normals, piece_lists):
     """(F, k): h_Pᵢ(n_f) = max over shape i's piece points of n_f · p, for every face normal (constant in t)."""
-    return np.stack([(normals @ np.vstack(pieces).T).max(axis=1) for pieces in piece_lists], axis=1)
+    out = np.empty((len(normals), len(piece_lists)))
+    for i, pieces in enumerate(piece_lists):
+        points = np.unique(np.vstack(pieces), axis=0).T
+        for s in range(0, len(normals), 100_000):   # (faces, points) in slices: 2 million faces for k = 5
+            out[s:s + 100_000, i] = (normals[s:s + 100_000] @ points).max(axis=1)
+    return out
+
+
+def diag_of(piece_lists, w):
+    """The bounding-box diagonal of Σ wᵢ·Pᵢ: the box of a sum is the sum of the boxes (Hulls.diag, for free)."""
+    size = sum(wi * (np.vstack(p).max(axis=0) - np.vstack(p).min(axis=0)) for wi, p in zip(w, piece_lists))
+    return float(np.linalg.norm(size))
+
+
+def flat_at_every_t(comb, support, piece_lists, ts):
+    """(F,) bool: faces whose every corner is within tol of C(t)'s supporting plane at the face's normal,
+    n·x >= Σ wᵢ·h_Pᵢ(n) - tol, at every t of ts. Such a face (convex, and inside C(t) as every superset face is)
+    lies in ∂C(t) for all those t: no sound pruning may drop it. Needs no piece hulls, so it runs for k = 5."""
+    sizes = np.asarray(comb.face_sizes)
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    idx = np.asarray(comb.face_indices)
+    normals = np.asarray(comb.face_normals)
+    flat = np.ones(len(sizes), dtype=bool)
+    for t in ts:
+        w = bernstein(comb.k, t)
+        tol = Z.TOL * diag_of(piece_lists, w)
+        positions = np.asarray(comb.positions(t))
+        gap = np.einsum("pd,pd->p", positions[idx], normals[owner]) - (support @ np.asarray(w))[owner]
+        flat &= np.bincount(owner[gap < -tol], minlength=len(sizes)) == 0
+    return flat
 
 
 def classify(samples, comb, piece_lists, t, pushed=0.0, support=None, check=5000, rng=None):
@@ -206,6 +239,17 @@ def pair_interior(samples, comb, piece_lists, t, faces):
     return np.stack(out, axis=1) if out else np.zeros((len(faces), 0), dtype=bool)
 
 
+def measure_flat(shapes, ts):
+    """The faces of a Bézier PIP in a supporting plane at every t (flat_at_every_t) alone: for k = 5."""
+    start = time.perf_counter()
+    comb = pipcore.bezier([pipcore.Polyhedron(*s.mesh) for s in shapes], method="general")
+    t_build = time.perf_counter() - start
+    pieces = [s.pieces for s in shapes]
+    start = time.perf_counter()
+    flat = flat_at_every_t(comb, support_values(np.asarray(comb.face_normals), pieces), pieces, ts)
+    return dict(F=comb.num_faces, flat=int(flat.sum()), build=t_build, classify=time.perf_counter() - start)
+
+
 def measure(shapes, ts, count, rng):
     """One Bézier PIP: the table row's numbers."""
     start = time.perf_counter()
@@ -226,12 +270,14 @@ def measure(shapes, ts, count, rng):
         if t == 0.5:
             half, planes = int(on.sum()), boundary_planes(samples.normals[on], offsets[on], tol)
             flat_half = int(in_plane.sum())
+    flat = flat_at_every_t(comb, support, pieces, ts)
     never = np.flatnonzero(~some)
     by_pair = np.ones((len(never), comb.k * (comb.k - 1) // 2), dtype=bool)
     for t in ts:
         if len(never):
             by_pair &= pair_interior(samples, comb, pieces, t, never)
-    return dict(F=F, pair=int(by_pair.any(axis=1).sum()), convex=samples.convex_faces(np.asarray(comb.positions(0.5))),
+    return dict(F=F, flat=int(flat.sum()), pair=int(by_pair.any(axis=1).sum()),
+                convex=samples.convex_faces(np.asarray(comb.positions(0.5))),
                 half=half, planes=planes,
                 flat_half=flat_half,
                 some=int(some.sum()), outside=int(outside.sum()), per_t=per_t, build=t_build,
@@ -307,10 +353,11 @@ def self_check(rng):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="run the self-checks first")
-    parser.add_argument("--ks", default="2,3,4", help="numbers of shapes (comma-separated)")
+    parser.add_argument("--ks", default="2,3,4,5", help="numbers of shapes (comma-separated)")
     parser.add_argument("--cases", default="tori,turned", help="tori (side by side) and/or turned")
     parser.add_argument("--steps", type=int, default=33, help="t = 1/(steps+1) .. steps/(steps+1); odd keeps ½")
     parser.add_argument("--samples", type=int, default=8, help="random samples per face, besides its centre")
+    parser.add_argument("--flat-ks", default="5", help="of --ks, those measured by flat_at_every_t only (5)")
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
     cpu, cores = Z.G.machine()
@@ -326,16 +373,25 @@ def main():
     print(f"{len(ts)} values of t from {ts[0]:.4f} to {ts[-1]:.4f} (½ among them); {args.samples} random samples "
           f"per face plus its centre; tol = {Z.TOL:g}·diag\n")
     print("| case | k | superset faces | convex at ½ | on ∂C at ½ | of them in a supporting plane | boundary planes "
-          "at ½ | on ∂C at some t | never on ∂C | of them a pair inside at every t | outside C "
-          "| min / max on ∂C over t | samples per t | build | classify |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "at ½ | on ∂C at some t | whole face in a supporting plane at every t | never on ∂C "
+          "| of them a pair inside at every t | outside C | min / max on ∂C over t | samples per t | build "
+          "| classify |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    flat_ks = [int(x) for x in args.flat_ks.split(",") if x]
     for case in args.cases.split(","):
+        name = 'turned tori' if case == 'turned' else 'tori'
         for k in (int(x) for x in args.ks.split(",")):
+            if k in flat_ks:
+                m = measure_flat(torus_row(k, case == "turned"), ts)
+                print(f"| {name} | {k} | {m['F']:,} | – | – | – | – | – | {m['flat']:,} "
+                      f"({100.0 * m['flat'] / m['F']:.1f} %) | – | – | – | – | – | {Z.fmt(m['build'])} | "
+                      f"{Z.fmt(m['classify'])} |", flush=True)
+                continue
             m = measure(torus_row(k, case == "turned"), ts, args.samples, rng)
             share = lambda n: f"{n:,} ({100.0 * n / m['F']:.1f} %)"  # noqa: E731
-            print(f"| {'turned tori' if case == 'turned' else 'tori'} | {k} | {m['F']:,} | {m['convex']:,} | "
+            print(f"| {name} | {k} | {m['F']:,} | {m['convex']:,} | "
                   f"{share(m['half'])} | {m['flat_half']:,} | {m['planes']:,} | {share(m['some'])} | "
-                  f"{share(m['F'] - m['some'])} | {m['pair']:,} | "
+                  f"{share(m['flat'])} | {share(m['F'] - m['some'])} | {m['pair']:,} | "
                   f"{m['outside']} | {min(m['per_t']):,} / {max(m['per_t']):,} | {m['samples']:,} | "
                   f"{Z.fmt(m['build'])} | {Z.fmt(m['classify'])} |", flush=True)
 
