@@ -878,6 +878,12 @@ void bind_testing(py::module_& parent) {
     py::gil_scoped_release release;
     return std::make_shared<pip::Combination>(pip::combine_general(list, pip::Search::kAll));
   }, py::arg("shapes"), "The general method testing every candidate: the test oracle of combine_indexed.");
+  m.def("combine_all_tuples", [](const std::vector<std::shared_ptr<pip::Polyhedron>>& shapes) {
+    const auto list = shape_list(shapes);
+    py::gil_scoped_release release;
+    return std::make_shared<pip::Combination>(
+        pip::combine_general(list, pip::Search::kAuto, pip::Weights::kAny, pip::Tuples::kAll));
+  }, py::arg("shapes"), "The general method keeping the tuples another one covers: the reference of that rule.");
 }
 
 }  // namespace

@@ -272,3 +272,6 @@ class _testing:
     @staticmethod
     def combine_brute_force(shapes: Sequence[Polyhedron]) -> Combination:
         """The general method testing every candidate feature (the test oracle of combine_indexed)."""
+    @staticmethod
+    def combine_all_tuples(shapes: Sequence[Polyhedron]) -> Combination:
+        """The general method keeping the tuples another one covers for all weights (the reference of that rule)."""

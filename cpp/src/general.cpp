@@ -320,10 +320,40 @@ void pieces_of(const Operand<Candidates>& o, const Feature& x, Pieces& p) {
   if (x.dim == 2 && !o.features.convex_face[x.id]) face_loop(o.map, x.id, p.whole), p.convex.clear();
 }
 
+/// Whether the face of a tuple is covered, for every weights, by the face of another tuple the superset also
+/// makes, so that it may be left out (k >= 3, Weights::kAny only; see Events::complete). Rule: some operand's
+/// feature is a vertex v that is a corner of one of its own faces g whose exact normal is the event's
+/// direction n.
+///
+/// Proof that dropping such a tuple T keeps guarantees (a) and (b). (a): dropping faces never puts one
+/// outside. (b): let T' be T with v replaced by g. (i) T' is made: g supports n locally (a face supports its
+/// own normal), the other features of T do already, and Σ dim grows, so T' is a tuple of locally supporting
+/// features at n with area. It is found in the face event at n of the first operand with a face in T' (that
+/// face's normal is n too, as a face supports only its own normal): that event asks every later operand for
+/// all its supporting features, faces included, and every earlier one for all but faces, of which T' has
+/// none. (ii) For every weights w >= 0, Σ wᵢ·xᵢ over T is a subset of the same sum over T', as v ∈ g: the
+/// point sets, not just their planes (a non-convex g is made as triangles whose union is g ⊕ the rest). So
+/// every point of ∂C on T's face is on T''s. If T' is dropped too, by another of its vertices, the same holds
+/// for T'' and so on: each step turns a vertex into a face, so the chain ends at a tuple that is kept, and
+/// containment is transitive. For k = 2 nothing is dropped, so that PIPs stay as they were (a PIP's v ⊕ f faces
+/// are few; tests/python/test_golden.py compares them face for face). Not for Weights::kNeighbours: there
+/// the others take one vertex and never a face, so T' would not be made.
+///
+/// Where it matters: k copies of one torus side by side (the case). At its top normal each torus
+/// supports the direction with its 8 coplanar top quads and the 8 corners of the inner top ring (reflex
+/// there, local_support.hpp), so the superset makes every tuple of 16 features but the 8^k of vertices only,
+/// 2·(16^k - 8^k) faces at the two poles, where the rule keeps the 2·8^k tuples of faces.
+template <class Dir>
+bool covered_by_a_face(const GaussMap& m, const Feature& x, const Dir& n) {
+  if (x.dim != 0) return false;
+  return !around_vertex(m, x.id, [&](int h, int) { return m.face(h) < 0 || !same_point(m.normal[m.face(h)], n); });
+}
+
 template <class Candidates>
 class Events {
  public:
-  Events(std::vector<Operand<Candidates>>& ops, Builder& out) : ops_(ops), out_(out), k_(static_cast<int>(ops.size())) {}
+  Events(std::vector<Operand<Candidates>>& ops, Builder& out, bool drop_covered)
+      : ops_(ops), out_(out), k_(static_cast<int>(ops.size())), drop_covered_(drop_covered) {}
 
   /// A vertex of feature x: x if it is one (the first of the lowest dimension in supporting()'s order).
   static Feature a_vertex(const GaussMap& m, const Feature& x) {
@@ -356,9 +386,15 @@ class Events {
       }
       if (lists_[i].empty()) return;  // operand i has no locally supporting feature at n
     }
+    // Tuples covered by another one for all weights (covered_by_a_face): only the unfixed operands' features
+    // are looked at (a fixed face or crossing edge is never a vertex).
+    const bool drop_covered = k_ >= 3 && drop_covered_;
     for (;;) {
       for (int i = 0; i < k_; ++i) tuple_[i] = lists_[i][pick_[i]];
-      if (out_.first_time(tuple_)) {
+      bool covered = false;
+      for (int i = 0; i < k_ && drop_covered && !covered; ++i)
+        covered = fixed[i].dim < 0 && covered_by_a_face(ops_[i].map, tuple_[i], direction());
+      if (!covered && out_.first_time(tuple_)) {
         for (int i = 0; i < k_; ++i)
           if (fixed[i].dim < 0) pieces_of(ops_[i], tuple_[i], pieces_[i]);
         out_.add(tuple_, pieces_, plane, normal);
@@ -373,6 +409,7 @@ class Events {
   std::vector<Operand<Candidates>>& ops_;
   Builder& out_;
   const int k_;
+  const bool drop_covered_;  // leave out the tuples covered_by_a_face
   std::vector<std::vector<Feature>> lists_;  // per operand: its features at n
   std::vector<Pieces> pieces_;
   std::vector<Feature> tuple_;
@@ -491,10 +528,10 @@ void crossing_events(const std::vector<const Polyhedron*>& shapes, const std::ve
 /// keeps the face in the combination on the other segments too (guarantee a). So the faces grow as the sum of
 /// the pairs' supersets, not as their product.
 template <class Candidates>
-Combination general_with(const std::vector<const Polyhedron*>& shapes, Weights weights) {
+Combination general_with(const std::vector<const Polyhedron*>& shapes, Weights weights, Tuples tuples) {
   std::vector<Operand<Candidates>> ops = operands<Candidates>(shapes);
   Builder out(shapes);
-  Events<Candidates> events(ops, out);
+  Events<Candidates> events(ops, out, weights == Weights::kAny && tuples == Tuples::kDropCovered);
   face_events(ops, weights, events);
   crossing_events(shapes, ops, weights, events);
   return out.take();
@@ -516,12 +553,13 @@ double candidate_pairs(const std::vector<const Polyhedron*>& shapes) {
 }  // namespace
 }  // namespace detail
 
-Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search, Weights weights) {
+Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search, Weights weights,
+                            Tuples tuples) {
   if (shapes.empty()) throw std::invalid_argument("combine needs at least one shape");
   // Below some 30,000 candidate pairs, testing them all is faster than building the index (kIndexAbovePairs).
   if (search == Search::kAuto) search = detail::candidate_pairs(shapes) < kIndexAbovePairs ? Search::kAll : Search::kIndex;
-  return search == Search::kIndex ? detail::general_with<detail::SphereIndex>(shapes, weights)
-                                  : detail::general_with<detail::AllCandidates>(shapes, weights);
+  return search == Search::kIndex ? detail::general_with<detail::SphereIndex>(shapes, weights, tuples)
+                                  : detail::general_with<detail::AllCandidates>(shapes, weights, tuples);
 }
 
 Combination combine(const std::vector<const Polyhedron*>& shapes, Method method, Weights weights) {

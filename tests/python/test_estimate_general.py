@@ -1,5 +1,5 @@
 """The size estimate of general (non-convex) combinations is within 2× of the face count the build makes
-(issue #13): tori side by side (the issue's case, where the convex formula is 40× too low at k = 4),
+(issue #13): tori side by side (the issue's case, where the convex formula is 20× too low at k = 5),
 turned tori, and a torus with convex shapes, for k = 2..4. The reference is the build itself."""
 import os
 import pathlib
@@ -47,8 +47,8 @@ def test_general_estimate_is_within_2x(case, k):
 
 
 def test_convex_formula_alone_is_far_off_for_tori_side_by_side():
-    # why the general estimate exists: the convex formula says under 2,000 faces for over 100,000
-    meshes = [CASES["tori side by side"](j) for j in range(4)]
+    # why the general estimate exists: the convex formula says under 3,000 faces for five tori, built over 60,000
+    meshes = [CASES["tori side by side"](j) for j in range(5)]
     assert estimate.estimated_faces_of(meshes) * 20 < built_faces(meshes)
 
 
@@ -58,7 +58,7 @@ def test_convex_shapes_keep_the_convex_formula():
 
 
 def test_trial_builds_stop_at_the_limit_and_say_more():
-    meshes = [CASES["tori side by side"](j) for j in range(4)]  # its three-torus trials make ~7,000 faces
+    meshes = [CASES["tori side by side"](j) for j in range(4)]  # its three-torus trial makes ~1,200 faces
     assert estimate.estimated_general_faces_of(meshes, limit=1000) > 1000
 
 

@@ -49,6 +49,9 @@ enum class Weights { kAny, kNeighbours };
 /// (SphereIndex), by testing them all (the test oracle), or by the number of candidate pairs.
 enum class Search { kAuto, kIndex, kAll };
 
+/// Which tuples of features combine_general makes faces of: see there.
+enum class Tuples { kDropCovered, kAll };
+
 /// The locally supporting tentative faces of Σ wᵢ·Pᵢ for any closed oriented 2-manifolds (the direct
 /// form: for a Bézier PIP of degree 2, (1-t)²A ⊕ 2t(1-t)B ⊕ t²C, not the nested PIP(PIP(A,B), PIP(B,C)),
 /// which differs when B is not convex). Every face is a sum of one feature per shape, each supporting the
@@ -61,8 +64,11 @@ enum class Search { kAuto, kIndex, kAll };
 /// With Weights::kNeighbours the guarantees hold for neighbour weights only, and the faces are those of the
 /// pairs' supersets, each completed with one supporting feature of every other shape: O(Σ pairs), not their
 /// product.
+/// Tuples::kDropCovered (the default) leaves out, for k >= 3 and Weights::kAny, a tuple whose face another
+/// tuple's face contains for all weights (a vertex that is a corner of its own face at the same normal;
+/// general.cpp, covered_by_a_face); kAll keeps every tuple (the test reference of that rule).
 Combination combine_general(const std::vector<const Polyhedron*>& shapes, Search search = Search::kAuto,
-                            Weights weights = Weights::kAny);
+                            Weights weights = Weights::kAny, Tuples tuples = Tuples::kDropCovered);
 
 /// kConvex: combine(shapes) (GeometryError if a shape is not convex); kGeneral: combine_general(shapes);
 /// kAuto: kConvex when every shape is convex, else kGeneral; and kGeneral where kConvex finds a partial sum

@@ -41,15 +41,17 @@ def estimated_faces_of(meshes):
 
 def estimated_general_faces_of(meshes, limit=None):
     """Estimated face count of Σ wᵢ·Pᵢ by the general method, for non-convex shapes (the formula above is
-    for convex ones: five 8×6 tori side by side make 2,032,299 faces where it says 2,889).
+    for convex ones: five 8×6 tori side by side make 66,028 faces where it says 2,889).
 
     A general combination completes every event with the locally supporting features of each other shape,
-    so adding a shape multiplies the face count by about the same factor whatever else is there (15× per
-    torus above). The factor of shape l ≥ 2 is measured by building P₀ + P₁ and P₀ + P₁ + P_l:
-    F ≈ F(P₀ + P₁) · Π_l F(P₀ + P₁ + P_l) / F(P₀ + P₁). For three shapes this is the build itself; for more it
-    costs k − 2 builds of three shapes (under 1 s for five tori, a 70 s build), each stopped past ``limit``
-    faces (then the estimate is at least the limit, and says so by exceeding it). Meshes that are no valid
-    polyhedron (several loose parts, say) get the convex formula. k = 2: the convex formula.
+    so adding a shape multiplies the face count by about the same factor whatever else is there (about 7× per
+    torus above, from three shapes on). From three shapes on, pipcore leaves out tuples another one covers
+    (general.cpp, covered_by_a_face), so the factor is measured between three and four shapes: with
+    B = P₀ + P₁ + P₂, F ≈ F(B) · Π_l F(B + P_l) / F(B) for l ≥ 3. For three or four shapes this is the build
+    itself; for more it costs k − 3 builds of four shapes (about 0.2 s each for five tori, a 2 s build), each
+    stopped past ``limit`` faces (then the estimate is at least the limit, and says so by exceeding it).
+    Meshes that are no valid polyhedron (several loose parts, say) get the convex formula. k = 2: the convex
+    formula.
     """
     if len(meshes) <= 2:
         return estimated_faces_of(meshes)
@@ -59,11 +61,11 @@ def estimated_general_faces_of(meshes, limit=None):
         return estimated_faces_of(meshes)
     try:
         with monitored(limit=limit):
-            pair = _general_faces(shapes[:2])
-            factors = [_general_faces(shapes[:2] + [shape]) / pair for shape in shapes[2:]]
+            base = _general_faces(shapes[:3])
+            factors = [_general_faces(shapes[:3] + [shape]) / base for shape in shapes[3:]]
     except FaceLimit:
         return max(int(limit) + 1, estimated_faces_of(meshes))
-    return int(round(pair * np.prod(factors)))
+    return int(round(base * np.prod(factors)))
 
 
 def _general_faces(shapes):
