@@ -5,7 +5,8 @@
 
 1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in);
    bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski();
-   superset_size.py: how many of its faces lie on the true boundary.
+   superset_size.py: how many of its faces lie on the true boundary; bench_bezier_superset.py: the same for
+   Bézier PIPs of k shapes, over t.
 2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
    same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex;
    bench_addon_vs_core.py: one rebuild by the add-on against the core alone.
@@ -143,7 +144,7 @@ def plot_playback(playback, target):
 
 
 def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick,
-           rebuild_markdown=""):
+           rebuild_markdown="", bezier_markdown=""):
     """The text of docs/performance.md."""
     return f"""# Performance
 
@@ -182,6 +183,14 @@ the boundary faces: a lower bound on the true boundary's face count, equal to it
 are coplanar.
 
 {superset_markdown}
+
+## How much of a Bézier PIP's superset carries boundary (k shapes)
+
+From `cpp/bench/bench_bezier_superset.py`: Bézier PIPs of k 48-face tori (side by side, and each turned its own
+way), every face sampled at 33 values of t against the same oracle; a face that is on ∂C(t) at some t must stay
+in any animated mesh, so "never on ∂C" bounds what any pruning of interior faces could remove.
+
+{bezier_markdown}
 
 ## Playing a PIP in Blender
 
@@ -238,6 +247,8 @@ def main():
     general_markdown = run([sys.executable, HERE / "bench_general.py", *general_args], "general benchmark")
     superset_args = ["--cases", "1,2"] if args.quick else ["--check"]
     superset_markdown = run([sys.executable, HERE / "superset_size.py", *superset_args], "superset size")
+    bezier_args = ["--ks", "2,3", "--flat-ks", "", "--steps", "5"] if args.quick else ["--check"]
+    bezier_markdown = run([sys.executable, HERE / "bench_bezier_superset.py", *bezier_args], "Bézier superset")
     with tempfile.TemporaryDirectory() as folder:
         playback_json, memory_json = Path(folder) / "playback.json", Path(folder) / "memory.json"
         script = HERE / "bench_blender_playback.py"
@@ -251,7 +262,8 @@ def main():
     plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
     plot_playback(playback, out / "img" / "perf_playback.png")
     (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, superset_markdown,
-                                               playback, memory, args.quick, rebuild_markdown))
+                                               playback, memory, args.quick, rebuild_markdown,
+                                               bezier_markdown))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 
