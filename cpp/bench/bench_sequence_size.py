@@ -5,7 +5,8 @@ Shapes: k 48-face tori (nonconvex.round_torus(8, 6)) side by side, 2.5 apart (te
 test_estimate_general.py's "tori side by side"). For k = 2..5 it prints, in one run:
 
 - combine: pipcore.combine(shapes, "general"), the structure for any positive weights (a Bézier PIP's); faces,
-  seconds (k = 5 only with --full: about 2 million faces, a minute and 0.8 GB);
+  seconds (k = 5 only with --full: 66,028 faces in about 2 s since covered tuples are left out, #13; 2 million
+  faces, a minute and 0.8 GB before);
 - sequence: pipcore.sequence(shapes, "general"), the structure for neighbour weights (a PIP Sequence's hat
   weights); faces, seconds;
 - pairs: the sum of pipcore.interpolate(Pᵢ, Pᵢ₊₁, "general")'s faces, the bound the sequence keeps under.
@@ -41,7 +42,7 @@ def timed(build):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--full", action="store_true", help="also build combine for k = 5 (about a minute)")
+    parser.add_argument("--full", action="store_true", help="also build combine for k = 5 (a few seconds)")
     args = parser.parse_args()
     print(f"pipcore {pipcore.__version__}, {platform.machine()}, {os.cpu_count()} cores\n")
     print("| k tori (48 faces) | combine faces | combine s | sequence faces | sequence s | pairs' sum |")
