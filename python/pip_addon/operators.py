@@ -110,8 +110,9 @@ def create_pip(context, method, **choices):
 
 
 #: A build from the UI stops past this many times the larger of its estimate and the preferences' threshold:
-#: the estimate is the convex one, and non-convex shapes can make far more faces (five tori: 2,032,299 faces
-#: where it says 2,889), which would otherwise run for minutes and exhaust memory without asking.
+#: non-convex shapes can make far more faces than an estimate says (before session 7, five tori side by side
+#: made 2,032,299 faces where the convex estimate said 2,889), which would otherwise run for minutes and exhaust
+#: memory without asking.
 FACE_LIMIT_FACTOR = 4
 
 
@@ -137,7 +138,7 @@ def ask_size(operator, context, event):
     return context.window_manager.invoke_props_dialog(operator, width=440)
 
 
-#: Memory a PIP takes per face, measured: five tori, 2,032,299 faces, 813 MB in Blender 3.4.
+#: Memory a PIP takes per face, measured on a Bézier PIP of five tori (2,032,299 faces then), 813 MB in Blender 3.4.
 BYTES_PER_FACE = 400
 
 
