@@ -44,6 +44,9 @@ namespace {
 
 using Int = boost::multiprecision::cpp_int;
 
+/// Points closer than this fraction of the size are welded at the end (see the top of the file).
+constexpr double kWeld = 1e-11;
+
 // ---- integers on a binary grid ----
 
 int low_exponent(double v) {  // v = m·2^e with m an integer of at most 53 bits
@@ -552,8 +555,8 @@ bool triangles_meet(const std::vector<IVec>& p, const std::array<int, 3>& t, con
 
 // ---- which pieces are on the boundary ----
 
-// An interior point of a convex piece: the mean of three corners that are not on one line (false when there
-// are none: the piece has no area).
+// An interior point of a convex piece: the mean of its corners, when three of them are not on one line (false
+// when none are: the piece has no area).
 bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const size_t n = piece.v.size();
   const HPoint& a = cut.point_of(piece.v[0]);
@@ -564,7 +567,14 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
       const HPoint& c = cut.point_of(piece.v[k]);
       const IVec x = cross(ab, a.w * c.p - c.w * a.p);
       if (x.x == 0 && x.y == 0 && x.z == 0) continue;
-      out = point((b.w * c.w) * a.p + (a.w * c.w) * b.p + (a.w * b.w) * c.p, Int(3) * a.w * b.w * c.w);
+      // The mean of all corners: as far inside as the piece allows (three corners can be nearly on a line).
+      IVec sum = a.p;
+      Int w = a.w;
+      for (size_t i = 1; i < n; ++i) {
+        const HPoint& q = cut.point_of(piece.v[i]);
+        sum = q.w * sum + w * q.p, w *= q.w;
+      }
+      out = point(sum, Int(static_cast<long>(n)) * w);
       return true;
     }
   }
@@ -694,7 +704,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
   Joined out;
   std::unordered_map<int, int> merged = merge_equal(cut, used, all, cell, out.points);
   // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding).
-  const double tol = 1e-11 * glm::length(all.hi - all.lo);
+  const double tol = kWeld * glm::length(all.hi - all.lo);
   std::vector<int> root(out.points.size());
   for (size_t i = 0; i < root.size(); ++i) root[i] = static_cast<int>(i);
   auto find = [&](int i) {
@@ -775,6 +785,23 @@ int unmatched_edges(const std::vector<std::vector<int>>& faces) {
     if (n != 1 || it == count.end() || it->second != 1) ++bad;
   }
   return bad;
+}
+
+// A piece narrower than `weld` (its area below weld times its extent, from corner offsets to its interior point m
+// exact before they are rounded): join() would weld its long sides together and drop it, so it is not classified.
+bool sliver(const Cutter& cut, const Piece& piece, const HPoint& m, double weld) {
+  std::vector<glm::dvec3> rel;
+  for (int v : piece.v) {
+    const HPoint& p = cut.point_of(v);
+    rel.push_back(point(m.w * p.p - p.w * m.p, p.w * m.w).approx);
+  }
+  glm::dvec3 area(0.0);
+  double extent = 0;
+  for (size_t i = 0; i < rel.size(); ++i) {
+    area += glm::cross(rel[i], rel[(i + 1) % rel.size()]);
+    extent = std::max(extent, glm::length(rel[i]));
+  }
+  return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
 
 // The triangles with an area (renumbered) and, in `pairs`, those of the `near` pairs that meet, closed, exactly.
@@ -883,11 +910,14 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p
   std::vector<std::vector<int>> cuts, covered_by;
   plan_cuts(cut, pairs, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
+  Box3 all;
+  for (size_t v = 0; v < cut.num_points(); ++v) all.add(cut.point_of(static_cast<int>(v)).approx);
+  const double weld = kWeld * glm::length(all.hi - all.lo);
   std::vector<Piece> kept;
   for (size_t i = 0; i < tris.size(); ++i)
     for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
       HPoint m;
-      if (!interior_point(cut, piece, m)) continue;  // no area
+      if (!interior_point(cut, piece, m) || sliver(cut, piece, m, weld)) continue;  // no area, or none the weld keeps
       if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member)) kept.push_back(std::move(piece));
     }
   const Joined joined = join(cut, kept);
