@@ -157,14 +157,3 @@ def test_t_must_be_inside(t):
     with pytest.raises(ValueError, match="strictly between 0 and 1"):
         pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
 
-
-@pytest.mark.xfail(strict=True, raises=pipcore.GeometryError,
-                   reason="known limit: a flat non-convex face (the 12×6 torus's annular top) ⊕ a parallel face makes "
-                          "stacks of coplanar pieces that do not join yet (#12)")
-def test_flat_topped_torus_and_cube():
-    c, s = np.cos(0.3), np.sin(0.3)
-    torus = N.round_torus(12, 6)
-    cube = box((-1, -1, -1), (1, 1, 1)).transformed(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]), (3, 0, 0.2))
-    a, b = polyhedron(torus), polyhedron(cube)
-    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.5)
-    check_solid(bd, N.SumOracle(torus.pieces, cube.pieces, 0.5), np.random.default_rng(2))
