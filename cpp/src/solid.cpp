@@ -314,6 +314,7 @@ class Membership {
       a_box_.add(p);
       a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
     }
+    for (size_t i = 0; i < a_.points.size(); ++i) ma_.push_back({&a_.points[i], a_.approx[i]});
   }
 
   /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
@@ -335,9 +336,11 @@ class Membership {
       pb_box.add(pb_approx[j]);
     }
     const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
-    std::vector<MPoint> ma(pa.size()), mb(pb.size());
+    std::vector<MPoint> scaled_ma, mb(pb.size());
+    if (!whole)
+      for (size_t i = 0; i < pa.size(); ++i) scaled_ma.push_back({&pa[i], a_.approx[i]});
+    const std::vector<MPoint>& ma = whole ? ma_ : scaled_ma;  // built once for the usual integer x
     double m = a_max_;
-    for (size_t i = 0; i < pa.size(); ++i) ma[i] = {&pa[i], a_.approx[i]};
     for (size_t j = 0; j < pb.size(); ++j) {
       mb[j] = {&pb[j], pb_approx[j]};
       m = std::max({m, std::abs(pb_approx[j].x), std::abs(pb_approx[j].y), std::abs(pb_approx[j].z)});
@@ -424,6 +427,7 @@ class Membership {
   std::vector<glm::dvec3> tb_approx_;
   std::vector<Box3> a_boxes_;
   Box3 a_box_;
+  std::vector<MPoint> ma_;  // (1-t)·A's points for an x with denominator 1
   double a_max_ = 0;
   int e_ = 0, shift_ = 0;
 };
