@@ -567,6 +567,8 @@ auto boundary_view(V pip::Boundary::*field) {
   return [field](Self<pip::Boundary> self) { return view_of(constructed(self).*field, self.handle); };
 }
 
+#define PIP_PROGRESS_ARGS py::arg("progress") = py::none(), py::arg("cancel") = nullptr
+
 void bind_boundary(py::module_& m) {
   py::class_<pip::Boundary, std::shared_ptr<pip::Boundary>>(m, "Boundary", py::module_local(),
       "The exact solid of a family at given parameters: a closed, oriented 2-manifold mesh.")
@@ -592,15 +594,32 @@ void bind_boundary(py::module_& m) {
         return "<pipcore.Boundary " + std::to_string(b.vertices.size()) + " vertices, " +
                std::to_string(b.face_sizes.size()) + " faces>";
       }));
-  m.def("general_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const pip::Pip& p, double t) {
-    py::gil_scoped_release release;
-    return std::make_shared<pip::Boundary>(pip::general_boundary(a, b, p, t));
-  }, py::arg("a"), py::arg("b"), py::arg("pip"), py::arg("t"), R"doc(
+  m.def("general_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const pip::Pip& p, double t,
+                                py::object progress, std::shared_ptr<CancelToken> cancel) {
+    return Monitor(std::move(progress), std::move(cancel)).run([&] {
+      return std::make_shared<pip::Boundary>(pip::general_boundary(a, b, p, t));
+    });
+  }, py::arg("a"), py::arg("b"), py::arg("pip"), py::arg("t"), PIP_PROGRESS_ARGS, R"doc(
 The exact solid of C(t) = (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP (interpolate(a, b)):
 the PIP's faces at t cut where they meet, the pieces with the outside in front kept (exact predicates
 throughout; vertices rounded to double at the end). A Boundary: closed, oriented 2-manifold; faces are convex
 pieces of PIP faces (face_origins), not merged with coplanar neighbours; vertex_origins is -1 at cut points.
-GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close.)doc");
+GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close. progress(pieces) is
+called every 4,096 pieces classified (False cancels); cancel: a CancelToken.)doc");
+  m.def("general_family_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const py::object& controls,
+                                      const py::object& sources, const py::object& face_sizes,
+                                      const py::object& face_indices, const py::object& face_dims, double t,
+                                      py::object progress, std::shared_ptr<CancelToken> cancel) {
+    const pip::Combination c = combination_from_arrays(controls, sources, face_sizes, face_indices, face_dims);
+    if (c.k != 2) throw py::value_error("controls must be (2, M, 3): a PIP's family");
+    return Monitor(std::move(progress), std::move(cancel)).run([&] {
+      return std::make_shared<pip::Boundary>(pip::general_boundary(a, b, c, t));
+    });
+  }, py::arg("a"), py::arg("b"), py::arg("controls"), py::arg("sources"), py::arg("face_sizes"),
+     py::arg("face_indices"), py::arg("face_dims"), py::arg("t"), PIP_PROGRESS_ARGS, R"doc(
+general_boundary of a PIP given as arrays (as a Blender mesh holds it, see combination_boundary): controls
+(2, M, 3), sources (M, 2), face_sizes, face_indices, face_dims (F, 2); a and b the two shapes whose general PIP
+the faces are (their sum's boundary must lie in the faces). face_normals of the result are zero.)doc");
   m.def("combination_boundary", [](const py::object& controls, const py::object& sources, const py::object& face_sizes,
                                    const py::object& face_indices, const py::object& face_dims,
                                    const std::vector<double>& weights) {
@@ -729,7 +748,6 @@ std::shared_ptr<BilinearPatch> bilinear(std::shared_ptr<pip::Polyhedron> a, std:
 }
 
 /// The keyword arguments every build takes after `method`.
-#define PIP_PROGRESS_ARGS py::arg("progress") = py::none(), py::arg("cancel") = nullptr
 
 void bind_progress(py::module_& m) {
   static py::exception<pip::Cancelled> cancelled(m, "Cancelled", PyExc_Exception);

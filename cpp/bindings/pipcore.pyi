@@ -204,12 +204,20 @@ def combination_boundary(controls: npt.ArrayLike, sources: npt.ArrayLike, face_s
                          face_indices: npt.ArrayLike, face_dims: npt.ArrayLike,
                          weights: Sequence[float]) -> Boundary: ...  # Combination.boundary of arrays
 
-def general_boundary(a: Polyhedron, b: Polyhedron, pip: PIP, t: float) -> Boundary:
+def general_boundary(a: Polyhedron, b: Polyhedron, pip: PIP, t: float, progress: Progress = None,
+                     cancel: Optional[CancelToken] = None) -> Boundary:
     """The solid of (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP: its faces at t cut where they
     meet and the pieces with the outside in front kept, every decision exact; points closer than 1e-11 of the
     size are welded at the end (faces bent by rounding leave 1e-16 cracks). Faces are convex pieces of PIP
     faces (face_origins), not merged; vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
-    GeometryError if the pieces do not close. Releases the GIL. Seconds on a few hundred faces (README)."""
+    GeometryError if the pieces do not close. Releases the GIL; progress(pieces) every 4,096 pieces classified
+    (False cancels), cancel a CancelToken: Cancelled. Seconds on a few hundred faces (README)."""
+
+def general_family_boundary(a: Polyhedron, b: Polyhedron, controls: npt.ArrayLike, sources: npt.ArrayLike,
+                            face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, face_dims: npt.ArrayLike,
+                            t: float, progress: Progress = None, cancel: Optional[CancelToken] = None) -> Boundary:
+    """general_boundary of a PIP given as arrays (controls (2, M, 3), sources (M, 2), face_dims (F, 2): as
+    combination_boundary reads them); a and b are the shapes whose general PIP the faces are. Zero face_normals."""
 
 def combine(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
             cancel: Optional[CancelToken] = None) -> Combination:

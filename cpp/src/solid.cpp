@@ -36,6 +36,7 @@
 
 #include "pip/combine.hpp"
 #include "pip/errors.hpp"
+#include "pip/progress.hpp"
 #include "self_intersection.hpp"
 
 namespace pip {
@@ -898,9 +899,13 @@ Boundary to_boundary(const Combination& family, const std::vector<int>& offset, 
 }  // namespace detail
 
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t) {
+  return general_boundary(a, b, p.combination(), t);
+}
+
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   using namespace detail;
   if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
-  const Combination& family = p.combination();
+  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
   const std::vector<glm::dvec3> at = positions(family, {1 - t, t});
   std::vector<int> offset{0}, names;
   for (size_t f = 0; f < family.face_sizes.size(); ++f)
@@ -920,6 +925,7 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p
   std::vector<Piece> kept;
   for (size_t i = 0; i < tris.size(); ++i)
     for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
+      progress_tick();
       HPoint m;
       if (!interior_point(cut, piece, m) || sliver(cut, piece, m, weld)) continue;  // no area, or none the weld keeps
       if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member)) kept.push_back(std::move(piece));

@@ -157,3 +157,34 @@ def test_t_must_be_inside(t):
     with pytest.raises(ValueError, match="strictly between 0 and 1"):
         pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
 
+
+
+def test_family_arrays_give_the_same_solid():
+    """general_family_boundary reads the PIP back from arrays, as Apply at Frame reads it from a mesh."""
+    shape, other = N.u_shape(), box((-0.3, -0.2, -0.1), (0.4, 0.5, 0.45))
+    a, b = polyhedron(shape), polyhedron(other)
+    pip = pipcore.interpolate(a, b, method="general")
+    kinds = np.asarray(pip.face_kinds, dtype=np.int32)
+    bd = pipcore.general_family_boundary(a, b, np.stack([pip.v0, pip.v1]), pip.sources, pip.face_sizes,
+                                         pip.face_indices, np.stack([kinds // 3, kinds % 3], axis=1), 0.6)
+    direct = pipcore.general_boundary(a, b, pip, 0.6)
+    assert N.directed_edge_problems(faces_of(bd)) == []
+    assert volume(bd) == pytest.approx(volume(direct), rel=VOLUME_RTOL)
+    assert sorted(np.asarray(bd.face_origins)) == sorted(np.asarray(direct.face_origins))
+    with pytest.raises(ValueError, match=r"\(2, M, 3\)"):
+        pipcore.general_family_boundary(a, b, np.stack([pip.v0, pip.v1, pip.v0]), np.c_[pip.sources, pip.sources[:, 0]],
+                                        pip.face_sizes, pip.face_indices, np.zeros((pip.num_faces, 3), np.int32), 0.6)
+
+
+def test_progress_and_cancel():
+    torus, cube = N.round_torus(24, 12), box((-0.5, -0.5, -0.5), (0.5, 0.5, 0.5))
+    a, b = polyhedron(torus), polyhedron(cube)
+    pip = pipcore.interpolate(a, b, method="general")
+    token = pipcore.CancelToken()
+    token.cancel()
+    with pytest.raises(pipcore.Cancelled):
+        pipcore.general_boundary(a, b, pip, 0.5, cancel=token)
+    seen = []
+    with pytest.raises(pipcore.Cancelled):
+        pipcore.general_boundary(a, b, pip, 0.5, progress=lambda n: seen.append(n) or len(seen) < 2)
+    assert len(seen) == 2 and 0 < seen[0] < seen[1]

@@ -26,6 +26,11 @@ namespace pip {
 /// Complexity: O(F log F + K) to find the K pairs of meeting triangles among the F of the superset, the cuts
 /// (each triangle by the planes of those it meets: O(c²) pieces for c cuts), and for every piece a segment test
 /// against the triangles near it and a membership test O(E_A·T_B + E_B·T_A) pruned by boxes.
+/// Progress (progress.hpp) counts the pieces classified; Cancelled stops it between two pieces.
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t);
+
+/// The same from the PIP's family (k = 2; as combination_from_arrays reads one back from a mesh): its faces
+/// must be a superset of the boundary of (1-t)·a ⊕ t·b, as the general method's are.
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t);
 
 }  // namespace pip
