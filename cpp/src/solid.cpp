@@ -587,12 +587,15 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
 }
 
 // The segment from c (inside the piece) to x (in front of its plane) meets no other triangle but at c.
-bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack) {
+// Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count.
+bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack,
+                   const std::vector<int>& flat) {
   Box3 seg;
   seg.add(c.approx), seg.add(x.approx);
   const IVec d = c.w * x.p - x.w * c.p;  // along the segment, times c.w·x.w
   for (size_t u = 0; u < cut.boxes_.size(); ++u) {
     if (static_cast<int>(u) == piece.triangle || !cut.boxes_[u].meets(seg, slack)) continue;
+    if (std::binary_search(flat.begin(), flat.end(), static_cast<int>(u))) continue;
     const Plane& other = cut.plane_of(static_cast<int>(u));
     const int sx = side(other, x), sc = side(other, c);
     if (sx == 0) return false;
@@ -611,7 +614,7 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
 // Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
 // for the piece's interior point c and its plane's normal n, with λ = 2^-j halved until the segment c..x meets
 // no other triangle but at c.
-bool front_inside(const Cutter& cut, const Piece& piece, Membership& member) {
+bool front_inside(const Cutter& cut, const Piece& piece, Membership& member, const std::vector<int>& flat) {
   const Plane& own = cut.plane_of(piece.triangle);
   HPoint c;
   interior_point(cut, piece, c);
@@ -634,8 +637,8 @@ bool front_inside(const Cutter& cut, const Piece& piece, Membership& member) {
                             : point(c.p + Int(c.w << -j) * own.n, c.w);
     // A grid point near x is cheaper to test than x itself: try it first.
     const HPoint xi = point(rounded(x.approx));
-    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack) ? xi : x;
-    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack);
+    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack, flat) ? xi : x;
+    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack, flat);
     if (clear) return member.contains(chosen, std::ldexp(1.0, cut.exponent()) * chosen.approx);
   }
   throw GeometryError(GeometryProblem::kUnresolvable,
@@ -809,11 +812,12 @@ bool sliver(const Cutter& cut, const Piece& piece, const HPoint& m, double weld)
   return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
 
-// The triangles with an area (renumbered) and, in `pairs`, those of the `near` pairs that meet, closed, exactly.
+// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
+// those of the `near` pairs that meet, closed, exactly.
 std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                         const std::vector<std::array<int, 2>>& near,
-                                        std::vector<std::array<int, 2>>& pairs) {
-  std::vector<int> index(tris.size(), -1);
+                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index) {
+  index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
   for (size_t i = 0; i < tris.size(); ++i) {
     const IVec n = cross(grid[tris[i].v[1]] - grid[tris[i].v[0]], grid[tris[i].v[2]] - grid[tris[i].v[0]]);
@@ -826,13 +830,50 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
   return kept;
 }
 
+// Triangles i and j lie in one plane up to `tol`: each one's corners within tol of the other's plane. Faces
+// merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and sin 120°
+// differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last bits;
+// cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
+bool flat_pair(const Cutter& cut, int i, int j, double tol) {
+  auto near = [&](int of, int by) {
+    const Plane& h = cut.plane_of(by);
+    for (int v : cut.tris_[of].v)
+      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
+    return true;
+  };
+  return near(i, j) && near(j, i);
+}
+
+// The pairs of `near` (renumbered by `index`) that are flat (flat_pair) and, for each triangle, those it is flat with.
+std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<std::array<int, 2>>& near,
+                                           const std::vector<int>& index, double tol,
+                                           std::vector<std::vector<int>>& flat_with) {
+  std::vector<std::array<int, 2>> out;
+  flat_with.assign(cut.tris_.size(), {});
+  for (const auto& [i, j] : near)
+    if (index[i] >= 0 && index[j] >= 0 && flat_pair(cut, index[i], index[j], tol)) {
+      out.push_back({index[i], index[j]});
+      flat_with[index[i]].push_back(index[j]), flat_with[index[j]].push_back(index[i]);
+    }
+  for (auto& f : flat_with) std::sort(f.begin(), f.end());
+  return out;
+}
+
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
-// sides, and the edge planes of every coplanar one it meets; and the coplanar ones facing the same way with a
-// lower index, whose copies it does not keep.
-void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs, std::vector<std::vector<int>>& cuts,
+// sides, and the edge planes of every one it is flat with (flat_pair, meeting or not: near-coplanar faces are
+// taken as coplanar); and the flat ones facing the same way with a lower index, whose copies it does not keep.
+void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
+               const std::vector<std::array<int, 2>>& flat, std::vector<std::vector<int>>& cuts,
                std::vector<std::vector<int>>& covered_by) {
   const size_t n = cut.tris_.size();
   cuts.assign(n, {}), covered_by.assign(n, {});
+  auto coplanar = [&](int i, int j) {
+    for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
+    if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
+  };
+  for (const auto& [i, j] : flat) coplanar(i, j);
+  std::vector<std::array<int, 2>> sorted_flat = flat;
+  std::sort(sorted_flat.begin(), sorted_flat.end());
   auto sides = [&](int of, int by, bool& pos, bool& neg) {
     pos = neg = false;
     for (int v : cut.tris_[of].v) {
@@ -841,17 +882,18 @@ void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs, 
     }
   };
   for (const auto& [i, j] : pairs) {
+    if (std::binary_search(sorted_flat.begin(), sorted_flat.end(), std::array<int, 2>{i, j})) continue;
     bool ip, in, jp, jn;
     sides(i, j, ip, in), sides(j, i, jp, jn);
-    if (!ip && !in) {  // coplanar
-      for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
-      if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
+    if (!ip && !in) {  // coplanar (and so flat, unless `near` missed it)
+      coplanar(i, j);
       continue;
     }
     if (ip && in) cuts[i].push_back(j);
     if (jp && jn) cuts[j].push_back(i);
   }
   for (auto& c : cuts) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
+  for (auto& c : covered_by) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
 }
 
 // The interior point m of a piece lies in one of the triangles `by` (coplanar with it, facing the same way).
@@ -914,21 +956,23 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, family.face_indices, names}, near);
   int exponent = 0;
   std::vector<IVec> grid = exact_positions(family, t, exponent);
-  tris = meeting_pairs(grid, std::move(tris), near, pairs);
+  std::vector<int> index;
+  tris = meeting_pairs(grid, std::move(tris), near, pairs, index);
   Cutter cut(std::move(grid), exponent, tris);
-  std::vector<std::vector<int>> cuts, covered_by;
-  plan_cuts(cut, pairs, cuts, covered_by);
-  Membership member(a, b, t, cut.exponent());
   Box3 all;
   for (size_t v = 0; v < cut.num_points(); ++v) all.add(cut.point_of(static_cast<int>(v)).approx);
   const double weld = kWeld * glm::length(all.hi - all.lo);
+  std::vector<std::vector<int>> cuts, covered_by, flat_with;
+  const std::vector<std::array<int, 2>> flat = flat_pairs(cut, near, index, weld, flat_with);
+  plan_cuts(cut, pairs, flat, cuts, covered_by);
+  Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
   for (size_t i = 0; i < tris.size(); ++i)
     for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
       progress_tick();
       HPoint m;
       if (!interior_point(cut, piece, m) || sliver(cut, piece, m, weld)) continue;  // no area, or none the weld keeps
-      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member)) kept.push_back(std::move(piece));
+      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member, flat_with[i])) kept.push_back(std::move(piece));
     }
   const Joined joined = join(cut, kept);
   if (const int bad = unmatched_edges(joined.faces); bad > 0)

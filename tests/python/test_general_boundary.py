@@ -66,10 +66,10 @@ def distance_to_triangles(points, v, t, chunk=64):
         best = np.full(p.shape[0], np.inf)
         n = np.cross(b - a, c - a)
         nn = np.linalg.norm(n, axis=1)
-        n = n / nn[:, None]
+        n = np.divide(n, nn[:, None], out=np.zeros_like(n), where=nn[:, None] > 0)
         d_plane = np.einsum("pti,ti->pt", p - a[None], n)
         proj = p - d_plane[..., None] * n[None]
-        inside = np.ones(d_plane.shape, dtype=bool)
+        inside = np.broadcast_to(nn > 0, d_plane.shape).copy()  # a fan's triangle of collinear corners: edges only
         for u, w in ((a, b), (b, c), (c, a)):
             inside &= np.einsum("pti,ti->pt", np.cross(w - u, proj - u[None]), n) >= 0
         cand = np.where(inside, np.abs(d_plane), np.inf)
@@ -129,6 +129,18 @@ def test_blender_torus_and_cube(t):
     bd = pipcore.general_boundary(a, b, pip, t)
     check_solid(bd, N.SumOracle(torus.pieces, cube.pieces, t), np.random.default_rng(11))
     assert set(np.asarray(bd.face_origins)) <= set(range(pip.num_faces))
+
+
+@pytest.mark.parametrize("segments, turn", [(3, 0.3), (6, 0.0)])
+def test_flat_topped_torus_and_parallel_cube(segments, turn):
+    """A torus with 6 minor segments has flat rings on top and bottom, bent in the last bit (sin 60° ≠ sin 120° in
+    double): with a cube's parallel faces the superset holds stacks of faces coplanar but for rounding."""
+    c, s = np.cos(turn), np.sin(turn)
+    torus = N.round_torus(segments, 6)
+    cube = box((-1, -1, -1), (1, 1, 1)).transformed(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]), (3, 0, 0.2))
+    a, b = polyhedron(torus), polyhedron(cube)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.5)
+    check_solid(bd, N.SumOracle(torus.pieces, cube.pieces, 0.5), np.random.default_rng(13))
 
 
 def test_two_tori():
