@@ -15,11 +15,17 @@
 // solids are then apart by a positive distance (x is not on the boundary), so touching never has to be told
 // from crossing.
 //
+// Cutting: a triangle is split along another's plane only where that triangle may cross it (reaches(): the
+// chord of a piece along the plane against the other triangle, in doubles with a margin, so a doubtful case
+// splits); a piece that nothing crosses inside has one region in front of it however large it is.
+//
 // The one tolerance: the superset is exact only for exactly planar faces. Faces merged within the coplanar
 // tolerance are bent by rounding, and the general method leaves out the strips (about 1e-16 wide) that the
 // exact sum of their triangles would add; the pieces then meet across cracks that narrow. join() welds points
 // closer than 1e-11 of the size and drops the slivers this closes (without it, a Blender torus ⊕ cube does not
-// close: test_general_boundary.py).
+// close: test_general_boundary.py). For the same reason triangles within that distance of each other's planes
+// are taken as one plane (flat_pair): a flat-topped torus ⊕ a parallel cube makes stacks of faces coplanar but
+// for the last bit, which cutting along each other's planes would shred into slivers.
 #include "pip/solid.hpp"
 
 #include <algorithm>
@@ -445,7 +451,9 @@ class Cutter {
  public:
   Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris)
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
-    for (const IVec& p : grid_) points_.push_back(point(p));
+    Box3 all;
+    for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
+    margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -481,7 +489,7 @@ class Cutter {
         bool pos = false, neg = false;
         for (size_t i = 0; i < s.size(); ++i)
           s[i] = side(planes_[c], points_[piece.v[i]]), pos |= s[i] > 0, neg |= s[i] < 0;
-        if (!pos || !neg) {
+        if (!pos || !neg || !reaches(piece, s, c)) {
           next.push_back(std::move(piece));
           continue;
         }
@@ -496,6 +504,57 @@ class Cutter {
   }
 
  private:
+  // Whether what plane c stands for in the piece's plane may cross the piece: the triangle whose plane c is, or
+  // the edge whose edge plane it is, may meet the piece's chord along c (s: the piece's points' sides of c). A
+  // piece that nothing crosses inside has one region in front of it, so only those pieces are split: the
+  // others are left whole (decided on the approximations, with a margin, so that a doubtful case splits).
+  bool reaches(const Piece& piece, const std::vector<int>& s, int c) const {
+    const Plane& h = planes_[c];
+    glm::dvec3 end[2];
+    int ends = 0;
+    const size_t n = piece.v.size();
+    for (size_t i = 0; i < n && ends < 2; ++i) {
+      const glm::dvec3& p = points_[piece.v[i]].approx;
+      if (s[i] == 0) {
+        end[ends++] = p;
+        continue;
+      }
+      const size_t j = (i + 1) % n;
+      if (s[i] * s[j] >= 0) continue;
+      const glm::dvec3& q = points_[piece.v[j]].approx;
+      const double dp = glm::dot(h.unit, p) + h.offset, dq = glm::dot(h.unit, q) + h.offset;
+      // Clamped: near the plane the doubles' signs may differ from the exact ones, the point stays on the edge.
+      const double f = dp != dq ? dp / (dp - dq) : 0.5;
+      end[ends++] = p + std::clamp(f, 0.0, 1.0) * (q - p);
+    }
+    if (ends < 2) return true;
+    const int tri_planes = static_cast<int>(tris_.size());
+    if (c >= tri_planes) {  // an edge plane: the chord and the edge on one line
+      const auto& t = tris_[(c - tri_planes) / 3].v;
+      const int k = (c - tri_planes) % 3;
+      const glm::dvec3 &a = points_[t[k]].approx, &b = points_[t[(k + 1) % 3]].approx;
+      if (!(glm::length(b - a) > 0)) return true;
+      const glm::dvec3 u = glm::normalize(b - a);
+      const double e0 = glm::dot(end[0] - a, u), e1 = glm::dot(end[1] - a, u), len = glm::dot(b - a, u);
+      return !(std::max(e0, e1) < -margin_ || std::min(e0, e1) > len + margin_);  // NaN: split
+    }
+    // A triangle's plane: the chord and the triangle in it, apart along one of the four in-plane axes.
+    const auto& t = tris_[c].v;
+    const glm::dvec3 tri[3] = {points_[t[0]].approx, points_[t[1]].approx, points_[t[2]].approx};
+    const glm::dvec3 axes[4] = {glm::cross(h.unit, tri[1] - tri[0]), glm::cross(h.unit, tri[2] - tri[1]),
+                                glm::cross(h.unit, tri[0] - tri[2]), glm::cross(h.unit, end[1] - end[0])};
+    for (const glm::dvec3& axis : axes) {
+      const double len = glm::length(axis);
+      if (len == 0) continue;
+      const glm::dvec3 w = axis / len;
+      const double t0 = glm::dot(w, tri[0]), t1 = glm::dot(w, tri[1]), t2 = glm::dot(w, tri[2]);
+      const double c0 = glm::dot(w, end[0]), c1 = glm::dot(w, end[1]);
+      if (std::min(c0, c1) > std::max({t0, t1, t2}) + margin_ || std::max(c0, c1) < std::min({t0, t1, t2}) - margin_)
+        return false;
+    }
+    return true;
+  }
+
   // The part of `piece` on side `keep` of plane c (s: its points' sides).
   Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
     Piece out{piece.triangle, {}, {}};
@@ -525,6 +584,7 @@ class Cutter {
   std::vector<int> edge_planes_;
   const std::vector<MeshTriangle>& tris_;
   int exponent_ = 0;
+  double margin_ = 0;  // for reaches(): far above the approximations' errors, far below any face
 };
 
 // The superset's corners at t exactly, (1-t)·v0 + t·v1 = v0 - t·v0 + t·v1, as integers on the grid of 2^exponent.
@@ -560,9 +620,8 @@ bool triangles_meet(const std::vector<IVec>& p, const std::array<int, 3>& t, con
 
 // ---- which pieces are on the boundary ----
 
-// An interior point of a convex piece: the mean of its corners, when three of them are not on one line (false
-// when none are: the piece has no area).
-bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
+// The exact mean of a convex piece's corners, when three of them are not on one line (false when none are).
+bool mean_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const size_t n = piece.v.size();
   const HPoint& a = cut.point_of(piece.v[0]);
   for (size_t j = 1; j + 1 < n; ++j) {
@@ -572,7 +631,6 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
       const HPoint& c = cut.point_of(piece.v[k]);
       const IVec x = cross(ab, a.w * c.p - c.w * a.p);
       if (x.x == 0 && x.y == 0 && x.z == 0) continue;
-      // The mean of all corners: as far inside as the piece allows (three corners can be nearly on a line).
       IVec sum = a.p;
       Int w = a.w;
       for (size_t i = 1; i < n; ++i) {
@@ -586,13 +644,65 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   return false;
 }
 
+// Whether x is strictly inside the convex piece (x on its plane): on the inner side of the plane through each
+// edge, the side its other corners are on.
+bool strictly_inside(const Cutter& cut, const Piece& piece, const HPoint& x) {
+  const size_t n = piece.v.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Plane& edge = cut.plane_of(piece.sup[i]);
+    int inner = 0;
+    for (size_t k = 2; k < n && inner == 0; ++k) inner = side(edge, cut.point_of(piece.v[(i + k) % n]));
+    if (inner == 0 || side(edge, x) != inner) return false;
+  }
+  return true;
+}
+
+// A point strictly inside the piece, exactly on its plane, with a small denominator: the mean of the corners'
+// approximations with its two coordinates across the normal's largest one rounded to the grid, the third solved
+// from the plane (denominator that normal coordinate). Every piece wider than a few grid steps has one; for
+// the others, the exact mean of the corners (whose denominator is the product of the corners'). False when the
+// piece has no area.
+bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
+  const Plane& h = cut.plane_of(piece.triangle);
+  glm::dvec3 mean(0.0);
+  for (int v : piece.v) mean += cut.point_of(v).approx;
+  mean /= static_cast<double>(piece.v.size());
+  const glm::dvec3 u = glm::abs(h.unit);
+  const int k = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2, i = (k + 1) % 3, j = (k + 2) % 3;
+  const Int* n[3] = {&h.n.x, &h.n.y, &h.n.z};
+  Int xi = on_grid(std::nearbyint(mean[i]), 0), xj = on_grid(std::nearbyint(mean[j]), 0);
+  Int xk = -(h.d + *n[i] * xi + *n[j] * xj);
+  const Int w = *n[k];
+  IVec p;
+  Int* q[3] = {&p.x, &p.y, &p.z};
+  *q[i] = w * xi, *q[j] = w * xj, *q[k] = std::move(xk);
+  out = point(std::move(p), w);
+  if (strictly_inside(cut, piece, out)) return true;
+  return mean_point(cut, piece, out);
+}
+
+// The sign of d·(a × b) for vectors known to within absolute errors ed, ea, eb, or 0 when the double product
+// cannot tell (errors bounded to first order, times 4 for the rest and the products' rounding).
+int filtered_det(const glm::dvec3& d, const glm::dvec3& a, const glm::dvec3& b, double ed, double ea, double eb) {
+  const double det = glm::dot(d, glm::cross(a, b));
+  const double ld = glm::length(d), la = glm::length(a), lb = glm::length(b);
+  const double err = 4 * (ed * la * lb + ld * ea * lb + ld * la * eb + ed * ea * lb + ed * la * eb + ld * ea * eb +
+                          ed * ea * eb + 1e-15 * ld * la * lb);
+  return det > err ? 1 : det < -err ? -1 : 0;
+}
+
+double rounding_of(const glm::dvec3& p) { return 1e-15 * (std::abs(p.x) + std::abs(p.y) + std::abs(p.z)); }
+
 // The segment from c (inside the piece) to x (in front of its plane) meets no other triangle but at c.
 // Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count.
 bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack,
                    const std::vector<int>& flat) {
   Box3 seg;
   seg.add(c.approx), seg.add(x.approx);
-  const IVec d = c.w * x.p - x.w * c.p;  // along the segment, times c.w·x.w
+  const glm::dvec3 dd = x.approx - c.approx;
+  const double ec = rounding_of(c.approx), ed = rounding_of(x.approx) + ec;
+  IVec d;  // along the segment, times c.w·x.w: made when a sign needs it
+  bool have_d = false;
   for (size_t u = 0; u < cut.boxes_.size(); ++u) {
     if (static_cast<int>(u) == piece.triangle || !cut.boxes_[u].meets(seg, slack)) continue;
     if (std::binary_search(flat.begin(), flat.end(), static_cast<int>(u))) continue;
@@ -603,6 +713,10 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
     const auto& t = cut.tris_[u].v;
     int s[3];
     for (int k = 0; k < 3; ++k) {  // the line through c along d about the triangle's edges
+      const glm::dvec3 &pa = cut.point_of(t[k]).approx, &pb = cut.point_of(t[(k + 1) % 3]).approx;
+      s[k] = filtered_det(dd, pa - c.approx, pb - c.approx, ed, rounding_of(pa) + ec, rounding_of(pb) + ec);
+      if (s[k] != 0) continue;
+      if (!have_d) d = c.w * x.p - x.w * c.p, have_d = true;
       const IVec a = c.w * cut.grid_[t[k]] - c.p, b = c.w * cut.grid_[t[(k + 1) % 3]] - c.p;
       s[k] = sign(dot(d, cross(a, b)));
     }
@@ -614,17 +728,11 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
 // Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
 // for the piece's interior point c and its plane's normal n, with λ = 2^-j halved until the segment c..x meets
 // no other triangle but at c.
-bool front_inside(const Cutter& cut, const Piece& piece, Membership& member, const std::vector<int>& flat) {
+bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Membership& member,
+                  const std::vector<int>& flat) {
   const Plane& own = cut.plane_of(piece.triangle);
-  HPoint c;
-  interior_point(cut, piece, c);
-  std::vector<glm::dvec3> rel;  // the corners less c, exact before they are rounded
-  for (int v : piece.v) {
-    const HPoint& p = cut.point_of(v);
-    rel.push_back(point(c.w * p.p - p.w * c.p, p.w * c.w).approx);
-  }
   double size = 0;
-  for (const glm::dvec3& r : rel) size = std::max(size, glm::length(r));
+  for (int v : piece.v) size = std::max(size, glm::length(cut.point_of(v).approx - c.approx));
   const int shift = std::max(0, max_bits(own.n) - 900);
   const double length = std::ldexp(
       glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
@@ -782,32 +890,30 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
 }
 
 // Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
-// pinched). The number of edges that are not so.
-int unmatched_edges(const std::vector<std::vector<int>>& faces) {
+// pinched). The number of edges that are not so, and one of them in `example`.
+int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
   std::map<std::array<int, 2>, int> count;
   for (const auto& f : faces)
     for (size_t i = 0; i < f.size(); ++i) ++count[{f[i], f[(i + 1) % f.size()]}];
   int bad = 0;
   for (const auto& [e, n] : count) {
     auto it = count.find({e[1], e[0]});
-    if (n != 1 || it == count.end() || it->second != 1) ++bad;
+    if (n != 1 || it == count.end() || it->second != 1) example = e, ++bad;
   }
   return bad;
 }
 
-// A piece narrower than `weld` (its area below weld times its extent, from corner offsets to its interior point m
-// exact before they are rounded): join() would weld its long sides together and drop it, so it is not classified.
-bool sliver(const Cutter& cut, const Piece& piece, const HPoint& m, double weld) {
-  std::vector<glm::dvec3> rel;
-  for (int v : piece.v) {
-    const HPoint& p = cut.point_of(v);
-    rel.push_back(point(m.w * p.p - p.w * m.p, p.w * m.w).approx);
-  }
+// A piece narrower than `weld` (its area below weld times its extent, from its corners' approximations, which
+// are within 1e-16 of the coordinates: far below the weld): join() would weld its long sides together and drop
+// it, so it is not classified.
+bool sliver(const Cutter& cut, const Piece& piece, double weld) {
+  const glm::dvec3& o = cut.point_of(piece.v[0]).approx;
   glm::dvec3 area(0.0);
   double extent = 0;
-  for (size_t i = 0; i < rel.size(); ++i) {
-    area += glm::cross(rel[i], rel[(i + 1) % rel.size()]);
-    extent = std::max(extent, glm::length(rel[i]));
+  for (size_t i = 1; i + 1 < piece.v.size(); ++i) {
+    const glm::dvec3 p = cut.point_of(piece.v[i]).approx - o, q = cut.point_of(piece.v[i + 1]).approx - o;
+    area += glm::cross(p, q);
+    extent = std::max({extent, glm::length(p), glm::length(q)});
   }
   return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
@@ -971,14 +1077,22 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
     for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
       progress_tick();
       HPoint m;
-      if (!interior_point(cut, piece, m) || sliver(cut, piece, m, weld)) continue;  // no area, or none the weld keeps
-      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member, flat_with[i])) kept.push_back(std::move(piece));
+      if (sliver(cut, piece, weld) || !interior_point(cut, piece, m)) continue;  // no area the weld keeps
+      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, m, member, flat_with[i]))
+        kept.push_back(std::move(piece));
     }
   const Joined joined = join(cut, kept);
-  if (const int bad = unmatched_edges(joined.faces); bad > 0)
+  std::array<int, 2> edge{};
+  if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
+    auto at = [&](int v) {
+      const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
+      return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
+    };
     throw GeometryError(GeometryProblem::kUnresolvable,
                         "the exact solid's pieces do not close: " + std::to_string(bad) +
-                            " edges are not shared by exactly two pieces facing opposite ways");
+                            " edges are not shared by exactly two pieces facing opposite ways, e.g. " + at(edge[0]) +
+                            " to " + at(edge[1]));
+  }
   return to_boundary(family, offset, cut, joined);
 }
 
