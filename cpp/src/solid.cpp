@@ -34,6 +34,7 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/geometric.hpp>
+#include <initializer_list>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -287,7 +288,117 @@ bool segment_meets_triangle(const MPoint& p, const MPoint& q, const MPoint& a, c
   return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
 }
 
-// (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t).
+// Boxes in a bounding-volume tree (halved at the median of their centres along the longest axis), to visit only
+// the boxes near a box or a segment.
+class BoxIndex {
+ public:
+  BoxIndex() = default;
+  explicit BoxIndex(std::vector<Box3> boxes) : boxes_(std::move(boxes)), order_(boxes_.size()) {
+    for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+    if (!order_.empty()) build(0, static_cast<int>(order_.size()));
+  }
+
+  /// Calls visit(i) for the boxes within `margin` of q (and maybe a few more) until one returns true; whether
+  /// one did.
+  template <class Visit>
+  bool find(const Box3& q, double margin, Visit&& visit) const {
+    return !nodes_.empty() && walk(
+                                  0, [&](const Box3& b) { return b.meets(q, margin); }, visit);
+  }
+
+  /// The same for the boxes within `margin` of the segment p q.
+  template <class Visit>
+  bool find_on_segment(const glm::dvec3& p, const glm::dvec3& q, double margin, Visit&& visit) const {
+    const glm::dvec3 d = q - p;
+    auto near = [&](const Box3& b) {  // the slabs of the box grown by margin against p + s·d, 0 <= s <= 1
+      double lo = 0, hi = 1;
+      for (int k = 0; k < 3; ++k) {
+        const double l = b.lo[k] - margin, h = b.hi[k] + margin;
+        if (d[k] == 0) {
+          if (p[k] < l || p[k] > h) return false;
+          continue;
+        }
+        double s0 = (l - p[k]) / d[k], s1 = (h - p[k]) / d[k];
+        if (s0 > s1) std::swap(s0, s1);
+        lo = std::max(lo, s0), hi = std::min(hi, s1);
+        if (lo > hi) return false;
+      }
+      return true;
+    };
+    return !nodes_.empty() && walk(0, near, visit);
+  }
+
+ private:
+  static constexpr int kLeaf = 6;
+  struct Node {
+    Box3 box;
+    int first, last, right;  // boxes order_[first, last); right child (-1 for a leaf; the left is the next node)
+  };
+
+  int build(int first, int last) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({{}, first, last, -1});
+    Box3 box, centres;
+    for (int i = first; i < last; ++i) {
+      const Box3& b = boxes_[order_[i]];
+      box.add(b.lo), box.add(b.hi), centres.add(0.5 * (b.lo + b.hi));
+    }
+    nodes_[id].box = box;
+    if (last - first <= kLeaf) return id;
+    const glm::dvec3 extent = centres.hi - centres.lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+    const int mid = (first + last) / 2;
+    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + last, [&](int i, int j) {
+      return boxes_[i].lo[axis] + boxes_[i].hi[axis] < boxes_[j].lo[axis] + boxes_[j].hi[axis];
+    });
+    build(first, mid);
+    const int right = build(mid, last);
+    nodes_[id].right = right;
+    return id;
+  }
+
+  template <class Near, class Visit>
+  bool walk(int id, const Near& near, Visit& visit) const {
+    const Node& n = nodes_[id];
+    if (!near(n.box)) return false;
+    if (n.right < 0) {
+      for (int i = n.first; i < n.last; ++i)
+        if (near(boxes_[order_[i]]) && visit(order_[i])) return true;
+      return false;
+    }
+    return walk(id + 1, near, visit) || walk(n.right, near, visit);
+  }
+
+  std::vector<Box3> boxes_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+};
+
+Box3 box_of(const std::vector<glm::dvec3>& p, std::initializer_list<int> corners) {
+  Box3 b;
+  for (int v : corners) b.add(p[v]);
+  return b;
+}
+
+Box3 shifted(const Box3& b, const glm::dvec3& by) { return {b.lo + by, b.hi + by}; }
+
+// A closed mesh's triangles and edges in box trees, over approximations in some frame.
+struct MeshIndex {
+  BoxIndex triangles, edges;
+  Box3 box;
+  MeshIndex() = default;
+  MeshIndex(const Solid& s, const std::vector<glm::dvec3>& p) {
+    std::vector<Box3> t, e;
+    for (const auto& tri : s.triangles) t.push_back(box_of(p, {tri[0], tri[1], tri[2]}));
+    for (const auto& edge : s.edges) e.push_back(box_of(p, {edge[0], edge[1]}));
+    for (const glm::dvec3& q : p) box.add(q);
+    triangles = BoxIndex(std::move(t)), edges = BoxIndex(std::move(e));
+  }
+};
+
+// (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t). B's
+// points are x - t·B for each x: kept in the frame of -t·B (its trees built once) and made exact only when a
+// sign needs them.
 class Membership {
  public:
   Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
@@ -307,91 +418,89 @@ class Membership {
                           IVec{product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
       a_.approx.push_back(approx(a_.points.back(), e_));
     }
+    std::vector<glm::dvec3> minus_tb;
     for (int v = 0; v < b.num_vertices(); ++v) {
       const glm::dvec3 x = b.vertex(v);
       tb_.push_back({product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
-      tb_approx_.push_back(t * x);
+      minus_tb.push_back(-(t * x));
+      tb_max_ = std::max({tb_max_, std::abs(t * x.x), std::abs(t * x.y), std::abs(t * x.z)});
     }
-    for (const auto& tri : a_.triangles) {
-      Box3 box;
-      for (int v : tri) box.add(a_.approx[v]);
-      a_boxes_.push_back(box);
-    }
-    for (const glm::dvec3& p : a_.approx) {
-      a_box_.add(p);
-      a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-    }
+    for (const glm::dvec3& p : a_.approx) a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
     for (size_t i = 0; i < a_.points.size(); ++i) ma_.push_back({&a_.points[i], a_.approx[i]});
+    a_index_ = MeshIndex(a_, a_.approx);
+    b_index_ = MeshIndex(b_, minus_tb);
+    minus_tb_ = std::move(minus_tb);
+    pb_.resize(tb_.size()), mb_.resize(tb_.size()), made_.assign(tb_.size(), 0);
   }
 
   /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
+  // (Over 60 lines: the two edge-against-triangle searches and the parity share the per-x points.)
   bool contains(const HPoint& x, const glm::dvec3& x_world) {
     // Everything times x's denominator w: (1-t)·A·w and x·w - t·B·w.
     const bool whole = x.w == 1;
     std::vector<IVec> scaled_a;
+    std::vector<MPoint> scaled_ma;
     if (!whole) {
       scaled_a.reserve(a_.points.size());
       for (const IVec& p : a_.points) scaled_a.push_back(x.w * p);
+      for (size_t i = 0; i < scaled_a.size(); ++i) scaled_ma.push_back({&scaled_a[i], a_.approx[i]});
     }
-    const std::vector<IVec>& pa = whole ? a_.points : scaled_a;
-    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
-    std::vector<IVec> pb(tb_.size());
-    std::vector<glm::dvec3> pb_approx(tb_.size());
-    Box3 pb_box;
-    for (size_t j = 0; j < tb_.size(); ++j) {
-      pb[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j], pb_approx[j] = x_world - tb_approx_[j];
-      pb_box.add(pb_approx[j]);
-    }
-    const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
-    std::vector<MPoint> scaled_ma, mb(pb.size());
-    if (!whole)
-      for (size_t i = 0; i < pa.size(); ++i) scaled_ma.push_back({&pa[i], a_.approx[i]});
     const std::vector<MPoint>& ma = whole ? ma_ : scaled_ma;  // built once for the usual integer x
-    double m = a_max_;
-    for (size_t j = 0; j < pb.size(); ++j) {
-      mb[j] = {&pb[j], pb_approx[j]};
-      m = std::max({m, std::abs(pb_approx[j].x), std::abs(pb_approx[j].y), std::abs(pb_approx[j].z)});
-    }
-    // An edge of one solid meeting a triangle of the other.
-    for (const auto& e : a_.edges) {
-      Box3 eb;
-      eb.add(a_.approx[e[0]]), eb.add(a_.approx[e[1]]);
-      if (!eb.meets(pb_box, margin)) continue;
-      for (const auto& tri : b_.triangles) {
-        Box3 tb;
-        for (int v : tri) tb.add(pb_approx[v]);
-        if (eb.meets(tb, margin) && segment_meets_triangle(ma[e[0]], ma[e[1]], mb[tri[0]], mb[tri[1]], mb[tri[2]], m))
-          return true;
+    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
+    ++stamp_;
+    auto mb = [&](int j) -> const MPoint& {  // x - t·B_j, exact when first asked for
+      if (made_[j] != stamp_) {
+        pb_[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j];
+        mb_[j] = {&pb_[j], x_world + minus_tb_[j]};
+        made_[j] = stamp_;
       }
-    }
-    for (const auto& e : b_.edges) {
-      Box3 eb;
-      eb.add(pb_approx[e[0]]), eb.add(pb_approx[e[1]]);
-      if (!eb.meets(a_box_, margin)) continue;
-      for (size_t i = 0; i < a_.triangles.size(); ++i) {
-        const auto& tri = a_.triangles[i];
-        if (a_boxes_[i].meets(eb, margin) &&
-            segment_meets_triangle(mb[e[0]], mb[e[1]], ma[tri[0]], ma[tri[1]], ma[tri[2]], m))
-          return true;
-      }
-    }
-    // Apart, or one inside the other (then inside the other's box too).
-    auto in_box = [margin](const glm::dvec3& x, const Box3& b) {
-      Box3 p;
-      p.add(x);
-      return p.meets(b, margin);
+      return mb_[j];
     };
-    return (in_box(a_.approx[0], pb_box) && inside(ma[0], mb, b_.triangles, m, x.w)) ||
-           (in_box(pb_approx[0], a_box_) && inside(mb[0], ma, a_.triangles, m, x.w));
+    const Box3 pb_box = shifted(b_index_.box, x_world);
+    const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
+    const double m = std::max(a_max_, std::max({std::abs(x_world.x), std::abs(x_world.y), std::abs(x_world.z)}) +
+                                          tb_max_);  // above every coordinate of both
+    // An edge of one solid meeting a triangle of the other.
+    const bool meet = a_index_.edges.find(pb_box, margin, [&](int i) {
+      const auto& e = a_.edges[i];
+      const Box3 eb = shifted(box_of(a_.approx, {e[0], e[1]}), -x_world);
+      return b_index_.triangles.find(eb, margin, [&](int k) {
+        const auto& tri = b_.triangles[k];
+        return segment_meets_triangle(ma[e[0]], ma[e[1]], mb(tri[0]), mb(tri[1]), mb(tri[2]), m);
+      });
+    }) || b_index_.edges.find(shifted(a_index_.box, -x_world), margin, [&](int i) {
+      const auto& e = b_.edges[i];
+      const Box3 eb = shifted(box_of(minus_tb_, {e[0], e[1]}), x_world);
+      return a_index_.triangles.find(eb, margin, [&](int k) {
+        const auto& tri = a_.triangles[k];
+        return segment_meets_triangle(mb(e[0]), mb(e[1]), ma[tri[0]], ma[tri[1]], ma[tri[2]], m);
+      });
+    });
+    if (meet) return true;
+    // Apart, or one inside the other (then inside the other's box too).
+    auto in_box = [margin](const glm::dvec3& p, const Box3& b) { return Box3{p, p}.meets(b, margin); };
+    if (in_box(a_.approx[0], pb_box)) {
+      auto point = [&](int j) -> const MPoint& { return mb(j); };
+      if (inside(ma[0], pb_box, b_.triangles, b_index_.triangles, -x_world, point, m, x.w, margin)) return true;
+    }
+    const MPoint& b0 = mb(0);
+    if (!in_box(b0.approx, a_index_.box)) return false;
+    auto point = [&](int i) -> const MPoint& { return ma[i]; };
+    return inside(b0, a_index_.box, a_.triangles, a_index_.triangles, glm::dvec3(0.0), point, m, x.w, margin);
   }
 
  private:
-  // Whether the point p, on no triangle, is inside the closed mesh (points, triangles): the parity of the
-  // crossings of a segment from p to beyond the mesh, in a direction that meets no edge or corner.
-  bool inside(const MPoint& p, const std::vector<MPoint>& points, const std::vector<std::array<int, 3>>& tris, double m,
-              const Int& w) const {
+  // Whether the point p, on no triangle, is inside the closed mesh (triangles over point(i), in a box `box`,
+  // their tree in a frame `frame` away): the parity of the crossings of a segment from p to beyond the mesh, in a
+  // direction that meets no edge or corner.
+  template <class Point>
+  bool inside(const MPoint& p, const Box3& box, const std::vector<std::array<int, 3>>& tris, const BoxIndex& index,
+              const glm::dvec3& frame, const Point& point, double m, const Int& w, double margin) const {
     double reach = 0;
-    for (const MPoint& q : points) reach = std::max(reach, glm::length(q.approx - p.approx));
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z};
+      reach = std::max(reach, glm::length(corner - p.approx));
+    }
     static const int kDirections[][3] = {{7919, 10472, 12997},
                                          {-15485, 32452, 49979},
                                          {86028, -17942, 20380},
@@ -405,37 +514,32 @@ class Membership {
       const MPoint far{&far_exact, p.approx + std::ldexp(1.0, e_) * grid_step};
       const double mf = m + 2 * std::ldexp(1.0, e_) * glm::length(grid_step);
       int crossings = 0;
-      bool clean = true;
-      for (const auto& t : tris) {
-        const MPoint &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
+      const bool blocked = index.find_on_segment(p.approx + frame, far.approx + frame, margin, [&](int i) {
+        const auto& t = tris[i];
+        const MPoint &a = point(t[0]), &b = point(t[1]), &c = point(t[2]);
         const int op = orient(a, b, c, p, mf), of = orient(a, b, c, far, mf);
-        if (of == 0) {
-          clean = false;
-          break;
-        }
-        if (op == 0 || op == of) continue;  // p off every triangle: on its plane it starts beside it
+        if (of == 0) return true;
+        if (op == 0 || op == of) return false;  // p off every triangle: on its plane it starts beside it
         const int s1 = orient(p, far, a, b, mf), s2 = orient(p, far, b, c, mf), s3 = orient(p, far, c, a, mf);
-        if (s1 == 0 || s2 == 0 || s3 == 0) {
-          if ((s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0)) {
-            clean = false;
-            break;
-          }
-          continue;
-        }
+        if (s1 == 0 || s2 == 0 || s3 == 0) return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
         if ((s1 > 0) == (s2 > 0) && (s2 > 0) == (s3 > 0)) ++crossings;
-      }
-      if (clean) return crossings % 2 == 1;
+        return false;
+      });
+      if (!blocked) return crossings % 2 == 1;
     }
     throw GeometryError(GeometryProblem::kUnresolvable, "no ray direction avoids the mesh's edges");
   }
 
   Solid a_, b_;
   std::vector<IVec> tb_;
-  std::vector<glm::dvec3> tb_approx_;
-  std::vector<Box3> a_boxes_;
-  Box3 a_box_;
+  std::vector<glm::dvec3> minus_tb_;  // -t·B in double: the frame of b_index_
+  MeshIndex a_index_, b_index_;
   std::vector<MPoint> ma_;  // (1-t)·A's points for an x with denominator 1
-  double a_max_ = 0;
+  std::vector<IVec> pb_;    // x - t·B for the current x, where made_ is stamp_
+  std::vector<MPoint> mb_;
+  std::vector<unsigned> made_;
+  unsigned stamp_ = 0;
+  double a_max_ = 0, tb_max_ = 0;
   int e_ = 0, shift_ = 0;
 };
 
