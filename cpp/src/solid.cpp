@@ -557,7 +557,7 @@ class Cutter {
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
     Box3 all;
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
-    margin_ = 1e-9 * glm::length(all.hi - all.lo);
+    margin_ = 1e-9 * glm::length(all.hi - all.lo), weld_ = kWeld * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -581,11 +581,15 @@ class Cutter {
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
   size_t num_points() const { return points_.size(); }
 
-  /// The pieces of triangle t cut by the planes `cuts` (plane ids).
-  std::vector<Piece> cut(int t, const std::vector<int>& cuts) {
-    std::vector<Piece> pieces{
-        {t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
-    std::map<std::array<int, 2>, int> made;  // (edge plane, cut plane) -> point
+  /// Triangle t as one piece.
+  std::vector<Piece> whole(int t) const {
+    return {{t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
+  }
+
+  /// The pieces (of one triangle) cut by the planes `cuts` (plane ids); `made` holds the points made on the
+  /// triangle's edges so far, (edge plane, cut plane) -> point, so that neighbouring pieces share them.
+  std::vector<Piece> cut(std::vector<Piece> pieces, const std::vector<int>& cuts,
+                         std::map<std::array<int, 2>, int>& made) {
     for (int c : cuts) {
       std::vector<Piece> next;
       for (Piece& piece : pieces) {
@@ -593,7 +597,7 @@ class Cutter {
         bool pos = false, neg = false;
         for (size_t i = 0; i < s.size(); ++i)
           s[i] = side(planes_[c], points_[piece.v[i]]), pos |= s[i] > 0, neg |= s[i] < 0;
-        if (!pos || !neg || !reaches(piece, s, c)) {
+        if (!pos || !neg || thin_side(piece, s, c) || !reaches(piece, s, c)) {
           next.push_back(std::move(piece));
           continue;
         }
@@ -608,6 +612,19 @@ class Cutter {
   }
 
  private:
+  // One side of plane c holds only points within the weld of it: the part there would be a sliver that join()
+  // welds away (see sliver()), so the piece is not split.
+  bool thin_side(const Piece& piece, const std::vector<int>& s, int c) const {
+    const Plane& h = planes_[c];
+    double above = 0, below = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const double d = glm::dot(h.unit, points_[piece.v[i]].approx) + h.offset;
+      if (s[i] > 0) above = std::max(above, d);
+      if (s[i] < 0) below = std::max(below, -d);
+    }
+    return above <= weld_ || below <= weld_;
+  }
+
   // Whether what plane c stands for in the piece's plane may cross the piece: the triangle whose plane c is, or
   // the edge whose edge plane it is, may meet the piece's chord along c (s: the piece's points' sides of c). A
   // piece that nothing crosses inside has one region in front of it, so only those pieces are split: the
@@ -689,6 +706,7 @@ class Cutter {
   const std::vector<MeshTriangle>& tris_;
   int exponent_ = 0;
   double margin_ = 0;  // for reaches(): far above the approximations' errors, far below any face
+  double weld_ = 0;    // for thin_side(): kWeld of the size
 };
 
 // The superset's corners at t exactly, (1-t)·v0 + t·v1 = v0 - t·v0 + t·v1, as integers on the grid of 2^exponent.
@@ -1177,14 +1195,25 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   plan_cuts(cut, pairs, flat, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
-  for (size_t i = 0; i < tris.size(); ++i)
-    for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
+  for (size_t i = 0; i < tris.size(); ++i) {
+    // The edge planes of the flat triangles first (cuts is sorted: the triangles' planes come first): then the
+    // pieces inside a lower flat triangle facing the same way can be dropped before they are cut further.
+    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+    std::map<std::array<int, 2>, int> made;
+    std::vector<Piece> open;
+    for (Piece& piece : cut.cut(cut.whole(static_cast<int>(i)), {first_edge, cuts[i].end()}, made)) {
+      progress_tick();
+      HPoint m;
+      if (covered_by[i].empty() || !interior_point(cut, piece, m) || !covered(cut, m, covered_by[i]))
+        open.push_back(std::move(piece));
+    }
+    for (Piece& piece : cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made)) {
       progress_tick();
       HPoint m;
       if (sliver(cut, piece, weld) || !interior_point(cut, piece, m)) continue;  // no area the weld keeps
-      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, m, member, flat_with[i]))
-        kept.push_back(std::move(piece));
+      if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
     }
+  }
   const Joined joined = join(cut, kept);
   std::array<int, 2> edge{};
   if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
