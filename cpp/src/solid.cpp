@@ -731,11 +731,21 @@ std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent)
   return out;
 }
 
-// Closed triangles (integer corners) meet: an edge of one meets the other.
-bool triangles_meet(const std::vector<IVec>& p, const std::array<int, 3>& t, const std::array<int, 3>& u) {
+// Closed triangles meet: an edge of one meets the other (orientations decided on the approximations first, every
+// coordinate below m in magnitude: see orient(MPoint)). One's corners all strictly on one side of the other's
+// plane is the common answer, found first.
+bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, const std::array<int, 3>& u, double m) {
+  auto apart = [&](const std::array<int, 3>& of, const std::array<int, 3>& by) {
+    const int s0 = orient(p[by[0]], p[by[1]], p[by[2]], p[of[0]], m);
+    if (s0 == 0) return false;
+    for (int k = 1; k < 3; ++k)
+      if (orient(p[by[0]], p[by[1]], p[by[2]], p[of[k]], m) != s0) return false;
+    return true;
+  };
+  if (apart(u, t) || apart(t, u)) return false;
   for (int k = 0; k < 3; ++k)
-    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]]) ||
-        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]]))
+    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]], m) ||
+        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]], m))
       return true;
   return false;
 }
@@ -1051,9 +1061,15 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
     const IVec n = cross(grid[tris[i].v[1]] - grid[tris[i].v[0]], grid[tris[i].v[2]] - grid[tris[i].v[0]]);
     if (n.x != 0 || n.y != 0 || n.z != 0) index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
   }
+  std::vector<MPoint> points(grid.size());
+  double m = 0;
+  for (size_t v = 0; v < grid.size(); ++v) {
+    points[v] = {&grid[v], approx(grid[v], 0)};
+    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
+  }
   pairs.clear();
   for (const auto& [i, j] : near)
-    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(grid, tris[i].v, tris[j].v))
+    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(points, tris[i].v, tris[j].v, m))
       pairs.push_back({index[i], index[j]});
   return kept;
 }
