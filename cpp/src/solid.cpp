@@ -595,8 +595,7 @@ class Cutter {
       for (Piece& piece : pieces) {
         std::vector<int> s(piece.v.size());
         bool pos = false, neg = false;
-        for (size_t i = 0; i < s.size(); ++i)
-          s[i] = side(planes_[c], points_[piece.v[i]]), pos |= s[i] > 0, neg |= s[i] < 0;
+        for (size_t i = 0; i < s.size(); ++i) s[i] = side_of(c, piece.v[i]), pos |= s[i] > 0, neg |= s[i] < 0;
         if (!pos || !neg || thin_side(piece, s, c) || !reaches(piece, s, c)) {
           next.push_back(std::move(piece));
           continue;
@@ -612,6 +611,26 @@ class Cutter {
   }
 
  private:
+  // side(plane c, point v), 0 without arithmetic when v is known to be on c: a corner of the triangle or edge
+  // that c is the plane of, or a point made on c.
+  int side_of(int c, int v) const {
+    const int grid = static_cast<int>(grid_.size()), tri_planes = static_cast<int>(tris_.size());
+    if (v < grid) {
+      if (c < tri_planes) {
+        const auto& t = tris_[c].v;
+        if (v == t[0] || v == t[1] || v == t[2]) return 0;
+      } else {
+        const auto& t = tris_[(c - tri_planes) / 3].v;
+        const int k = (c - tri_planes) % 3;
+        if (v == t[k] || v == t[(k + 1) % 3]) return 0;
+      }
+    } else {
+      const auto& on = on_[v - grid];
+      if (on[0] == c || on[1] == c || on[2] == c) return 0;
+    }
+    return side(planes_[c], points_[v]);
+  }
+
   // One side of plane c holds only points within the weld of it: the part there would be a sliver that join()
   // welds away (see sliver()), so the piece is not split.
   bool thin_side(const Piece& piece, const std::vector<int>& s, int c) const {
@@ -689,6 +708,7 @@ class Cutter {
         auto it = made.find(key);
         if (it == made.end()) {
           points_.push_back(meet(planes_[piece.triangle], planes_[piece.sup[i]], planes_[c]));
+          on_.push_back({piece.triangle, piece.sup[i], c});
           it = made.emplace(key, static_cast<int>(points_.size()) - 1).first;
         }
         out.v.push_back(it->second), out.sup.push_back(si > 0 ? c : piece.sup[i]);
@@ -700,6 +720,7 @@ class Cutter {
  public:
   std::vector<IVec> grid_;
   std::vector<HPoint> points_;
+  std::vector<std::array<int, 3>> on_;  // the planes each point past the grid's was made on
   std::vector<Plane> planes_;
   std::vector<Box3> boxes_;
   std::vector<int> edge_planes_;
