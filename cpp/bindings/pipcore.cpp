@@ -602,8 +602,9 @@ void bind_boundary(py::module_& m) {
   }, py::arg("a"), py::arg("b"), py::arg("pip"), py::arg("t"), PIP_PROGRESS_ARGS, R"doc(
 The exact solid of C(t) = (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP (interpolate(a, b)):
 the PIP's faces at t cut where they meet, the pieces with the outside in front kept (exact predicates
-throughout; vertices rounded to double at the end). A Boundary: closed, oriented 2-manifold; faces are convex
-pieces of PIP faces (face_origins), not merged with coplanar neighbours; vertex_origins is -1 at cut points.
+throughout; vertices rounded to double at the end). A Boundary: closed, oriented 2-manifold; faces are the
+kept parts of PIP faces (face_origins), each PIP face's parts merged into one polygon where they form one without
+a hole (faces may be non-convex); vertex_origins is -1 at cut points.
 GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close. progress(pieces) is
 called every 4,096 pieces classified (False cancels); cancel: a CancelToken.)doc");
   m.def("general_family_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const py::object& controls,

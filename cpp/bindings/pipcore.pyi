@@ -208,8 +208,9 @@ def general_boundary(a: Polyhedron, b: Polyhedron, pip: PIP, t: float, progress:
                      cancel: Optional[CancelToken] = None) -> Boundary:
     """The solid of (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP: its faces at t cut where they
     meet and the pieces with the outside in front kept, every decision exact; points closer than 1e-11 of the
-    size are welded at the end (faces bent by rounding leave 1e-16 cracks). Faces are convex pieces of PIP
-    faces (face_origins), not merged; vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
+    size are welded at the end (faces bent by rounding leave 1e-16 cracks). Faces are the kept parts of PIP
+    faces (face_origins), merged per PIP face where they make one polygon without a hole (may be non-convex);
+    vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
     GeometryError if the pieces do not close. Releases the GIL; progress(pieces) every 4,096 pieces classified
     (False cancels), cancel a CancelToken: Cancelled. Seconds on a few hundred faces (README)."""
 

@@ -1174,6 +1174,57 @@ bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
   return false;
 }
 
+// The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
+// that passes each corner once (it may be non-convex; a union with a hole, or one pinched at a corner, stays in
+// pieces). Corners on a straight side stay: the neighbours' edges end there.
+void merge_pieces(const Cutter& cut, Joined& joined) {
+  const size_t n = joined.faces.size();
+  std::vector<int> root(n);
+  for (size_t f = 0; f < n; ++f) root[f] = static_cast<int>(f);
+  auto find = [&](int f) {
+    while (root[f] != f) f = root[f] = root[root[f]];
+    return f;
+  };
+  auto origin = [&](size_t f) { return cut.tris_[joined.triangles[f]].face; };
+  std::map<std::array<int, 2>, int> edge_face;
+  for (size_t f = 0; f < n; ++f)
+    for (size_t i = 0; i < joined.faces[f].size(); ++i)
+      edge_face[{joined.faces[f][i], joined.faces[f][(i + 1) % joined.faces[f].size()]}] = static_cast<int>(f);
+  for (const auto& [e, f] : edge_face) {
+    auto it = edge_face.find({e[1], e[0]});
+    if (it != edge_face.end() && origin(f) == origin(it->second)) root[find(f)] = find(it->second);
+  }
+  std::map<int, std::vector<int>> parts;
+  for (size_t f = 0; f < n; ++f) parts[find(static_cast<int>(f))].push_back(static_cast<int>(f));
+  Joined out{joined.points, {}, {}};
+  for (const auto& [r, members] : parts) {
+    std::vector<int> loop;
+    if (members.size() > 1) {
+      std::map<int, int> next;  // the union's sides: edges whose reverse is not in it
+      bool pinched = false;
+      for (int f : members)
+        for (size_t i = 0; i < joined.faces[f].size(); ++i) {
+          const int a = joined.faces[f][i], b = joined.faces[f][(i + 1) % joined.faces[f].size()];
+          auto it = edge_face.find({b, a});
+          if (it != edge_face.end() && find(it->second) == r) continue;
+          pinched |= !next.emplace(a, b).second;
+        }
+      for (int v = next.begin()->first; !pinched && loop.size() <= next.size();) {
+        loop.push_back(v);
+        v = next[v];
+        if (v == loop.front()) break;
+      }
+      if (pinched || loop.size() != next.size()) loop.clear();
+    }
+    if (loop.empty()) {
+      for (int f : members) out.faces.push_back(joined.faces[f]), out.triangles.push_back(joined.triangles[f]);
+    } else {
+      out.faces.push_back(std::move(loop)), out.triangles.push_back(joined.triangles[members.front()]);
+    }
+  }
+  joined = std::move(out);
+}
+
 // The joined pieces as a Boundary, with only the points its faces use.
 Boundary to_boundary(const Combination& family, const std::vector<int>& offset, const Cutter& cut,
                      const Joined& joined) {
@@ -1251,7 +1302,7 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
       if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
     }
   }
-  const Joined joined = join(cut, kept);
+  Joined joined = join(cut, kept);
   std::array<int, 2> edge{};
   if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
     auto at = [&](int v) {
@@ -1263,6 +1314,7 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
                             " edges are not shared by exactly two pieces facing opposite ways, e.g. " + at(edge[0]) +
                             " to " + at(edge[1]));
   }
+  merge_pieces(cut, joined);
   return to_boundary(family, offset, cut, joined);
 }
 

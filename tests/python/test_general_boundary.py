@@ -35,9 +35,37 @@ def faces_of(bd):
     return [list(index[s:s + n]) for s, n in zip(starts, sizes)]
 
 
+def ear_clip(v, face):
+    """Triangles of a planar polygon (any simple one, corners on straight sides included): cut off a corner
+    whose triangle turns the polygon's way and holds no other corner, until three are left."""
+    p = v[face]
+    n = np.cross(p - p.mean(0), np.roll(p, -1, axis=0) - p.mean(0)).sum(0)  # Newell: the polygon's normal
+    ring, out = list(range(len(face))), []
+    eps = 1e-12 * max(np.linalg.norm(p.max(0) - p.min(0)), 1e-300) ** 2
+    while len(ring) > 3:
+        for k in range(len(ring)):
+            a, b, c = ring[k - 1], ring[k], ring[(k + 1) % len(ring)]
+            turn = np.dot(np.cross(p[b] - p[a], p[c] - p[b]), n)
+            if abs(turn) <= eps * np.linalg.norm(n) and np.dot(p[b] - p[a], p[c] - p[b]) > 0:
+                break  # a corner on a straight side: a triangle with no area
+            if turn <= 0:
+                continue
+            others = [q for q in ring if q not in (a, b, c)]
+            inside = [all(np.dot(np.cross(p[y] - p[x], p[q] - p[x]), n) >= -eps * np.linalg.norm(n)
+                          for x, y in ((a, b), (b, c), (c, a))) for q in others]
+            if not any(inside):
+                break
+        else:
+            raise AssertionError(f"no ear in a face of {len(face)} corners: not a simple polygon")
+        out.append((face[a], face[b], face[c]))
+        ring.pop(k)
+    out.append(tuple(face[q] for q in ring))
+    return out
+
+
 def triangles(bd):
     v = np.asarray(bd.vertices)
-    tris = [(f[0], f[k], f[k + 1]) for f in faces_of(bd) for k in range(1, len(f) - 1)]
+    tris = [t for f in faces_of(bd) for t in (ear_clip(v, f) if len(f) > 3 else [tuple(f)])]
     return v, np.asarray(tris)
 
 
@@ -109,6 +137,16 @@ def test_rectilinear_prism_and_box_volume_is_the_union_of_boxes(name, t):
     boxes = [((1 - t) * p.min(0) + t * lo, (1 - t) * p.max(0) + t * hi) for p in map(np.asarray, shape.pieces)]
     assert volume(bd) == pytest.approx(N.union_volume_of_boxes(boxes), rel=VOLUME_RTOL)
     check_solid(bd, N.SumOracle(shape.pieces, other.pieces, t), np.random.default_rng(7), samples=200)
+    assert same_face_neighbours(bd) == [], "pieces of one PIP face left apart across an edge"
+
+
+def same_face_neighbours(bd):
+    """Edges whose two faces come from one PIP face (merged pieces have none, unless a hole kept them apart)."""
+    origin, side = np.asarray(bd.face_origins), {}
+    for f, face in enumerate(faces_of(bd)):
+        for a, b in zip(face, face[1:] + face[:1]):
+            side[(a, b)] = f
+    return [(a, b) for (a, b), f in side.items() if (b, a) in side and origin[side[(b, a)]] == origin[f]]
 
 
 def test_rotated_prism_and_box():

@@ -17,15 +17,18 @@ namespace pip {
 /// are then joined at every vertex that lies on another piece's edge. Last, points closer than 1e-11 of the
 /// size are welded (and joined to edges they lie that near) and slivers that the weld closes are dropped: a face
 /// bent by rounding (merged within the coplanar tolerance) leaves the superset without the strips, 1e-16 wide,
-/// that the exact sum of its triangles would have, and the weld closes those cracks. Faces are the kept pieces (convex
-/// polygons, not merged with their coplanar neighbours); face_origins names the PIP face of each, vertex_origins
-/// is -1 at a cut point, and a cut point's corners take the first corner of their PIP face as corner_origins.
+/// that the exact sum of its triangles would have, and the weld closes those cracks. The kept pieces of one PIP
+/// face that share edges are merged into one polygon where their union has a single boundary loop (faces may be
+/// non-convex; a union with a hole stays in convex pieces); face_origins names the PIP face of each,
+/// vertex_origins is -1 at a cut point, and a cut point's corners take the first corner of their PIP face as
+/// corner_origins.
 /// Vertices are the exact points rounded to double.
 /// @pre 0 < t < 1, p = interpolate(a, b, ...) (std::invalid_argument for t outside; GeometryError kUnresolvable
 ///      when a piece cannot be classified or the pieces do not close, which an exact superset never gives)
 /// Complexity: O(F log F + K) to find the K pairs of meeting triangles among the F of the superset, the cuts
-/// (each triangle by the planes of those it meets: O(c²) pieces for c cuts), and for every piece a segment test
-/// against the triangles near it and a membership test O(E_A·T_B + E_B·T_A) pruned by boxes.
+/// (each triangle by the planes of those it meets, where they reach: O(c²) pieces for c cuts at worst), and for
+/// every piece a segment test against the triangles near it and a membership test over the edges and triangles
+/// of (1-t)·A and x - t·B near each other (box trees).
 /// Progress (progress.hpp) counts the pieces classified; Cancelled stops it between two pieces.
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t);
 
