@@ -258,5 +258,6 @@ def test_a_drag_splits_the_unchanged_source_into_parts_once(api, made, monkeypat
         assert made_parts == ["A" if source == a else "B"], made_parts  # the other source's were kept
     assert_keys_are_the_sum(obj, a, b)
     made_parts.clear()
-    api.rebuild(obj)  # outside Live Update nothing is reused
-    assert sorted(made_parts) == ["A", "B"]
+    b.location.x += 0.1
+    api.rebuild(obj)  # outside Live Update every source is read again, parts made for changed arrays (core.kept)
+    assert made_parts == ["B"]

@@ -299,7 +299,8 @@ def test_drag_reads_the_unchanged_source_once_and_follows_its_edits(made, live, 
 
 
 def test_a_rebuild_outside_live_update_reads_every_source(made, live, monkeypatch):
-    """kinds.rebuild from an operator or the API reuses nothing, even right after a live rebuild kept B."""
+    """kinds.rebuild from an operator or the API reads every source again, even right after a live rebuild
+    kept B's read; only what depends on arrays that are the same to the byte is kept (core.kept, #13)."""
     a, b, obj = made
     a.data.vertices[0].co *= 1.1
     a.data.update()
@@ -307,4 +308,4 @@ def test_a_rebuild_outside_live_update_reads_every_source(made, live, monkeypatc
     assert live.flush() == [obj.name]
     counted = Counted(monkeypatch)
     addon_part("kinds").rebuild(obj, bpy.context.evaluated_depsgraph_get())
-    assert counted.reads == {a.name: 1, b.name: 1} and counted.polyhedra == 2
+    assert counted.reads == {a.name: 1, b.name: 1} and counted.polyhedra == 0

@@ -38,6 +38,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import compat, mesh_io
+from .core import kept
 from .core.interpolate import native
 
 #: Attribute names Blender itself keeps on meshes (positions, creases, bevel weights, normals): not copied.
@@ -93,13 +94,17 @@ class SourceLooks:
         used = np.unique(self.loop_vertex)
         return cKDTree(self.positions[used]), used
 
-    def nearest_vertex(self, points):
+    def nearest_vertex(self, points, slot=None):
         """(C,) the used vertex nearest each of the (C,3) ``points``.
 
         A PIP's vertex at a source's end is usually that source vertex's position to the bit, so it is looked
         up exactly first (pipcore.exact_vertices, a hash table); only the points that are not (moved by an
-        alignment, conditioned by the kernel) ask the k-d tree.
+        alignment, conditioned by the kernel) ask the k-d tree. ``slot``: the source's role (its control
+        index); the answer is then kept (core.kept) for the same positions, loops and points (#13).
         """
+        if slot is not None:
+            key = kept.digest(self.positions, self.loop_vertex, points)
+            return kept.kept(("corners", slot), key, lambda: self.nearest_vertex(points))
         found = native().exact_vertices(self.positions, self.loop_vertex, points).astype(np.int64)
         missing = np.flatnonzero(found < 0)
         if len(missing):
@@ -244,7 +249,8 @@ def pip_looks(family, sources, matrices):
     flags and edge flags come from pipcore.corner_looks (one pass in C++, the rules of this module's docstring);
     the UVs and attributes are then those loops' values."""
     moved = [source.moved(matrix) for source, matrix in zip(sources, matrices)]
-    ends = [source.nearest_vertex(controls) for source, controls in zip(moved, family.controls)]  # (M,) each
+    ends = [source.nearest_vertex(controls, slot=i)
+            for i, (source, controls) in enumerate(zip(moved, family.controls))]  # (M,) each
     loops, normals, smooth, sharp, seam, _ = native().corner_looks(
         family.face_sizes, family.face_indices, family.face_shape, family.face_dims, family.face_polygons,
         family.interior_positions(), ends, moved)

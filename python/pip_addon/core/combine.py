@@ -181,7 +181,7 @@ def _operand(part, label, method, index, kind="BEZIER"):
     the shape (and the part) and use the source mesh's vertex and face numbers."""
     arrays, ids = part
     try:
-        poly = build_polyhedron(arrays)
+        poly = build_polyhedron(arrays, slot=(kind, index, label))
     except ValueError as exc:
         raise invalid_operand(label, exc, arrays, ids, operand=index) from exc
     if method == "convex" and not poly.is_convex:

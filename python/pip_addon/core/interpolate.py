@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kept
 from .family import CombinationMesh, material_shapes
 
 
@@ -135,43 +136,28 @@ def reusing_polyhedra():
 
 
 def forget_polyhedra():
-    """Drop the polyhedra and results reusing_polyhedra kept (another file was loaded)."""
+    """Drop the polyhedra reusing_polyhedra kept and every value core.kept keeps (another file was loaded)."""
     _kept_polyhedra.clear()
-    _kept_results.clear()
+    kept.forget()
 
 
-#: Results reused_for kept, newest last: (the MeshArrays object, key, value); holding the object keeps its id.
-_kept_results = []
+def build_polyhedron(mesh, slot=None):
+    """Validate and condition a MeshArrays as pipcore.Polyhedron; raises pipcore.GeometryError/ValueError.
 
-
-def reused_for(mesh, key, compute):
-    """compute(), handed out again inside reusing_polyhedra for the same MeshArrays object ``mesh`` (by
-    identity: mesh_io.keeping_reads hands out the very object it read while the source is unchanged, and a
-    MeshArrays is never changed in place) and the same ``key``. Outside the block compute() runs every time.
-    Live drags use it for the unchanged source's parts (pipeline.planar_parts: walls, loose parts, the split of
-    bent polygons), which cost as much as a Polyhedron on a large mesh."""
-    if not _reusing[0]:
-        return compute()
-    for i, (kept, kept_key, value) in enumerate(_kept_results):
-        if kept is mesh and kept_key == key:
-            _kept_results.append(_kept_results.pop(i))
-            return value
-    value = compute()
-    _kept_results.append((mesh, key, value))
-    del _kept_results[:-KEPT_POLYHEDRA]
-    return value
-
-
-def build_polyhedron(mesh):
-    """Validate and condition a MeshArrays as pipcore.Polyhedron; raises pipcore.GeometryError/ValueError."""
+    slot: the role of this mesh in a build (("A", part) for a plain PIP's operand): the Polyhedron is then kept
+    (core.kept, by a digest of the three arrays) and handed out again while the arrays are the same, so a
+    rebuild builds only the polyhedra of the sources that changed (#13)."""
     arrays = (np.ascontiguousarray(mesh.vertices, dtype=np.float64),
               np.ascontiguousarray(mesh.face_sizes, dtype=np.int32),
               np.ascontiguousarray(mesh.face_indices, dtype=np.int32))
+    if slot is not None:
+        return kept.kept(("polyhedron", *slot), kept.digest(*arrays),
+                         lambda: native().Polyhedron.from_arrays(*arrays))
     if not _reusing[0]:
         return native().Polyhedron.from_arrays(*arrays)
-    for i, (kept, polyhedron) in enumerate(_kept_polyhedra):
+    for i, (earlier, polyhedron) in enumerate(_kept_polyhedra):
         if all(mine.shape == theirs.shape and np.array_equal(mine.view(np.uint8), theirs.view(np.uint8))
-               for mine, theirs in zip(arrays, kept)):
+               for mine, theirs in zip(arrays, earlier)):
             _kept_polyhedra.append(_kept_polyhedra.pop(i))  # the newest last
             return polyhedron
     polyhedron = native().Polyhedron.from_arrays(*arrays)

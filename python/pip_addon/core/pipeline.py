@@ -10,11 +10,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from . import alignment, solids
+from . import alignment, kept, solids
 from .estimate import estimated_faces
 from .family import BuildResult, CombinationMesh
-from .interpolate import (FIX_HINTS, MeshArrays, build_polyhedron, invalid_operand, native, no_faces, reused_for,
-                          pip_of_polyhedra, steps)
+from .interpolate import (FIX_HINTS, MeshArrays, build_polyhedron, invalid_operand, native, no_faces, pip_of_polyhedra,
+                          steps)
 
 
 @dataclass
@@ -45,8 +45,11 @@ def planar_parts(mesh, label="the mesh", operand=None):
     """The loose parts of ``mesh`` as pipcore takes them, each (MeshArrays, source polygon of each face):
     walls between glued copies removed (solids.cancel_opposite_faces), then solids.split_parts, with bent
     polygons split as Blender draws them (solids.split_bent). Coincident parts are refused (check_apart);
-    ``label`` and ``operand`` (0 = A, 1 = B, i = control i) say whose parts in the error."""
-    return reused_for(mesh, (label, operand), lambda: _planar_parts(mesh, label, operand))
+    ``label`` and ``operand`` (0 = A, 1 = B, i = control i) say whose parts in the error. Kept (core.kept) while
+    every array of ``mesh`` is the same: a rebuild splits only the sources that changed (#13)."""
+    key = kept.digest(mesh.vertices, mesh.face_sizes, mesh.face_indices, mesh.triangles, mesh.triangle_polygons,
+                      mesh.vertex_ids)
+    return kept.kept(("parts", label, operand), key, lambda: _planar_parts(mesh, label, operand))
 
 
 def _planar_parts(mesh, label, operand):
@@ -142,7 +145,7 @@ def _checked(part, label, index, count):
     there are several) and use the source mesh's vertex and face numbers."""
     arrays, ids = part
     try:
-        return build_polyhedron(arrays)
+        return build_polyhedron(arrays, slot=(label, index))
     except ValueError as exc:
         where = f"{label} (part {index + 1} of {count})" if count > 1 else label
         raise invalid_operand(where, exc, arrays, ids, operand=0 if label == "A" else 1) from exc
