@@ -13,6 +13,7 @@ add_library(pip_kernel STATIC
   src/interpolate.cpp
   src/boundary.cpp
   src/measures.cpp
+  src/bent_split.cpp
   src/looks.cpp
   src/progress.cpp
   src/hull.cpp

@@ -817,6 +817,26 @@ auto on_loops(const py::object& vertices, const py::object& face_sizes, const py
   return f(mesh);
 }
 
+// The add-on's split of bent polygons (pip::split_bent_polygons), the arrays checked, the GIL released.
+py::tuple split_bent(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,
+                     const py::object& triangles, const py::object& triangle_polygons, double angle) {
+  const py::array given = py::array::ensure(triangles);
+  if (!given || given.ndim() != 2 || given.shape(1) != 3) {
+    PyErr_Clear();
+    throw py::value_error("triangles must be a (T, 3) integer array");
+  }
+  const std::vector<int> t = read_ints(triangles, "triangles", 2);
+  const std::vector<int> owners = read_ints(triangle_polygons, "triangle_polygons", 1);
+  if (!std::isfinite(angle) || angle < 0.0) throw py::value_error("angle must be a finite angle >= 0");
+  pip::BentSplit r = on_loops(vertices, face_sizes, face_indices, [&](const pip::LoopMesh& mesh) {
+    return pip::split_bent_polygons(mesh, t, owners, angle);
+  });
+  const auto nf = static_cast<py::ssize_t>(r.face_sizes.size()), nl = static_cast<py::ssize_t>(r.face_indices.size());
+  const auto nt = static_cast<py::ssize_t>(r.triangle_polygons.size());
+  return py::make_tuple(r.bent, adopt(std::move(r.face_sizes), nf, 0), adopt(std::move(r.face_indices), nl, 0),
+                        adopt(std::move(r.owners), nf, 0), adopt(std::move(r.triangle_polygons), nt, 0));
+}
+
 void bind_measures(py::module_& m) {
   m.def("mesh_moments", [](const py::object& v, const py::object& sizes, const py::object& indices) {
     const pip::Moments r = on_loops(v, sizes, indices, pip::mesh_moments);
@@ -842,6 +862,15 @@ vertices), numbered in order of their lowest vertex; vertex_part is -1 for a ver
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(
 (F,) bool: the polygons that cancel in pairs, two polygons with the same vertex indices in opposite cyclic
 order; in increasing order, each is paired with the lowest-numbered opposite polygon not paired yet (#13).)doc");
+  m.def("split_bent", &split_bent, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"),
+        py::arg("triangles"), py::arg("triangle_polygons"), py::arg("angle"), R"doc(
+(bent, face_sizes (F',) int32, face_indices int32, owners (F',) int32, triangle_polygons (T,) int32): the mesh
+with every polygon of more than 3 corners that is bent beyond ``angle`` radians (a corner off its Newell plane
+by more than sin(angle) times its size) replaced by its triangles of ``triangles`` (T, 3), the tessellation
+Blender draws it with, whose polygon each is in ``triangle_polygons`` (T,). ``owners``: the input polygon of
+every output polygon, in input order; ``triangle_polygons``: the output polygon of each triangle of a polygon
+kept whole, -1 for those of a split one. bent = 0: nothing split (the other arrays are empty). One pass in C++
+(#13); ValueError for bad shapes or indices.)doc");
   m.def("gauss_arc_length", [](const py::object& v, const py::object& sizes, const py::object& indices) {
     return on_loops(v, sizes, indices, pip::gauss_arc_length);
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(

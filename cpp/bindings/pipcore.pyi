@@ -255,6 +255,14 @@ def opposite_faces(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indi
     """(F,) bool: polygons that cancel in pairs (same vertices, opposite cyclic order), each with the
     lowest-numbered opposite polygon not paired yet."""
 
+def split_bent(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+               triangles: npt.ArrayLike, triangle_polygons: npt.ArrayLike, angle: float
+               ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(bent, face_sizes (F',), face_indices, owners (F',), triangle_polygons (T,)), int32: polygons bent beyond
+    ``angle`` replaced by their triangles (T, 3) of the given tessellation; owners: the input polygon of each
+    output one; triangle_polygons: the output polygon of each triangle of a whole polygon, -1 for a split one.
+    bent = 0: nothing split (the arrays are empty)."""
+
 def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
     """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""
 

@@ -1,6 +1,7 @@
 """The add-on's measures as numpy and scipy computed them before they moved into pipcore (issue #13): the
-reference the C++ measures (pipcore.mesh_moments, mesh_parts, gauss_arc_length) are tested against, kept
-verbatim (test_measures.py). Vectorised numpy over fan triangles and loops; scipy's connected components.
+reference the C++ measures (pipcore.mesh_moments, mesh_parts, gauss_arc_length, split_bent) are tested against,
+kept verbatim (test_measures.py, test_split_bent.py). Vectorised numpy over fan triangles and loops; scipy's
+connected components.
 """
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -117,3 +118,60 @@ def edge_faces(poly):
     found = order[np.searchsorted(loop_keys[order], edge_keys)]
     return np.repeat(np.arange(len(sizes)), sizes)[found].astype(np.int32)
 
+
+def split_bent(mesh, angle):
+    """(mesh', polygon ids (F',)): the polygons of ``mesh`` that are bent beyond ``angle`` radians replaced by
+    the triangles ``mesh.triangles`` gives them; polygon ids give the polygon of ``mesh`` each one comes from.
+
+    A bent polygon (a vertex of a cube dragged, a Displace modifier) is no face of a polyhedron: the solid is
+    the one its tessellation bounds, and Blender draws it with its loop_triangles, which may fold either way.
+    Bent means as in pipcore: a corner lies off the polygon's Newell plane by more than sin(angle) times the
+    polygon's size, so polygons within the tolerance stay whole (pipcore merges those back anyway), and a flat
+    concave polygon is never cut. Without ``mesh.triangles`` the mesh is returned as it is and pipcore splits
+    its bent polygons itself. ``angle`` should be pipcore.COPLANAR_TOLERANCE. Cost O(loops).
+    """
+    if mesh.triangles is None or not len(mesh.face_sizes):
+        return mesh, np.arange(len(mesh.face_sizes))
+    bent = _bent(mesh, np.sin(max(angle, 1e-12)))
+    if not bent.any():
+        return mesh, np.arange(len(mesh.face_sizes))
+    whole = np.flatnonzero(~bent)
+    cut = bent[mesh.triangle_polygons]
+    # every polygon kept whole or as its triangles, in polygon order
+    owners = np.concatenate([whole, mesh.triangle_polygons[cut]])
+    sizes = np.concatenate([mesh.face_sizes[whole], np.full(int(cut.sum()), 3, dtype=np.int32)])
+    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
+    loops = np.concatenate([mesh.face_indices, mesh.triangles[cut].ravel()])
+    firsts = np.concatenate([starts[whole], len(mesh.face_indices) + 3 * np.arange(int(cut.sum()))])
+    order = np.argsort(owners, kind="stable")
+    sizes, firsts = sizes[order], firsts[order]
+    gather = np.repeat(firsts - (np.cumsum(sizes) - sizes), sizes) + np.arange(int(sizes.sum()))
+    kept = ~cut
+    split = MeshArrays(vertices=mesh.vertices, face_sizes=sizes.astype(np.int32),
+                       face_indices=loops[gather].astype(np.int32),
+                       triangles=mesh.triangles[kept], vertex_ids=mesh.vertex_ids,
+                       triangle_polygons=_renumbered(owners[order], mesh.triangle_polygons[kept]))
+    return split, owners[order]
+
+
+def _bent(mesh, sin_tolerance):
+    """(F,) bool: polygons with a corner off their Newell plane by more than sin_tolerance times their size
+    (their largest distance from their first corner), pipcore's own test."""
+    if not (mesh.face_sizes > 3).any():  # a triangle is never bent (an icosphere's every face)
+        return np.zeros(len(mesh.face_sizes), dtype=bool)
+    starts = np.cumsum(mesh.face_sizes) - mesh.face_sizes
+    owner = np.repeat(np.arange(len(mesh.face_sizes)), mesh.face_sizes)
+    relative = mesh.vertices[mesh.face_indices] - mesh.vertices[mesh.face_indices[starts]][owner]
+    normals = np.add.reduceat(np.cross(relative, relative[_next_loop(mesh.face_sizes)]), starts, axis=0)
+    length = np.linalg.norm(normals, axis=1)
+    unit = normals / np.where(length > 0, length, 1.0)[:, None]
+    off = np.maximum.reduceat(np.abs(np.einsum("ij,ij->i", relative, unit[owner])), starts)
+    size = np.maximum.reduceat(np.linalg.norm(relative, axis=1), starts)
+    return (mesh.face_sizes > 3) & (length > 0) & (off > sin_tolerance * size)
+
+
+def _renumbered(owners, polygons):
+    """The new index of each polygon of ``polygons`` that stays whole, given the owner of every new polygon."""
+    first = np.full(int(owners.max()) + 1 if len(owners) else 0, -1)
+    first[owners[::-1]] = np.arange(len(owners))[::-1]
+    return first[polygons].astype(np.int32)

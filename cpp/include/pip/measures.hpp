@@ -57,6 +57,26 @@ double gauss_arc_length(const LoopMesh& mesh);
 /// compared by index. @pre check_loops. Complexity O(loops) expected (a hash table of cycles).
 std::vector<uint8_t> opposite_faces(const LoopMesh& mesh);
 
+/// A mesh with its bent polygons replaced by their triangles (split_bent_polygons).
+struct BentSplit {
+  int bent = 0;                         ///< how many polygons were bent (0: every output is the input as it was)
+  std::vector<int> face_sizes;          ///< #F' polygons: each input polygon whole or as its triangles, in order
+  std::vector<int> face_indices;        ///< sum(face_sizes)
+  std::vector<int> owners;              ///< #F' the input polygon each output polygon comes from
+  std::vector<int> triangle_polygons;   ///< #T the output polygon of each triangle of a whole polygon, else -1
+};
+
+/// The add-on's split of bent polygons (core/solids.py split_bent): a polygon of more than 3 corners is bent
+/// when a corner lies off its Newell plane (the normal Σ rᵢ × rᵢ₊₁ of the corners r relative to its first
+/// one) by more than sin(max(angle, 1e-12)) times its size (the largest |rᵢ|); a bent polygon is replaced by
+/// its triangles of `triangles`, the tessellation Blender draws it with, so the solid is the one it shows.
+/// Polygons within the tolerance and flat concave ones stay whole. triangles #T by 3 vertex indices,
+/// triangle_polygons #T the polygon of each (grouped or not; a polygon's triangles keep their order).
+/// @pre check_loops; triangle indices in [0, #V) and polygons in [0, #F) (@throws std::invalid_argument).
+/// Complexity O(loops + T).
+BentSplit split_bent_polygons(const LoopMesh& mesh, const std::vector<int>& triangles,
+                              const std::vector<int>& triangle_polygons, double angle);
+
 /// #E: the lower-numbered of the two faces of every edge of `p` (edge ids as in Polyhedron::edges), which the
 /// add-on maps to an input polygon for an edge's material. Complexity O(E).
 std::vector<int> edge_faces(const Polyhedron& p);
