@@ -1,8 +1,9 @@
 """pipcore.split_bent, the add-on's split of bent polygons into Blender's tessellation in C++ (issue #13), against
 the numpy code it replaced (numpy_measures.split_bent, kept verbatim) on bent n-gons of prisms, cylinders and
 L prisms with corners lifted, fanned from random corners, triangles grouped or shuffled (test_addon_core checks
-the split's volume against the triangles' closed form on a cube and an L prism). Blender's own loop_triangles are the input in blender_tests/test_live.py
-(a dragged cube corner, whose quads Blender folds either way), which runs the add-on's split through it.
+the split's volume against the triangles' closed form on a cube and an L prism). Blender's own loop_triangles
+are the input in blender_tests/test_live.py (a dragged cube corner, whose quads Blender folds either way),
+which runs the add-on's split through it.
 """
 import os
 import pathlib
@@ -36,7 +37,8 @@ def tessellated(vertices, faces, rng, shuffle):
     return MeshArrays(vertices=np.asarray(vertices, np.float64),
                       face_sizes=np.array([len(f) for f in faces], np.int32),
                       face_indices=np.array([i for f in faces for i in f], np.int32),
-                      triangles=np.array(triangles, np.int32)[order], triangle_polygons=np.array(owners, np.int32)[order])
+                      triangles=np.array(triangles, np.int32)[order],
+                      triangle_polygons=np.array(owners, np.int32)[order])
 
 
 def _reflex(vertices, polygon, k):
