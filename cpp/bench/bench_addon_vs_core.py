@@ -26,7 +26,8 @@ general position) it prints, in one run:
           which keeps the structure: the mesh is kept.
 
 --out also writes the table (Markdown) to a file, for run_all.py. --profile ROW prints the cProfile of five add-on
-rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime) instead, and the share of
+rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime; on the CPU clock with
+--clock cpu) instead, and the share of
 their time spent in the core, in the other pipcore calls, in Blender's calls and in the add-on (SHARE_RULES).
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
@@ -235,7 +236,7 @@ def main():
     CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
-        profile = cProfile.Profile()
+        profile = cProfile.Profile(CLOCK[0])  # --clock cpu: preemption by other jobs is not counted
         with new_meshes() if args.new_mesh else nullcontext():
             addon_run(obj)(evaluated())  # warm: the first rebuild after Create PIP pays one-time costs
             for _ in range(PROFILED_RUNS):

@@ -66,9 +66,9 @@ def align(method, mesh_a, mesh_b, mid_volume, convex=True):
     raise ValueError, which (like ``convex`` False: the optimiser is for convex pairs) falls back to the
     principal axes with a note saying so.
     """
-    centre_a, centre_b = moments(mesh_a)[1], moments(mesh_b)[1]
     if method == "NONE":
         return np.eye(4), ""
+    centre_a, centre_b = moments(mesh_a)[1], moments(mesh_b)[1]
     if method == "CENTROIDS":
         return rigid(np.eye(3), centre_b, centre_a), ""
     best = min(principal_candidates(mesh_a, mesh_b), key=mid_volume)

@@ -33,6 +33,8 @@ class Operands:
 
     def __init__(self, mesh_a, mesh_b):
         self.mesh_a, self.mesh_b = mesh_a, mesh_b
+        # (volume, centroid, covariance) of each source, which pairing, alignment and the pivot all need (#13)
+        self.moments_a, self.moments_b = solids.moments(mesh_a), solids.moments(mesh_b)
         self.parts_a, self.parts_b = planar_parts(mesh_a, "A", 0), planar_parts(mesh_b, "B", 1)
         self.poly_a = [_checked(part, "A", i, len(self.parts_a)) for i, part in enumerate(self.parts_a)]
 
@@ -137,7 +139,7 @@ def build(mesh_a, mesh_b, options, progress=None):
                        parts=(len(ops.parts_a), len(ops.parts_b)),
                        mid_volume=solids.volume(_positions_mesh(mesh, 0.5)),
                        build_ms=1000.0 * (time.perf_counter() - started), note=note,
-                       estimate=estimated_faces(mesh_a, mesh_b), pivot=solids.moments(mesh_a)[1])
+                       estimate=estimated_faces(mesh_a, mesh_b), pivot=ops.moments_a[1])
 
 
 def _checked(part, label, index, count):
@@ -153,7 +155,7 @@ def _checked(part, label, index, count):
 
 def centroid_shift(ops):
     """The translation taking B's solid centroid onto A's (pairing is done with the shapes superposed)."""
-    return alignment.rigid(np.eye(3), solids.moments(ops.mesh_b)[1], solids.moments(ops.mesh_a)[1])
+    return alignment.rigid(np.eye(3), ops.moments_b[1], ops.moments_a[1])
 
 
 def auto_pairs(parts_a, parts_b):
@@ -161,14 +163,19 @@ def auto_pairs(parts_a, parts_b):
 
     Returns [(i, j)] for the min(nA, nB) assigned pairs, then (i, -1) / (-1, j) for the parts left over.
     """
-    stats_a = [(solids.moments(p)[1], solids.part_size(p)) for p in parts_a]
-    stats_b = [(solids.moments(p)[1], solids.part_size(p)) for p in parts_b]
+    stats_a, stats_b = ([_centre_and_size(p) for p in parts] for parts in (parts_a, parts_b))
     cost = np.array([[np.linalg.norm(ca - cb) + abs(sa - sb) for cb, sb in stats_b] for ca, sa in stats_a])
     rows, cols = linear_sum_assignment(cost)
     pairs = [(int(i), int(j)) for i, j in zip(rows, cols)]
     pairs += [(i, -1) for i in range(len(parts_a)) if i not in rows]
     pairs += [(-1, j) for j in range(len(parts_b)) if j not in cols]
     return pairs
+
+
+def _centre_and_size(part):
+    """(solid centroid, solids.part_size) of a part, from one pipcore.mesh_moments."""
+    volume, centre, _ = solids.moments(part)
+    return centre, solids.part_size(part, volume)
 
 
 def _valid_pairs(pairs, count_a, count_b):
@@ -184,7 +191,7 @@ def _valid_pairs(pairs, count_a, count_b):
 
 def trial_volume(ops, pairs, rotation, method):
     """Volume of C(0.5) with B rotated by ``rotation`` about its centroid onto A's (the alignment objective)."""
-    centre_a, centre_b = solids.moments(ops.mesh_a)[1], solids.moments(ops.mesh_b)[1]
+    centre_a, centre_b = ops.moments_a[1], ops.moments_b[1]
     moved = ops.moved_b(alignment.rigid(rotation, centre_b, centre_a))
     total = 0.0
     for i, j in pairs:

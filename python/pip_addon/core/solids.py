@@ -92,9 +92,10 @@ def cancel_opposite_faces(mesh):
                                triangles=triangles, triangle_polygons=owners), kept
 
 
-def part_size(mesh):
-    """A length for pairing parts: the cube root of the part's volume (its bounding-box diagonal if flat)."""
-    vol = abs(volume(mesh))
+def part_size(mesh, signed_volume=None):
+    """A length for pairing parts: the cube root of the part's volume (its bounding-box diagonal if flat);
+    ``signed_volume``: volume(mesh) when the caller has it."""
+    vol = abs(volume(mesh) if signed_volume is None else signed_volume)
     return vol ** (1.0 / 3.0) if vol > 0 else float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
 
 
