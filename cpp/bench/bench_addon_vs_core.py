@@ -17,6 +17,8 @@ general position) it prints, in one run:
 - rebuild, new mesh: the same with keeps_topology made to say no, so a new mesh is written with its edges, keys,
           looks and attributes, as when the topology changed (--new-mesh does this for every column);
 - ratio:  add-on / core;
+- of it interpolate: pipcore.interpolate alone on the two polyhedra built beforehand: a rebuild of unchanged
+          sources keeps their polyhedra (core.kept, #13), so this is the core's share of that rebuild;
 - drag step of A / of B: one step of a drag of that source as Live Update follows it (its vertices stretched by
           1e-3 along its local x, live.flush), which reuses what it read and built of the other source at the
           step before; min of --repeat, its ratio to the core (which builds both polyhedra every time), and
@@ -149,13 +151,17 @@ def new_meshes():
         mesh_io.keeps_topology = kept
 
 
-def core_run(a, b):
-    """run() of the core alone on the arrays the add-on reads from a and b."""
+def core_run(a, b, built=False):
+    """run() of the core alone on the arrays the add-on reads from a and b; ``built``: interpolate only, on the
+    two polyhedra built beforehand (what a rebuild of unchanged sources needs of the core, which keeps them)."""
     mesh_io, pipcore = addon("mesh_io"), addon("core.interpolate").native()
     depsgraph = bpy.context.evaluated_depsgraph_get()
     arrays = [mesh_io.read_world_mesh(obj, depsgraph) for obj in (a, b)]
+    polyhedra = [pipcore.Polyhedron.from_arrays(m.vertices, m.face_sizes, m.face_indices) for m in arrays]
 
     def run(_):
+        if built:
+            return pipcore.interpolate(*polyhedra)
         pa, pb = (pipcore.Polyhedron.from_arrays(m.vertices, m.face_sizes, m.face_indices) for m in arrays)
         return pipcore.interpolate(pa, pb)
     return run
@@ -245,15 +251,16 @@ def main():
         stats.sort_stats(args.sort).print_stats(30)
         print(shares(stats))
         return
-    lines = ["| pair | PIP faces | core | rebuild, mesh kept (ratio) | rebuild, new mesh (ratio) | "
+    lines = ["| pair | PIP faces | core | of it interpolate | rebuild, mesh kept (ratio) | rebuild, new mesh (ratio) | "
              "drag step of A (ratio, mesh) | drag step of B (ratio, mesh) | move of A (ratio, mesh) |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     path = ", a new mesh every time (--new-mesh)" if args.new_mesh else ""
     print(f"Blender {bpy.app.version_string}, {args.repeat} runs each, minimum {args.clock} time{path}\n"
           + "\n".join(lines))
     for row in (int(r) for r in args.rows.split(",")):
         a, b, obj = scene_of(row)
         core = best(core_run(a, b), args.repeat)
+        interpolate = best(core_run(a, b, built=True), args.repeat)
         cells = []
         with new_meshes() if args.new_mesh else nullcontext():
             cells.append(best(addon_run(obj), args.repeat, evaluated))
@@ -267,7 +274,7 @@ def main():
                 best(step, 1, setup)  # the first step of a drag reads the other source and keeps it
                 kept = []
                 drags.append((best(step, args.repeat, setup, kept), kept))
-        lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | "
+        lines.append(f"| {ROWS[row][0]} | {faces:,} | {milliseconds(core)} | {milliseconds(interpolate)} | "
                      + " | ".join(f"{milliseconds(cell)} ({cell / core:.2f}×)" for cell in cells) + " | "
                      + " | ".join(f"{milliseconds(drag)} ({drag / core:.2f}×, {_kept(kept)})" for drag, kept in drags)
                      + " |")
