@@ -1,31 +1,43 @@
 #!/usr/bin/python3
 """Benchmark: the exact solid C(½) = ½·A ⊕ ½·B, pipcore against OpenSCAD minkowski() and Manifold (#12).
 
-Prints a Markdown table; asserts nothing. In the same run, for each pair: pipcore's build (the general method's
-superset for non-convex pairs, the convex PIP for convex ones) and pip.boundary(0.5) where pipcore has it (convex
-families; the non-convex boundary is step 3 of #12, not made yet: "—"); OpenSCAD's minkowski() of the two
-polyhedra under scale(0.5) (`openscad -o x.stl`, CGAL's exact Nef polyhedra); Manifold's minkowskiSum (npm
-manifold-3d, WASM, float32, not exact: not a reference for correctness) of the two meshes scaled by ½, run with
-node. Time is wall time of the one call (pipcore: best of --repeat; OpenSCAD and Manifold: one run, their process
-start-up included for OpenSCAD, not for Manifold, which times minkowskiSum inside node); memory is the peak
-resident set of the process (/usr/bin/time -f %M; pipcore: this Python process's peak, pipcore included).
+Prints a Markdown table; asserts nothing; nothing in it is hard-coded, so re-run it when pipcore changes. In the
+same run, for each pair:
+- pipcore, in a child process of its own (stopped after --timeout; a GeometryError is reported as such): the
+  PIP's build (interpolate: the convex PIP, or the general method's superset for a non-convex pair) and the exact
+  solid at ½: pip.boundary(0.5) for a convex PIP, pipcore.general_boundary(A, B, pip, 0.5) for a non-convex one
+  (best of --repeat while a call takes under a second, else one call);
+- OpenSCAD's minkowski() of the two polyhedra scaled by ½ (`openscad --export-format binstl`, CGAL's exact Nef
+  polyhedra; one run, its process start-up included);
+- Manifold's minkowskiSum (npm manifold-3d, WASM, float32, not exact: not a reference for correctness) of the
+  two meshes scaled by ½, run with node (one run, timed inside node around minkowskiSum).
+Memory is each process's peak resident set (/usr/bin/time -f %M), start-up included: Python with numpy and
+pipcore, OpenSCAD, node with the WASM module. The ratios are the peer's time over pipcore's solid at ½.
+
+Volumes: pipcore's solid's, and OpenSCAD's and Manifold's relative to it. OpenSCAD is exact but writes float32
+(and snaps every vertex to a 2^-20 grid): it gets the operands already scaled by ½·2^10 (exact in binary) and its
+result is divided by 2^10, as in make_openscad_boundary_reference.py, so its volume should be pipcore's to about
+1e-7. Manifold's is float32 and approximate (#12: 1.9 % too much on two turned tori): printed, not judged.
 
 Pairs: torus 24×12 ⊕ cube (bench_general case 1), torus 10×6 (60 quads) ⊕ the 9-face W prism (the case where
-OpenSCAD needs minutes, #12), torus 100×100 ⊕ UV sphere 24×21 (bench_general case 5), and a convex pair (UV sphere
-24×12 ⊕ rotated cube) where pipcore's boundary exists.
+OpenSCAD needs minutes, #12; --slow-timeout), torus 100×100 ⊕ UV sphere 24×21 (bench_general case 5), and a
+convex pair (UV sphere 24×12 ⊕ rotated cube).
 
-Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_boundary.py [--timeout 120] [--skip-openscad]
-Manifold: `npm install manifold-3d` in the repository's root (node_modules/ there) or set MANIFOLD_DIR.
+Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_boundary.py [--timeout 120] [--slow-timeout 1500]
+      [--skip-openscad]
+Manifold: `npm install manifold-3d` in the repository's root (node_modules/ there) or set MANIFOLD_DIR to the
+package's directory.
 """
 import argparse
 import json
 import os
 import pathlib
 import re
-import resource
 import shutil
 import signal
+import struct
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -35,6 +47,8 @@ import bench_general as G
 
 pipcore, S = G.pipcore, G.S
 REPO = pathlib.Path(__file__).resolve().parents[2]
+#: OpenSCAD's operands are scaled by this (and its result back) so that its 2^-20 vertex grid is 1e-9 of the size.
+SCAD_SCALE = 2.0 ** 10
 
 NODE_SCRIPT = r"""
 import {readFileSync} from 'fs';
@@ -62,35 +76,80 @@ def w_prism():
 
 
 def pairs():
+    """(name, A, B, slow): slow marks the row where OpenSCAD gets --slow-timeout."""
     cases = G.cases()
     uv_v, uv_f = S.uv_sphere(24, 12, radius=0.8)
     cube_v, cube_f = S.cube(1.0)
-    return [cases[0], ("torus 10×6 ⊕ W prism", G.torus(10, 6), w_prism()), cases[4],
+    return [cases[0] + (False,), ("torus 10×6 ⊕ W prism", G.torus(10, 6), w_prism(), True), cases[4] + (False,),
             ("UV sphere 24×12 ⊕ cube (convex)", (uv_v, uv_f),
-             (G.moved(cube_v, S.rotation_about((1.0, 2.0, 3.0), 0.4), (0.2, 0.0, 0.1)), cube_f))]
+             (G.moved(cube_v, S.rotation_about((1.0, 2.0, 3.0), 0.4), (0.2, 0.0, 0.1)), cube_f), False)]
 
 
 def triangles(faces):
     return [[f[0], f[i], f[i + 1]] for f in faces for i in range(1, len(f) - 1)]
 
 
-def pipcore_times(a, b, repeat):
-    pa, pb = pipcore.Polyhedron(*a), pipcore.Polyhedron(*b)
-    best_build, best_boundary, pip = np.inf, np.inf, None
+def mesh_volume(vertices, triangles):
+    """Volume enclosed by outward triangles, from the vertices' centroid."""
+    p = np.asarray(vertices, dtype=np.float64)
+    p = p - p.mean(axis=0)
+    t = np.asarray(triangles)
+    return float(np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum() / 6.0)
+
+
+def best_time(call, repeat):
+    """(best wall time, last result) of up to ``repeat`` calls; one call when it takes a second or more."""
+    best, result = np.inf, None
     for _ in range(repeat):
         start = time.perf_counter()
-        pip = pipcore.interpolate(pa, pb)
-        best_build = min(best_build, time.perf_counter() - start)
-        if pip.exact:
-            start = time.perf_counter()
-            boundary = pip.boundary(0.5)
-            best_boundary = min(best_boundary, time.perf_counter() - start)
-    faces = boundary.num_faces if pip.exact else None
-    return pip, best_build, best_boundary if pip.exact else None, faces
+        result = call()
+        best = min(best, time.perf_counter() - start)
+        if best >= 1.0:
+            break
+    return best, result
+
+
+def pipcore_child(index, repeat):
+    """Runs in the child process: print one JSON line with pipcore's times, face counts and volume of pair
+    ``index`` (or the GeometryError it raised and when)."""
+    _, a, b, _ = pairs()[index]
+    pa, pb = pipcore.Polyhedron(*a), pipcore.Polyhedron(*b)
+    build, pip = best_time(lambda: pipcore.interpolate(pa, pb), repeat)
+    row = {"build": build, "pip_faces": pip.num_faces, "exact": bool(pip.exact)}
+    print(json.dumps(row), flush=True)  # so that a timeout of the solid still reports the build
+    solid = (lambda: pip.boundary(0.5)) if pip.exact else (lambda: pipcore.general_boundary(pa, pb, pip, 0.5))
+    start = time.perf_counter()
+    try:
+        row["solid"], boundary = best_time(solid, repeat)
+    except pipcore.GeometryError as error:
+        row["error"], row["solid"] = f"GeometryError: {error}", time.perf_counter() - start
+    else:
+        row["faces"] = boundary.num_faces
+        row["volume"] = mesh_volume(boundary.vertices, triangles(split(boundary.face_sizes, boundary.face_indices)))
+    print(json.dumps(row), flush=True)
+
+
+def split(face_sizes, face_indices):
+    indices = np.asarray(face_indices)
+    ends = np.cumsum(face_sizes)
+    return [indices[e - n:e].tolist() for n, e in zip(np.asarray(face_sizes), ends)]
+
+
+def pipcore_row(index, repeat, timeout):
+    """(row dict, peak MB or None) from a child process; the row has "failed" when the solid did not finish
+    (timeout or crash), with the build's numbers when the child got that far."""
+    command = [sys.executable, str(pathlib.Path(__file__).resolve()), "--child", str(index), "--repeat", str(repeat)]
+    seconds, peak, out, err = timed_process(command, timeout)
+    lines = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    row = lines[-1] if lines else {}
+    if not isinstance(seconds, float):
+        row["failed"] = f"> {timeout:.0f} s" if seconds.startswith("timeout") else f"{seconds}: {err[-200:]}"
+    return row, peak
 
 
 def timed_process(command, timeout):
-    """(seconds, peak MB, stdout, stderr) of ``command`` under /usr/bin/time, or (reason, None, '', '')."""
+    """(seconds, peak MB, stdout, stderr) of ``command`` under /usr/bin/time, or (reason, None, what it printed
+    before it was stopped or failed)."""
     start = time.perf_counter()
     process = subprocess.Popen(["/usr/bin/time", "-f", "MAXRSS %M"] + command, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -98,8 +157,8 @@ def timed_process(command, timeout):
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         os.killpg(process.pid, signal.SIGKILL)  # time's child too, which holds the pipes open
-        process.communicate()
-        return f"timeout (>{timeout:.0f} s)", None, "", ""
+        out, err = process.communicate()
+        return f"timeout (>{timeout:.0f} s)", None, out, err
     seconds = time.perf_counter() - start
     peak = re.search(r"MAXRSS (\d+)", err)
     if process.returncode != 0:
@@ -107,13 +166,29 @@ def timed_process(command, timeout):
     return seconds, int(peak.group(1)) / 1024 if peak else None, out, err
 
 
+def read_binary_stl(path):
+    """(corners (T,3,3) float64) of a binary STL's triangles."""
+    data = pathlib.Path(path).read_bytes()
+    count = struct.unpack_from("<I", data, 80)[0]
+    records = np.frombuffer(data, dtype=np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)),
+                                                  ("attribute", "<u2")]), count=count, offset=84)
+    return records["corners"].astype(np.float64)
+
+
 def openscad(a, b, timeout):
+    """(seconds or reason, peak MB, volume of its C(½)): the operands scaled by ½·SCAD_SCALE here (exact), the
+    result's volume divided by SCAD_SCALE³."""
     with tempfile.TemporaryDirectory() as tmp:
-        scad = pathlib.Path(tmp) / "sum.scad"
-        scad.write_text(f"minkowski() {{\nscale(0.5) {G.scad_polyhedron(*a)}\n"
-                        f"scale(0.5) {G.scad_polyhedron(*b)}\n}}\n")
-        seconds, peak, _, _ = timed_process(["openscad", "-o", str(pathlib.Path(tmp) / "x.stl"), str(scad)], timeout)
-        return seconds, peak
+        scad, stl = pathlib.Path(tmp) / "sum.scad", pathlib.Path(tmp) / "x.stl"
+        half = [(0.5 * SCAD_SCALE * np.asarray(v, dtype=np.float64), f) for v, f in (a, b)]
+        scad.write_text(f"minkowski() {{\n{G.scad_polyhedron(*half[0])}\n{G.scad_polyhedron(*half[1])}\n}}\n")
+        seconds, peak, _, _ = timed_process(["openscad", "--export-format", "binstl", "-o", str(stl), str(scad)],
+                                            timeout)
+        if not isinstance(seconds, float):
+            return seconds, None, None
+        corners = read_binary_stl(stl)
+        return seconds, peak, mesh_volume(corners.reshape(-1, 3), np.arange(len(corners) * 3).reshape(-1, 3)) \
+            / SCAD_SCALE ** 3
 
 
 def manifold(a, b, timeout):
@@ -142,26 +217,63 @@ def fmt(value):
     return f"{value * 1e3:.1f} ms" if value < 1 else f"{value:.1f} s"
 
 
+def with_mb(value, peak):
+    return fmt(value) + ("" if peak is None else f" ({peak:.0f} MB)")
+
+
+def ratio(peer, ours, ours_at_least=None):
+    """peer / ours; "> x" when the peer timed out, "< x" when pipcore did (ours_at_least: its timeout)."""
+    if isinstance(peer, str) and peer.startswith("timeout") and isinstance(ours, float):
+        return f"> {float(peer.split('>')[1].split()[0]) / ours:,.0f}×"
+    if isinstance(peer, float) and ours is None and ours_at_least:
+        return f"< {peer / ours_at_least:,.2g}×"
+    return f"{peer / ours:,.1f}×" if isinstance(peer, float) and isinstance(ours, float) else "—"
+
+
+def relative(volume, ours):
+    return "—" if volume is None or ours is None else f"{(volume - ours) / ours:+.1e}"
+
+
+def pipcore_cells(row):
+    """(build cell, solid cell, solid seconds or None, volume or None) of a pipcore row."""
+    build = f"{fmt(row['build'])} ({row['pip_faces']:,})" if "build" in row else row["failed"]
+    if "failed" in row:
+        return build, row["failed"], None, None
+    if "error" in row:
+        return build, f"{row['error'].split(':')[0]} after {fmt(row['solid'])}", None, None
+    return build, f"{fmt(row['solid'])} ({row['faces']:,})", row["solid"], row["volume"]
+
+
 def main():
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--timeout", type=float, default=120.0)
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds per tool and row")
+    parser.add_argument("--slow-timeout", type=float, default=None,
+                        help="OpenSCAD's timeout on the W prism row (default: --timeout)")
     parser.add_argument("--skip-openscad", action="store_true")
+    parser.add_argument("--child", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.child is not None:
+        return pipcore_child(args.child, args.repeat)
     cpu, cores = G.machine()
-    print(f"{cpu}, {cores} cores; OpenSCAD {G.openscad_version() or 'not found'}; timeout {args.timeout:.0f} s\n")
-    print("| pair | pipcore build (faces) | boundary(0.5) (faces) | pipcore peak MB | OpenSCAD (MB) | "
-          "Manifold minkowskiSum (MB) |")
-    print("|---|---:|---:|---:|---:|---:|")
-    for name, a, b in pairs():
-        pip, build, boundary, faces = pipcore_times(a, b, args.repeat)
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        scad = ("skipped", None) if args.skip_openscad else openscad(a, b, args.timeout)
-        seconds, manifold_peak, _ = manifold(a, b, args.timeout)
-        mb = lambda m: "" if m is None else f" ({m:.0f})"  # noqa: E731
-        print(f"| {name} | {fmt(build)} ({pip.num_faces:,}) | {fmt(boundary)}"
-              f"{'' if faces is None else f' ({faces:,})'} | {peak:.0f} | {fmt(scad[0])}{mb(scad[1])} | "
-              f"{fmt(seconds)}{mb(manifold_peak)} |", flush=True)
+    print(f"{cpu}, {cores} cores; OpenSCAD {G.openscad_version() or 'not found'}; timeout {args.timeout:.0f} s "
+          f"({args.slow_timeout or args.timeout:.0f} s for OpenSCAD on the W prism); pipcore {pipcore.__file__}\n")
+    print("| pair | faces A, B | pipcore build (faces) | pipcore solid at ½ (faces) | pipcore peak | "
+          "OpenSCAD minkowski() (peak) | Manifold minkowskiSum (peak) | OpenSCAD / pipcore | Manifold / pipcore | "
+          "volume (pipcore) | OpenSCAD's − pipcore's | Manifold's − pipcore's |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for index, (name, a, b, slow) in enumerate(pairs()):
+        row, peak = pipcore_row(index, args.repeat, args.timeout)
+        build, solid, ours, volume = pipcore_cells(row)
+        scad_timeout = args.slow_timeout if slow and args.slow_timeout else args.timeout
+        scad = ("skipped", None, None) if args.skip_openscad else openscad(a, b, scad_timeout)
+        man = manifold(a, b, args.timeout)
+        at_least = args.timeout if "failed" in row and row["failed"].startswith(">") else None
+        print(f"| {name} | {len(a[1]):,}, {len(b[1]):,} | {build} | {solid} | "
+              f"{'—' if peak is None else f'{peak:.0f} MB'} | {with_mb(*scad[:2])} | {with_mb(*man[:2])} | "
+              f"{ratio(scad[0], ours, at_least)} | {ratio(man[0], ours, at_least)} | "
+              f"{'—' if volume is None else f'{volume:.9g}'} | "
+              f"{relative(scad[2], volume)} | {relative(man[2], volume)} |", flush=True)
 
 
 if __name__ == "__main__":
