@@ -6,7 +6,8 @@
 1. bench_convex_vs_qhull.py: pipcore's convex PIP against Qhull of all pairwise sums (its table is copied in);
    bench_general.py: the general method against its exhaustive enumeration and OpenSCAD's minkowski();
    superset_size.py: how many of its faces lie on the true boundary; bench_bezier_superset.py: the same for
-   Bézier PIPs of k shapes, over t.
+   Bézier PIPs of k shapes, over t; bench_boundary.py: the exact solid at ½ against OpenSCAD and Manifold
+   (Manifold only where `npm install manifold-3d` was run in the repository or MANIFOLD_DIR is set).
 2. bench_blender_playback.py in headless Blender: per-frame cost of playing a PIP against a plain mesh of the
    same size and against rebuilding the sum every frame; then, in a fresh Blender, memory per output vertex;
    bench_addon_vs_core.py: one rebuild by the add-on against the core alone.
@@ -144,7 +145,7 @@ def plot_playback(playback, target):
 
 
 def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick,
-           rebuild_markdown="", bezier_markdown=""):
+           rebuild_markdown="", bezier_markdown="", boundary_markdown=""):
     """The text of docs/performance.md."""
     return f"""# Performance
 
@@ -173,6 +174,15 @@ directions, or all of them for small inputs), the same faces by testing every ca
 meshes (one sum, at one t; stopped after the time-out).
 
 {general_markdown}
+
+## The exact solid at ½: pipcore against OpenSCAD and Manifold
+
+From `cpp/bench/bench_boundary.py`: pipcore's solid at ½ (`pip.boundary(0.5)` for a convex PIP,
+`pipcore.general_boundary` for a non-convex one; each pair in a child process, stopped after the time-out),
+OpenSCAD's `minkowski()` (exact) and Manifold's `minkowskiSum` (float32, not exact) of the same two meshes scaled
+by ½, in the same run; volumes relative to pipcore's (OpenSCAD's should agree to about 1e-7).
+
+{boundary_markdown}
 
 ## How large is the general PIP's superset
 
@@ -249,6 +259,9 @@ def main():
     superset_markdown = run([sys.executable, HERE / "superset_size.py", *superset_args], "superset size")
     bezier_args = ["--ks", "2,3", "--flat-ks", "", "--steps", "5"] if args.quick else ["--check"]
     bezier_markdown = run([sys.executable, HERE / "bench_bezier_superset.py", *bezier_args], "Bézier superset")
+    boundary_args = ["--skip-openscad", "--repeat", "1", "--timeout", "60"] if args.quick else \
+        ["--timeout", "300", "--slow-timeout", "1500"]
+    boundary_markdown = run([sys.executable, HERE / "bench_boundary.py", *boundary_args], "exact solid")
     with tempfile.TemporaryDirectory() as folder:
         playback_json, memory_json = Path(folder) / "playback.json", Path(folder) / "memory.json"
         script = HERE / "bench_blender_playback.py"
@@ -263,7 +276,7 @@ def main():
     plot_playback(playback, out / "img" / "perf_playback.png")
     (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, superset_markdown,
                                                playback, memory, args.quick, rebuild_markdown,
-                                               bezier_markdown))
+                                               bezier_markdown, boundary_markdown))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 
