@@ -14,10 +14,13 @@ same run, for each pair:
 Memory is each process's peak resident set (/usr/bin/time -f %M), start-up included: Python with numpy and
 pipcore, OpenSCAD, node with the WASM module. The ratios are the peer's time over pipcore's solid at ½.
 
-Volumes: pipcore's solid's, and OpenSCAD's and Manifold's relative to it. OpenSCAD is exact but writes float32
-(and snaps every vertex to a 2^-20 grid): it gets the operands already scaled by ½·2^10 (exact in binary) and its
-result is divided by 2^10, as in make_openscad_boundary_reference.py, so its volume should be pipcore's to about
-1e-7. Manifold's is float32 and approximate (#12: 1.9 % too much on two turned tori): printed, not judged.
+Volumes: pipcore's solid's, and OpenSCAD's and Manifold's relative to it. OpenSCAD is run as a user would (and as
+#12 timed it): its arithmetic is exact, but it snaps every input vertex to a grid of 2^-20 (about 1e-6 of these
+unit-sized meshes) and writes float32, so its volume differs from the exact one by a few 1e-6. (The stored test
+references avoid the grid by scaling the operands by 2^10 first, make_openscad_boundary_reference.py; that keeps
+all 24 bits of a float32 coordinate instead of 20, and OpenSCAD then took 160-335 s per t instead of tens of
+seconds on the float32 torus 24×12 ⊕ cube: the grid is part of its speed.) Manifold's volume is float32 and
+approximate (#12: 1.9 % too much on two turned tori): printed, not judged.
 
 Pairs: torus 24×12 ⊕ cube (bench_general case 1), torus 10×6 (60 quads) ⊕ the 9-face W prism (the case where
 OpenSCAD needs minutes, #12; --slow-timeout), torus 100×100 ⊕ UV sphere 24×21 (bench_general case 5), and a
@@ -47,8 +50,6 @@ import bench_general as G
 
 pipcore, S = G.pipcore, G.S
 REPO = pathlib.Path(__file__).resolve().parents[2]
-#: OpenSCAD's operands are scaled by this (and its result back) so that its 2^-20 vertex grid is 1e-9 of the size.
-SCAD_SCALE = 2.0 ** 10
 
 NODE_SCRIPT = r"""
 import {readFileSync} from 'fs';
@@ -176,19 +177,16 @@ def read_binary_stl(path):
 
 
 def openscad(a, b, timeout):
-    """(seconds or reason, peak MB, volume of its C(½)): the operands scaled by ½·SCAD_SCALE here (exact), the
-    result's volume divided by SCAD_SCALE³."""
+    """(seconds or reason, peak MB, volume of its C(½)) of minkowski() { scale(0.5) A; scale(0.5) B; }."""
     with tempfile.TemporaryDirectory() as tmp:
         scad, stl = pathlib.Path(tmp) / "sum.scad", pathlib.Path(tmp) / "x.stl"
-        half = [(0.5 * SCAD_SCALE * np.asarray(v, dtype=np.float64), f) for v, f in (a, b)]
-        scad.write_text(f"minkowski() {{\n{G.scad_polyhedron(*half[0])}\n{G.scad_polyhedron(*half[1])}\n}}\n")
+        scad.write_text(f"minkowski() {{\nscale(0.5) {G.scad_polyhedron(*a)}\nscale(0.5) {G.scad_polyhedron(*b)}\n}}\n")
         seconds, peak, _, _ = timed_process(["openscad", "--export-format", "binstl", "-o", str(stl), str(scad)],
                                             timeout)
         if not isinstance(seconds, float):
             return seconds, None, None
-        corners = read_binary_stl(stl)
-        return seconds, peak, mesh_volume(corners.reshape(-1, 3), np.arange(len(corners) * 3).reshape(-1, 3)) \
-            / SCAD_SCALE ** 3
+        corners = read_binary_stl(stl).reshape(-1, 3)
+        return seconds, peak, mesh_volume(corners, np.arange(len(corners)).reshape(-1, 3))
 
 
 def manifold(a, b, timeout):
