@@ -189,8 +189,12 @@ def openscad(a, b, timeout):
         return seconds, peak, mesh_volume(corners, np.arange(len(corners)).reshape(-1, 3))
 
 
+def manifold_root():
+    return pathlib.Path(os.environ.get("MANIFOLD_DIR", REPO / "node_modules" / "manifold-3d"))
+
+
 def manifold(a, b, timeout):
-    root = pathlib.Path(os.environ.get("MANIFOLD_DIR", REPO / "node_modules" / "manifold-3d"))
+    root = manifold_root()
     if shutil.which("node") is None or not (root / "manifold.js").exists():
         return "not installed", None, None
     with tempfile.TemporaryDirectory() as tmp:
@@ -254,8 +258,11 @@ def main():
     if args.child is not None:
         return pipcore_child(args.child, args.repeat)
     cpu, cores = G.machine()
-    print(f"{cpu}, {cores} cores; OpenSCAD {G.openscad_version() or 'not found'}; timeout {args.timeout:.0f} s "
-          f"({args.slow_timeout or args.timeout:.0f} s for OpenSCAD on the W prism); pipcore {pipcore.__file__}\n")
+    package = manifold_root() / "package.json"
+    version = json.loads(package.read_text())["version"] if package.exists() else "not found"
+    print(f"{cpu}, {cores} cores, load {os.getloadavg()[0]:.1f}; {G.openscad_version() or 'OpenSCAD not found'}; "
+          f"manifold-3d {version}; timeout {args.timeout:.0f} s ({args.slow_timeout or args.timeout:.0f} s for "
+          f"OpenSCAD on the W prism); pipcore {pipcore.__file__}\n")
     print("| pair | faces A, B | pipcore build (faces) | pipcore solid at ½ (faces) | pipcore peak | "
           "OpenSCAD minkowski() (peak) | Manifold minkowskiSum (peak) | OpenSCAD / pipcore | Manifold / pipcore | "
           "volume (pipcore) | OpenSCAD's − pipcore's | Manifold's − pipcore's |")
