@@ -46,21 +46,16 @@ HAUSDORFF_OF_DIAGONAL = 1e-6
 SAMPLE_STEP = 0.02
 #: Cases general_boundary cannot do yet: (pair, t) → reason (strict xfails that must raise GeometryError, so a fix
 #: shows up and a wrong answer still fails).
-_F32 = ("the 24×12 torus in float32 (as Blender stores it) ⊕ a cube: the pieces do not close (GeometryError: "
-        "254 / 108 edges not shared by two pieces at t = 0.25 / 0.5; the same torus in float64 passes)")
-NOT_YET = {("torus24x12_f32_cube", 0.25): _F32, ("torus24x12_f32_cube", 0.5): _F32}
-#: Cases not run: (pair, t) → reason.
-SKIPPED = {("torus24x12_f32_cube", 0.8): "general_boundary takes 70 s to refuse it (GeometryError, 92 edges not "
-                                         "shared); the same failure is an xfail at t = 0.25 and 0.5"}
+_F32 = ("the 24×12 torus in float32 (as Blender stores it) ⊕ a turned cube: the pieces do not close "
+        "(GeometryError, about 100 edges not shared by two pieces); the same torus in float64 passes")
+NOT_YET = {("torus24x12_f32_cube", t): _F32 for t in INFO["ts"]}
 
 
 def case(pair, t):
-    """The test's parameters for (pair, t), with its xfail or skip mark."""
+    """The test's parameters for (pair, t), with its xfail mark."""
     marks = []
     if (pair, t) in NOT_YET:
         marks = [pytest.mark.xfail(strict=True, raises=pipcore.GeometryError, reason=NOT_YET[pair, t])]
-    elif (pair, t) in SKIPPED:
-        marks = [pytest.mark.skip(reason=SKIPPED[pair, t])]
     return pytest.param(pair, t, marks=marks, id=f"{pair}-{t}")
 
 
