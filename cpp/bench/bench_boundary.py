@@ -22,9 +22,10 @@ all 24 bits of a float32 coordinate instead of 20, and OpenSCAD then took 160-33
 seconds on the float32 torus 24×12 ⊕ cube: the grid is part of its speed.) Manifold's volume is float32 and
 approximate (#12: 1.9 % too much on two turned tori): printed, not judged.
 
-Pairs: torus 24×12 ⊕ cube (bench_general case 1), torus 10×6 (60 quads) ⊕ the 9-face W prism (the case where
-OpenSCAD needs minutes, #12; --slow-timeout), torus 100×100 ⊕ UV sphere 24×21 (bench_general case 5), and a
-convex pair (UV sphere 24×12 ⊕ rotated cube).
+Pairs: torus 24×12 ⊕ cube (bench_general case 1: float32 coordinates, as Blender stores them), the same with the
+torus in float64 (general_boundary closes that one, not yet the float32 one), torus 10×6 (60 quads) ⊕ the 9-face
+W prism (#12 measured OpenSCAD at 20 minutes on such a case; --slow-timeout), torus 100×100 ⊕ UV sphere 24×21
+(bench_general case 5), and a convex pair (UV sphere 24×12 ⊕ rotated cube).
 
 Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_boundary.py [--timeout 120] [--slow-timeout 1500]
       [--skip-openscad]
@@ -81,7 +82,10 @@ def pairs():
     cases = G.cases()
     uv_v, uv_f = S.uv_sphere(24, 12, radius=0.8)
     cube_v, cube_f = S.cube(1.0)
-    return [cases[0] + (False,), ("torus 10×6 ⊕ W prism", G.torus(10, 6), w_prism(), True), cases[4] + (False,),
+    torus64 = G.N.round_torus(24, 12)
+    return [cases[0] + (False,), ("torus 24×12 in float64 ⊕ cube", (torus64.vertices, torus64.faces), cases[0][2],
+                                  False),
+            ("torus 10×6 ⊕ W prism", G.torus(10, 6), w_prism(), True), cases[4] + (False,),
             ("UV sphere 24×12 ⊕ cube (convex)", (uv_v, uv_f),
              (G.moved(cube_v, S.rotation_about((1.0, 2.0, 3.0), 0.4), (0.2, 0.0, 0.1)), cube_f), False)]
 
