@@ -180,7 +180,8 @@ meshes (one sum, at one t; stopped after the time-out).
 From `cpp/bench/bench_boundary.py`: pipcore's solid at ½ (`pip.boundary(0.5)` for a convex PIP,
 `pipcore.general_boundary` for a non-convex one; each pair in a child process, stopped after the time-out),
 OpenSCAD's `minkowski()` (exact) and Manifold's `minkowskiSum` (float32, not exact) of the same two meshes scaled
-by ½, in the same run; volumes relative to pipcore's (OpenSCAD's should agree to about 1e-7).
+by ½, in the same run; volumes relative to pipcore's (OpenSCAD's differ by a few 1e-6: it snaps its input to a 2^-20
+grid).
 
 {boundary_markdown}
 
