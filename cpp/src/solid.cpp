@@ -557,7 +557,7 @@ class Cutter {
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
     Box3 all;
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
-    margin_ = 1e-9 * glm::length(all.hi - all.lo), weld_ = kWeld * glm::length(all.hi - all.lo);
+    weld_ = kWeld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -576,6 +576,7 @@ class Cutter {
   }
 
   int exponent() const { return exponent_; }
+  double weld() const { return weld_; }  ///< in the grid's units
   const Plane& plane_of(int id) const { return planes_[id]; }
   const HPoint& point_of(int id) const { return points_[id]; }
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
@@ -973,7 +974,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
   Joined out;
   std::unordered_map<int, int> merged = merge_equal(cut, used, all, cell, out.points);
   // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding).
-  const double tol = kWeld * glm::length(all.hi - all.lo);
+  const double tol = cut.weld();
   std::vector<int> root(out.points.size());
   for (size_t i = 0; i < root.size(); ++i) root[i] = static_cast<int>(i);
   auto find = [&](int i) {
@@ -1225,6 +1226,26 @@ void merge_pieces(const Cutter& cut, Joined& joined) {
   joined = std::move(out);
 }
 
+// How far the family's polygons at t (positions `at`) are from planar: the largest distance of a corner from
+// the plane through its polygon's centre along its Newell normal. Float32 data (Blender's) bends quads by
+// about 1e-8 of their size, far more than the weld closes: named when the pieces do not close.
+double bend(const Combination& family, const std::vector<int>& offset, const std::vector<glm::dvec3>& at) {
+  double out = 0;
+  for (size_t f = 0; f + 1 < offset.size(); ++f) {
+    const int first = offset[f], n = offset[f + 1] - offset[f];
+    if (n <= 3) continue;
+    glm::dvec3 c(0.0), normal(0.0);
+    for (int k = 0; k < n; ++k) c += at[family.face_indices[first + k]];
+    c /= static_cast<double>(n);
+    for (int k = 0; k < n; ++k)
+      normal += glm::cross(at[family.face_indices[first + k]] - c, at[family.face_indices[first + (k + 1) % n]] - c);
+    if (glm::length(normal) == 0) continue;
+    normal = glm::normalize(normal);
+    for (int k = 0; k < n; ++k) out = std::max(out, std::abs(glm::dot(normal, at[family.face_indices[first + k]] - c)));
+  }
+  return out;
+}
+
 // The joined pieces as a Boundary, with only the points its faces use.
 Boundary to_boundary(const Combination& family, const std::vector<int>& offset, const Cutter& cut,
                      const Joined& joined) {
@@ -1275,9 +1296,7 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   std::vector<int> index;
   tris = meeting_pairs(grid, std::move(tris), near, pairs, index);
   Cutter cut(std::move(grid), exponent, tris);
-  Box3 all;
-  for (size_t v = 0; v < cut.num_points(); ++v) all.add(cut.point_of(static_cast<int>(v)).approx);
-  const double weld = kWeld * glm::length(all.hi - all.lo);
+  const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, near, index, weld, flat_with);
   plan_cuts(cut, pairs, flat, cuts, covered_by);
@@ -1305,14 +1324,22 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   Joined joined = join(cut, kept);
   std::array<int, 2> edge{};
   if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
-    auto at = [&](int v) {
+    auto where = [&](int v) {
       const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
       return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
     };
+    std::string why;
+    const double bent = bend(family, offset, at), weld_world = std::ldexp(weld, cut.exponent());
+    if (bent > weld_world) {
+      char text[160];
+      std::snprintf(text, sizeof text, "; its faces are bent by up to %.2g (%.0f times the weld: float32 rounding?)",
+                    bent, bent / weld_world);
+      why = std::string(text) + ": the solid is exact for planar faces, so split the shapes' bent faces first";
+    }
     throw GeometryError(GeometryProblem::kUnresolvable,
                         "the exact solid's pieces do not close: " + std::to_string(bad) +
-                            " edges are not shared by exactly two pieces facing opposite ways, e.g. " + at(edge[0]) +
-                            " to " + at(edge[1]));
+                            " edges are not shared by exactly two pieces facing opposite ways, e.g. " + where(edge[0]) +
+                            " to " + where(edge[1]) + why);
   }
   merge_pieces(cut, joined);
   return to_boundary(family, offset, cut, joined);
