@@ -29,6 +29,7 @@ from scipy.spatial import cKDTree
 import checks
 import nonconvex as N
 import pipcore
+import test_general_boundary as GB  # its triangulation of the faces (merged pieces may be non-convex)
 import test_openscad_boundary as OB  # its point–triangle distance and volume (tested there against closed forms)
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -44,10 +45,10 @@ HAUSDORFF_OF_DIAGONAL = 1e-6
 #: Grid step of the surface samples, of the diagonal (see the module: δ = step/√3 ≈ 1.2 % of the diagonal;
 #: 20,000-60,000 samples a surface). Every vertex is a sample whatever the step.
 SAMPLE_STEP = 0.02
-#: Cases general_boundary cannot do yet: (pair, t) → reason (strict xfails that must raise GeometryError, so a fix
-#: shows up and a wrong answer still fails).
-_F32 = ("the 24×12 torus in float32 (as Blender stores it) ⊕ a turned cube: the pieces do not close "
-        "(GeometryError, about 100 edges not shared by two pieces); the same torus in float64 passes")
+#: Cases general_boundary cannot do reliably yet: (pair, t) → reason (xfails that may only raise GeometryError: a
+#: wrong answer still fails; where the pieces happen to close, every check runs and passes).
+_F32 = ("the 24×12 torus in float32 (as Blender stores it) ⊕ a turned cube: its quads are bent by ~1e-8, beyond the "
+        "1e-11 weld, and the pieces may not close (GeometryError); the same torus in float64 passes")
 NOT_YET = {("torus24x12_f32_cube", t): _F32 for t in INFO["ts"]}
 
 
@@ -55,7 +56,7 @@ def case(pair, t):
     """The test's parameters for (pair, t), with its xfail mark."""
     marks = []
     if (pair, t) in NOT_YET:
-        marks = [pytest.mark.xfail(strict=True, raises=pipcore.GeometryError, reason=NOT_YET[pair, t])]
+        marks = [pytest.mark.xfail(strict=False, raises=pipcore.GeometryError, reason=NOT_YET[pair, t])]
     return pytest.param(pair, t, marks=marks, id=f"{pair}-{t}")
 
 
@@ -91,7 +92,7 @@ def solid(pair, t):
             _SOLIDS[pair, t] = error
         else:
             _SOLIDS[pair, t] = (np.asarray(boundary.vertices, dtype=np.float64),
-                                OB.fan_triangles(boundary.face_sizes, boundary.face_indices),
+                                GB.triangles(boundary)[1],
                                 N.directed_edge_problems(checks.faces_of(boundary)))
     if isinstance(_SOLIDS[pair, t], Exception):
         raise _SOLIDS[pair, t]
@@ -190,7 +191,7 @@ def test_the_comparison_sees_a_wrong_t(pair):
     bound on the largest.)"""
     a, b = operand(pair, "a"), operand(pair, "b")
     boundary = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.502)
-    wrong = (np.asarray(boundary.vertices), OB.fan_triangles(boundary.face_sizes, boundary.face_indices))
+    wrong = GB.triangles(boundary)
     reference = openscad(pair, 0.5)
     diagonal = OB.diagonal(reference[0])
     assert distance_to_surface(reference[0], *wrong).max() > 100 * HAUSDORFF_OF_DIAGONAL * diagonal
