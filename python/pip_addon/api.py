@@ -23,7 +23,7 @@ from .core.alignment import METHODS as ALIGNMENTS
 from .core import exact_solid
 from .core.family import middle, weights
 from .core.combine import PATCH_CORNERS
-from .core.interpolate import native_problem
+from .core.interpolate import build_arguments, native_problem
 from .core.motion import KINDS as MOTIONS
 from .guard import quiet
 from .kinds import extended, plain, sequence
@@ -276,16 +276,20 @@ def reset_timing(obj, frame_start=None, frame_end=None, easing=None):
     return obj
 
 
-def apply_at_frame(obj, frame, name=None):
+def apply_at_frame(obj, frame, name=None, window_manager=None):
     """A new plain mesh object: the PIP ``obj`` as it is at ``frame`` (its shape and place), without shape keys
-    or animation. The scene returns to its current frame.
+    or animation. The scene returns to its current frame; the PIP, its mesh and its keys are not changed.
 
-    An exact (convex) PIP gives the exact solid: the faces with no area at that frame dropped and the vertices
-    that meet there merged, a closed manifold mesh (for Solidify, Booleans, glass, 3D printing), with the
-    PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied (not applied). A
-    superset (a non-convex PIP) is copied as drawn, modifiers applied: it keeps its inner faces
-    (apply_keeps_inner_faces says so). Raises PipError when ``obj`` is not a PIP or its mesh no longer holds
-    its family (rebuild it)."""
+    A plain PIP gives the exact solid at the frame's t, a closed manifold mesh (for Solidify, Booleans, glass,
+    3D printing) with the PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied
+    (not applied). A convex PIP's is its faces with those of no area at that frame dropped (milliseconds); a
+    non-convex one's is cut from its faces by pipcore.general_family_boundary (seconds for a few hundred PIP
+    faces, README), which takes the progress and cancel of an enclosing core.interpolate.monitored block
+    (pipcore.Cancelled, nothing made) and runs through objects.with_progress (``window_manager``'s progress
+    bar; a worker thread under the operator). A non-convex Bézier PIP, patch or sequence is copied as drawn,
+    modifiers applied: it keeps its inner faces (apply_keeps_inner_faces says so). Raises PipError when ``obj``
+    is not a PIP, its mesh no longer holds its family (rebuild it) or its solid cannot be made (the message
+    names the PIP and the frame); nothing is made then."""
     _check_pip(obj)
     scene = bpy.context.scene
     current = scene.frame_current, scene.frame_subframe
@@ -294,23 +298,34 @@ def apply_at_frame(obj, frame, name=None):
         evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
         matrix = evaluated.matrix_world.copy()
         name = name or f"{obj.name}_frame_{frame:g}"
-        exact = not apply_keeps_inner_faces(obj)
-        mesh = _exact_solid(obj, name) if exact else bpy.data.meshes.new_from_object(evaluated)
+        copied = apply_keeps_inner_faces(obj)
+        if copied:
+            mesh = bpy.data.meshes.new_from_object(evaluated)
+        elif obj.pip.stat_exact:
+            mesh = _exact_solid(obj, name)
+        else:
+            mesh = _general_solid(obj, name, frame, window_manager)
     finally:
         scene.frame_set(current[0], subframe=current[1])
     copy = bpy.data.objects.new(name, mesh)
     copy.matrix_world = matrix
     for collection in obj.users_collection:
         collection.objects.link(copy)
-    if exact:
+    if not copied:
         _copy_modifiers(obj, copy)
     return copy
 
 
 def apply_keeps_inner_faces(obj):
-    """Whether apply_at_frame copies ``obj`` with its inner faces (a superset: the exact solid of a non-convex
-    PIP is not made yet) rather than making the exact solid."""
-    return not obj.pip.stat_exact
+    """Whether apply_at_frame copies ``obj`` with its inner faces rather than making the exact solid: a
+    non-convex Bézier PIP, patch or sequence (their exact solid is not made yet; a plain PIP's is)."""
+    return not obj.pip.stat_exact and obj.pip.kind != "PIP"
+
+
+def exact_solid_is_convex(obj):
+    """Whether the exact solid of ``obj`` is the convex one, made in milliseconds at any frame (exact_solid_maker,
+    Exact Solid in Renders); a non-convex PIP's takes seconds (apply_at_frame)."""
+    return bool(obj.pip.stat_exact)
 
 
 def _exact_solid(obj, name):
@@ -319,21 +334,27 @@ def _exact_solid(obj, name):
     return exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name)
 
 
+def _family_of(obj):
+    """(family arrays, flat loops, own looks at the family's middle, material index of each face) of the PIP
+    ``obj``'s mesh: what its exact solid is made of. Raises PipError when the mesh no longer holds the family."""
+    pip_mesh = obj.data
+    arrays = mesh_io.read_family(pip_mesh)
+    if arrays is None:
+        raise PipError(f"'{obj.name}' has no family data in its mesh (made by an older version): rebuild it")
+    # Corner normals are read with the vertices at the family's middle, where no face has collapsed.
+    kind = obj.pip.kind
+    at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
+    own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
+    return arrays, mesh_io.flat_loops(pip_mesh), own, mesh_io.material_indices(pip_mesh)
+
+
 def exact_solid_maker(obj):
     """make(weights, name): a new mesh, the exact solid of the convex PIP ``obj`` at ``weights`` (k,) of its
     controls, with the looks of the PIP's own faces. What does not depend on the weights (the family, the looks
     at the family's middle) is read here once, so a render reads it once for all its frames. Raises PipError
     when the mesh no longer holds the family."""
     pip_mesh = obj.data
-    arrays = mesh_io.read_family(pip_mesh)
-    if arrays is None:
-        raise PipError(f"'{obj.name}' has no family data in its mesh (made by an older version): rebuild it")
-    loops = mesh_io.flat_loops(pip_mesh)
-    # Corner normals are read with the vertices at the family's middle, where no face has collapsed.
-    kind = obj.pip.kind
-    at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
-    own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
-    materials_of_faces = mesh_io.material_indices(pip_mesh)
+    arrays, loops, own, materials_of_faces = _family_of(obj)
     object_name = obj.name
 
     def make(at_weights, name):
@@ -348,6 +369,29 @@ def exact_solid_maker(obj):
                             boundary.vertices)
         return mesh
     return make
+
+
+def _general_solid(obj, name, frame, window_manager=None):
+    """A new mesh: the exact solid of the non-convex plain PIP ``obj`` at its current t (core.exact_solid.
+    general_solid, on a worker thread under the operator), with the looks of the PIP's faces (looks.of_pieces:
+    a cut point's UVs and normals interpolated in its PIP face)."""
+    arrays, loops, own, materials_of_faces = _family_of(obj)
+    t = float(np.clip(mesh_io.key_weights(obj.data)[1], 0.0, 1.0))
+    try:
+        solid = objects.with_progress(window_manager, lambda step: exact_solid.general_solid(
+            arrays, t, build_arguments()))
+    except ValueError as exc:
+        raise PipError(f"Cannot make the exact solid of '{obj.name}' at frame {frame:g} (t = {t:.4g}): {exc}. "
+                       f"Nothing was made; another frame, or a rebuild after a small change of a source, may "
+                       f"work") from exc
+    mesh = mesh_io.new_mesh(name, solid.vertices, solid.face_sizes, solid.face_indices, obj.data.materials,
+                            materials_of_faces[solid.face_origins])
+    corners, corner_weights = exact_solid.corner_weights(solid, arrays, t)
+    on_edges = exact_solid.edges_on_family_edges(solid, arrays, t)
+    edge_loops = np.where(on_edges >= 0, loops[np.maximum(on_edges, 0)], -1)
+    mesh_io.write_looks(mesh, looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops),
+                        solid.vertices)
+    return mesh
 
 
 def _copy_modifiers(source, target):

@@ -304,3 +304,32 @@ def of_boundary(own, boundary, corner_loops, edge_loops):
                     attributes={name: (kind, values[corner_loops]) for name, (kind, values) in own.attributes.items()},
                     sharp=ends[own.edge_sharp[edges]], seam=ends[own.edge_seam[edges]], active_uv=own.active_uv,
                     colours=own.colours, flat=not smooth.any())
+
+
+def of_pieces(own, solid, corner_loops, weights, edge_loops):
+    """PipLooks of a solid made of pieces of a PIP's faces (core.exact_solid.Solid of a general family) from the
+    PIP's own looks ``own`` (read_own): each corner the weighted sum of the data of the PIP loops behind it
+    (``corner_loops``, ``weights`` (L,n): a cut point inside its face is interpolated there, core.exact_solid.
+    corner_weights), corner normals normalised; integer and boolean attributes the loop of the largest weight;
+    each edge on a PIP edge (``edge_loops`` (L,), the loop it runs from, -1 for none) that edge's flags; each
+    face its PIP face's smooth flag."""
+    sizes = np.asarray(solid.face_sizes, dtype=np.int64)
+    indices = np.asarray(solid.face_indices, dtype=np.int64)
+    starts = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    following = indices[starts + (np.arange(len(indices)) - starts + 1) % np.repeat(sizes, sizes)]
+    ends = np.column_stack([indices, following])
+    on = edge_loops >= 0
+    edges = own.loop_edge[edge_loops[on]]
+    strongest = np.take_along_axis(corner_loops, weights.argmax(axis=1)[:, None], axis=1)[:, 0]
+
+    def mixed(values):
+        if values.dtype.kind in "biu":
+            return values[strongest]
+        return np.einsum("ln,lnw->lw", weights, values[corner_loops].astype(np.float64)).astype(values.dtype)
+
+    smooth = own.smooth[np.asarray(solid.face_origins)]
+    return PipLooks(normals=_unit(mixed(own.corner_normals)), smooth=smooth,
+                    uv={name: mixed(values) for name, values in own.uv.items()},
+                    attributes={name: (kind, mixed(values)) for name, (kind, values) in own.attributes.items()},
+                    sharp=ends[on][own.edge_sharp[edges]], seam=ends[on][own.edge_seam[edges]],
+                    active_uv=own.active_uv, colours=own.colours, flat=not smooth.any())

@@ -209,6 +209,7 @@ class ModalBuild:
     A subclass puts its work in build_now(context) -> the operator's return set.
     """
     asking = False  # set on the instance while the large-build dialog is open
+    status_text = "PIP: building, {units:,} faces so far (Esc cancels)"  # the status bar while it runs
 
     def draw(self, context):
         """The large-build dialog (draw_estimate), or the operator's settings as the redo panel shows them."""
@@ -247,7 +248,7 @@ class ModalBuild:
             job.token.cancel()
         if not job.done:
             context.window_manager.progress_update(job.fraction)
-            context.workspace.status_text_set(f"PIP: building, {job.units:,} faces so far (Esc cancels)")
+            context.workspace.status_text_set(self.status_text.format(units=job.units))
             return {'RUNNING_MODAL'}  # every event is taken: the sources cannot change under the build
         self._end(context)
         if isinstance(job.error, native().Cancelled):
@@ -573,31 +574,40 @@ collections, visible and rendered"""
         return {'FINISHED'}
 
 
-class PIP_OT_apply_at_frame(bpy.types.Operator):
-    """Make a plain mesh of the active PIP as it is at the current frame, no shape keys or animation: the exact \
-solid of a convex PIP, to edit, export, 3D print or use in Booleans"""
+class PIP_OT_apply_at_frame(ModalBuild, bpy.types.Operator):
+    """Make a plain mesh of the active PIP as it is at the current frame, no shape keys or animation: its exact \
+solid, to edit, export, 3D print or use in Booleans (a non-convex PIP's takes seconds; Esc cancels)"""
     bl_idname = "pip.apply_at_frame"
     bl_label = "Apply PIP at Frame"
     bl_options = {'REGISTER', 'UNDO'}
+    status_text = "PIP: exact solid, {units:,} pieces classified (Esc cancels)"
 
     @classmethod
     def poll(cls, context):
         return polled(cls, active_pip_problem(context))
 
-    def execute(self, context):
+    def invoke(self, context, event):
+        self.use_modal = not bpy.app.background and context.window is not None  # the kernel's, on a worker thread
+        return self.execute(context)
+
+    def build_now(self, context):
         obj, frame = context.active_object, context.scene.frame_current
         try:
-            copy = api.apply_at_frame(obj, frame)
+            copy = api.apply_at_frame(obj, frame, window_manager=context.window_manager)
         except api.PipError as exc:
             return failure(self, f"Cannot apply '{obj.name}' at frame {frame}", exc)
         if api.apply_keeps_inner_faces(obj):
             self.report({'WARNING'}, f"Made '{copy.name}' from '{obj.name}' at frame {frame}, with inner faces: "
-                                     f"'{obj.name}' is not convex, and its exact solid is not made yet. Fine in "
-                                     "opaque renders; X-ray, glass, Solidify, Booleans, Remesh and 3D printing "
-                                     "see the inner faces")
+                                     f"the exact solid of a non-convex {KIND_LABELS[obj.pip.kind]} is not made "
+                                     f"yet (a plain PIP's is). Fine in opaque renders; X-ray, glass, Solidify, "
+                                     f"Booleans, Remesh and 3D printing see the inner faces")
         else:
             self.report({'INFO'}, f"Made '{copy.name}', the exact solid of '{obj.name}' at frame {frame}")
         return {'FINISHED'}
+
+
+#: What the reports call each kind of PIP.
+KIND_LABELS = {"PIP": "PIP", "BEZIER": "Bézier PIP", "PATCH": "PIP patch", "SEQUENCE": "PIP Sequence"}
 
 
 def bezier_list_problem(context):

@@ -77,10 +77,11 @@ def _maker(obj):
 
 def _swap(obj, depsgraph):
     """Give ``obj`` its exact solid at the frame ``depsgraph`` (the render's) is evaluated at."""
-    if api.apply_keeps_inner_faces(obj):
+    if not api.exact_solid_is_convex(obj):
         _report_once(obj, f"'{obj.name}' is rendered with its inner faces: Exact Solid in Renders needs a convex "
-                          f"PIP (both shapes convex), and the exact solid of a non-convex PIP is not made yet, so "
-                          f"glass or transparent materials show faces inside it")
+                          f"PIP (both shapes convex); a non-convex PIP's exact solid takes seconds per frame (Apply "
+                          f"PIP at Frame makes it for one frame), so glass or transparent materials show faces "
+                          f"inside it")
         return
     make = _maker(obj)
     if make is None:
