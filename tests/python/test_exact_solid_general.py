@@ -1,0 +1,155 @@
+"""The add-on's exact solid of a non-convex family (pip_addon.core.exact_solid, #12), outside Blender.
+
+The family is what a PIP's mesh holds (controls, faces, face_dims), made here by pipcore.interpolate of the
+rectilinear prisms of nonconvex.py and a box. References, none of them the add-on's: the exact volume of the
+union of boxes (inclusion–exclusion) that (1-t)·prism ⊕ t·box is, the shapes' own vertices and volumes at the
+ends, pipcore.general_boundary called directly, and plain geometry (a corner's interpolation weights must give
+back its position; a merged face must lie in its PIP face's plane).
+"""
+import numpy as np
+import pytest
+
+import nonconvex as N
+import pipcore
+from pip_addon.core import exact_solid as X
+from test_general_boundary import box, faces_of, polyhedron
+
+VOLUME_RTOL = 1e-9  # exact cut points rounded to double, coordinates of size ~1
+POSITION_ATOL = 1e-12  # weights from doubles of size ~1: a few ulps
+OTHER = ((-0.3, -0.2, -0.1), (0.4, 0.5, 0.45))
+RECTILINEAR = {"L": N.l_shape, "U": N.u_shape, "comb": N.comb}
+
+
+def family_of(shape, other, pairs=None):
+    """(FamilyArrays of the general PIP of two nonconvex.Shape, the PIP)."""
+    a, b = polyhedron(shape), polyhedron(other)
+    pip = pipcore.interpolate(a, b, method="general")
+    kinds = np.asarray(pip.face_kinds, dtype=np.int32)
+    family = X.FamilyArrays(controls=np.stack([pip.v0, pip.v1]), face_sizes=np.asarray(pip.face_sizes),
+                            face_indices=np.asarray(pip.face_indices), face_dims=np.stack([kinds // 3, kinds % 3], 1),
+                            face_pairs=np.zeros(pip.num_faces, dtype=np.int32) if pairs is None else pairs)
+    return family, pip
+
+
+def solid_volume(solid):
+    """Signed volume of a Solid's polygons (fans: its faces are planar, merged ones need not be convex, but a
+    fan's signed areas still sum to the polygon's)."""
+    v, total = solid.vertices, 0.0
+    for f in solid_faces(solid):
+        for k in range(1, len(f) - 1):
+            total += v[f[0]] @ np.cross(v[f[k]], v[f[k + 1]])
+    return total / 6.0
+
+
+def solid_faces(solid):
+    """A Solid's polygons as lists of vertex numbers."""
+    return [list(f) for f in np.split(solid.face_indices, np.cumsum(solid.face_sizes)[:-1])]
+
+
+def union_of_boxes(shape, other, t):
+    """Exact volume of (1-t)·shape ⊕ t·box: the union of the boxes (1-t)·pieceᵢ ⊕ t·box, by inclusion–exclusion."""
+    lo, hi = np.asarray(other.vertices).min(0), np.asarray(other.vertices).max(0)
+    boxes = [((1 - t) * p.min(0) + t * lo, (1 - t) * p.max(0) + t * hi) for p in map(np.asarray, shape.pieces)]
+    return N.union_volume_of_boxes(boxes)
+
+
+@pytest.mark.parametrize("name", sorted(RECTILINEAR))
+@pytest.mark.parametrize("t", [0.25, 0.5])
+def test_solid_is_closed_with_the_union_of_boxes_volume(name, t):
+    shape, other = RECTILINEAR[name](), box(*OTHER)
+    family, _ = family_of(shape, other)
+    solid = X.general_solid(family, t)
+    assert N.directed_edge_problems(solid_faces(solid)) == []
+    assert solid_volume(solid) == pytest.approx(union_of_boxes(shape, other, t), rel=VOLUME_RTOL)
+    assert np.array_equal(np.unique(solid.face_indices), np.arange(len(solid.vertices)))  # no unused vertex
+
+
+def test_merging_keeps_the_solid_and_each_face_in_its_pip_face():
+    shape, other = N.comb(), box(*OTHER)
+    family, pip = family_of(shape, other)
+    a, b = polyhedron(shape), polyhedron(other)
+    found = pipcore.general_boundary(a, b, pip, 0.5)
+    pieces = X.Solid(np.asarray(found.vertices), *(np.asarray(getattr(found, n), dtype=np.int64) for n in (
+        "face_sizes", "face_indices", "face_origins", "corner_origins", "vertex_origins")))
+    merged = X.merge_pieces(pieces)
+    assert N.directed_edge_problems(solid_faces(merged)) == []
+    assert len(merged.face_sizes) < len(pieces.face_sizes)
+    assert solid_volume(merged) == pytest.approx(solid_volume(pieces), rel=VOLUME_RTOL)
+    normals = np.asarray(pip.face_normals)
+    at = pip.positions(0.5)
+    for f, origin in zip(solid_faces(merged), merged.face_origins):
+        anchor = at[pip.face_indices[np.cumsum(pip.face_sizes)[origin] - pip.face_sizes[origin]]]
+        assert np.abs((merged.vertices[f] - anchor) @ normals[origin]).max() < POSITION_ATOL
+
+
+def test_without_merging_the_pieces_stay_apart():
+    """A mutation check: the merge is what makes the face count drop (a no-op merge fails the test above)."""
+    shape, other = N.l_shape(), box(*OTHER)
+    family, pip = family_of(shape, other)
+    found = pipcore.general_boundary(polyhedron(shape), polyhedron(other), pip, 0.5)
+    assert len(X.general_solid(family, 0.5).face_sizes) < found.num_faces
+
+
+@pytest.mark.parametrize("t", [0.3, 0.5])
+def test_corner_weights_give_back_each_corner(t):
+    """Σ wᵢ·(corner i of the PIP face at t) is the corner's own position, cut points included."""
+    shape, other = N.u_shape(), box(*OTHER)
+    family, _ = family_of(shape, other)
+    solid = X.general_solid(family, t)
+    corners, weights = X.corner_weights(solid, family, t)
+    at = (1 - t) * family.controls[0] + t * family.controls[1]
+    rebuilt = np.einsum("ln,lnk->lk", weights, at[family.face_indices[corners]])
+    assert np.abs(rebuilt - solid.vertices[solid.face_indices]).max() < POSITION_ATOL
+    assert (weights >= 0).all() and np.allclose(weights.sum(1), 1.0)
+    assert (solid.vertex_origins == -1).any()  # there are cut points
+
+
+def test_edges_on_pip_edges_lie_on_them():
+    shape, other = N.u_shape(), box(*OTHER)
+    family, _ = family_of(shape, other)
+    solid = X.general_solid(family, 0.5)
+    on = X.edges_on_family_edges(solid, family, 0.5)
+    assert (on >= 0).any() and (on < 0).any()  # box faces are cut by the prism's: some edges cross faces
+    at = 0.5 * family.controls[0] + 0.5 * family.controls[1]
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    owner = np.repeat(np.arange(len(family.face_sizes)), family.face_sizes)
+    following = starts[owner] + (np.arange(len(family.face_indices)) - starts[owner] + 1) % family.face_sizes[owner]
+    here = solid.vertices[solid.face_indices]
+    there = here[np.concatenate([np.roll(np.arange(s, s + n), -1) for s, n in zip(
+        np.cumsum(solid.face_sizes) - solid.face_sizes, solid.face_sizes)])]
+    for k in np.flatnonzero(on >= 0):
+        p, q = at[family.face_indices[on[k]]], at[family.face_indices[following[on[k]]]]
+        for x in (here[k], there[k]):
+            assert np.linalg.norm(np.cross(q - p, x - p)) < 1e-12  # on the line, and between the ends:
+            assert -1e-12 <= (x - p) @ (q - p) <= (q - p) @ (q - p) + 1e-12
+
+
+@pytest.mark.parametrize("end", [0, 1])
+def test_ends_are_the_shapes(end):
+    shape, other = N.u_shape(), box(*OTHER)
+    family, _ = family_of(shape, other)
+    solid = X.general_solid(family, float(end))
+    source = (shape, other)[end]
+    assert N.directed_edge_problems(solid_faces(solid)) == []
+    assert solid_volume(solid) == pytest.approx(polyhedron(source).volume, rel=VOLUME_RTOL)
+    want = {tuple(v) for v in np.asarray(polyhedron(source).vertices)}
+    assert {tuple(v) for v in solid.vertices} == want
+
+
+def test_two_part_pairs_are_solved_apart():
+    """Two pairs in one family (as a PIP of two loose parts holds them): their solids side by side."""
+    shape, other = N.l_shape(), box(*OTHER)
+    family, _ = family_of(shape, other)
+    moved = X.FamilyArrays(controls=family.controls + np.array([5.0, 0, 0]), face_sizes=family.face_sizes,
+                           face_indices=family.face_indices + family.controls.shape[1], face_dims=family.face_dims,
+                           face_pairs=np.ones_like(family.face_pairs))
+    both = X.FamilyArrays(controls=np.concatenate([family.controls, moved.controls], axis=1),
+                          face_sizes=np.concatenate([family.face_sizes, moved.face_sizes]),
+                          face_indices=np.concatenate([family.face_indices, moved.face_indices]),
+                          face_dims=np.vstack([family.face_dims, moved.face_dims]),
+                          face_pairs=np.concatenate([family.face_pairs, moved.face_pairs]))
+    one, two = X.general_solid(family, 0.5), X.general_solid(both, 0.5)
+    assert N.directed_edge_problems(solid_faces(two)) == []
+    assert solid_volume(two) == pytest.approx(2 * union_of_boxes(shape, other, 0.5), rel=VOLUME_RTOL)
+    assert len(two.face_sizes) == 2 * len(one.face_sizes)
+    assert set(two.face_origins[len(one.face_sizes):]) <= set(range(len(family.face_sizes), 2 * len(family.face_sizes)))
