@@ -309,7 +309,7 @@ class PIP_OT_interpolate(ModalBuild, bpy.types.Operator):
         self.report({'INFO'}, f"Created '{obj.name}': {obj.pip.stat_vertices} vertices, "
                               f"{obj.pip.stat_faces} faces ({method} method)")
         if not obj.pip.stat_exact:
-            self.report({'WARNING'}, NON_CONVEX_WARNING)
+            self.report({'WARNING'}, NON_CONVEX_WARNING + "; Apply PIP at Frame makes its exact solid at a frame")
         return {'FINISHED'}
 
 
