@@ -26,7 +26,6 @@ from test_cancel import state
 VOLUME_RTOL = 1e-6
 UV_ATOL = 1e-5  # float32 UVs, interpolated from float32 positions of size ~1
 NORMAL_ATOL = 5e-4  # custom normals are stored as two 16-bit angles (test_apply_at_frame.py)
-SHORT_EDGE = 1e-6  # far above float32's resolution at size ~1 (6e-8), far below a real edge of this pair
 MIDDLE = 51  # t = 0.5 over frames 1..101
 #: The solid has strips 1e-8 wide where float32 rounding tilts rings of the torus that are level in exact
 #: arithmetic (and the PIP's faces there have no area Blender can take a normal of): the UV test leaves out
@@ -184,10 +183,10 @@ def test_smooth_normals_are_the_pips(api, empty_scene):
     """A smooth torus: each corner of the solid at a corner of a PIP polygon that holds it (same plane, facing the
     same way) has that PIP corner's normal as Blender evaluates the PIP at that frame; several PIP polygons may
     hold it (coplanar faces overlap), so the test asks for one that fits every such corner of the polygon.
-    Corners at a vertex of an edge of length 0 or of a sliver (SLIVER_AREA) are left out: Blender stores a custom
-    normal relative to the edges of the corner's fan and cannot decode it beside an edge of length 0 (looks.py's
-    known limit; the add-on gives those corners the right normal, Blender shows another); the solid has such
-    edges where float32 rounding of the sources made 1e-8 strips."""
+    Blender stores a custom normal relative to the edges of the corner's fan and cannot decode it beside an edge
+    of length 0, which the exact solid of float32 shapes has (1e-8 strips where rounding tilted the torus' level
+    rings) unless the add-on welds them (core.exact_solid.welded_as_stored): without the weld 4 % of the corners
+    come out with other normals and this test fails."""
     empty_scene.frame_start, empty_scene.frame_end = 1, 101
     bpy.ops.mesh.primitive_torus_add(major_segments=12, minor_segments=8, major_radius=1.0, minor_radius=0.35)
     a = bpy.context.active_object
@@ -204,20 +203,12 @@ def test_smooth_normals_are_the_pips(api, empty_scene):
                                          Vector(pip_normals[k])) for k in p.loop_indices]) for p in pip_mesh.polygons]
     evaluated.to_mesh_clear()
     normals = compat.corner_normals(copy.data)
-    mesh = copy.data
-    degenerate = {v for e in mesh.edges if (mesh.vertices[e.vertices[0]].co - mesh.vertices[e.vertices[1]].co).length
-                  < SHORT_EDGE for v in e.vertices} | {v for p in mesh.polygons if p.area < SLIVER_AREA
-                                                       for v in p.vertices}
     checked = 0
     for polygon in copy.data.polygons:
         if polygon.area < SLIVER_AREA or not polygon.use_smooth:
             continue
         corners = [(Vector(copy.data.vertices[copy.data.loops[k].vertex_index].co), Vector(normals[k]))
                    for k in polygon.loop_indices]
-        corners = [c for c, k in zip(corners, polygon.loop_indices)
-                   if copy.data.loops[k].vertex_index not in degenerate]
-        if not corners:
-            continue
         fits = []
         for normal, pip_corners in pip_polygons:
             if normal.dot(polygon.normal) < 0.9999 or abs((corners[0][0] - pip_corners[0][0]).dot(normal)) > 1e-5:

@@ -153,3 +153,31 @@ def test_two_part_pairs_are_solved_apart():
     assert solid_volume(two) == pytest.approx(2 * union_of_boxes(shape, other, 0.5), rel=VOLUME_RTOL)
     assert len(two.face_sizes) == 2 * len(one.face_sizes)
     assert set(two.face_origins[len(one.face_sizes):]) <= set(range(len(family.face_sizes), 2 * len(family.face_sizes)))
+
+
+def cube_with_a_sliver(width):
+    """A unit cube Solid whose edge from vertex 0 to vertex 1 is a strip ``width`` wide: the front face uses 0-1,
+    the bottom face copies 8-9 of them moved by ``width`` (the side faces pass through both), and the strip
+    (0, 8, 9, 1) joins the two."""
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
+    v = np.vstack([v, v[[0, 1]] + [0, width, -width]])
+    faces = [[8, 3, 2, 9], [0, 1, 5, 4], [1, 9, 2, 6, 5], [2, 3, 7, 6], [3, 8, 0, 4, 7], [4, 5, 6, 7], [0, 8, 9, 1]]
+    sizes = np.array([len(f) for f in faces])
+    return X.Solid(vertices=v, face_sizes=sizes, face_indices=np.concatenate(faces),
+                   face_origins=np.arange(len(faces)), corner_origins=np.arange(sizes.sum()),
+                   vertex_origins=np.arange(len(v)))
+
+
+def test_slivers_float32_cannot_see_close_up():
+    solid = cube_with_a_sliver(1e-9)
+    assert N.directed_edge_problems(solid_faces(solid)) == []
+    welded = X.welded_as_stored(solid)
+    assert (len(welded.vertices), len(welded.face_sizes)) == (8, 6)  # the cube: the strip's corners merged
+    assert N.directed_edge_problems(solid_faces(welded)) == []
+    assert solid_volume(welded) == pytest.approx(1.0, rel=VOLUME_RTOL)
+    assert welded.face_origins.tolist() == list(range(6))  # the strip (face 6) went, the others kept theirs
+
+
+def test_a_strip_float32_can_see_stays():
+    solid = cube_with_a_sliver(1e-4)
+    assert X.welded_as_stored(solid) is solid

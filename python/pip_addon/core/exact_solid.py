@@ -11,6 +11,9 @@ are kept apart by their part pair, so parts that touch at a vertex stay separate
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from .interpolate import native
 from .solids import next_loop
@@ -93,7 +96,7 @@ def general_solid(family, t, kernel_arguments=None):
         elif not all((part.face_dims[:, c] == 2).any() for c in (0, 1)):
             solid = _faces_at(part, t)  # a part that grows from or shrinks to a point: its faces are the solid
         else:
-            solid = merge_pieces(_general_pair(part, t, kernel_arguments or {}))
+            solid = welded_as_stored(merge_pieces(_general_pair(part, t, kernel_arguments or {})))
         solids.append(_renumbered(solid, faces, vertices, family))
     return _concatenated(solids)
 
@@ -354,3 +357,62 @@ def _segment_distance(points, starts, ends):
     length2 = np.maximum((direction * direction).sum(axis=2), 1e-300)
     along = np.clip((offset * direction).sum(axis=2) / length2, 0.0, 1.0)
     return np.linalg.norm(offset - along[:, :, None] * direction, axis=2)
+
+
+#: Of the solid's bounding diagonal: vertices closer than this are one point as Blender stores them (float32
+#: resolves about 6e-8 of a coordinate's size), far below any face a modeller makes.
+STORED_WELD = 1e-7
+
+
+def welded_as_stored(solid):
+    """``solid`` with each group of vertices closer than STORED_WELD (chained) made one vertex where that leaves a
+    closed 2-manifold (each directed edge once, with its twin; no face through a vertex twice), group by group:
+    runs of equal corners squeezed, faces left with fewer than three corners dropped (a sliver that float32 cannot
+    tell from a line closes up). The exact solid of float32 shapes has such slivers (rings of a torus that are
+    level in exact arithmetic are tilted by rounding), and Blender decodes a custom normal from the edges of its
+    corner's fan and cannot beside an edge of length 0: without this, their neighbours would be shaded with other
+    normals than the ones set. Moves no vertex by more than a few STORED_WELD."""
+    size = np.linalg.norm(np.ptp(solid.vertices, axis=0)) if len(solid.vertices) else 0.0
+    pairs = cKDTree(solid.vertices).query_pairs(STORED_WELD * size, output_type="ndarray") if size else []
+    if not len(pairs):
+        return solid
+    count = len(solid.vertices)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(count, count))
+    _, number = connected_components(graph, directed=False)
+    target = np.arange(count)
+    for group in np.flatnonzero(np.bincount(number) > 1):
+        members = np.flatnonzero(number == group)
+        trial = target.copy()
+        trial[np.isin(target, members)] = members[0]
+        if _closed(solid, trial):
+            target = trial
+    if np.array_equal(target, np.arange(count)):
+        return solid
+    kept, corners, sizes, indices = _squeezed(solid, target)
+    used, face_indices = np.unique(indices, return_inverse=True)
+    return Solid(vertices=solid.vertices[used], face_sizes=sizes, face_indices=face_indices.ravel(),
+                 face_origins=solid.face_origins[kept], corner_origins=solid.corner_origins[corners],
+                 vertex_origins=solid.vertex_origins[used])
+
+
+def _squeezed(solid, target):
+    """(faces kept, corners kept, their sizes, their vertices) of ``solid`` with vertex v moved to target[v]."""
+    sizes = solid.face_sizes.astype(np.int64)
+    index = target[solid.face_indices]
+    keep = index != index[next_loop(sizes)]
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    new_sizes = np.bincount(owner[keep], minlength=len(sizes))
+    kept = new_sizes >= 3
+    corners = keep & kept[owner]
+    return kept, corners, new_sizes[kept], index[corners]
+
+
+def _closed(solid, target):
+    """Whether ``solid`` with vertex v moved to target[v] (_squeezed) is still a closed 2-manifold."""
+    _, _, sizes, indices = _squeezed(solid, target)
+    count = np.int64(len(target))
+    following = indices[next_loop(sizes)]
+    codes = indices * count + following
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    return (len(np.unique(codes)) == len(codes) and np.isin(following * count + indices, codes).all()
+            and len(np.unique(owner * count + indices)) == len(indices))
