@@ -6,8 +6,9 @@ For each pair (a Blender torus, major × minor segments, radii 1 and 0.35, at th
 ``side`` at ``location`` turned by ``turn`` about z) it makes the general PIP with the add-on's API and prints,
 at frame t·100 + 1 of 1..101: the PIP's faces; pipcore.general_family_boundary alone on the family the mesh holds
 (the shapes rebuilt from it: core.exact_solid; CPU seconds, pieces it kept); the add-on's solid after merging
-coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces); api.apply_at_frame in all (CPU seconds: the kernel, the merge, the
-looks, writing the mesh); or the kernel's GeometryError. Each input is Blender's own float32 data.
+coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces); api.apply_at_frame in all
+(CPU seconds: the kernel, the merge, the weld, the looks, writing the mesh); or the kernel's GeometryError. Each
+input is Blender's own float32 data.
 """
 import importlib
 import os
