@@ -208,8 +208,9 @@ def general_boundary(a: Polyhedron, b: Polyhedron, pip: PIP, t: float, progress:
                      cancel: Optional[CancelToken] = None) -> Boundary:
     """The solid of (1-t)·a ⊕ t·b for any closed shapes, 0 < t < 1, from their PIP: its faces at t cut where they
     meet and the pieces with the outside in front kept, every decision exact; points closer than 1e-11 of the
-    size are welded at the end (faces bent by rounding leave 1e-16 cracks). Faces are convex pieces of PIP
-    faces (face_origins), not merged; vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
+    size are welded at the end (faces bent by rounding leave 1e-16 cracks). Faces are the kept parts of PIP
+    faces (face_origins), merged per PIP face where they make one polygon without a hole (may be non-convex);
+    vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
     GeometryError if the pieces do not close. Releases the GIL; progress(pieces) every 4,096 pieces classified
     (False cancels), cancel a CancelToken: Cancelled. Seconds on a few hundred faces (README)."""
 
@@ -254,6 +255,14 @@ def mesh_parts(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike,
 def opposite_faces(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> np.ndarray:
     """(F,) bool: polygons that cancel in pairs (same vertices, opposite cyclic order), each with the
     lowest-numbered opposite polygon not paired yet."""
+
+def split_bent(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+               triangles: npt.ArrayLike, triangle_polygons: npt.ArrayLike, angle: float
+               ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(bent, face_sizes (F',), face_indices, owners (F',), triangle_polygons (T,)), int32: polygons bent beyond
+    ``angle`` replaced by their triangles (T, 3) of the given tessellation; owners: the input polygon of each
+    output one; triangle_polygons: the output polygon of each triangle of a whole polygon, -1 for a split one.
+    bent = 0: nothing split (the arrays are empty)."""
 
 def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
     """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""

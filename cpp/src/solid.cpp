@@ -15,11 +15,17 @@
 // solids are then apart by a positive distance (x is not on the boundary), so touching never has to be told
 // from crossing.
 //
+// Cutting: a triangle is split along another's plane only where that triangle may cross it (reaches(): the
+// chord of a piece along the plane against the other triangle, in doubles with a margin, so a doubtful case
+// splits); a piece that nothing crosses inside has one region in front of it however large it is.
+//
 // The one tolerance: the superset is exact only for exactly planar faces. Faces merged within the coplanar
 // tolerance are bent by rounding, and the general method leaves out the strips (about 1e-16 wide) that the
 // exact sum of their triangles would add; the pieces then meet across cracks that narrow. join() welds points
 // closer than 1e-11 of the size and drops the slivers this closes (without it, a Blender torus ⊕ cube does not
-// close: test_general_boundary.py).
+// close: test_general_boundary.py). For the same reason triangles within that distance of each other's planes
+// are taken as one plane (flat_pair): a flat-topped torus ⊕ a parallel cube makes stacks of faces coplanar but
+// for the last bit, which cutting along each other's planes would shred into slivers.
 #include "pip/solid.hpp"
 
 #include <algorithm>
@@ -28,6 +34,7 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/geometric.hpp>
+#include <initializer_list>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -281,7 +288,117 @@ bool segment_meets_triangle(const MPoint& p, const MPoint& q, const MPoint& a, c
   return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
 }
 
-// (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t).
+// Boxes in a bounding-volume tree (halved at the median of their centres along the longest axis), to visit only
+// the boxes near a box or a segment.
+class BoxIndex {
+ public:
+  BoxIndex() = default;
+  explicit BoxIndex(std::vector<Box3> boxes) : boxes_(std::move(boxes)), order_(boxes_.size()) {
+    for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+    if (!order_.empty()) build(0, static_cast<int>(order_.size()));
+  }
+
+  /// Calls visit(i) for the boxes within `margin` of q (and maybe a few more) until one returns true; whether
+  /// one did.
+  template <class Visit>
+  bool find(const Box3& q, double margin, Visit&& visit) const {
+    return !nodes_.empty() && walk(
+                                  0, [&](const Box3& b) { return b.meets(q, margin); }, visit);
+  }
+
+  /// The same for the boxes within `margin` of the segment p q.
+  template <class Visit>
+  bool find_on_segment(const glm::dvec3& p, const glm::dvec3& q, double margin, Visit&& visit) const {
+    const glm::dvec3 d = q - p;
+    auto near = [&](const Box3& b) {  // the slabs of the box grown by margin against p + s·d, 0 <= s <= 1
+      double lo = 0, hi = 1;
+      for (int k = 0; k < 3; ++k) {
+        const double l = b.lo[k] - margin, h = b.hi[k] + margin;
+        if (d[k] == 0) {
+          if (p[k] < l || p[k] > h) return false;
+          continue;
+        }
+        double s0 = (l - p[k]) / d[k], s1 = (h - p[k]) / d[k];
+        if (s0 > s1) std::swap(s0, s1);
+        lo = std::max(lo, s0), hi = std::min(hi, s1);
+        if (lo > hi) return false;
+      }
+      return true;
+    };
+    return !nodes_.empty() && walk(0, near, visit);
+  }
+
+ private:
+  static constexpr int kLeaf = 6;
+  struct Node {
+    Box3 box;
+    int first, last, right;  // boxes order_[first, last); right child (-1 for a leaf; the left is the next node)
+  };
+
+  int build(int first, int last) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({{}, first, last, -1});
+    Box3 box, centres;
+    for (int i = first; i < last; ++i) {
+      const Box3& b = boxes_[order_[i]];
+      box.add(b.lo), box.add(b.hi), centres.add(0.5 * (b.lo + b.hi));
+    }
+    nodes_[id].box = box;
+    if (last - first <= kLeaf) return id;
+    const glm::dvec3 extent = centres.hi - centres.lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+    const int mid = (first + last) / 2;
+    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + last, [&](int i, int j) {
+      return boxes_[i].lo[axis] + boxes_[i].hi[axis] < boxes_[j].lo[axis] + boxes_[j].hi[axis];
+    });
+    build(first, mid);
+    const int right = build(mid, last);
+    nodes_[id].right = right;
+    return id;
+  }
+
+  template <class Near, class Visit>
+  bool walk(int id, const Near& near, Visit& visit) const {
+    const Node& n = nodes_[id];
+    if (!near(n.box)) return false;
+    if (n.right < 0) {
+      for (int i = n.first; i < n.last; ++i)
+        if (near(boxes_[order_[i]]) && visit(order_[i])) return true;
+      return false;
+    }
+    return walk(id + 1, near, visit) || walk(n.right, near, visit);
+  }
+
+  std::vector<Box3> boxes_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+};
+
+Box3 box_of(const std::vector<glm::dvec3>& p, std::initializer_list<int> corners) {
+  Box3 b;
+  for (int v : corners) b.add(p[v]);
+  return b;
+}
+
+Box3 shifted(const Box3& b, const glm::dvec3& by) { return {b.lo + by, b.hi + by}; }
+
+// A closed mesh's triangles and edges in box trees, over approximations in some frame.
+struct MeshIndex {
+  BoxIndex triangles, edges;
+  Box3 box;
+  MeshIndex() = default;
+  MeshIndex(const Solid& s, const std::vector<glm::dvec3>& p) {
+    std::vector<Box3> t, e;
+    for (const auto& tri : s.triangles) t.push_back(box_of(p, {tri[0], tri[1], tri[2]}));
+    for (const auto& edge : s.edges) e.push_back(box_of(p, {edge[0], edge[1]}));
+    for (const glm::dvec3& q : p) box.add(q);
+    triangles = BoxIndex(std::move(t)), edges = BoxIndex(std::move(e));
+  }
+};
+
+// (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t). B's
+// points are x - t·B for each x: kept in the frame of -t·B (its trees built once) and made exact only when a
+// sign needs them.
 class Membership {
  public:
   Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
@@ -301,91 +418,89 @@ class Membership {
                           IVec{product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
       a_.approx.push_back(approx(a_.points.back(), e_));
     }
+    std::vector<glm::dvec3> minus_tb;
     for (int v = 0; v < b.num_vertices(); ++v) {
       const glm::dvec3 x = b.vertex(v);
       tb_.push_back({product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
-      tb_approx_.push_back(t * x);
+      minus_tb.push_back(-(t * x));
+      tb_max_ = std::max({tb_max_, std::abs(t * x.x), std::abs(t * x.y), std::abs(t * x.z)});
     }
-    for (const auto& tri : a_.triangles) {
-      Box3 box;
-      for (int v : tri) box.add(a_.approx[v]);
-      a_boxes_.push_back(box);
-    }
-    for (const glm::dvec3& p : a_.approx) {
-      a_box_.add(p);
-      a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-    }
+    for (const glm::dvec3& p : a_.approx) a_max_ = std::max({a_max_, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
     for (size_t i = 0; i < a_.points.size(); ++i) ma_.push_back({&a_.points[i], a_.approx[i]});
+    a_index_ = MeshIndex(a_, a_.approx);
+    b_index_ = MeshIndex(b_, minus_tb);
+    minus_tb_ = std::move(minus_tb);
+    pb_.resize(tb_.size()), mb_.resize(tb_.size()), made_.assign(tb_.size(), 0);
   }
 
   /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
+  // (Over 60 lines: the two edge-against-triangle searches and the parity share the per-x points.)
   bool contains(const HPoint& x, const glm::dvec3& x_world) {
     // Everything times x's denominator w: (1-t)·A·w and x·w - t·B·w.
     const bool whole = x.w == 1;
     std::vector<IVec> scaled_a;
+    std::vector<MPoint> scaled_ma;
     if (!whole) {
       scaled_a.reserve(a_.points.size());
       for (const IVec& p : a_.points) scaled_a.push_back(x.w * p);
+      for (size_t i = 0; i < scaled_a.size(); ++i) scaled_ma.push_back({&scaled_a[i], a_.approx[i]});
     }
-    const std::vector<IVec>& pa = whole ? a_.points : scaled_a;
-    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
-    std::vector<IVec> pb(tb_.size());
-    std::vector<glm::dvec3> pb_approx(tb_.size());
-    Box3 pb_box;
-    for (size_t j = 0; j < tb_.size(); ++j) {
-      pb[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j], pb_approx[j] = x_world - tb_approx_[j];
-      pb_box.add(pb_approx[j]);
-    }
-    const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
-    std::vector<MPoint> scaled_ma, mb(pb.size());
-    if (!whole)
-      for (size_t i = 0; i < pa.size(); ++i) scaled_ma.push_back({&pa[i], a_.approx[i]});
     const std::vector<MPoint>& ma = whole ? ma_ : scaled_ma;  // built once for the usual integer x
-    double m = a_max_;
-    for (size_t j = 0; j < pb.size(); ++j) {
-      mb[j] = {&pb[j], pb_approx[j]};
-      m = std::max({m, std::abs(pb_approx[j].x), std::abs(pb_approx[j].y), std::abs(pb_approx[j].z)});
-    }
-    // An edge of one solid meeting a triangle of the other.
-    for (const auto& e : a_.edges) {
-      Box3 eb;
-      eb.add(a_.approx[e[0]]), eb.add(a_.approx[e[1]]);
-      if (!eb.meets(pb_box, margin)) continue;
-      for (const auto& tri : b_.triangles) {
-        Box3 tb;
-        for (int v : tri) tb.add(pb_approx[v]);
-        if (eb.meets(tb, margin) && segment_meets_triangle(ma[e[0]], ma[e[1]], mb[tri[0]], mb[tri[1]], mb[tri[2]], m))
-          return true;
+    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
+    ++stamp_;
+    auto mb = [&](int j) -> const MPoint& {  // x - t·B_j, exact when first asked for
+      if (made_[j] != stamp_) {
+        pb_[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j];
+        mb_[j] = {&pb_[j], x_world + minus_tb_[j]};
+        made_[j] = stamp_;
       }
-    }
-    for (const auto& e : b_.edges) {
-      Box3 eb;
-      eb.add(pb_approx[e[0]]), eb.add(pb_approx[e[1]]);
-      if (!eb.meets(a_box_, margin)) continue;
-      for (size_t i = 0; i < a_.triangles.size(); ++i) {
-        const auto& tri = a_.triangles[i];
-        if (a_boxes_[i].meets(eb, margin) &&
-            segment_meets_triangle(mb[e[0]], mb[e[1]], ma[tri[0]], ma[tri[1]], ma[tri[2]], m))
-          return true;
-      }
-    }
-    // Apart, or one inside the other (then inside the other's box too).
-    auto in_box = [margin](const glm::dvec3& x, const Box3& b) {
-      Box3 p;
-      p.add(x);
-      return p.meets(b, margin);
+      return mb_[j];
     };
-    return (in_box(a_.approx[0], pb_box) && inside(ma[0], mb, b_.triangles, m, x.w)) ||
-           (in_box(pb_approx[0], a_box_) && inside(mb[0], ma, a_.triangles, m, x.w));
+    const Box3 pb_box = shifted(b_index_.box, x_world);
+    const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
+    const double m = std::max(a_max_, std::max({std::abs(x_world.x), std::abs(x_world.y), std::abs(x_world.z)}) +
+                                          tb_max_);  // above every coordinate of both
+    // An edge of one solid meeting a triangle of the other.
+    const bool meet = a_index_.edges.find(pb_box, margin, [&](int i) {
+      const auto& e = a_.edges[i];
+      const Box3 eb = shifted(box_of(a_.approx, {e[0], e[1]}), -x_world);
+      return b_index_.triangles.find(eb, margin, [&](int k) {
+        const auto& tri = b_.triangles[k];
+        return segment_meets_triangle(ma[e[0]], ma[e[1]], mb(tri[0]), mb(tri[1]), mb(tri[2]), m);
+      });
+    }) || b_index_.edges.find(shifted(a_index_.box, -x_world), margin, [&](int i) {
+      const auto& e = b_.edges[i];
+      const Box3 eb = shifted(box_of(minus_tb_, {e[0], e[1]}), x_world);
+      return a_index_.triangles.find(eb, margin, [&](int k) {
+        const auto& tri = a_.triangles[k];
+        return segment_meets_triangle(mb(e[0]), mb(e[1]), ma[tri[0]], ma[tri[1]], ma[tri[2]], m);
+      });
+    });
+    if (meet) return true;
+    // Apart, or one inside the other (then inside the other's box too).
+    auto in_box = [margin](const glm::dvec3& p, const Box3& b) { return Box3{p, p}.meets(b, margin); };
+    if (in_box(a_.approx[0], pb_box)) {
+      auto point = [&](int j) -> const MPoint& { return mb(j); };
+      if (inside(ma[0], pb_box, b_.triangles, b_index_.triangles, -x_world, point, m, x.w, margin)) return true;
+    }
+    const MPoint& b0 = mb(0);
+    if (!in_box(b0.approx, a_index_.box)) return false;
+    auto point = [&](int i) -> const MPoint& { return ma[i]; };
+    return inside(b0, a_index_.box, a_.triangles, a_index_.triangles, glm::dvec3(0.0), point, m, x.w, margin);
   }
 
  private:
-  // Whether the point p, on no triangle, is inside the closed mesh (points, triangles): the parity of the
-  // crossings of a segment from p to beyond the mesh, in a direction that meets no edge or corner.
-  bool inside(const MPoint& p, const std::vector<MPoint>& points, const std::vector<std::array<int, 3>>& tris, double m,
-              const Int& w) const {
+  // Whether the point p, on no triangle, is inside the closed mesh (triangles over point(i), in a box `box`,
+  // their tree in a frame `frame` away): the parity of the crossings of a segment from p to beyond the mesh, in a
+  // direction that meets no edge or corner.
+  template <class Point>
+  bool inside(const MPoint& p, const Box3& box, const std::vector<std::array<int, 3>>& tris, const BoxIndex& index,
+              const glm::dvec3& frame, const Point& point, double m, const Int& w, double margin) const {
     double reach = 0;
-    for (const MPoint& q : points) reach = std::max(reach, glm::length(q.approx - p.approx));
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z};
+      reach = std::max(reach, glm::length(corner - p.approx));
+    }
     static const int kDirections[][3] = {{7919, 10472, 12997},
                                          {-15485, 32452, 49979},
                                          {86028, -17942, 20380},
@@ -399,37 +514,32 @@ class Membership {
       const MPoint far{&far_exact, p.approx + std::ldexp(1.0, e_) * grid_step};
       const double mf = m + 2 * std::ldexp(1.0, e_) * glm::length(grid_step);
       int crossings = 0;
-      bool clean = true;
-      for (const auto& t : tris) {
-        const MPoint &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
+      const bool blocked = index.find_on_segment(p.approx + frame, far.approx + frame, margin, [&](int i) {
+        const auto& t = tris[i];
+        const MPoint &a = point(t[0]), &b = point(t[1]), &c = point(t[2]);
         const int op = orient(a, b, c, p, mf), of = orient(a, b, c, far, mf);
-        if (of == 0) {
-          clean = false;
-          break;
-        }
-        if (op == 0 || op == of) continue;  // p off every triangle: on its plane it starts beside it
+        if (of == 0) return true;
+        if (op == 0 || op == of) return false;  // p off every triangle: on its plane it starts beside it
         const int s1 = orient(p, far, a, b, mf), s2 = orient(p, far, b, c, mf), s3 = orient(p, far, c, a, mf);
-        if (s1 == 0 || s2 == 0 || s3 == 0) {
-          if ((s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0)) {
-            clean = false;
-            break;
-          }
-          continue;
-        }
+        if (s1 == 0 || s2 == 0 || s3 == 0) return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
         if ((s1 > 0) == (s2 > 0) && (s2 > 0) == (s3 > 0)) ++crossings;
-      }
-      if (clean) return crossings % 2 == 1;
+        return false;
+      });
+      if (!blocked) return crossings % 2 == 1;
     }
     throw GeometryError(GeometryProblem::kUnresolvable, "no ray direction avoids the mesh's edges");
   }
 
   Solid a_, b_;
   std::vector<IVec> tb_;
-  std::vector<glm::dvec3> tb_approx_;
-  std::vector<Box3> a_boxes_;
-  Box3 a_box_;
+  std::vector<glm::dvec3> minus_tb_;  // -t·B in double: the frame of b_index_
+  MeshIndex a_index_, b_index_;
   std::vector<MPoint> ma_;  // (1-t)·A's points for an x with denominator 1
-  double a_max_ = 0;
+  std::vector<IVec> pb_;    // x - t·B for the current x, where made_ is stamp_
+  std::vector<MPoint> mb_;
+  std::vector<unsigned> made_;
+  unsigned stamp_ = 0;
+  double a_max_ = 0, tb_max_ = 0;
   int e_ = 0, shift_ = 0;
 };
 
@@ -445,7 +555,9 @@ class Cutter {
  public:
   Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris)
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
-    for (const IVec& p : grid_) points_.push_back(point(p));
+    Box3 all;
+    for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
+    margin_ = 1e-9 * glm::length(all.hi - all.lo), weld_ = kWeld * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -469,19 +581,22 @@ class Cutter {
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
   size_t num_points() const { return points_.size(); }
 
-  /// The pieces of triangle t cut by the planes `cuts` (plane ids).
-  std::vector<Piece> cut(int t, const std::vector<int>& cuts) {
-    std::vector<Piece> pieces{
-        {t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
-    std::map<std::array<int, 2>, int> made;  // (edge plane, cut plane) -> point
+  /// Triangle t as one piece.
+  std::vector<Piece> whole(int t) const {
+    return {{t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
+  }
+
+  /// The pieces (of one triangle) cut by the planes `cuts` (plane ids); `made` holds the points made on the
+  /// triangle's edges so far, (edge plane, cut plane) -> point, so that neighbouring pieces share them.
+  std::vector<Piece> cut(std::vector<Piece> pieces, const std::vector<int>& cuts,
+                         std::map<std::array<int, 2>, int>& made) {
     for (int c : cuts) {
       std::vector<Piece> next;
       for (Piece& piece : pieces) {
         std::vector<int> s(piece.v.size());
         bool pos = false, neg = false;
-        for (size_t i = 0; i < s.size(); ++i)
-          s[i] = side(planes_[c], points_[piece.v[i]]), pos |= s[i] > 0, neg |= s[i] < 0;
-        if (!pos || !neg) {
+        for (size_t i = 0; i < s.size(); ++i) s[i] = side_of(c, piece.v[i]), pos |= s[i] > 0, neg |= s[i] < 0;
+        if (!pos || !neg || thin_side(piece, s, c) || !reaches(piece, s, c)) {
           next.push_back(std::move(piece));
           continue;
         }
@@ -496,6 +611,90 @@ class Cutter {
   }
 
  private:
+  // side(plane c, point v), 0 without arithmetic when v is known to be on c: a corner of the triangle or edge
+  // that c is the plane of, or a point made on c.
+  int side_of(int c, int v) const {
+    const int grid = static_cast<int>(grid_.size()), tri_planes = static_cast<int>(tris_.size());
+    if (v < grid) {
+      if (c < tri_planes) {
+        const auto& t = tris_[c].v;
+        if (v == t[0] || v == t[1] || v == t[2]) return 0;
+      } else {
+        const auto& t = tris_[(c - tri_planes) / 3].v;
+        const int k = (c - tri_planes) % 3;
+        if (v == t[k] || v == t[(k + 1) % 3]) return 0;
+      }
+    } else {
+      const auto& on = on_[v - grid];
+      if (on[0] == c || on[1] == c || on[2] == c) return 0;
+    }
+    return side(planes_[c], points_[v]);
+  }
+
+  // One side of plane c holds only points within the weld of it: the part there would be a sliver that join()
+  // welds away (see sliver()), so the piece is not split.
+  bool thin_side(const Piece& piece, const std::vector<int>& s, int c) const {
+    const Plane& h = planes_[c];
+    double above = 0, below = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const double d = glm::dot(h.unit, points_[piece.v[i]].approx) + h.offset;
+      if (s[i] > 0) above = std::max(above, d);
+      if (s[i] < 0) below = std::max(below, -d);
+    }
+    return above <= weld_ || below <= weld_;
+  }
+
+  // Whether what plane c stands for in the piece's plane may cross the piece: the triangle whose plane c is, or
+  // the edge whose edge plane it is, may meet the piece's chord along c (s: the piece's points' sides of c). A
+  // piece that nothing crosses inside has one region in front of it, so only those pieces are split: the
+  // others are left whole (decided on the approximations, with a margin, so that a doubtful case splits).
+  bool reaches(const Piece& piece, const std::vector<int>& s, int c) const {
+    const Plane& h = planes_[c];
+    glm::dvec3 end[2];
+    int ends = 0;
+    const size_t n = piece.v.size();
+    for (size_t i = 0; i < n && ends < 2; ++i) {
+      const glm::dvec3& p = points_[piece.v[i]].approx;
+      if (s[i] == 0) {
+        end[ends++] = p;
+        continue;
+      }
+      const size_t j = (i + 1) % n;
+      if (s[i] * s[j] >= 0) continue;
+      const glm::dvec3& q = points_[piece.v[j]].approx;
+      const double dp = glm::dot(h.unit, p) + h.offset, dq = glm::dot(h.unit, q) + h.offset;
+      // Clamped: near the plane the doubles' signs may differ from the exact ones, the point stays on the edge.
+      const double f = dp != dq ? dp / (dp - dq) : 0.5;
+      end[ends++] = p + std::clamp(f, 0.0, 1.0) * (q - p);
+    }
+    if (ends < 2) return true;
+    const int tri_planes = static_cast<int>(tris_.size());
+    if (c >= tri_planes) {  // an edge plane: the chord and the edge on one line
+      const auto& t = tris_[(c - tri_planes) / 3].v;
+      const int k = (c - tri_planes) % 3;
+      const glm::dvec3 &a = points_[t[k]].approx, &b = points_[t[(k + 1) % 3]].approx;
+      if (!(glm::length(b - a) > 0)) return true;
+      const glm::dvec3 u = glm::normalize(b - a);
+      const double e0 = glm::dot(end[0] - a, u), e1 = glm::dot(end[1] - a, u), len = glm::dot(b - a, u);
+      return !(std::max(e0, e1) < -margin_ || std::min(e0, e1) > len + margin_);  // NaN: split
+    }
+    // A triangle's plane: the chord and the triangle in it, apart along one of the four in-plane axes.
+    const auto& t = tris_[c].v;
+    const glm::dvec3 tri[3] = {points_[t[0]].approx, points_[t[1]].approx, points_[t[2]].approx};
+    const glm::dvec3 axes[4] = {glm::cross(h.unit, tri[1] - tri[0]), glm::cross(h.unit, tri[2] - tri[1]),
+                                glm::cross(h.unit, tri[0] - tri[2]), glm::cross(h.unit, end[1] - end[0])};
+    for (const glm::dvec3& axis : axes) {
+      const double len = glm::length(axis);
+      if (len == 0) continue;
+      const glm::dvec3 w = axis / len;
+      const double t0 = glm::dot(w, tri[0]), t1 = glm::dot(w, tri[1]), t2 = glm::dot(w, tri[2]);
+      const double c0 = glm::dot(w, end[0]), c1 = glm::dot(w, end[1]);
+      if (std::min(c0, c1) > std::max({t0, t1, t2}) + margin_ || std::max(c0, c1) < std::min({t0, t1, t2}) - margin_)
+        return false;
+    }
+    return true;
+  }
+
   // The part of `piece` on side `keep` of plane c (s: its points' sides).
   Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
     Piece out{piece.triangle, {}, {}};
@@ -509,6 +708,7 @@ class Cutter {
         auto it = made.find(key);
         if (it == made.end()) {
           points_.push_back(meet(planes_[piece.triangle], planes_[piece.sup[i]], planes_[c]));
+          on_.push_back({piece.triangle, piece.sup[i], c});
           it = made.emplace(key, static_cast<int>(points_.size()) - 1).first;
         }
         out.v.push_back(it->second), out.sup.push_back(si > 0 ? c : piece.sup[i]);
@@ -520,11 +720,14 @@ class Cutter {
  public:
   std::vector<IVec> grid_;
   std::vector<HPoint> points_;
+  std::vector<std::array<int, 3>> on_;  // the planes each point past the grid's was made on
   std::vector<Plane> planes_;
   std::vector<Box3> boxes_;
   std::vector<int> edge_planes_;
   const std::vector<MeshTriangle>& tris_;
   int exponent_ = 0;
+  double margin_ = 0;  // for reaches(): far above the approximations' errors, far below any face
+  double weld_ = 0;    // for thin_side(): kWeld of the size
 };
 
 // The superset's corners at t exactly, (1-t)·v0 + t·v1 = v0 - t·v0 + t·v1, as integers on the grid of 2^exponent.
@@ -549,20 +752,29 @@ std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent)
   return out;
 }
 
-// Closed triangles (integer corners) meet: an edge of one meets the other.
-bool triangles_meet(const std::vector<IVec>& p, const std::array<int, 3>& t, const std::array<int, 3>& u) {
+// Closed triangles meet: an edge of one meets the other (orientations decided on the approximations first, every
+// coordinate below m in magnitude: see orient(MPoint)). One's corners all strictly on one side of the other's
+// plane is the common answer, found first.
+bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, const std::array<int, 3>& u, double m) {
+  auto apart = [&](const std::array<int, 3>& of, const std::array<int, 3>& by) {
+    const int s0 = orient(p[by[0]], p[by[1]], p[by[2]], p[of[0]], m);
+    if (s0 == 0) return false;
+    for (int k = 1; k < 3; ++k)
+      if (orient(p[by[0]], p[by[1]], p[by[2]], p[of[k]], m) != s0) return false;
+    return true;
+  };
+  if (apart(u, t) || apart(t, u)) return false;
   for (int k = 0; k < 3; ++k)
-    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]]) ||
-        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]]))
+    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]], m) ||
+        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]], m))
       return true;
   return false;
 }
 
 // ---- which pieces are on the boundary ----
 
-// An interior point of a convex piece: the mean of its corners, when three of them are not on one line (false
-// when none are: the piece has no area).
-bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
+// The exact mean of a convex piece's corners, when three of them are not on one line (false when none are).
+bool mean_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const size_t n = piece.v.size();
   const HPoint& a = cut.point_of(piece.v[0]);
   for (size_t j = 1; j + 1 < n; ++j) {
@@ -572,7 +784,6 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
       const HPoint& c = cut.point_of(piece.v[k]);
       const IVec x = cross(ab, a.w * c.p - c.w * a.p);
       if (x.x == 0 && x.y == 0 && x.z == 0) continue;
-      // The mean of all corners: as far inside as the piece allows (three corners can be nearly on a line).
       IVec sum = a.p;
       Int w = a.w;
       for (size_t i = 1; i < n; ++i) {
@@ -586,13 +797,68 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   return false;
 }
 
+// Whether x is strictly inside the convex piece (x on its plane): on the inner side of the plane through each
+// edge, the side its other corners are on.
+bool strictly_inside(const Cutter& cut, const Piece& piece, const HPoint& x) {
+  const size_t n = piece.v.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Plane& edge = cut.plane_of(piece.sup[i]);
+    int inner = 0;
+    for (size_t k = 2; k < n && inner == 0; ++k) inner = side(edge, cut.point_of(piece.v[(i + k) % n]));
+    if (inner == 0 || side(edge, x) != inner) return false;
+  }
+  return true;
+}
+
+// A point strictly inside the piece, exactly on its plane, with a small denominator: the mean of the corners'
+// approximations with its two coordinates across the normal's largest one rounded to the grid, the third solved
+// from the plane (denominator that normal coordinate). Every piece wider than a few grid steps has one; for
+// the others, the exact mean of the corners (whose denominator is the product of the corners'). False when the
+// piece has no area.
+bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
+  const Plane& h = cut.plane_of(piece.triangle);
+  glm::dvec3 mean(0.0);
+  for (int v : piece.v) mean += cut.point_of(v).approx;
+  mean /= static_cast<double>(piece.v.size());
+  const glm::dvec3 u = glm::abs(h.unit);
+  const int k = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2, i = (k + 1) % 3, j = (k + 2) % 3;
+  const Int* n[3] = {&h.n.x, &h.n.y, &h.n.z};
+  Int xi = on_grid(std::nearbyint(mean[i]), 0), xj = on_grid(std::nearbyint(mean[j]), 0);
+  Int xk = -(h.d + *n[i] * xi + *n[j] * xj);
+  const Int w = *n[k];
+  IVec p;
+  Int* q[3] = {&p.x, &p.y, &p.z};
+  *q[i] = w * xi, *q[j] = w * xj, *q[k] = std::move(xk);
+  out = point(std::move(p), w);
+  if (strictly_inside(cut, piece, out)) return true;
+  return mean_point(cut, piece, out);
+}
+
+// The sign of d·(a × b) for vectors known to within absolute errors ed, ea, eb, or 0 when the double product
+// cannot tell (errors bounded to first order, times 4 for the rest and the products' rounding).
+int filtered_det(const glm::dvec3& d, const glm::dvec3& a, const glm::dvec3& b, double ed, double ea, double eb) {
+  const double det = glm::dot(d, glm::cross(a, b));
+  const double ld = glm::length(d), la = glm::length(a), lb = glm::length(b);
+  const double err = 4 * (ed * la * lb + ld * ea * lb + ld * la * eb + ed * ea * lb + ed * la * eb + ld * ea * eb +
+                          ed * ea * eb + 1e-15 * ld * la * lb);
+  return det > err ? 1 : det < -err ? -1 : 0;
+}
+
+double rounding_of(const glm::dvec3& p) { return 1e-15 * (std::abs(p.x) + std::abs(p.y) + std::abs(p.z)); }
+
 // The segment from c (inside the piece) to x (in front of its plane) meets no other triangle but at c.
-bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack) {
+// Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count.
+bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack,
+                   const std::vector<int>& flat) {
   Box3 seg;
   seg.add(c.approx), seg.add(x.approx);
-  const IVec d = c.w * x.p - x.w * c.p;  // along the segment, times c.w·x.w
+  const glm::dvec3 dd = x.approx - c.approx;
+  const double ec = rounding_of(c.approx), ed = rounding_of(x.approx) + ec;
+  IVec d;  // along the segment, times c.w·x.w: made when a sign needs it
+  bool have_d = false;
   for (size_t u = 0; u < cut.boxes_.size(); ++u) {
     if (static_cast<int>(u) == piece.triangle || !cut.boxes_[u].meets(seg, slack)) continue;
+    if (std::binary_search(flat.begin(), flat.end(), static_cast<int>(u))) continue;
     const Plane& other = cut.plane_of(static_cast<int>(u));
     const int sx = side(other, x), sc = side(other, c);
     if (sx == 0) return false;
@@ -600,6 +866,10 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
     const auto& t = cut.tris_[u].v;
     int s[3];
     for (int k = 0; k < 3; ++k) {  // the line through c along d about the triangle's edges
+      const glm::dvec3 &pa = cut.point_of(t[k]).approx, &pb = cut.point_of(t[(k + 1) % 3]).approx;
+      s[k] = filtered_det(dd, pa - c.approx, pb - c.approx, ed, rounding_of(pa) + ec, rounding_of(pb) + ec);
+      if (s[k] != 0) continue;
+      if (!have_d) d = c.w * x.p - x.w * c.p, have_d = true;
       const IVec a = c.w * cut.grid_[t[k]] - c.p, b = c.w * cut.grid_[t[(k + 1) % 3]] - c.p;
       s[k] = sign(dot(d, cross(a, b)));
     }
@@ -611,17 +881,11 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
 // Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
 // for the piece's interior point c and its plane's normal n, with λ = 2^-j halved until the segment c..x meets
 // no other triangle but at c.
-bool front_inside(const Cutter& cut, const Piece& piece, Membership& member) {
+bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Membership& member,
+                  const std::vector<int>& flat) {
   const Plane& own = cut.plane_of(piece.triangle);
-  HPoint c;
-  interior_point(cut, piece, c);
-  std::vector<glm::dvec3> rel;  // the corners less c, exact before they are rounded
-  for (int v : piece.v) {
-    const HPoint& p = cut.point_of(v);
-    rel.push_back(point(c.w * p.p - p.w * c.p, p.w * c.w).approx);
-  }
   double size = 0;
-  for (const glm::dvec3& r : rel) size = std::max(size, glm::length(r));
+  for (int v : piece.v) size = std::max(size, glm::length(cut.point_of(v).approx - c.approx));
   const int shift = std::max(0, max_bits(own.n) - 900);
   const double length = std::ldexp(
       glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
@@ -634,8 +898,8 @@ bool front_inside(const Cutter& cut, const Piece& piece, Membership& member) {
                             : point(c.p + Int(c.w << -j) * own.n, c.w);
     // A grid point near x is cheaper to test than x itself: try it first.
     const HPoint xi = point(rounded(x.approx));
-    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack) ? xi : x;
-    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack);
+    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack, flat) ? xi : x;
+    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack, flat);
     if (clear) return member.contains(chosen, std::ldexp(1.0, cut.exponent()) * chosen.approx);
   }
   throw GeometryError(GeometryProblem::kUnresolvable,
@@ -779,60 +1043,102 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
 }
 
 // Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
-// pinched). The number of edges that are not so.
-int unmatched_edges(const std::vector<std::vector<int>>& faces) {
+// pinched). The number of edges that are not so, and one of them in `example`.
+int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
   std::map<std::array<int, 2>, int> count;
   for (const auto& f : faces)
     for (size_t i = 0; i < f.size(); ++i) ++count[{f[i], f[(i + 1) % f.size()]}];
   int bad = 0;
   for (const auto& [e, n] : count) {
     auto it = count.find({e[1], e[0]});
-    if (n != 1 || it == count.end() || it->second != 1) ++bad;
+    if (n != 1 || it == count.end() || it->second != 1) example = e, ++bad;
   }
   return bad;
 }
 
-// A piece narrower than `weld` (its area below weld times its extent, from corner offsets to its interior point m
-// exact before they are rounded): join() would weld its long sides together and drop it, so it is not classified.
-bool sliver(const Cutter& cut, const Piece& piece, const HPoint& m, double weld) {
-  std::vector<glm::dvec3> rel;
-  for (int v : piece.v) {
-    const HPoint& p = cut.point_of(v);
-    rel.push_back(point(m.w * p.p - p.w * m.p, p.w * m.w).approx);
-  }
+// A piece narrower than `weld` (its area below weld times its extent, from its corners' approximations, which
+// are within 1e-16 of the coordinates: far below the weld): join() would weld its long sides together and drop
+// it, so it is not classified.
+bool sliver(const Cutter& cut, const Piece& piece, double weld) {
+  const glm::dvec3& o = cut.point_of(piece.v[0]).approx;
   glm::dvec3 area(0.0);
   double extent = 0;
-  for (size_t i = 0; i < rel.size(); ++i) {
-    area += glm::cross(rel[i], rel[(i + 1) % rel.size()]);
-    extent = std::max(extent, glm::length(rel[i]));
+  for (size_t i = 1; i + 1 < piece.v.size(); ++i) {
+    const glm::dvec3 p = cut.point_of(piece.v[i]).approx - o, q = cut.point_of(piece.v[i + 1]).approx - o;
+    area += glm::cross(p, q);
+    extent = std::max({extent, glm::length(p), glm::length(q)});
   }
   return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
 
-// The triangles with an area (renumbered) and, in `pairs`, those of the `near` pairs that meet, closed, exactly.
+// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
+// those of the `near` pairs that meet, closed, exactly.
 std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                         const std::vector<std::array<int, 2>>& near,
-                                        std::vector<std::array<int, 2>>& pairs) {
-  std::vector<int> index(tris.size(), -1);
+                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index) {
+  index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
   for (size_t i = 0; i < tris.size(); ++i) {
     const IVec n = cross(grid[tris[i].v[1]] - grid[tris[i].v[0]], grid[tris[i].v[2]] - grid[tris[i].v[0]]);
     if (n.x != 0 || n.y != 0 || n.z != 0) index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
   }
+  std::vector<MPoint> points(grid.size());
+  double m = 0;
+  for (size_t v = 0; v < grid.size(); ++v) {
+    points[v] = {&grid[v], approx(grid[v], 0)};
+    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
+  }
   pairs.clear();
   for (const auto& [i, j] : near)
-    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(grid, tris[i].v, tris[j].v))
+    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(points, tris[i].v, tris[j].v, m))
       pairs.push_back({index[i], index[j]});
   return kept;
 }
 
+// Triangles i and j lie in one plane up to `tol`: each one's corners within tol of the other's plane. Faces
+// merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and sin 120°
+// differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last bits;
+// cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
+bool flat_pair(const Cutter& cut, int i, int j, double tol) {
+  auto near = [&](int of, int by) {
+    const Plane& h = cut.plane_of(by);
+    for (int v : cut.tris_[of].v)
+      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
+    return true;
+  };
+  return near(i, j) && near(j, i);
+}
+
+// The pairs of `near` (renumbered by `index`) that are flat (flat_pair) and, for each triangle, those it is flat with.
+std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<std::array<int, 2>>& near,
+                                           const std::vector<int>& index, double tol,
+                                           std::vector<std::vector<int>>& flat_with) {
+  std::vector<std::array<int, 2>> out;
+  flat_with.assign(cut.tris_.size(), {});
+  for (const auto& [i, j] : near)
+    if (index[i] >= 0 && index[j] >= 0 && flat_pair(cut, index[i], index[j], tol)) {
+      out.push_back({index[i], index[j]});
+      flat_with[index[i]].push_back(index[j]), flat_with[index[j]].push_back(index[i]);
+    }
+  for (auto& f : flat_with) std::sort(f.begin(), f.end());
+  return out;
+}
+
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
-// sides, and the edge planes of every coplanar one it meets; and the coplanar ones facing the same way with a
-// lower index, whose copies it does not keep.
-void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs, std::vector<std::vector<int>>& cuts,
+// sides, and the edge planes of every one it is flat with (flat_pair, meeting or not: near-coplanar faces are
+// taken as coplanar); and the flat ones facing the same way with a lower index, whose copies it does not keep.
+void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
+               const std::vector<std::array<int, 2>>& flat, std::vector<std::vector<int>>& cuts,
                std::vector<std::vector<int>>& covered_by) {
   const size_t n = cut.tris_.size();
   cuts.assign(n, {}), covered_by.assign(n, {});
+  auto coplanar = [&](int i, int j) {
+    for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
+    if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
+  };
+  for (const auto& [i, j] : flat) coplanar(i, j);
+  std::vector<std::array<int, 2>> sorted_flat = flat;
+  std::sort(sorted_flat.begin(), sorted_flat.end());
   auto sides = [&](int of, int by, bool& pos, bool& neg) {
     pos = neg = false;
     for (int v : cut.tris_[of].v) {
@@ -841,17 +1147,18 @@ void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs, 
     }
   };
   for (const auto& [i, j] : pairs) {
+    if (std::binary_search(sorted_flat.begin(), sorted_flat.end(), std::array<int, 2>{i, j})) continue;
     bool ip, in, jp, jn;
     sides(i, j, ip, in), sides(j, i, jp, jn);
-    if (!ip && !in) {  // coplanar
-      for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
-      if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
+    if (!ip && !in) {  // coplanar (and so flat, unless `near` missed it)
+      coplanar(i, j);
       continue;
     }
     if (ip && in) cuts[i].push_back(j);
     if (jp && jn) cuts[j].push_back(i);
   }
   for (auto& c : cuts) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
+  for (auto& c : covered_by) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
 }
 
 // The interior point m of a piece lies in one of the triangles `by` (coplanar with it, facing the same way).
@@ -865,6 +1172,57 @@ bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
     if (in) return true;
   }
   return false;
+}
+
+// The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
+// that passes each corner once (it may be non-convex; a union with a hole, or one pinched at a corner, stays in
+// pieces). Corners on a straight side stay: the neighbours' edges end there.
+void merge_pieces(const Cutter& cut, Joined& joined) {
+  const size_t n = joined.faces.size();
+  std::vector<int> root(n);
+  for (size_t f = 0; f < n; ++f) root[f] = static_cast<int>(f);
+  auto find = [&](int f) {
+    while (root[f] != f) f = root[f] = root[root[f]];
+    return f;
+  };
+  auto origin = [&](size_t f) { return cut.tris_[joined.triangles[f]].face; };
+  std::map<std::array<int, 2>, int> edge_face;
+  for (size_t f = 0; f < n; ++f)
+    for (size_t i = 0; i < joined.faces[f].size(); ++i)
+      edge_face[{joined.faces[f][i], joined.faces[f][(i + 1) % joined.faces[f].size()]}] = static_cast<int>(f);
+  for (const auto& [e, f] : edge_face) {
+    auto it = edge_face.find({e[1], e[0]});
+    if (it != edge_face.end() && origin(f) == origin(it->second)) root[find(f)] = find(it->second);
+  }
+  std::map<int, std::vector<int>> parts;
+  for (size_t f = 0; f < n; ++f) parts[find(static_cast<int>(f))].push_back(static_cast<int>(f));
+  Joined out{joined.points, {}, {}};
+  for (const auto& [r, members] : parts) {
+    std::vector<int> loop;
+    if (members.size() > 1) {
+      std::map<int, int> next;  // the union's sides: edges whose reverse is not in it
+      bool pinched = false;
+      for (int f : members)
+        for (size_t i = 0; i < joined.faces[f].size(); ++i) {
+          const int a = joined.faces[f][i], b = joined.faces[f][(i + 1) % joined.faces[f].size()];
+          auto it = edge_face.find({b, a});
+          if (it != edge_face.end() && find(it->second) == r) continue;
+          pinched |= !next.emplace(a, b).second;
+        }
+      for (int v = next.begin()->first; !pinched && loop.size() <= next.size();) {
+        loop.push_back(v);
+        v = next[v];
+        if (v == loop.front()) break;
+      }
+      if (pinched || loop.size() != next.size()) loop.clear();
+    }
+    if (loop.empty()) {
+      for (int f : members) out.faces.push_back(joined.faces[f]), out.triangles.push_back(joined.triangles[f]);
+    } else {
+      out.faces.push_back(std::move(loop)), out.triangles.push_back(joined.triangles[members.front()]);
+    }
+  }
+  joined = std::move(out);
 }
 
 // The joined pieces as a Boundary, with only the points its faces use.
@@ -914,27 +1272,49 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, family.face_indices, names}, near);
   int exponent = 0;
   std::vector<IVec> grid = exact_positions(family, t, exponent);
-  tris = meeting_pairs(grid, std::move(tris), near, pairs);
+  std::vector<int> index;
+  tris = meeting_pairs(grid, std::move(tris), near, pairs, index);
   Cutter cut(std::move(grid), exponent, tris);
-  std::vector<std::vector<int>> cuts, covered_by;
-  plan_cuts(cut, pairs, cuts, covered_by);
-  Membership member(a, b, t, cut.exponent());
   Box3 all;
   for (size_t v = 0; v < cut.num_points(); ++v) all.add(cut.point_of(static_cast<int>(v)).approx);
   const double weld = kWeld * glm::length(all.hi - all.lo);
+  std::vector<std::vector<int>> cuts, covered_by, flat_with;
+  const std::vector<std::array<int, 2>> flat = flat_pairs(cut, near, index, weld, flat_with);
+  plan_cuts(cut, pairs, flat, cuts, covered_by);
+  Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
-  for (size_t i = 0; i < tris.size(); ++i)
-    for (Piece& piece : cut.cut(static_cast<int>(i), cuts[i])) {
+  for (size_t i = 0; i < tris.size(); ++i) {
+    // The edge planes of the flat triangles first (cuts is sorted: the triangles' planes come first): then the
+    // pieces inside a lower flat triangle facing the same way can be dropped before they are cut further.
+    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+    std::map<std::array<int, 2>, int> made;
+    std::vector<Piece> open;
+    for (Piece& piece : cut.cut(cut.whole(static_cast<int>(i)), {first_edge, cuts[i].end()}, made)) {
       progress_tick();
       HPoint m;
-      if (!interior_point(cut, piece, m) || sliver(cut, piece, m, weld)) continue;  // no area, or none the weld keeps
-      if (!covered(cut, m, covered_by[i]) && !front_inside(cut, piece, member)) kept.push_back(std::move(piece));
+      if (covered_by[i].empty() || !interior_point(cut, piece, m) || !covered(cut, m, covered_by[i]))
+        open.push_back(std::move(piece));
     }
-  const Joined joined = join(cut, kept);
-  if (const int bad = unmatched_edges(joined.faces); bad > 0)
+    for (Piece& piece : cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made)) {
+      progress_tick();
+      HPoint m;
+      if (sliver(cut, piece, weld) || !interior_point(cut, piece, m)) continue;  // no area the weld keeps
+      if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
+    }
+  }
+  Joined joined = join(cut, kept);
+  std::array<int, 2> edge{};
+  if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
+    auto at = [&](int v) {
+      const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
+      return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
+    };
     throw GeometryError(GeometryProblem::kUnresolvable,
                         "the exact solid's pieces do not close: " + std::to_string(bad) +
-                            " edges are not shared by exactly two pieces facing opposite ways");
+                            " edges are not shared by exactly two pieces facing opposite ways, e.g. " + at(edge[0]) +
+                            " to " + at(edge[1]));
+  }
+  merge_pieces(cut, joined);
   return to_boundary(family, offset, cut, joined);
 }
 
