@@ -3,8 +3,8 @@
 The family is what a PIP's mesh holds (controls, faces, face_dims), made here by pipcore.interpolate of the
 rectilinear prisms of nonconvex.py and a box. References, none of them the add-on's: the exact volume of the
 union of boxes (inclusion–exclusion) that (1-t)·prism ⊕ t·box is, the shapes' own vertices and volumes at the
-ends, pipcore.general_boundary called directly, and plain geometry (a corner's interpolation weights must give
-back its position; a merged face must lie in its PIP face's plane).
+ends, and plain geometry (a corner's interpolation weights must give back its position; a face must lie in its
+PIP face's plane).
 """
 import numpy as np
 import pytest
@@ -64,30 +64,15 @@ def test_solid_is_closed_with_the_union_of_boxes_volume(name, t):
     assert np.array_equal(np.unique(solid.face_indices), np.arange(len(solid.vertices)))  # no unused vertex
 
 
-def test_merging_keeps_the_solid_and_each_face_in_its_pip_face():
+def test_each_face_lies_in_its_pip_face():
     shape, other = N.comb(), box(*OTHER)
     family, pip = family_of(shape, other)
-    a, b = polyhedron(shape), polyhedron(other)
-    found = pipcore.general_boundary(a, b, pip, 0.5)
-    pieces = X.Solid(np.asarray(found.vertices), *(np.asarray(getattr(found, n), dtype=np.int64) for n in (
-        "face_sizes", "face_indices", "face_origins", "corner_origins", "vertex_origins")))
-    merged = X.merge_pieces(pieces)
-    assert N.directed_edge_problems(solid_faces(merged)) == []
-    assert len(merged.face_sizes) < len(pieces.face_sizes)
-    assert solid_volume(merged) == pytest.approx(solid_volume(pieces), rel=VOLUME_RTOL)
+    solid = X.general_solid(family, 0.5)
     normals = np.asarray(pip.face_normals)
     at = pip.positions(0.5)
-    for f, origin in zip(solid_faces(merged), merged.face_origins):
+    for f, origin in zip(solid_faces(solid), solid.face_origins):
         anchor = at[pip.face_indices[np.cumsum(pip.face_sizes)[origin] - pip.face_sizes[origin]]]
-        assert np.abs((merged.vertices[f] - anchor) @ normals[origin]).max() < POSITION_ATOL
-
-
-def test_without_merging_the_pieces_stay_apart():
-    """A mutation check: the merge is what makes the face count drop (a no-op merge fails the test above)."""
-    shape, other = N.l_shape(), box(*OTHER)
-    family, pip = family_of(shape, other)
-    found = pipcore.general_boundary(polyhedron(shape), polyhedron(other), pip, 0.5)
-    assert len(X.general_solid(family, 0.5).face_sizes) < found.num_faces
+        assert np.abs((solid.vertices[f] - anchor) @ normals[origin]).max() < POSITION_ATOL
 
 
 @pytest.mark.parametrize("t", [0.3, 0.5])

@@ -85,9 +85,10 @@ class Solid:
 
 def general_solid(family, t, kernel_arguments=None):
     """Solid of the general family ``family`` (FamilyArrays, k = 2) at ``t``: the shape of control 0 or 1 itself
-    for t <= 0 or t >= 1 (no kernel call), else each part pair's general_family_boundary, coplanar pieces of one
-    family face merged (merge_pieces). ``kernel_arguments``: progress / cancel for the kernel (pipcore.Cancelled
-    when cancelled). Raises ValueError (pipcore.GeometryError) when a pair's solid cannot be made."""
+    for t <= 0 or t >= 1 (no kernel call), else each part pair's general_family_boundary (the kernel merges the
+    pieces of one family face), welded_as_stored. ``kernel_arguments``: progress / cancel for the kernel
+    (pipcore.Cancelled when cancelled). Raises ValueError (pipcore.GeometryError) when a pair's solid cannot be
+    made."""
     solids = []
     for faces in _pair_faces(family):
         part, vertices = _subset(family, faces)
@@ -96,7 +97,7 @@ def general_solid(family, t, kernel_arguments=None):
         elif not all((part.face_dims[:, c] == 2).any() for c in (0, 1)):
             solid = _faces_at(part, t)  # a part that grows from or shrinks to a point: its faces are the solid
         else:
-            solid = welded_as_stored(merge_pieces(_general_pair(part, t, kernel_arguments or {})))
+            solid = welded_as_stored(_general_pair(part, t, kernel_arguments or {}))
         solids.append(_renumbered(solid, faces, vertices, family))
     return _concatenated(solids)
 
@@ -203,72 +204,6 @@ def _concatenated(solids):
                  face_origins=join([s.face_origins for s in solids]),
                  corner_origins=join([s.corner_origins for s in solids]),
                  vertex_origins=join([s.vertex_origins for s in solids]))
-
-
-def merge_pieces(solid):
-    """``solid`` with the pieces of each family face merged into one polygon where they form one disc: the edges
-    of the pieces whose reverse is not in another piece of the same face (the outline) run once round a single
-    loop that passes each vertex once. Sound for a closed 2-manifold: every other edge of those pieces has its
-    twin among them, so a vertex inside the disc belongs to none but them and goes, and the outline keeps every
-    vertex another face meets. Pieces of one face that make several loops (a face cut into parts, or with a hole),
-    or a loop through a vertex twice, are kept as they are. Vertices no face uses any more are dropped."""
-    sizes = solid.face_sizes.astype(np.int64)
-    indices = solid.face_indices.astype(np.int64)
-    following = indices[next_loop(sizes)]
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    group = solid.face_origins[owner]
-    edges = set(zip(group.tolist(), indices.tolist(), following.tolist()))
-    outline = [c for c, (g, u, v) in enumerate(zip(group.tolist(), indices.tolist(), following.tolist()))
-               if (g, v, u) not in edges]
-    by_group = {}
-    for c in outline:
-        by_group.setdefault(int(group[c]), []).append(c)
-    pieces = np.bincount(solid.face_origins, minlength=int(solid.face_origins.max(initial=-1)) + 1)
-    loops = {g: _one_loop(corners, indices, following) for g, corners in by_group.items() if pieces[g] > 1}
-    return _with_loops(solid, {g: loop for g, loop in loops.items() if loop is not None}, sizes, indices)
-
-
-def _one_loop(corners, indices, following):
-    """The corners ``corners`` (edges indices[c] → following[c]) in order round their one loop, or None when
-    they do not make exactly one loop through distinct vertices."""
-    starting = {}
-    for c in corners:
-        if int(indices[c]) in starting:
-            return None
-        starting[int(indices[c])] = c
-    loop, c = [], corners[0]
-    while len(loop) <= len(corners):
-        loop.append(c)
-        c = starting.get(int(following[c]))
-        if c is None:
-            return None
-        if c == corners[0]:
-            break
-    return loop if len(loop) == len(corners) else None
-
-
-def _with_loops(solid, loops, sizes, indices):
-    """``solid`` with the pieces of each family face g of ``loops`` replaced by one face, the corners loops[g]
-    (in place of its first piece), then compacted to the vertices its faces use."""
-    new_sizes, new_corners, new_origins, placed = [], [], [], set()
-    starts = np.cumsum(sizes) - sizes
-    for f, g in enumerate(solid.face_origins.tolist()):
-        if g not in loops:
-            new_sizes.append(int(sizes[f]))
-            new_corners.append(np.arange(starts[f], starts[f] + sizes[f]))
-        elif g not in placed:
-            placed.add(g)
-            new_sizes.append(len(loops[g]))
-            new_corners.append(np.asarray(loops[g], dtype=np.int64))
-        else:
-            continue
-        new_origins.append(g)
-    corners = np.concatenate(new_corners) if new_corners else np.zeros(0, dtype=np.int64)
-    used, face_indices = np.unique(indices[corners], return_inverse=True)
-    return Solid(vertices=solid.vertices[used], face_sizes=np.asarray(new_sizes, dtype=np.int64),
-                 face_indices=face_indices.ravel().astype(np.int64),
-                 face_origins=np.asarray(new_origins, dtype=np.int64), corner_origins=solid.corner_origins[corners],
-                 vertex_origins=solid.vertex_origins[used])
 
 
 #: Of the solid's bounding diagonal: how far a corner may lie off the family face's edge it is on and still count
