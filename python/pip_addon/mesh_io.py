@@ -401,26 +401,58 @@ def _set_edge_flags(mesh, flags):
     flags one edge at a time: 25 ms per 100,000 edges)."""
     if not flags:
         return
-    ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
+    ends = _get_indices(mesh.edges, "MeshEdge", "vertices", 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
     count = np.int64(len(mesh.vertices))
-    keys = ends.min(axis=1) * count + ends.max(axis=1)
-    order = np.argsort(keys)
+    low, high = ends[:, 0], ends[:, 1]
+    keys = np.minimum(low, high) * count + np.maximum(low, high)
+    # the edges _fill_mesh writes are in increasing key order (_mesh_edges): then no sort is needed
+    order = None if (low < high).all() and (keys[1:] > keys[:-1]).all() else np.argsort(keys)
+    ordered = keys if order is None else keys[order]
     for name, pairs in flags.items():
         values = np.zeros(len(keys), dtype=bool)
         if len(pairs) and len(keys):
+            pairs = np.asarray(pairs, dtype=np.int64)
             wanted = np.minimum(pairs[:, 0], pairs[:, 1]) * count + np.maximum(pairs[:, 0], pairs[:, 1])
-            found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+            found = np.minimum(np.searchsorted(ordered, wanted), len(keys) - 1)
+            found = found if order is None else order[found]
             values[found[keys[found] == wanted]] = True
         mesh.edges.foreach_set(name, values)
 
 
+def _mesh_edges(face_sizes, face_indices, count):
+    """(edges (E,2) int64, loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count``
+    vertices), each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from
+    each corner to its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that
+    lets _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next
+    one's vertex (Blender's own edges are made then). One sort of the corners' keys (np.unique) costs less
+    than calc_edges in Blender 3.4 (1.1 against 1.3 ms at 22,712 corners)."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    start = np.asarray(face_indices, dtype=np.int64)
+    following = np.empty_like(start)
+    following[:-1] = start[1:]
+    if len(sizes):
+        ends = np.cumsum(sizes)
+        following[ends - 1] = start[ends - sizes]
+    if (start == following).any():
+        return None
+    keys, loop_edges = np.unique(np.minimum(start, following) * count + np.maximum(start, following),
+                                 return_inverse=True)
+    return np.column_stack([keys // count, keys % count]), loop_edges
+
+
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
+    edges = _mesh_edges(face_sizes, face_indices, len(vertices))
     mesh.vertices.add(len(vertices))
+    if edges is not None:
+        mesh.edges.add(len(edges[0]))
     mesh.loops.add(len(face_indices))
     mesh.polygons.add(len(face_sizes))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
     mesh.loops.foreach_set("vertex_index", _indices(face_indices, "MeshLoop", "vertex_index"))
+    if edges is not None:  # cheaper than calc_edges, and in an order _set_edge_flags need not sort
+        mesh.edges.foreach_set("vertices", _indices(edges[0].ravel(), "MeshEdge", "vertices"))
+        mesh.loops.foreach_set("edge_index", _indices(edges[1], "MeshLoop", "edge_index"))
     sizes = np.asarray(face_sizes, dtype=np.int64)
     mesh.polygons.foreach_set("loop_start", _indices(np.cumsum(sizes) - sizes, "MeshPolygon", "loop_start"))
     try:
@@ -428,7 +460,7 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     except (AttributeError, TypeError):
         pass  # read-only in newer Blender, where sizes follow from loop_start
     mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
-    mesh.update(calc_edges=True)
+    mesh.update(calc_edges=edges is None)
 
 
 def read_family(mesh):
