@@ -161,8 +161,8 @@ def _source_looks(mesh, matrix, positions=None):
     """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose. ``positions``: its
     vertices in world space when already read (mesh_io.world_source computes them the same way)."""
     loops, polygons = len(mesh.loops), len(mesh.polygons)
-    starts, sizes = _get(mesh.polygons, "loop_start", np.int32, polygons), _get(mesh.polygons, "loop_total",
-                                                                               np.int32, polygons)
+    starts = _get_index(mesh.polygons, "MeshPolygon", "loop_start", polygons)
+    sizes = _get_index(mesh.polygons, "MeshPolygon", "loop_total", polygons)
     owner = np.zeros(loops, dtype=np.int32)
     owner[starts[sizes > 0]] = 1
     owner = np.cumsum(owner) - 1
@@ -184,9 +184,9 @@ def _source_looks(mesh, matrix, positions=None):
         corner_normals = polygon_normals[owner]
     return SourceLooks(
         positions=positions,
-        loop_vertex=_get(mesh.loops, "vertex_index", np.int32, loops), loop_polygon=owner,
+        loop_vertex=_get_index(mesh.loops, "MeshLoop", "vertex_index", loops), loop_polygon=owner,
         loop_next=(starts[owner] + (position + 1) % sizes[owner]).astype(np.int32),
-        loop_edge=_get(mesh.loops, "edge_index", np.int32, loops),
+        loop_edge=_get_index(mesh.loops, "MeshLoop", "edge_index", loops),
         corner_normals=corner_normals, polygon_normals=polygon_normals, smooth=smooth,
         edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
         edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
@@ -216,7 +216,7 @@ def _corner_attributes(mesh, uv_names):
         values = _get(attribute.data, key, dtype, width * len(attribute.data)).reshape(-1, width)
         if attribute.domain == "POINT":
             if loop_vertex is None:
-                loop_vertex = _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
+                loop_vertex = _get_index(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops))
             values = values[loop_vertex]
         found[name] = (kind, values)
     return found
@@ -228,6 +228,12 @@ def _get(collection, attribute, dtype, count):
     if count:
         collection.foreach_get(attribute, values)
     return values
+
+
+def _get_index(collection, struct, attribute, count):
+    """_get of an index property as int32, read in the dtype Blender copies at once (compat.index_dtype: in 3.4
+    uint32, which reads 7,920 loops' vertices in 0.04 ms instead of 0.4 ms, #13)."""
+    return _get(collection, attribute, compat.index_dtype(struct, attribute), count).astype(np.int32, copy=False)
 
 
 def _unit(vectors):
