@@ -300,12 +300,14 @@ MATERIALS_DIGEST = "_pip_materials"
 
 def set_material_indices(mesh, indices, kept=False):
     """Assign the material slot index of every polygon from ``indices`` (F,); on a ``kept`` mesh
-    (keeps_topology) only when they differ from those written last (Blender 3.4 writes them one polygon at a
-    time: 3.4 ms per 50,000)."""
-    digest = _digest(np.asarray(indices, dtype=np.int32))
+    (keeps_topology) only when they differ from those written last, else (a new mesh, all in slot 0) only when
+    some is not 0 (Blender 3.4 writes them one polygon at a time: 3.4 ms per 50,000)."""
+    indices = np.asarray(indices, dtype=np.int32)
+    digest = _digest(indices)
     if kept and mesh.get(MATERIALS_DIGEST) == digest:
         return
-    mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
+    if kept or indices.any():  # a new mesh's polygons are all in slot 0
+        mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
     mesh[MATERIALS_DIGEST] = digest
 
 
@@ -346,7 +348,8 @@ def write_looks(mesh, looks, middle, fresh=True):
     _set_edge_flags(mesh, {name: pairs for name, pairs in (("use_edge_sharp", looks.sharp), ("use_seam", looks.seam))
                            if changed(name, pairs) and (not fresh or len(pairs))})
     for name, values in looks.uv.items():
-        layer = mesh.uv_layers.new(name=name) if fresh else mesh.uv_layers[name]
+        # do_init=False: no default UVs computed per polygon first (0.7 ms per 22,712 corners), all are written
+        layer = mesh.uv_layers.new(name=name, do_init=False) if fresh else mesh.uv_layers[name]
         if changed(f"uv:{name}", values):
             layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
         layer.active_render = layer.active = name == looks.active_uv or len(mesh.uv_layers) == 1
@@ -459,7 +462,8 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
         mesh.polygons.foreach_set("loop_total", _indices(sizes, "MeshPolygon", "loop_total"))
     except (AttributeError, TypeError):
         pass  # read-only in newer Blender, where sizes follow from loop_start
-    mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
+    if len(sizes) and mesh.polygons[0].use_smooth:  # new polygons are flat in 3.4 (one at a time to set), smooth
+        mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))  # in 4.1+ (no sharp_face)
     mesh.update(calc_edges=edges is None)
 
 
