@@ -80,3 +80,13 @@ def test_the_pip_s_sharp_edges_are_on_the_vertex_pairs_given(mesh_io, empty_scen
         mesh_io._set_edge_flags(mesh, {"use_edge_sharp": np.array(pairs), "use_seam": np.array(seams)})
         assert edge_set(mesh, "use_edge_sharp") == {tuple(sorted(p)) for p in pairs}
         assert edge_set(mesh, "use_seam") == {tuple(sorted(p)) for p in seams}
+
+
+@pytest.mark.parametrize("count", [1, 7, 5340, 1 << 16, (1 << 16) + 1])
+def test_edge_keys_are_numbered_as_np_unique_numbers_them(mesh_io, count):
+    rng = np.random.default_rng(count)
+    ends = np.sort(rng.integers(0, count, size=(3000, 2)), axis=1)
+    keys, inverse = mesh_io._unique_pairs(ends[:, 0], ends[:, 1], count)
+    expected_keys, expected_inverse = np.unique(ends[:, 0] * count + ends[:, 1], return_inverse=True)
+    np.testing.assert_array_equal(keys, expected_keys)
+    np.testing.assert_array_equal(inverse, expected_inverse)

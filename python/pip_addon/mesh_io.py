@@ -427,8 +427,7 @@ def _mesh_edges(face_sizes, face_indices, count):
     vertices), each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from
     each corner to its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that
     lets _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next
-    one's vertex (Blender's own edges are made then). One sort of the corners' keys (np.unique) costs less
-    than calc_edges in Blender 3.4 (1.1 against 1.3 ms at 22,712 corners)."""
+    one's vertex (Blender's own edges are made then)."""
     sizes = np.asarray(face_sizes, dtype=np.int64)
     start = np.asarray(face_indices, dtype=np.int64)
     following = np.empty_like(start)
@@ -438,9 +437,27 @@ def _mesh_edges(face_sizes, face_indices, count):
         following[ends - 1] = start[ends - sizes]
     if (start == following).any():
         return None
-    keys, loop_edges = np.unique(np.minimum(start, following) * count + np.maximum(start, following),
-                                 return_inverse=True)
+    low, high = np.minimum(start, following), np.maximum(start, following)
+    keys, loop_edges = _unique_pairs(low, high, count)
     return np.column_stack([keys // count, keys % count]), loop_edges
+
+
+def _unique_pairs(low, high, count):
+    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count``. Up to 65,536 vertices
+    the pairs are ordered by two stable sorts of uint16 (numpy's radix sort, linear) instead of one comparison
+    sort: 0.34 against 1.16 ms at 22,712 corners (#13)."""
+    keys = low * count + high
+    if count > 1 << 16 or not len(keys):
+        return np.unique(keys, return_inverse=True)
+    order = np.argsort(high.astype(np.uint16), kind="stable")
+    order = order[np.argsort(low.astype(np.uint16)[order], kind="stable")]
+    ordered = keys[order]
+    first = np.empty(len(ordered), dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    inverse = np.empty(len(ordered), dtype=np.int64)
+    inverse[order] = np.cumsum(first) - 1
+    return ordered[first], inverse
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
