@@ -17,6 +17,8 @@ that backports or renames something takes the right branch by itself:
   later ones may not: ``index_dtype`` asks the RNA property.
 - Extensions: from 4.2 an add-on installed as an extension is the module ``bl_ext.<repository>.pip_addon``,
   so nothing may hard-code ``pip_addon``; ``__package__`` is always the right name.
+- Edge flags: 4.0 keeps sharp edges in the boolean edge attribute ``sharp_edge``, which ``foreach_set`` copies at
+  once, while ``MeshEdge.use_edge_sharp`` is set edge by edge; 3.x keeps the flag in the edges themselves.
 - Normals: 4.1 removed auto smooth and ``calc_normals_split``; corner normals are ``Mesh.corner_normals``, and
   custom split normals no longer need ``use_auto_smooth``.
 
@@ -271,6 +273,21 @@ def shade_smooth_by_angle(obj, angle):
     else:
         mesh.use_auto_smooth = True
         mesh.auto_smooth_angle = angle
+
+
+def sharp_edge_attribute(mesh):
+    """"sharp_edge" when this Blender keeps edges' sharp flags in that boolean edge attribute (4.0+), else None.
+    Asked once, of ``mesh``: it sets its first edge sharp, so the caller must write every edge's flag after."""
+    if not _sharp_attribute:
+        if not len(mesh.edges):
+            return None
+        mesh.edges[0].use_edge_sharp = True
+        found = mesh.attributes.get("sharp_edge")
+        _sharp_attribute.append("sharp_edge" if found is not None and found.domain == 'EDGE' else None)
+    return _sharp_attribute[0]
+
+
+_sharp_attribute = []
 
 
 def index_dtype(struct, attribute):

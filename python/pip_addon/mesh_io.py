@@ -419,7 +419,12 @@ def _set_edge_flags(mesh, flags):
             found = np.minimum(np.searchsorted(ordered, wanted), len(keys) - 1)
             found = found if order is None else order[found]
             values[found[keys[found] == wanted]] = True
-        mesh.edges.foreach_set(name, values)
+        attribute = compat.sharp_edge_attribute(mesh) if name == "use_edge_sharp" else None
+        if attribute is None:
+            mesh.edges.foreach_set(name, values)
+        else:  # 4.0+: the flags' own attribute takes the array at once
+            layer = mesh.attributes.get(attribute) or mesh.attributes.new(attribute, 'BOOLEAN', 'EDGE')
+            layer.data.foreach_set("value", values)
 
 
 def _mesh_edges(face_sizes, face_indices, count):
