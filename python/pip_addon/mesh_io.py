@@ -300,12 +300,14 @@ MATERIALS_DIGEST = "_pip_materials"
 
 def set_material_indices(mesh, indices, kept=False):
     """Assign the material slot index of every polygon from ``indices`` (F,); on a ``kept`` mesh
-    (keeps_topology) only when they differ from those written last (Blender 3.4 writes them one polygon at a
-    time: 3.4 ms per 50,000)."""
-    digest = _digest(np.asarray(indices, dtype=np.int32))
+    (keeps_topology) only when they differ from those written last, else (a new mesh, all in slot 0) only when
+    some is not 0 (Blender 3.4 writes them one polygon at a time: 3.4 ms per 50,000)."""
+    indices = np.asarray(indices, dtype=np.int32)
+    digest = _digest(indices)
     if kept and mesh.get(MATERIALS_DIGEST) == digest:
         return
-    mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
+    if kept or indices.any():  # a new mesh's polygons are all in slot 0
+        mesh.polygons.foreach_set("material_index", _indices(indices, "MeshPolygon", "material_index"))
     mesh[MATERIALS_DIGEST] = digest
 
 
@@ -346,7 +348,8 @@ def write_looks(mesh, looks, middle, fresh=True):
     _set_edge_flags(mesh, {name: pairs for name, pairs in (("use_edge_sharp", looks.sharp), ("use_seam", looks.seam))
                            if changed(name, pairs) and (not fresh or len(pairs))})
     for name, values in looks.uv.items():
-        layer = mesh.uv_layers.new(name=name) if fresh else mesh.uv_layers[name]
+        # do_init=False: no default UVs computed per polygon first (0.7 ms per 22,712 corners), all are written
+        layer = mesh.uv_layers.new(name=name, do_init=False) if fresh else mesh.uv_layers[name]
         if changed(f"uv:{name}", values):
             layer.data.foreach_set("uv", np.ascontiguousarray(values, dtype=np.float32).ravel())
         layer.active_render = layer.active = name == looks.active_uv or len(mesh.uv_layers) == 1
@@ -401,34 +404,89 @@ def _set_edge_flags(mesh, flags):
     flags one edge at a time: 25 ms per 100,000 edges)."""
     if not flags:
         return
-    ends = _get(mesh.edges, "vertices", np.int32, 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
+    ends = _get_indices(mesh.edges, "MeshEdge", "vertices", 2 * len(mesh.edges)).reshape(-1, 2).astype(np.int64)
     count = np.int64(len(mesh.vertices))
-    keys = ends.min(axis=1) * count + ends.max(axis=1)
-    order = np.argsort(keys)
+    low, high = ends[:, 0], ends[:, 1]
+    keys = np.minimum(low, high) * count + np.maximum(low, high)
+    # the edges _fill_mesh writes are in increasing key order (_mesh_edges): then no sort is needed
+    order = None if (low < high).all() and (keys[1:] > keys[:-1]).all() else np.argsort(keys)
+    ordered = keys if order is None else keys[order]
     for name, pairs in flags.items():
         values = np.zeros(len(keys), dtype=bool)
         if len(pairs) and len(keys):
+            pairs = np.asarray(pairs, dtype=np.int64)
             wanted = np.minimum(pairs[:, 0], pairs[:, 1]) * count + np.maximum(pairs[:, 0], pairs[:, 1])
-            found = order[np.minimum(np.searchsorted(keys[order], wanted), len(keys) - 1)]
+            found = np.minimum(np.searchsorted(ordered, wanted), len(keys) - 1)
+            found = found if order is None else order[found]
             values[found[keys[found] == wanted]] = True
-        mesh.edges.foreach_set(name, values)
+        attribute = compat.sharp_edge_attribute(mesh) if name == "use_edge_sharp" else None
+        if attribute is None:
+            mesh.edges.foreach_set(name, values)
+        else:  # 4.0+: the flags' own attribute takes the array at once
+            layer = mesh.attributes.get(attribute) or mesh.attributes.new(attribute, 'BOOLEAN', 'EDGE')
+            layer.data.foreach_set("value", values)
+
+
+def _mesh_edges(face_sizes, face_indices, count):
+    """(edges (E,2) int64, loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count``
+    vertices), each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from
+    each corner to its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that
+    lets _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next
+    one's vertex (Blender's own edges are made then)."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    start = np.asarray(face_indices, dtype=np.int64)
+    following = np.empty_like(start)
+    following[:-1] = start[1:]
+    if len(sizes):
+        ends = np.cumsum(sizes)
+        following[ends - 1] = start[ends - sizes]
+    if (start == following).any():
+        return None
+    low, high = np.minimum(start, following), np.maximum(start, following)
+    keys, loop_edges = _unique_pairs(low, high, count)
+    return np.column_stack([keys // count, keys % count]), loop_edges
+
+
+def _unique_pairs(low, high, count):
+    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count``. Up to 65,536 vertices
+    the pairs are ordered by two stable sorts of uint16 (numpy's radix sort, linear) instead of one comparison
+    sort: 0.34 against 1.16 ms at 22,712 corners (#13)."""
+    keys = low * count + high
+    if count > 1 << 16 or not len(keys):
+        return np.unique(keys, return_inverse=True)
+    order = np.argsort(high.astype(np.uint16), kind="stable")
+    order = order[np.argsort(low.astype(np.uint16)[order], kind="stable")]
+    ordered = keys[order]
+    first = np.empty(len(ordered), dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    inverse = np.empty(len(ordered), dtype=np.int64)
+    inverse[order] = np.cumsum(first) - 1
+    return ordered[first], inverse
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
     """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
+    edges = _mesh_edges(face_sizes, face_indices, len(vertices))
     mesh.vertices.add(len(vertices))
+    if edges is not None:
+        mesh.edges.add(len(edges[0]))
     mesh.loops.add(len(face_indices))
     mesh.polygons.add(len(face_sizes))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
     mesh.loops.foreach_set("vertex_index", _indices(face_indices, "MeshLoop", "vertex_index"))
+    if edges is not None:  # cheaper than calc_edges, and in an order _set_edge_flags need not sort
+        mesh.edges.foreach_set("vertices", _indices(edges[0].ravel(), "MeshEdge", "vertices"))
+        mesh.loops.foreach_set("edge_index", _indices(edges[1], "MeshLoop", "edge_index"))
     sizes = np.asarray(face_sizes, dtype=np.int64)
     mesh.polygons.foreach_set("loop_start", _indices(np.cumsum(sizes) - sizes, "MeshPolygon", "loop_start"))
     try:
         mesh.polygons.foreach_set("loop_total", _indices(sizes, "MeshPolygon", "loop_total"))
     except (AttributeError, TypeError):
         pass  # read-only in newer Blender, where sizes follow from loop_start
-    mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))
-    mesh.update(calc_edges=True)
+    if len(sizes) and mesh.polygons[0].use_smooth:  # new polygons are flat in 3.4 (one at a time to set), smooth
+        mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))  # in 4.1+ (no sharp_face)
+    mesh.update(calc_edges=edges is None)
 
 
 def read_family(mesh):
