@@ -120,16 +120,8 @@ def edge_faces(poly):
 
 
 def split_bent(mesh, angle):
-    """(mesh', polygon ids (F',)): the polygons of ``mesh`` that are bent beyond ``angle`` radians replaced by
-    the triangles ``mesh.triangles`` gives them; polygon ids give the polygon of ``mesh`` each one comes from.
-
-    A bent polygon (a vertex of a cube dragged, a Displace modifier) is no face of a polyhedron: the solid is
-    the one its tessellation bounds, and Blender draws it with its loop_triangles, which may fold either way.
-    Bent means as in pipcore: a corner lies off the polygon's Newell plane by more than sin(angle) times the
-    polygon's size, so polygons within the tolerance stay whole (pipcore merges those back anyway), and a flat
-    concave polygon is never cut. Without ``mesh.triangles`` the mesh is returned as it is and pipcore splits
-    its bent polygons itself. ``angle`` should be pipcore.COPLANAR_TOLERANCE. Cost O(loops).
-    """
+    """The numpy split that pipcore.split_bent replaced (#13), kept as test_split_bent's reference; what it
+    returns and what "bent" means: core.solids.split_bent."""
     if mesh.triangles is None or not len(mesh.face_sizes):
         return mesh, np.arange(len(mesh.face_sizes))
     bent = _bent(mesh, np.sin(max(angle, 1e-12)))
