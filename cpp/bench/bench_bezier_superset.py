@@ -301,11 +301,7 @@ def boundary_planes(normals, offsets, tol):
 # ---------------------------------------------------------------------------------------------- self-check
 
 def self_check(rng):
-    ok = []
-
-    def report(what, good, detail):
-        ok.append(good)
-        print(f"- {'PASS' if good else 'FAIL'}: {what} ({detail})", flush=True)
+    report = Z.Report()
 
     print("Self-check:\n")
     row = torus_row(2, True)
@@ -345,7 +341,7 @@ def self_check(rng):
         bad = int(pair_interior(samples, comb, pieces, 0.3, on_faces).any(axis=1).sum())
         report(f"{name}: no face on ∂C has a pair of features inside its pair sum", bad == 0,
                f"{bad} of {len(on_faces)}")
-    print(f"\nSelf-check: {'all passed' if all(ok) else 'FAILURES'}\n", flush=True)
+    return report.done()
 
 
 # ---------------------------------------------------------------------------------------------- main

@@ -332,12 +332,23 @@ def fmt(seconds):
 
 # ---------------------------------------------------------------------------------------------- self-check
 
-def self_check(rng):
-    results = []
+class Report:
+    """A bench's self-check lines: report(what, ok, detail) prints PASS/FAIL, done() the verdict."""
 
-    def report(what, ok, detail):
-        results.append(ok)
+    def __init__(self):
+        self.results = []
+
+    def __call__(self, what, ok, detail):
+        self.results.append(ok)
         print(f"- {'PASS' if ok else 'FAIL'}: {what} ({detail})", flush=True)
+
+    def done(self):
+        print(f"\nSelf-check: {'all passed' if all(self.results) else 'FAILURES'}\n", flush=True)
+        return all(self.results)
+
+
+def self_check(rng):
+    report = Report()
 
     print("Self-check of the classification:\n")
     rot = S.rotation_about((0.3, -0.5, 0.8), 0.7)
@@ -380,8 +391,7 @@ def self_check(rng):
            bool(shallowest[j] < -11.0 * m["tol"] and (pushed < -m["tol"]).all()),
            f"face {j}, at least {-shallowest[j] / m['tol']:.0f}·tol deep: {int((pushed < -m['tol']).sum())}/"
            f"{int(sel.sum())} samples still inside")
-    print(f"\nSelf-check: {'all passed' if all(results) else 'FAILURES'}\n", flush=True)
-    return all(results)
+    return report.done()
 
 
 # ---------------------------------------------------------------------------------------------- main
