@@ -33,6 +33,7 @@
 #include <boost/multiprecision/cpp_int.hpp>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <glm/geometric.hpp>
 #include <initializer_list>
 #include <map>
@@ -44,6 +45,7 @@
 #include "pip/combine.hpp"
 #include "pip/errors.hpp"
 #include "pip/progress.hpp"
+#include "near_sums.hpp"
 #include "self_intersection.hpp"
 
 namespace pip {
@@ -553,11 +555,12 @@ struct Piece {  // a convex polygon in its triangle's plane
 
 class Cutter {
  public:
-  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris)
+  /// weld: kWeld of the size, or 0 (exact sums: see solve)
+  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, bool weld)
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
     Box3 all;
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
-    weld_ = kWeld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
+    weld_ = weld ? kWeld * glm::length(all.hi - all.lo) : 0.0, margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -963,7 +966,7 @@ std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<in
 }
 
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
-Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
+Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::vector<int> used;
   for (const Piece& piece : kept) used.insert(used.end(), piece.v.begin(), piece.v.end());
   std::sort(used.begin(), used.end());
@@ -973,8 +976,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept) {
   const double cell = std::max(1e-7 * glm::length(all.hi - all.lo), 1e-300);
   Joined out;
   std::unordered_map<int, int> merged = merge_equal(cut, used, all, cell, out.points);
-  // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding).
-  const double tol = cut.weld();
+  // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding); none at 0.
   std::vector<int> root(out.points.size());
   for (size_t i = 0; i < root.size(); ++i) root[i] = static_cast<int>(i);
   auto find = [&](int i) {
@@ -1178,7 +1180,7 @@ bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
 // The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
 // that passes each corner once (it may be non-convex; a union with a hole, or one pinched at a corner, stays in
 // pieces). Corners on a straight side stay: the neighbours' edges end there.
-void merge_pieces(const Cutter& cut, Joined& joined) {
+void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld, Joined& joined) {
   const size_t n = joined.faces.size();
   std::vector<int> root(n);
   for (size_t f = 0; f < n; ++f) root[f] = static_cast<int>(f);
@@ -1186,14 +1188,17 @@ void merge_pieces(const Cutter& cut, Joined& joined) {
     while (root[f] != f) f = root[f] = root[root[f]];
     return f;
   };
-  auto origin = [&](size_t f) { return cut.tris_[joined.triangles[f]].face; };
+  auto origin = [&](size_t f) { return parent[cut.tris_[joined.triangles[f]].face]; };
   std::map<std::array<int, 2>, int> edge_face;
   for (size_t f = 0; f < n; ++f)
     for (size_t i = 0; i < joined.faces[f].size(); ++i)
       edge_face[{joined.faces[f][i], joined.faces[f][(i + 1) % joined.faces[f].size()]}] = static_cast<int>(f);
   for (const auto& [e, f] : edge_face) {
     auto it = edge_face.find({e[1], e[0]});
-    if (it != edge_face.end() && origin(f) == origin(it->second)) root[find(f)] = find(it->second);
+    // Of one PIP face and one plane: the sums near_sums adds for a face stand in for it on several planes.
+    if (it != edge_face.end() && origin(f) == origin(it->second) &&
+        flat_pair(cut, joined.triangles[f], joined.triangles[it->second], weld))
+      root[find(f)] = find(it->second);
   }
   std::map<int, std::vector<int>> parts;
   for (size_t f = 0; f < n; ++f) parts[find(static_cast<int>(f))].push_back(static_cast<int>(f));
@@ -1246,15 +1251,33 @@ double bend(const Combination& family, const std::vector<int>& offset, const std
   return out;
 }
 
-// The joined pieces as a Boundary, with only the points its faces use.
-Boundary to_boundary(const Combination& family, const std::vector<int>& offset, const Cutter& cut,
-                     const Joined& joined) {
+// Whether each face's corners at t (`grid`, exact) lie in one plane.
+std::vector<char> planar_faces(const Combination& family, const std::vector<int>& offset,
+                               const std::vector<IVec>& grid) {
+  std::vector<char> out(offset.size() - 1, 1);
+  for (size_t f = 0; f + 1 < offset.size(); ++f) {
+    const int first = offset[f], n = offset[f + 1] - first;
+    auto at = [&](int k) -> const IVec& { return grid[family.face_indices[first + k]]; };
+    int k = 1;  // at(0), at(k), at(k + 1) not on one line
+    for (; k + 1 < n; ++k) {
+      const IVec c = cross(at(k) - at(0), at(k + 1) - at(0));
+      if (c.x != 0 || c.y != 0 || c.z != 0) break;
+    }
+    for (int j = k + 2; j < n && out[f]; ++j) out[f] = orient(at(0), at(k), at(k + 1), at(j)) == 0;
+  }
+  return out;
+}
+
+// The joined pieces as a Boundary, with only the points its faces use: each face named by the family's face it
+// stands for (`parent` of the face its triangle came from), the points the family does not have as cut points.
+Boundary to_boundary(const Combination& family, const std::vector<int>& offset, const std::vector<int>& parent,
+                     const Cutter& cut, const Joined& joined) {
   Boundary out;
   const double scale = std::ldexp(1.0, cut.exponent());
   const int m = family.num_vertices();
   std::vector<int> number(joined.points.size(), -1);
   for (size_t f = 0; f < joined.faces.size(); ++f) {
-    const int origin = cut.tris_[joined.triangles[f]].face;
+    const int origin = parent[cut.tris_[joined.triangles[f]].face];
     out.face_sizes.push_back(static_cast<int>(joined.faces[f].size()));
     out.face_normals.push_back(family.face_normals[origin]);
     out.face_origins.push_back(origin);
@@ -1274,31 +1297,40 @@ Boundary to_boundary(const Combination& family, const std::vector<int>& offset, 
   return out;
 }
 
-}  // namespace
-}  // namespace detail
-
-Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t) {
-  return general_boundary(a, b, p.combination(), t);
-}
-
-Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
-  using namespace detail;
-  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
-  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
-  const std::vector<glm::dvec3> at = positions(family, {1 - t, t});
-  std::vector<int> offset{0}, names;
-  for (size_t f = 0; f < family.face_sizes.size(); ++f)
-    offset.push_back(offset.back() + family.face_sizes[f]), names.push_back(static_cast<int>(f));
-  std::vector<std::array<int, 2>> near, pairs;
-  std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, family.face_indices, names}, near);
+// The solid from the family as it is (near = false), or with the exact sums of near_sums where it was rounded.
+// (Over 60 lines: one pass from the superset to the boundary, whose steps share the cutter and the pieces.)
+Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t, bool near) {
+  auto offsets = [](const Combination& c) {
+    std::vector<int> offset{0};
+    for (int size : c.face_sizes) offset.push_back(offset.back() + size);
+    return offset;
+  };
+  const std::vector<int> family_offset = offsets(family);
+  const std::vector<glm::dvec3> family_at = positions(family, {1 - t, t});
   int exponent = 0;
-  std::vector<IVec> grid = exact_positions(family, t, exponent);
+  NearSums sums;
+  if (near) {
+    sums = with_near_sums(a, b, family, planar_faces(family, family_offset, exact_positions(family, t, exponent)));
+  } else {
+    sums.family = family;
+    for (size_t f = 0; f < family.face_sizes.size(); ++f) sums.parent.push_back(static_cast<int>(f));
+  }
+  const Combination& all = sums.family;
+  const std::vector<glm::dvec3> at = positions(all, {1 - t, t});
+  const std::vector<int> offset = offsets(all);
+  std::vector<int> names(all.face_sizes.size());
+  for (size_t f = 0; f < names.size(); ++f) names[f] = static_cast<int>(f);
+  std::vector<std::array<int, 2>> overlapping, pairs;
+  std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, all.face_indices, names}, overlapping);
+  std::vector<IVec> grid = exact_positions(all, t, exponent);
   std::vector<int> index;
-  tris = meeting_pairs(grid, std::move(tris), near, pairs, index);
-  Cutter cut(std::move(grid), exponent, tris);
+  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index);
+  // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
+  // without it, and it could weld real features (on float32 data some are 1e-10 wide): no weld, no flat stacks.
+  Cutter cut(std::move(grid), exponent, tris, !near);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
-  const std::vector<std::array<int, 2>> flat = flat_pairs(cut, near, index, weld, flat_with);
+  const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
   plan_cuts(cut, pairs, flat, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
@@ -1321,28 +1353,46 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
       if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
     }
   }
-  Joined joined = join(cut, kept);
+  Joined joined = join(cut, kept, weld);
   std::array<int, 2> edge{};
   if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
     auto where = [&](int v) {
       const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
       return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
     };
-    std::string why;
-    const double bent = bend(family, offset, at), weld_world = std::ldexp(weld, cut.exponent());
-    if (bent > weld_world) {
-      char text[160];
-      std::snprintf(text, sizeof text, "; its faces are bent by up to %.2g (%.0f times the weld: float32 rounding?)",
-                    bent, bent / weld_world);
-      why = std::string(text) + ": the solid is exact for planar faces, so split the shapes' bent faces first";
+    std::string why;  // only the second attempt's error reaches the caller (general_boundary)
+    if (const double bent = bend(family, family_offset, family_at); near && bent > 0) {
+      char text[200];
+      std::snprintf(text, sizeof text, "; faces bent by up to %.2g (float32 rounding?) were remade from exact sums",
+                    bent);
+      why = text;
     }
     throw GeometryError(GeometryProblem::kUnresolvable,
                         "the exact solid's pieces do not close: " + std::to_string(bad) +
                             " edges are not shared by exactly two pieces facing opposite ways, e.g. " + where(edge[0]) +
                             " to " + where(edge[1]) + why);
   }
-  merge_pieces(cut, joined);
-  return to_boundary(family, offset, cut, joined);
+  merge_pieces(cut, sums.parent, weld, joined);
+  return to_boundary(family, family_offset, sums.parent, cut, joined);
+}
+
+}  // namespace
+}  // namespace detail
+
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t) {
+  return general_boundary(a, b, p.combination(), t);
+}
+
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
+  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
+  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
+  try {
+    return detail::solve(a, b, family, t, false);
+  } catch (const GeometryError& e) {
+    // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
+    if (e.problem() != GeometryProblem::kUnresolvable) throw;
+    return detail::solve(a, b, family, t, true);
+  }
 }
 
 }  // namespace pip

@@ -111,10 +111,10 @@ def distance_to_triangles(points, v, t, chunk=64):
     return out
 
 
-def check_solid(bd, oracle, rng, samples=400):
+def check_solid(bd, oracle, rng, samples=400, dist_tol=DIST_TOL):
     assert N.directed_edge_problems(faces_of(bd)) == []
     assert volume(bd) > 0
-    tol = DIST_TOL * oracle.diag
+    tol = dist_tol * oracle.diag
     on_faces = surface_samples(bd, rng, 4 * samples)
     depth = oracle.depth(on_faces)
     assert np.abs(depth).max() <= tol, f"a face point is {np.abs(depth).max() / oracle.diag:.2e} off ∂C(t)"
@@ -187,6 +187,20 @@ def test_two_tori():
     a, b = polyhedron(ta), polyhedron(tb)
     bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.5)
     check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, 0.5), rng)
+
+
+@pytest.mark.parametrize("segments, t", [((6, 4), 0.25), ((6, 4), 0.5), ((6, 4), 0.8), ((12, 8), 0.5)])
+def test_float32_tori(segments, t):
+    """Two tori rounded to float32 as Blender stores them (quads bent by ~1e-8, far above the weld): the general
+    method's superset, decided within its tolerances, misses the exact sum's thin strips there, and the solid
+    closes only with the exact sums near_sums adds (GeometryError before). The oracle's pieces are hulls of the
+    rounded cross-sections, which differ from the rounded quads by their bend: 1e-7 of the diagonal is checked."""
+    rng = np.random.default_rng(5)
+    ta = N.round_torus(*segments, float32=True)
+    tb = N.round_torus(*segments, 0.5, 0.2, float32=True, rotation=S.random_rotation(rng))
+    a, b = polyhedron(ta), polyhedron(tb)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
+    check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, t), rng, samples=200, dist_tol=1e-7)
 
 
 def test_convex_pair_matches_the_convex_boundary():
