@@ -580,6 +580,7 @@ class Cutter {
 
   int exponent() const { return exponent_; }
   double weld() const { return weld_; }  ///< in the grid's units
+  double margin() const { return margin_; }  ///< 1e-9 of the size, in the grid's units
   const Plane& plane_of(int id) const { return planes_[id]; }
   const HPoint& point_of(int id) const { return points_[id]; }
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
@@ -890,6 +891,7 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Member
   const Plane& own = cut.plane_of(piece.triangle);
   double size = 0;
   for (int v : piece.v) size = std::max(size, glm::length(cut.point_of(v).approx - c.approx));
+  size = std::max(size, 1e-15 * glm::length(c.approx) + 1e-300);  // a piece narrower than the rounding of doubles
   const int shift = std::max(0, max_bits(own.n) - 900);
   const double length = std::ldexp(
       glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
@@ -1103,10 +1105,12 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
 // differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last bits;
 // cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
 bool flat_pair(const Cutter& cut, int i, int j, double tol) {
-  auto near = [&](int of, int by) {
+  auto near = [&](int of, int by) {  // without a weld (tol 0), exactly coplanar
     const Plane& h = cut.plane_of(by);
     for (int v : cut.tris_[of].v)
-      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
+      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > (tol > 0 ? tol : 1e-3 * cut.margin()) ||
+          (tol == 0 && side(h, cut.point_of(v)) != 0))
+        return false;
     return true;
   };
   return near(i, j) && near(j, i);
@@ -1349,7 +1353,8 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
     for (Piece& piece : cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made)) {
       progress_tick();
       HPoint m;
-      if (sliver(cut, piece, weld) || !interior_point(cut, piece, m)) continue;  // no area the weld keeps
+      // No area the weld keeps; without a weld, only pieces of no area (interior_point) are left out.
+      if ((weld > 0 && sliver(cut, piece, weld)) || !interior_point(cut, piece, m)) continue;
       if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
     }
   }
