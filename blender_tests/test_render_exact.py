@@ -1,4 +1,5 @@
-"""Exact Solid in Renders (#12): final renders show a convex PIP's exact solid at each frame, and put it back.
+"""Exact Solid in Renders (#12): final renders show a convex PIP's exact solid at each frame, and put it back
+(non-convex PIPs: test_render_general.py).
 
 What a render draws is read in a render_post handler put before the add-on's (so the solid is still there), and
 checked against independent references: every edge in exactly two faces, once each way (a closed oriented
@@ -310,21 +311,6 @@ def torus_to_cube(api, scene):
     return api.create_pip(a, b)
 
 
-def test_a_non_convex_pip_renders_as_it_is_and_says_why_once(torus_to_cube, scene, render_module, capfd):
-    obj = torus_to_cube
-    obj.pip.exact_in_renders = True
-    scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 25
-    before = state(obj)
-    count = len(render_module.reports())
-    with Rendered(obj) as rendered:
-        bpy.ops.render.render(animation=True)
-    assert [r["mesh"] for r in rendered.frames] == [before["mesh"][0]] * 3
-    new = render_module.reports()[count:]
-    assert len(new) == 1 and f"'{obj.name}'" in new[0] and "inner faces" in new[0] and "convex" in new[0]
-    assert f"PIP: {new[0]}" in capfd.readouterr().out  # where a command-line render shows it
-    assert state(obj) == before
-
-
 def test_turning_it_on_locks_the_interface(cube_to_sphere, scene):
     """Blender asks for Lock Interface when render handlers change data (bpy.app.handlers, "Note on Altering
     Data"); the option turns it on, through the UI's property update."""
@@ -375,4 +361,18 @@ def test_the_panel_shows_the_option_and_warns_for_a_non_convex_pip(cube_to_spher
     assert "exact_in_renders" in shown and "Not convex: renders keep" not in shown
     bpy.context.view_layer.objects.active = torus_to_cube
     shown = draw_panel()
-    assert "exact_in_renders" in shown and "Not convex: renders keep" in shown
+    assert "exact_in_renders" in shown and "Not convex: slower renders," in shown
+
+
+def test_the_option_says_what_it_does_for_each_kind(api, cube_to_sphere, torus_to_cube):
+    """A non-convex plain PIP gets its solid, slower; a non-convex Bézier PIP keeps its inner faces."""
+    from test_settings import RecordingLayout
+    bezier = api.create_bezier_pip([torus_to_cube.pip.source_a, torus_to_cube.pip.source_b])
+    shown = {}
+    for obj in (cube_to_sphere[0], torus_to_cube, bezier):
+        obj.pip.exact_in_renders = True
+        shown[obj.name] = []
+        addon_part("panels").draw_render_option(RecordingLayout(shown[obj.name]), obj.pip)
+    warnings = [[s for s in shown[obj.name] if s.startswith("Not convex")]
+                for obj in (cube_to_sphere[0], torus_to_cube, bezier)]
+    assert warnings == [[], ["Not convex: slower renders,"], ["Not convex: renders keep"]]

@@ -301,10 +301,8 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
         copied = apply_keeps_inner_faces(obj)
         if copied:
             mesh = bpy.data.meshes.new_from_object(evaluated)
-        elif obj.pip.stat_exact:
-            mesh = _exact_solid(obj, name)
         else:
-            mesh = _general_solid(obj, name, frame, window_manager)
+            mesh = exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name, frame, window_manager)
     finally:
         scene.frame_set(current[0], subframe=current[1])
     copy = bpy.data.objects.new(name, mesh)
@@ -323,15 +321,9 @@ def apply_keeps_inner_faces(obj):
 
 
 def exact_solid_is_convex(obj):
-    """Whether the exact solid of ``obj`` is the convex one, made in milliseconds at any frame (exact_solid_maker,
-    Exact Solid in Renders); a non-convex PIP's takes seconds (apply_at_frame)."""
+    """Whether the exact solid of ``obj`` is the convex one, made in milliseconds at any frame; a non-convex PIP's
+    is cut by the kernel, seconds per frame on large pairs (both by exact_solid_maker)."""
     return bool(obj.pip.stat_exact)
-
-
-def _exact_solid(obj, name):
-    """A new mesh: the exact solid of the convex PIP ``obj`` at its current key values (core.exact_solid), with the
-    looks of the PIP's own faces (looks.of_boundary)."""
-    return exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name)
 
 
 def _family_of(obj):
@@ -349,15 +341,31 @@ def _family_of(obj):
 
 
 def exact_solid_maker(obj):
-    """make(weights, name): a new mesh, the exact solid of the convex PIP ``obj`` at ``weights`` (k,) of its
-    controls, with the looks of the PIP's own faces. What does not depend on the weights (the family, the looks
-    at the family's middle) is read here once, so a render reads it once for all its frames. Raises PipError
-    when the mesh no longer holds the family."""
-    pip_mesh = obj.data
-    arrays, loops, own, materials_of_faces = _family_of(obj)
-    object_name = obj.name
+    """make(weights, name, frame=None, window_manager=None): a new mesh, the exact solid of the plain or convex PIP
+    ``obj`` at ``weights`` (k,) of its controls, with the looks of the PIP's own faces. A convex PIP's takes
+    milliseconds; a non-convex plain PIP's is cut by the kernel at t = weights[1] (seconds, _general_maker) and
+    its failure (PipError) names ``frame``. What does not depend on the weights (the family, the looks at the
+    family's middle) is read here once, so a render reads it once for all its frames. Raises PipError when the
+    mesh no longer holds the family, or for a non-convex Bézier PIP, patch or sequence (apply_keeps_inner_faces:
+    no exact solid yet; the message names the kind)."""
+    if apply_keeps_inner_faces(obj):
+        raise PipError(f"the exact solid of a non-convex {KIND_LABELS[obj.pip.kind]} is not made yet (a plain "
+                       f"PIP's is), so '{obj.name}' keeps its inner faces")
+    family = _family_of(obj)
+    return (_convex_maker if exact_solid_is_convex(obj) else _general_maker)(obj, family)
 
-    def make(at_weights, name):
+
+#: What the reports call each kind of PIP.
+KIND_LABELS = {"PIP": "PIP", "BEZIER": "Bézier PIP", "PATCH": "PIP patch", "SEQUENCE": "PIP Sequence"}
+
+
+def _convex_maker(obj, family):
+    """exact_solid_maker of the convex PIP ``obj`` whose _family_of is ``family``: its faces at the weights, those
+    of no area dropped (core.exact_solid.exact_solid), looks.of_boundary."""
+    pip_mesh, object_name = obj.data, obj.name
+    arrays, loops, own, materials_of_faces = family
+
+    def make(at_weights, name, frame=None, window_manager=None):
         try:
             boundary = exact_solid.exact_solid(arrays, at_weights)
         except ValueError as exc:
@@ -371,27 +379,32 @@ def exact_solid_maker(obj):
     return make
 
 
-def _general_solid(obj, name, frame, window_manager=None):
-    """A new mesh: the exact solid of the non-convex plain PIP ``obj`` at its current t (core.exact_solid.
-    general_solid, on a worker thread under the operator), with the looks of the PIP's faces (looks.of_pieces:
-    a cut point's UVs and normals interpolated in its PIP face)."""
-    arrays, loops, own, materials_of_faces = _family_of(obj)
-    t = float(np.clip(mesh_io.key_weights(obj.data)[1], 0.0, 1.0))
-    try:
-        solid = objects.with_progress(window_manager, lambda step: exact_solid.general_solid(
-            arrays, t, build_arguments()))
-    except ValueError as exc:
-        raise PipError(f"Cannot make the exact solid of '{obj.name}' at frame {frame:g} (t = {t:.4g}): {exc}. "
-                       f"Nothing was made; another frame, or a rebuild after a small change of a source, may "
-                       f"work") from exc
-    mesh = mesh_io.new_mesh(name, solid.vertices, solid.face_sizes, solid.face_indices, obj.data.materials,
-                            materials_of_faces[solid.face_origins])
-    corners, corner_weights = exact_solid.corner_weights(solid, arrays, t)
-    on_edges = exact_solid.edges_on_family_edges(solid, arrays, t)
-    edge_loops = np.where(on_edges >= 0, loops[np.maximum(on_edges, 0)], -1)
-    mesh_io.write_looks(mesh, looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops),
-                        solid.vertices)
-    return mesh
+def _general_maker(obj, family):
+    """exact_solid_maker of the non-convex plain PIP ``obj`` whose _family_of is ``family``: core.exact_solid.
+    general_solid at t = weights[1] (through objects.with_progress, so on a worker thread under the operator,
+    ``window_manager``'s progress bar otherwise), with the looks of the PIP's faces (looks.of_pieces: a cut
+    point's UVs and normals interpolated in its PIP face)."""
+    pip_mesh, object_name = obj.data, obj.name
+    arrays, loops, own, materials_of_faces = family
+
+    def make(at_weights, name, frame=None, window_manager=None):
+        t = float(np.clip(at_weights[1], 0.0, 1.0))
+        try:
+            solid = objects.with_progress(window_manager, lambda step: exact_solid.general_solid(
+                arrays, t, build_arguments()))
+        except ValueError as exc:
+            at = f" at frame {frame:g}" if frame is not None else ""
+            raise PipError(f"Cannot make the exact solid of '{object_name}'{at} (t = {t:.4g}): {exc} (another "
+                           f"frame, or a rebuild after a small change of a source, may work)") from exc
+        mesh = mesh_io.new_mesh(name, solid.vertices, solid.face_sizes, solid.face_indices, pip_mesh.materials,
+                                materials_of_faces[solid.face_origins])
+        corners, corner_weights = exact_solid.corner_weights(solid, arrays, t)
+        on_edges = exact_solid.edges_on_family_edges(solid, arrays, t)
+        edge_loops = np.where(on_edges >= 0, loops[np.maximum(on_edges, 0)], -1)
+        mesh_io.write_looks(mesh, looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops),
+                            solid.vertices)
+        return mesh
+    return make
 
 
 def _copy_modifiers(source, target):

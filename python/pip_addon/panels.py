@@ -64,8 +64,12 @@ def draw_render_option(layout, settings):
     row.prop(settings, "exact_in_renders")
     if settings.exact_in_renders and not settings.stat_exact:
         column = layout.column(align=True)
-        column.label(text="Not convex: renders keep", icon='ERROR')
-        column.label(text="their inner faces")
+        if settings.kind == "PIP":  # the kernel cuts its solid at every rendered frame
+            column.label(text="Not convex: slower renders,", icon='INFO')
+            column.label(text="seconds per frame if large")
+        else:  # api.apply_keeps_inner_faces: no k-shape solid yet
+            column.label(text="Not convex: renders keep", icon='ERROR')
+            column.label(text="their inner faces")
 
 
 class VIEW3D_PT_pip_create(bpy.types.Panel):

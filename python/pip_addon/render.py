@@ -1,5 +1,8 @@
-"""Exact Solid in Renders (issue #12): a final render gives each opted-in convex PIP its exact solid at the frame
-being rendered, and afterwards puts everything back as it was.
+"""Exact Solid in Renders (issue #12): a final render gives each opted-in PIP its exact solid at the frame being
+rendered, and afterwards puts everything back as it was. A convex PIP's solid takes milliseconds; a non-convex
+plain PIP's is cut by the kernel at each frame (api.exact_solid_maker serves both: seconds per frame on large
+pairs). A frame whose solid cannot be made (pipcore.GeometryError), and a non-convex Bézier PIP, patch or sequence
+(no exact solid yet), render the PIP as it is, with one report naming the PIP, the frame or the kind, and why.
 
 How Blender calls the render handlers, measured with ``blender -b -f`` / ``-a`` on 3.4 and 4.3 alike (each gets
 (scene, depsgraph), the depsgraph None except where said): render_init once; then for each frame render_pre,
@@ -77,12 +80,6 @@ def _maker(obj):
 
 def _swap(obj, depsgraph):
     """Give ``obj`` its exact solid at the frame ``depsgraph`` (the render's) is evaluated at."""
-    if not api.exact_solid_is_convex(obj):
-        _report_once(obj, f"'{obj.name}' is rendered with its inner faces: Exact Solid in Renders needs a convex "
-                          f"PIP (both shapes convex); a non-convex PIP's exact solid takes seconds per frame (Apply "
-                          f"PIP at Frame makes it for one frame), so glass or transparent materials show faces "
-                          f"inside it")
-        return
     make = _maker(obj)
     if make is None:
         return
@@ -90,7 +87,8 @@ def _swap(obj, depsgraph):
     mesh = old.mesh if old else obj.data
     key = depsgraph.id_eval_get(mesh.shape_keys)
     try:
-        solid = make(mesh_io.key_block_weights(key), f"{obj.name} exact solid (render)")
+        solid = make(mesh_io.key_block_weights(key), f"{obj.name} exact solid (render)",
+                     depsgraph.scene.frame_current + depsgraph.scene.frame_subframe)
     except api.PipError as exc:
         _report_once(obj, f"'{obj.name}' is rendered as it is, not as its exact solid: {exc}")
         return
