@@ -341,13 +341,13 @@ def _family_of(obj):
 
 
 def exact_solid_maker(obj):
-    """make(weights, name, frame=None, window_manager=None): a new mesh, the exact solid of the plain or convex PIP
-    ``obj`` at ``weights`` (k,) of its controls, with the looks of the PIP's own faces. A convex PIP's takes
-    milliseconds; a non-convex plain PIP's is cut by the kernel at t = weights[1] (seconds, _general_maker) and
-    its failure (PipError) names ``frame``. What does not depend on the weights (the family, the looks at the
-    family's middle) is read here once, so a render reads it once for all its frames. Raises PipError when the
-    mesh no longer holds the family, or for a non-convex Bézier PIP, patch or sequence (apply_keeps_inner_faces:
-    no exact solid yet; the message names the kind)."""
+    """make(weights, name, frame=None, window_manager=None): a new mesh, the exact solid of the PIP ``obj`` (any
+    convex one, or a non-convex plain PIP) at ``weights`` (k,) of its controls, with the looks of the PIP's own
+    faces. A convex PIP's takes milliseconds (_convex_maker); a non-convex plain PIP's is cut by the kernel at
+    t = weights[1] (seconds, _general_maker) and its failure (PipError) names ``frame``. What does not depend on
+    the weights (the family, the looks at the family's middle) is read here once, so a render reads it once for
+    all its frames. Raises PipError when the mesh no longer holds the family, or for a non-convex Bézier PIP,
+    patch or sequence (apply_keeps_inner_faces: no exact solid yet; the message names the kind)."""
     if apply_keeps_inner_faces(obj):
         raise PipError(f"the exact solid of a non-convex {KIND_LABELS[obj.pip.kind]} is not made yet (a plain "
                        f"PIP's is), so '{obj.name}' keeps its inner faces")
