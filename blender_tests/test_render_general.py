@@ -13,7 +13,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_primitive, addon_part
+from helpers import add_primitive, addon_part, foreground
 from test_apply_general import L_BOXES, VOLUME_RTOL, l_prism
 from test_render_exact import Rendered, render_module, scene, state, t_of, xray_render  # noqa: F401 (fixtures)
 
@@ -127,7 +127,7 @@ def test_the_render_has_apply_at_frames_materials_and_uvs(api, scene):
 
 def test_seen_through_the_render_is_apply_at_frames_solid_not_the_superset(api, l_to_cube, scene, tmp_path):
     """X-ray shows inner faces: with the option the render equals Apply at Frame's mesh rendered alone, and it
-    differs from the render with the option off (the superset's inner faces)."""
+    differs from the render with the option off (the superset's inner faces) inside the PIP's outline only."""
     obj = l_to_cube
     scene.frame_set(51)
     superset = xray_render(scene, tmp_path / "off.png")
@@ -137,8 +137,12 @@ def test_seen_through_the_render_is_apply_at_frames_solid_not_the_superset(api, 
     obj.hide_render = True
     applied = xray_render(scene, tmp_path / "applied.png")
     assert (np.abs(exact - applied).max(axis=2) > 3 / 255).mean() == 0  # 8-bit PNG steps
-    assert (np.abs(exact - superset).max(axis=2) > 3 / 255).mean() > 0.001
     assert (np.abs(exact - exact[0, 0]).max(axis=2) > 3 / 255).mean() > 0.02  # and it drew something
+    differ = np.abs(exact - superset).max(axis=2) > 3 / 255
+    inside = foreground(exact) | foreground(superset)
+    assert differ.mean() > 0.01  # the superset's inner faces, seen through
+    assert not (differ & ~inside).any()  # only where the PIP is: both fill the outline of C(t)
+    assert (foreground(exact) != foreground(superset)).sum() <= 0.05 * inside.sum()  # anti-aliased edges
 
 
 def test_a_frame_whose_solid_cannot_be_made_renders_as_it_is_and_says_so_once(l_to_cube, scene, render_module,
