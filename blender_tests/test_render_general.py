@@ -85,6 +85,22 @@ def test_an_animation_renders_each_frames_exact_solid_and_puts_everything_back(a
     assert state(obj) == before
 
 
+@pytest.mark.parametrize("frame, vertices, volume", [(1, 12, 3.0), (101, 8, 1.0)])
+def test_at_the_ends_the_render_is_the_source_itself(l_to_cube, scene, frame, vertices, volume):
+    """t = 0 and 1: the L prism (12 corners, volume 3) and the cube (8 corners, volume 1), not the superset."""
+    obj = l_to_cube
+    obj.pip.exact_in_renders = True
+    scene.frame_set(frame)
+    before = state(obj)
+    with Verdicts(obj) as rendered:
+        bpy.ops.render.render(write_still=True)
+    record = rendered.frames[0]
+    assert record["mesh"] != before["mesh"][0] and record["manifold"] and record["boundary"] == 0
+    assert len(record["vertices"]) == vertices < len(before["vertices"])
+    assert record["volume"] == pytest.approx(volume, rel=VOLUME_RTOL)
+    assert state(obj) == before
+
+
 def octahedron(name="Octahedron", r=0.5):
     """The L1 ball of radius ``r`` (float32 holds it exactly): faces parallel to none of the L prism's, so the PIP
     has faces from both shapes (both materials) and edge ⊕ edge faces."""
