@@ -6,9 +6,10 @@ inside its faces, and for the volume of C(t) the union of the convex pieces of t
 union of its ring segments (each the convex hull of two neighbouring minor rings), so C(t) =
 ∪ᵢ hull((1-t)·segmentᵢ ⊕ t·cube) (Qhull), whose volume is that of Blender's exact Boolean union of those hulls.
 
-The pair is a 12 × 8 torus (no flat ring) and an axis-aligned cube at t = 0.5, about 3 s: the kernel
-(pipcore.general_boundary) does not close the solid yet on many float32 tori (other t, a turned cube, 24 × 12;
-README "The exact solid of a non-convex PIP"), which the add-on reports (test_a_failed_solid_is_reported).
+The pairs are a 12 × 8 torus (no flat ring) and an axis-aligned cube at t = 0.5, and two 6 × 4 tori, one
+turned: float32 data, which the kernel closes in its second, exact pass. It still fails on some float32 pairs
+(a 24 × 12 torus ⊕ an axis-aligned cube at t = 0.5; README "The exact solid of a non-convex PIP"), which the
+add-on reports (test_a_failed_solid_is_reported).
 """
 import bmesh
 import bpy
@@ -36,12 +37,6 @@ SLIVER_AREA = 1e-7
 @pytest.fixture
 def api():
     return addon_part("api")
-
-
-#: main's kernel since fa30a62 (general_boundary merging pieces itself) does not close this pair (2 edges open at
-#: (0.683013, ±0, 0.425)); 3a4a479's did. Not strict: the tests pass again once the kernel closes it.
-KERNEL_OPEN = pytest.mark.xfail(reason="general_boundary does not close Blender's float32 torus 12×8 ⊕ cube yet",
-                                raises=Exception, strict=False)
 
 
 @pytest.fixture
@@ -124,17 +119,25 @@ def hull_object(points, name, collection):
     return obj
 
 
-def union_of_pieces_volume(torus_vertices, cube_vertices, t, major=12):
-    """Volume of ∪ᵢ hull((1-t)·segmentᵢ ⊕ t·cube) by Blender's exact Boolean union (Qhull's hulls)."""
-    ring = np.round(np.arctan2(torus_vertices[:, 1], torus_vertices[:, 0]) / (2 * np.pi / major)).astype(int) % major
+def ring_segments(torus_vertices, major, local=None):
+    """A Blender torus's ring segments (each the vertices of two neighbouring minor rings, a convex piece), told
+    apart by the angle about the torus's own axis (``local``: its vertices in object space, if turned)."""
+    own = torus_vertices if local is None else local
+    ring = np.round(np.arctan2(own[:, 1], own[:, 0]) / (2 * np.pi / major)).astype(int) % major
+    return [torus_vertices[(ring == i) | (ring == (i + 1) % major)] for i in range(major)]
+
+
+def union_of_pieces_volume(torus_vertices, cube_vertices, t, major=12, b_pieces=None):
+    """Volume of ∪ᵢⱼ hull((1-t)·segmentᵢ ⊕ t·Bⱼ) by Blender's exact Boolean union (Qhull's hulls); B is the cube
+    (one piece) unless ``b_pieces`` are given."""
     scene = bpy.context.scene
     pieces = bpy.data.collections.new("pieces")
     scene.collection.children.link(pieces)
     hulls = []
-    for i in range(major):
-        segment = torus_vertices[(ring == i) | (ring == (i + 1) % major)]
-        sums = ((1 - t) * segment[:, None, :] + t * cube_vertices[None, :, :]).reshape(-1, 3)
-        hulls.append(hull_object(sums, f"piece{i}", pieces))
+    for i, segment in enumerate(ring_segments(torus_vertices, major)):
+        for j, other in enumerate(b_pieces or [cube_vertices]):
+            sums = ((1 - t) * segment[:, None, :] + t * other[None, :, :]).reshape(-1, 3)
+            hulls.append(hull_object(sums, f"piece{i}_{j}", pieces))
     first = hulls[0]
     others = bpy.data.collections.new("others")
     for hull in hulls[1:]:
@@ -149,7 +152,6 @@ def union_of_pieces_volume(torus_vertices, cube_vertices, t, major=12):
     return volume
 
 
-@KERNEL_OPEN
 def test_the_solid_is_closed_and_has_the_volume_of_the_union_of_pieces(api, torus_cube):
     a, b, obj, (torus, cube) = torus_cube
     copy = api.apply_at_frame(obj, MIDDLE)
@@ -163,7 +165,6 @@ def test_the_solid_is_closed_and_has_the_volume_of_the_union_of_pieces(api, toru
         signed_volume(*world_mesh(obj)), rel=1e-3)
 
 
-@KERNEL_OPEN
 def test_materials_and_uvs_are_the_pips(api, torus_cube):
     """Both materials, each on the faces whose PIP face has it; each polygon from the cube lies in one PIP
     polygon whose UVs, as Blender interpolates them on its own tessellation of the PIP at that frame, are the
@@ -220,7 +221,6 @@ def barycentric(x, p, q, r):
             (p - x).cross(q - x).dot(n) / total)
 
 
-@KERNEL_OPEN
 def test_smooth_normals_are_the_pips(api, empty_scene):
     """A smooth torus: each corner of the solid at a corner of a PIP polygon that holds it (same plane, facing the
     same way) has that PIP corner's normal as Blender evaluates the PIP at that frame; several PIP polygons may
@@ -264,7 +264,6 @@ def test_smooth_normals_are_the_pips(api, empty_scene):
     assert checked > 20
 
 
-@KERNEL_OPEN
 def test_solidify_on_the_solid_is_closed(api, torus_cube):
     copy = api.apply_at_frame(torus_cube[2], MIDDLE)
     solidify = copy.modifiers.new("Solidify", 'SOLIDIFY')
@@ -287,7 +286,6 @@ def test_the_ends_are_the_sources(api, torus_cube, frame, end):
     assert {tuple(np.round(v, 5)) for v in world_mesh(copy)[0]} == want
 
 
-@KERNEL_OPEN
 def test_cancelled_by_a_token_or_the_progress_callback_changes_nothing(api, torus_cube):
     interpolate = addon_part("core.interpolate")
     obj = torus_cube[2]
@@ -306,7 +304,6 @@ def test_cancelled_by_a_token_or_the_progress_callback_changes_nothing(api, toru
     assert state() == before and bpy.context.scene.frame_current == 30
 
 
-@KERNEL_OPEN
 def test_worker_thread_cancelled_changes_nothing_and_its_result_is_the_solid(api, torus_cube):
     """The operator's modal path without the event loop (as Esc does it): capture, worker thread, replay."""
     objects = addon_part("objects")
@@ -331,6 +328,29 @@ def test_worker_thread_cancelled_changes_nothing_and_its_result_is_the_solid(api
     assert manifold and boundary == 0
 
 
+def test_two_float32_tori_give_a_closed_solid_with_the_union_of_pieces_volume(api, empty_scene):
+    """Blender's float32 tori, one turned: their quads are bent by ~1e-8 and the general method's superset misses
+    the exact sum's thin strips there; the kernel's second, exact pass remakes those faces (pipcore near sums) and
+    the solid closes (GeometryError before). 6 × 4 tori keep the kernel's two passes near 5 s."""
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    bpy.ops.mesh.primitive_torus_add(major_segments=6, minor_segments=4, major_radius=1.0, minor_radius=0.35)
+    a = bpy.context.active_object
+    bpy.ops.mesh.primitive_torus_add(major_segments=6, minor_segments=4, major_radius=0.5, minor_radius=0.2,
+                                     location=(0.3, -0.2, 0.1), rotation=(0.7, 0.3, 0.2))
+    b = bpy.context.active_object
+    obj = api.create_pip(a, b, method="general")
+    copy = api.apply_at_frame(obj, MIDDLE)
+    manifold, boundary, volume = edge_verdicts(copy)
+    assert manifold and boundary == 0 and is_manifold_by_blender(copy)
+    b_world = world_mesh(b)[0]
+    b_local = np.array([tuple(v.co) for v in b.data.vertices], dtype=np.float64)
+    reference = union_of_pieces_volume(world_mesh(a)[0], None, 0.5, major=6,
+                                       b_pieces=ring_segments(b_world, 6, local=b_local))
+    assert volume == pytest.approx(reference, rel=VOLUME_RTOL)
+    copy.modifiers.new("Solidify", 'SOLIDIFY').thickness = 0.02
+    assert edge_verdicts(copy, modifiers=True)[:2] == (True, 0)
+
+
 def test_a_failed_solid_is_reported(api, torus_cube, monkeypatch, capfd):
     """The kernel's GeometryError: the operator reports it with the PIP's name and the frame; nothing is made."""
     exact_solid = addon_part("core.exact_solid")
@@ -348,7 +368,6 @@ def test_a_failed_solid_is_reported(api, torus_cube, monkeypatch, capfd):
     assert state() == before
 
 
-@KERNEL_OPEN
 def test_operator_reports_the_solid(api, torus_cube, capfd):
     obj = torus_cube[2]
     bpy.context.view_layer.objects.active = obj
