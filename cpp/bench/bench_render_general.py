@@ -3,7 +3,7 @@
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_render_general.py -- [--t 0.5]
 
 For each pair (shapes exact in float32: an L prism, comb prisms of n teeth, each ⊕ a cube or an octahedron; and a
-Blender torus ⊕ cube, which the kernel does not close on float32 data yet) it makes the general PIP with the
+Blender torus ⊕ cube, float32 data, which the kernel closes in its exact second pass) it makes the general PIP with the
 add-on's API and prints, at frame t·100 + 1 of 1..101: the PIP's faces; a Workbench still (64 × 48) with the
 option off and on (wall seconds, min of 3), their difference (the swap: api.exact_solid_maker's kernel call, the
 looks, writing the mesh); the faces of the mesh the render drew; and what the option reported, if anything.
