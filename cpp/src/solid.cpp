@@ -25,7 +25,9 @@
 // closer than 1e-11 of the size and drops the slivers this closes (without it, a Blender torus ⊕ cube does not
 // close: test_general_boundary.py). For the same reason triangles within that distance of each other's planes
 // are taken as one plane (flat_pair): a flat-topped torus ⊕ a parallel cube makes stacks of faces coplanar but
-// for the last bit, which cutting along each other's planes would shred into slivers.
+// for the last bit, which cutting along each other's planes would shred into slivers. Float32 data bends faces by
+// far more (1e-8): when the welded pass does not close, a second one makes the superset exact there
+// (near_sums.hpp) and runs with no weld at all (solve()).
 #include "pip/solid.hpp"
 
 #include <algorithm>

@@ -17,9 +17,13 @@ namespace pip {
 /// are then joined at every vertex that lies on another piece's edge. Last, points closer than 1e-11 of the
 /// size are welded (and joined to edges they lie that near) and slivers that the weld closes are dropped: a face
 /// bent by rounding (merged within the coplanar tolerance) leaves the superset without the strips, 1e-16 wide,
-/// that the exact sum of its triangles would have, and the weld closes those cracks. The kept pieces of one PIP
-/// face that share edges are merged into one polygon where their union has a single boundary loop (faces may be
-/// non-convex; a union with a hole stays in convex pieces); face_origins names the PIP face of each,
+/// that the exact sum of its triangles would have, and the weld closes those cracks. When the welded pieces do
+/// not close (float32 data: faces bent by ~1e-8, features parallel only within the general method's tolerance),
+/// a second pass remakes the faces that are not exactly planar, and those whose features have a neighbour near
+/// their plane, from exact vertex ⊕ triangle, triangle ⊕ vertex and edge ⊕ edge sums (near_sums.hpp), and joins
+/// the pieces exactly, with no weld; those faces name the PIP face they stand for. The kept pieces of one PIP
+/// face that share edges and a plane are merged into one polygon where their union has a single boundary loop
+/// (faces may be non-convex; a union with a hole stays in convex pieces); face_origins names the PIP face of each,
 /// vertex_origins is -1 at a cut point, and a cut point's corners take the first corner of their PIP face as
 /// corner_origins.
 /// Vertices are the exact points rounded to double.
