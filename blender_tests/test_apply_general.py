@@ -48,14 +48,19 @@ def torus_cube(empty_scene):
     a = bpy.context.active_object
     bpy.ops.mesh.primitive_cube_add(size=1.0)
     b = bpy.context.active_object
-    for obj, colour in ((a, (1, 0, 0, 1)), (b, (0, 0, 1, 1))):
-        material = bpy.data.materials.new(f"{obj.name}_material")
-        material.diffuse_color = colour
-        obj.data.materials.append(material)
+    red_and_blue(a, b)
     world = world_mesh(a)[0], world_mesh(b)[0]
     obj = addon_part("api").create_pip(a, b, method="general")
     assert not obj.pip.stat_exact
     return a, b, obj, world
+
+
+def red_and_blue(a, b):
+    """A red material on a, a blue one on b."""
+    for obj, colour in ((a, (1, 0, 0, 1)), (b, (0, 0, 1, 1))):
+        material = bpy.data.materials.new(f"{obj.name}_material")
+        material.diffuse_color = colour
+        obj.data.materials.append(material)
 
 
 def l_prism(name="L"):

@@ -332,13 +332,20 @@ def test_the_render_is_apply_at_frames_solid(api, cube_to_sphere, scene, tmp_pat
     what the engine drew is the solid itself, drawn the same way (materials, normals)."""
     obj, _ = cube_to_sphere
     scene.frame_set(1)
+    render_equals_applied(api, obj, scene, 1, tmp_path)
+
+
+def render_equals_applied(api, obj, scene, frame, tmp_path):
+    """With the option on, obj's X-ray render at ``frame`` equals its Apply at Frame mesh rendered alone (and
+    shows something); returns that render."""
     obj.pip.exact_in_renders = True
     exact = xray_render(scene, tmp_path / "exact.png")
-    api.apply_at_frame(obj, 1)
+    api.apply_at_frame(obj, frame)
     obj.hide_render = True
     applied = xray_render(scene, tmp_path / "applied.png")
     assert (np.abs(exact - applied).max(axis=2) > 3 / 255).mean() == 0  # 8-bit PNG steps
     assert (np.abs(exact - exact[0, 0]).max(axis=2) > 3 / 255).mean() > 0.02  # and it drew something
+    return exact
 
 
 def draw_panel():

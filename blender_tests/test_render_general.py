@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 from helpers import add_primitive, addon_part, foreground
-from test_apply_general import L_BOXES, VOLUME_RTOL, l_prism
-from test_render_exact import Rendered, render_module, scene, state, t_of, xray_render  # noqa: F401 (fixtures)
+from test_apply_general import L_BOXES, VOLUME_RTOL, l_prism, red_and_blue
+from test_render_exact import (Rendered, render_equals_applied, render_module, scene, state, t_of,  # noqa: F401
+                               xray_render)
 
 
 @pytest.fixture
@@ -29,10 +30,7 @@ def l_to_cube(api, scene):
     a = l_prism()
     bpy.ops.mesh.primitive_cube_add(size=1.0)
     b = bpy.context.active_object
-    for obj, colour in ((a, (1, 0, 0, 1)), (b, (0, 0, 1, 1))):
-        material = bpy.data.materials.new(f"{obj.name}_material")
-        material.diffuse_color = colour
-        obj.data.materials.append(material)
+    red_and_blue(a, b)
     obj = api.create_pip(a, b, method="general")
     assert not obj.pip.stat_exact
     return obj
@@ -147,13 +145,7 @@ def test_seen_through_the_render_is_apply_at_frames_solid_not_the_superset(api, 
     obj = l_to_cube
     scene.frame_set(51)
     superset = xray_render(scene, tmp_path / "off.png")
-    obj.pip.exact_in_renders = True
-    exact = xray_render(scene, tmp_path / "exact.png")
-    api.apply_at_frame(obj, 51)
-    obj.hide_render = True
-    applied = xray_render(scene, tmp_path / "applied.png")
-    assert (np.abs(exact - applied).max(axis=2) > 3 / 255).mean() == 0  # 8-bit PNG steps
-    assert (np.abs(exact - exact[0, 0]).max(axis=2) > 3 / 255).mean() > 0.02  # and it drew something
+    exact = render_equals_applied(api, obj, scene, 51, tmp_path)
     differ = np.abs(exact - superset).max(axis=2) > 3 / 255
     inside = foreground(exact) | foreground(superset)
     assert differ.mean() > 0.01  # the superset's inner faces, seen through
