@@ -336,7 +336,7 @@ def test_worker_thread_cancelled_changes_nothing_and_its_result_is_the_solid(api
 def test_two_float32_tori_give_a_closed_solid_with_the_union_of_pieces_volume(api, empty_scene):
     """Blender's float32 tori, one turned: their quads are bent by ~1e-8 and the general method's superset misses
     the exact sum's thin strips there; the kernel's second, exact pass remakes those faces (pipcore near sums) and
-    the solid closes (GeometryError before). 6 × 4 tori keep the kernel's two passes near 5 s."""
+    the solid closes (GeometryError before)."""
     empty_scene.frame_start, empty_scene.frame_end = 1, 101
     bpy.ops.mesh.primitive_torus_add(major_segments=6, minor_segments=4, major_radius=1.0, minor_radius=0.35)
     a = bpy.context.active_object

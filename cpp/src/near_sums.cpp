@@ -26,6 +26,15 @@
 namespace pip::detail {
 namespace {
 
+/// A point is clearly in front of a plane through a feature when it is farther than this fraction of its distance
+/// from the feature (double rounding of float data is near 1e-16 of it).
+constexpr double kClearly = 1e-9;
+
+bool clearly_in_front(const glm::dvec3& d, const glm::dvec3& m) {
+  const double lm = glm::length(m);
+  return lm > 0 && glm::dot(d, m) > kClearly * glm::length(d) * lm;
+}
+
 /// A neighbour within this angle of a face's plane (seen from a vertex of its feature) may support the face's
 /// normal exactly: five times the general method's tolerances (kParallelAngle, kCoplanarAngle).
 constexpr double kNearAngle = 1e-4;
@@ -108,6 +117,25 @@ struct Side {
         if (v < w && in(w)) edges.push_back({v, w});
   }
 
+  /// Whether the vertex may support direction m locally: no neighbour clearly in front of it (by more than
+  /// kClearly of their distance: a doubtful one keeps the sum).
+  bool vertex_supports(int v, const glm::dvec3& m) const {
+    for (int w : neighbours[v])
+      if (clearly_in_front(points[w] - points[v], m)) return false;
+    return true;
+  }
+
+  /// Whether the edge v w may support direction m locally: the third corners of the triangles at it not clearly
+  /// in front.
+  bool edge_supports(int v, int w, const glm::dvec3& m) const {
+    for (int t : triangles_at[v])
+      for (int c : triangles[t])
+        if (c != v && c != w && std::count(triangles[t].begin(), triangles[t].end(), w) &&
+            clearly_in_front(points[c] - points[v], m))
+          return false;
+    return true;
+  }
+
   glm::dvec3 triangle_normal(int t) const {
     const std::array<int, 3>& c = triangles[t];
     return glm::cross(points[c[1]] - points[c[0]], points[c[2]] - points[c[0]]);
@@ -182,22 +210,29 @@ void add_sums(const Side& a, const Side& b, const std::vector<int>& na, const st
   std::vector<int> ta, tb;
   std::vector<std::array<int, 2>> ea, eb;
   a.features(na, ta, ea), b.features(nb, tb, eb);
+  // A sum can be on ∂C(t) facing m only where both features support m locally; those that clearly do not are
+  // left out (a point in front of one lies inside the sum of its feature and that neighbour's edge, in C(t)).
   for (int v : na)
-    for (int t : tb) {
-      const std::array<int, 3>& c = b.triangles[t];
-      out.add<3>({{{v, c[0]}, {v, c[1]}, {v, c[2]}}}, b.triangle_normal(t), 0, 2, f);
-    }
+    for (int t : tb)
+      if (const glm::dvec3 m = b.triangle_normal(t); a.vertex_supports(v, m)) {
+        const std::array<int, 3>& c = b.triangles[t];
+        out.add<3>({{{v, c[0]}, {v, c[1]}, {v, c[2]}}}, m, 0, 2, f);
+      }
   for (int t : ta)
-    for (int w : nb) {
-      const std::array<int, 3>& c = a.triangles[t];
-      out.add<3>({{{c[0], w}, {c[1], w}, {c[2], w}}}, a.triangle_normal(t), 2, 0, f);
-    }
+    for (int w : nb)
+      if (const glm::dvec3 m = a.triangle_normal(t); b.vertex_supports(w, m)) {
+        const std::array<int, 3>& c = a.triangles[t];
+        out.add<3>({{{c[0], w}, {c[1], w}, {c[2], w}}}, m, 2, 0, f);
+      }
   for (const auto& [a0, a1] : ea)
     for (const auto& [b0, b1] : eb) {
       const glm::dvec3 normal = glm::cross(a.points[a1] - a.points[a0], b.points[b1] - b.points[b0]);
       const double along = glm::dot(normal, n), length = glm::length(normal);
-      if (along >= -0.5 * length) out.add<4>({{{a0, b0}, {a1, b0}, {a1, b1}, {a0, b1}}}, normal, 1, 1, f);
-      if (along <= 0.5 * length) out.add<4>({{{a0, b0}, {a0, b1}, {a1, b1}, {a1, b0}}}, -normal, 1, 1, f);
+      auto supports = [&](const glm::dvec3& m) { return a.edge_supports(a0, a1, m) && b.edge_supports(b0, b1, m); };
+      if (along >= -0.5 * length && supports(normal))
+        out.add<4>({{{a0, b0}, {a1, b0}, {a1, b1}, {a0, b1}}}, normal, 1, 1, f);
+      if (along <= 0.5 * length && supports(-normal))
+        out.add<4>({{{a0, b0}, {a0, b1}, {a1, b1}, {a1, b0}}}, -normal, 1, 1, f);
     }
 }
 

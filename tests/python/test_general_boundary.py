@@ -189,7 +189,8 @@ def test_two_tori():
     check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, 0.5), rng)
 
 
-@pytest.mark.parametrize("segments, t", [((6, 4), 0.25), ((6, 4), 0.5), ((6, 4), 0.8), ((12, 8), 0.5)])
+@pytest.mark.parametrize("t", [0.25, 0.5, 0.8])
+@pytest.mark.parametrize("segments", [(6, 4), (12, 8)])
 def test_float32_tori(segments, t):
     """Two tori rounded to float32 as Blender stores them (quads bent by ~1e-8, far above the weld): the general
     method's superset, decided within its tolerances, misses the exact sum's thin strips there, and the solid
