@@ -58,6 +58,8 @@ using Int = boost::multiprecision::cpp_int;
 
 /// Points closer than this fraction of the size are welded at the end (see the top of the file).
 constexpr double kWeld = 1e-11;
+/// The exact pass's last resort (general_boundary).
+constexpr double kHairWeld = 1e-15;
 
 // ---- integers on a binary grid ----
 
@@ -557,12 +559,12 @@ struct Piece {  // a convex polygon in its triangle's plane
 
 class Cutter {
  public:
-  /// weld: kWeld of the size, or 0 (exact sums: see solve)
-  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, bool weld)
+  /// weld: the fraction of the size welded (kWeld, or less with exact sums: see solve)
+  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, double weld)
       : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
     Box3 all;
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
-    weld_ = weld ? kWeld * glm::length(all.hi - all.lo) : 0.0, margin_ = 1e-9 * glm::length(all.hi - all.lo);
+    weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
       const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
       planes_.push_back(plane(a, b, c));
@@ -1305,7 +1307,8 @@ Boundary to_boundary(const Combination& family, const std::vector<int>& offset, 
 
 // The solid from the family as it is (near = false), or with the exact sums of near_sums where it was rounded.
 // (Over 60 lines: one pass from the superset to the boundary, whose steps share the cutter and the pieces.)
-Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t, bool near) {
+Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t, bool near,
+               double weld_fraction) {
   auto offsets = [](const Combination& c) {
     std::vector<int> offset{0};
     for (int size : c.face_sizes) offset.push_back(offset.back() + size);
@@ -1333,7 +1336,7 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): no weld, no flat stacks.
-  Cutter cut(std::move(grid), exponent, tris, !near);
+  Cutter cut(std::move(grid), exponent, tris, weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
@@ -1394,12 +1397,20 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
   if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
   try {
-    return detail::solve(a, b, family, t, false);
+    return detail::solve(a, b, family, t, false, detail::kWeld);
   } catch (const GeometryError& e) {
     // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
-    return detail::solve(a, b, family, t, true);
   }
+  // With no weld at all, pieces narrower than a double's rounding (cut points of nearly concurrent planes, 1e-17
+  // apart) can be left unmatched next to axis-aligned stacks; a weld of 1e-15 of the size, far below float32's
+  // features (1e-8) and above those, closes most of them (measured: 7 of 9 float32 torus ⊕ cube cases, 3 without).
+  try {
+    return detail::solve(a, b, family, t, true, 0.0);
+  } catch (const GeometryError& e) {
+    if (e.problem() != GeometryProblem::kUnresolvable) throw;
+  }
+  return detail::solve(a, b, family, t, true, detail::kHairWeld);
 }
 
 }  // namespace pip

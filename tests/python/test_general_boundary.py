@@ -204,6 +204,19 @@ def test_float32_tori(segments, t):
     check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, t), rng, samples=200, dist_tol=1e-7)
 
 
+@pytest.mark.parametrize("segments, cube, t", [((24, 12), 1.0, 0.5), ((24, 12), 1.0, 0.8), ((12, 6), 2.0, 0.5)])
+def test_float32_torus_and_axis_aligned_cube(segments, cube, t):
+    """A float32 torus ⊕ an axis-aligned cube: level rings tilted by rounding against the cube's faces, flat stacks
+    (the 12×6 torus's rings are flat), pieces narrower than a double's rounding; closed by the exact pass (its
+    last resort, a weld of 1e-15 of the size). GeometryError before."""
+    torus = N.round_torus(*segments, float32=True)
+    shift = (3, 0, 0.2) if segments == (12, 6) else (0, 0, 0)
+    box_ = box((-cube / 2,) * 3, (cube / 2,) * 3).transformed(np.eye(3), shift)
+    a, b = polyhedron(torus), polyhedron(box_)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
+    check_solid(bd, N.SumOracle(torus.pieces, box_.pieces, t), np.random.default_rng(17), samples=200, dist_tol=1e-7)
+
+
 def test_convex_pair_matches_the_convex_boundary():
     iv, if_ = S.icosphere(2)
     ico = pipcore.Polyhedron(np.asarray(iv, dtype=np.float64), [list(x) for x in if_])
