@@ -14,6 +14,7 @@ add_library(pip_kernel STATIC
   src/boundary.cpp
   src/measures.cpp
   src/bent_split.cpp
+  src/mesh_edges.cpp
   src/looks.cpp
   src/progress.cpp
   src/hull.cpp

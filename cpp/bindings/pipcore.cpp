@@ -872,6 +872,23 @@ Blender draws it with, whose polygon each is in ``triangle_polygons`` (T,). ``ow
 every output polygon, in input order; ``triangle_polygons``: the output polygon of each triangle of a polygon
 kept whole, -1 for those of a split one. bent = 0: nothing split (the other arrays are empty). One pass in C++
 (#13); ValueError for bad shapes or indices.)doc");
+  m.def("mesh_edges", [](const py::object& sizes, const py::object& indices, int vertex_count) -> py::object {
+    const std::vector<int> s = read_ints(sizes, "face_sizes", 1), i = read_ints(indices, "face_indices", 1);
+    if (vertex_count < 0) throw py::value_error("vertex_count must be >= 0");
+    std::optional<pip::MeshEdges> r;
+    {
+      py::gil_scoped_release release;
+      r = pip::mesh_edges(s, i, vertex_count);
+    }
+    if (!r) return py::none();
+    const auto ne = static_cast<py::ssize_t>(r->vertices.size() / 2), nl = static_cast<py::ssize_t>(i.size());
+    return py::make_tuple(adopt(std::move(r->vertices), ne, 2), adopt(std::move(r->loop_edges), nl, 0));
+  }, py::arg("face_sizes"), py::arg("face_indices"), py::arg("vertex_count"), R"doc(
+(edges (E, 2) int32, loop_edges (L,) int32), or None: the edges of the polygons (face_sizes (F,), face_indices
+(L,) over vertex_count vertices), each as (lower, higher) vertex, in increasing order of (lower, higher), and the
+edge from each corner to its polygon's next one: the edges Blender's calc_edges makes, which the add-on writes
+into a new mesh (#13). None when a corner has its next one's vertex (a zero-length edge). ValueError for sizes
+that do not add up to L or indices out of range.)doc");
   m.def("gauss_arc_length", [](const py::object& v, const py::object& sizes, const py::object& indices) {
     return on_loops(v, sizes, indices, pip::gauss_arc_length);
   }, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"), R"doc(

@@ -264,6 +264,11 @@ def split_bent(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices:
     output one; triangle_polygons: the output polygon of each triangle of a whole polygon, -1 for a split one.
     bent = 0: nothing split (the arrays are empty)."""
 
+def mesh_edges(face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, vertex_count: int
+               ) -> Optional[tuple[np.ndarray, np.ndarray]]:
+    """(edges (E, 2), loop_edges (L,)) int32: the polygons' edges as (lower, higher) vertex in increasing order and
+    each corner's edge to its polygon's next corner (Blender's calc_edges edges); None for a zero-length edge."""
+
 def gauss_arc_length(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike) -> float:
     """Σ over edges shared by two polygons of the angle between their Newell normals (radians)."""
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from . import compat
 from .core import MeshArrays, exact_solid
+from .core.interpolate import native
 
 
 def with_evaluated_mesh(obj, depsgraph, read):
@@ -428,27 +429,18 @@ def _set_edge_flags(mesh, flags):
 
 
 def _mesh_edges(face_sizes, face_indices, count):
-    """(edges (E,2) int64, loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count``
-    vertices), each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from
-    each corner to its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that
-    lets _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next
-    one's vertex (Blender's own edges are made then)."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    start = np.asarray(face_indices, dtype=np.int64)
-    following = np.empty_like(start)
-    following[:-1] = start[1:]
-    if len(sizes):
-        ends = np.cumsum(sizes)
-        following[ends - 1] = start[ends - sizes]
-    if (start == following).any():
-        return None
-    low, high = np.minimum(start, following), np.maximum(start, following)
-    keys, loop_edges = _unique_pairs(low, high, count)
-    return np.column_stack([keys // count, keys % count]), loop_edges
+    """(edges (E,2), loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count`` vertices),
+    each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from each corner to
+    its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that lets
+    _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next one's
+    vertex (Blender's own edges are made then). pipcore.mesh_edges, one counting sort in C++: 0.1 against
+    1.4-2.3 ms in numpy (_unique_pairs) at 22,712 corners."""
+    return native().mesh_edges(face_sizes, face_indices, count)
 
 
 def _unique_pairs(low, high, count):
-    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count``. Up to 65,536 vertices
+    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count`` (what _mesh_edges did in
+    numpy before pipcore.mesh_edges; kept for blender_tests/test_new_mesh.py, which checks it). Up to 65,536 vertices
     the pairs are ordered by two stable sorts of uint16 (numpy's radix sort, linear) instead of one comparison
     sort: 0.34 against 1.16 ms at 22,712 corners (#13)."""
     keys = low * count + high

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "pip/polyhedron.hpp"
@@ -76,6 +77,20 @@ struct BentSplit {
 /// Complexity O(loops + T).
 BentSplit split_bent_polygons(const LoopMesh& mesh, const std::vector<int>& triangles,
                               const std::vector<int>& triangle_polygons, double angle);
+
+/// The edges of a polygon mesh and the edge of every corner (mesh_edges).
+struct MeshEdges {
+  std::vector<int> vertices;    ///< #E by 2: (lower, higher) vertex of each edge, in increasing (lower, higher)
+  std::vector<int> loop_edges;  ///< #loops: the edge from each corner to its polygon's next corner
+};
+
+/// The edges Blender's calc_edges makes for the polygons (face_sizes #F, face_indices their corners over
+/// vertex_count vertices), in increasing order of (lower, higher) vertex, and each corner's edge: what the
+/// add-on writes into a new mesh (#13). nullopt when a corner has its next one's vertex (a zero-length edge).
+/// @throws std::invalid_argument for sizes that do not add up or indices out of range. Complexity O(V + loops·d),
+/// d the vertex degree.
+std::optional<MeshEdges> mesh_edges(const std::vector<int>& face_sizes, const std::vector<int>& face_indices,
+                                    int vertex_count);
 
 /// #E: the lower-numbered of the two faces of every edge of `p` (edge ids as in Polyhedron::edges), which the
 /// add-on maps to an input polygon for an edge's material. Complexity O(E).
