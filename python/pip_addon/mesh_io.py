@@ -205,7 +205,8 @@ def replace_family_mesh(obj, family, key_names, materials=()):
     "PIP", whose value is t; an extended PIP: its weights, driven or baked). Kept from the old mesh: its name,
     the materials (or ``materials`` when given, for a new object), the value of every key that keeps its
     name, and the shape-key action with its slot (the user's keyframes on t, or baked weights); drivers are
-    not kept (the caller adds them). The old mesh is removed when nothing else uses it. Returns the new mesh.
+    not kept (the caller adds them). The old mesh is removed when nothing else uses it. Returns the new mesh; the
+    caller calls mesh.update() once it has written the looks (write_looks does).
     """
     old = obj.data
     old_key = old.shape_keys
@@ -225,7 +226,6 @@ def replace_family_mesh(obj, family, key_names, materials=()):
         block.value = value
     if binding[0] is not None and mesh.shape_keys is not None:
         compat.assign_action(mesh.shape_keys, *binding)
-    mesh.update()
     if old.users == 0:
         name, key_name = old.name, old_key.name if old_key else None
         bpy.data.meshes.remove(old)
@@ -458,7 +458,9 @@ def _unique_pairs(low, high, count):
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
-    """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
+    """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``; the caller calls
+    mesh.update() after what it adds (Blender's own edges, made when some corner has its next one's vertex, are
+    made here)."""
     edges = _mesh_edges(face_sizes, face_indices, len(vertices))
     mesh.vertices.add(len(vertices))
     if edges is not None:
@@ -478,7 +480,9 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
         pass  # read-only in newer Blender, where sizes follow from loop_start
     if len(sizes) and mesh.polygons[0].use_smooth:  # new polygons are flat in 3.4 (one at a time to set), smooth
         mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))  # in 4.1+ (no sharp_face)
-    mesh.update(calc_edges=edges is None)
+    if edges is None:
+        mesh.update(calc_edges=True)
+    # else no update here: the caller's comes after the looks, as a UV map added after an update costs 3× (#13)
 
 
 def read_family(mesh):
@@ -530,6 +534,7 @@ def new_mesh(name, vertices, face_sizes, face_indices, materials=(), material_in
         mesh.materials.append(material)
     if material_indices is not None:
         set_material_indices(mesh, material_indices)
+    mesh.update()
     return mesh
 
 

@@ -154,7 +154,7 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
         mesh = mesh_io.replace_family_mesh(obj, family, key_names, new_materials)
     if pip_looks is not None:
         mesh_io.write_looks(mesh, pip_looks, family.interior_positions(), fresh=not kept)  # and mesh.update()
-    elif kept:
+    else:
         mesh.update()
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
