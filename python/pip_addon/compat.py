@@ -294,8 +294,11 @@ def index_dtype(struct, attribute):
     """numpy dtype for foreach_set of the integer ``attribute`` of bpy.types.``struct`` ("MeshLoop",
     "vertex_index"): uint32 where the RNA property is unsigned, which makes Blender copy the array at once
     instead of element by element (70 ms against 0.5 ms for 200,000 loops in 3.4), else int32."""
-    import numpy as np
-    return _index_dtypes.setdefault((struct, attribute), np.uint32 if _is_unsigned(struct, attribute) else np.int32)
+    found = _index_dtypes.get((struct, attribute))
+    if found is None:  # asked of the RNA once per property (13 µs a time; a rebuild asks ~30 times, #13)
+        import numpy as np
+        found = _index_dtypes[(struct, attribute)] = np.uint32 if _is_unsigned(struct, attribute) else np.int32
+    return found
 
 
 _index_dtypes = {}

@@ -218,12 +218,17 @@ def replace_family_mesh(obj, family, key_names, materials=()):
         mesh.materials.append(material)
     obj.data = mesh
     obj.shape_key_add(name="Basis", from_mix=False)
+    # a key made with from_mix=False copies the vertices, which take an array at once, where a key's own points
+    # are set one at a time in Blender 3.4 (0.7 against 0.05 ms per 8,000 vertices, #13): each control goes
+    # into the vertices, then into its new key, and control 0 back into the vertices (= Basis) at the end
     for name, positions in zip(key_names, family.controls[1:]):
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
         block = obj.shape_key_add(name=name, from_mix=False)
-        block.data.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
         value, low, high = kept.get(name, (0.0, 0.0, 1.0))  # t or a weight: [0, 1] unless the user widened it
         block.slider_min, block.slider_max = low, high
         block.value = value
+    if len(family.controls) > 1:
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(family.controls[0], dtype=np.float32).ravel())
     if binding[0] is not None and mesh.shape_keys is not None:
         compat.assign_action(mesh.shape_keys, *binding)
     if old.users == 0:
