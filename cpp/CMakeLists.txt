@@ -15,6 +15,7 @@ add_library(pip_kernel STATIC
   src/measures.cpp
   src/bent_split.cpp
   src/mesh_edges.cpp
+  src/hash.cpp
   src/looks.cpp
   src/progress.cpp
   src/hull.cpp

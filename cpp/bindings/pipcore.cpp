@@ -15,6 +15,7 @@
 #include "pip/boundary.hpp"
 #include "pip/solid.hpp"
 #include "pip/combine.hpp"
+#include "pip/hash.hpp"
 #include "pip/measures.hpp"
 #include "pip/pip.hpp"
 #include "pip/polyhedron.hpp"
@@ -872,6 +873,25 @@ Blender draws it with, whose polygon each is in ``triangle_polygons`` (T,). ``ow
 every output polygon, in input order; ``triangle_polygons``: the output polygon of each triangle of a polygon
 kept whole, -1 for those of a split one. bent = 0: nothing split (the other arrays are empty). One pass in C++
 (#13); ValueError for bad shapes or indices.)doc");
+  m.def("hash128", [](const py::buffer& data, uint64_t seed) {
+    const py::buffer_info info = data.request();
+    py::ssize_t expected = info.itemsize;
+    for (py::ssize_t i = info.ndim - 1; i >= 0; --i) {
+      if (info.shape[i] > 1 && info.strides[i] != expected)
+        throw py::value_error("hash128 takes a C-contiguous buffer (numpy.ascontiguousarray)");
+      expected *= info.shape[i];
+    }
+    const size_t size = static_cast<size_t>(info.size * info.itemsize);
+    std::array<uint8_t, 16> digest;
+    {
+      py::gil_scoped_release release;
+      digest = pip::hash128(info.ptr, size, seed);
+    }
+    return py::bytes(reinterpret_cast<const char*>(digest.data()), digest.size());
+  }, py::arg("data"), py::arg("seed") = 0, R"doc(
+16 bytes: MurmurHash3_x64_128 of the raw bytes of ``data`` (a C-contiguous buffer: a numpy array, bytes), with
+``seed``. About 5× faster than hashlib.blake2b, for the add-on's keys of unchanged arrays (core/kept.py, #13);
+not cryptographic. ValueError for a buffer that is not C-contiguous.)doc");
   m.def("mesh_edges", [](const py::object& sizes, const py::object& indices, int vertex_count) -> py::object {
     const std::vector<int> s = read_ints(sizes, "face_sizes", 1), i = read_ints(indices, "face_indices", 1);
     if (vertex_count < 0) throw py::value_error("vertex_count must be >= 0");

@@ -264,6 +264,9 @@ def split_bent(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices:
     output one; triangle_polygons: the output polygon of each triangle of a whole polygon, -1 for a split one.
     bent = 0: nothing split (the arrays are empty)."""
 
+def hash128(data: npt.ArrayLike, seed: int = 0) -> bytes:
+    """16 bytes: MurmurHash3_x64_128 of the raw bytes of a C-contiguous buffer (not cryptographic)."""
+
 def mesh_edges(face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, vertex_count: int
                ) -> Optional[tuple[np.ndarray, np.ndarray]]:
     """(edges (E, 2), loop_edges (L,)) int32: the polygons' edges as (lower, higher) vertex in increasing order and

@@ -1,5 +1,4 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
-import hashlib
 import json
 from contextlib import contextmanager
 
@@ -7,7 +6,7 @@ import bpy
 import numpy as np
 
 from . import compat
-from .core import MeshArrays, exact_solid
+from .core import MeshArrays, exact_solid, kept
 from .core.interpolate import native
 
 
@@ -378,13 +377,8 @@ def write_looks(mesh, looks, middle, fresh=True):
 
 
 def _digest(*arrays):
-    """A short hex digest of the arrays' dtypes, shapes and values."""
-    digest = hashlib.blake2b(digest_size=16)
-    for array in arrays:
-        array = np.ascontiguousarray(array)
-        digest.update(f"{array.dtype.str}{array.shape}".encode())
-        digest.update(array.data)
-    return digest.hexdigest()
+    """A short hex digest of the arrays' dtypes, shapes and values (core.kept.digest's)."""
+    return kept.digest(*arrays).hex()
 
 
 def _stored_digests(mesh):

@@ -34,6 +34,9 @@ def native():
         raise NativeModuleError(f"PIP: native module pipcore could not be imported ({exc})") from exc
 
 
+kept.use_bytes_hash(lambda array: native().hash128(array))  # MurmurHash3 in C++: 5× BLAKE2b (#13)
+
+
 def native_problem():
     """Why pipcore is not there (the import guard's one-line message), or None when it is."""
     try:
