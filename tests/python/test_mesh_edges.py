@@ -33,7 +33,8 @@ def flat(faces):
 
 def random_polygons(rng, count, polygons):
     """Polygons of 3-6 distinct random vertices below ``count``: shared edges, both directions, non-manifold."""
-    return [list(rng.choice(count, size=int(rng.integers(3, min(7, count + 1))), replace=False)) for _ in range(polygons)]
+    sizes = rng.integers(3, min(7, count + 1), size=polygons)
+    return [list(rng.choice(count, size=int(size), replace=False)) for size in sizes]
 
 
 CASES = {
