@@ -1,5 +1,4 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
-import hashlib
 import json
 from contextlib import contextmanager
 
@@ -7,7 +6,8 @@ import bpy
 import numpy as np
 
 from . import compat
-from .core import MeshArrays, exact_solid
+from .core import MeshArrays, exact_solid, kept
+from .core.interpolate import native
 
 
 def with_evaluated_mesh(obj, depsgraph, read):
@@ -204,7 +204,8 @@ def replace_family_mesh(obj, family, key_names, materials=()):
     "PIP", whose value is t; an extended PIP: its weights, driven or baked). Kept from the old mesh: its name,
     the materials (or ``materials`` when given, for a new object), the value of every key that keeps its
     name, and the shape-key action with its slot (the user's keyframes on t, or baked weights); drivers are
-    not kept (the caller adds them). The old mesh is removed when nothing else uses it. Returns the new mesh.
+    not kept (the caller adds them). The old mesh is removed when nothing else uses it. Returns the new mesh; the
+    caller calls mesh.update() once it has written the looks (write_looks does).
     """
     old = obj.data
     old_key = old.shape_keys
@@ -216,15 +217,19 @@ def replace_family_mesh(obj, family, key_names, materials=()):
         mesh.materials.append(material)
     obj.data = mesh
     obj.shape_key_add(name="Basis", from_mix=False)
+    # a key made with from_mix=False copies the vertices, which take an array at once, where a key's own points
+    # are set one at a time in Blender 3.4 (0.7 against 0.05 ms per 8,000 vertices, #13): each control goes
+    # into the vertices, then into its new key, and control 0 back into the vertices (= Basis) at the end
     for name, positions in zip(key_names, family.controls[1:]):
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
         block = obj.shape_key_add(name=name, from_mix=False)
-        block.data.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).ravel())
         value, low, high = kept.get(name, (0.0, 0.0, 1.0))  # t or a weight: [0, 1] unless the user widened it
         block.slider_min, block.slider_max = low, high
         block.value = value
+    if len(family.controls) > 1:
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(family.controls[0], dtype=np.float32).ravel())
     if binding[0] is not None and mesh.shape_keys is not None:
         compat.assign_action(mesh.shape_keys, *binding)
-    mesh.update()
     if old.users == 0:
         name, key_name = old.name, old_key.name if old_key else None
         bpy.data.meshes.remove(old)
@@ -372,13 +377,8 @@ def write_looks(mesh, looks, middle, fresh=True):
 
 
 def _digest(*arrays):
-    """A short hex digest of the arrays' dtypes, shapes and values."""
-    digest = hashlib.blake2b(digest_size=16)
-    for array in arrays:
-        array = np.ascontiguousarray(array)
-        digest.update(f"{array.dtype.str}{array.shape}".encode())
-        digest.update(array.data)
-    return digest.hexdigest()
+    """A short hex digest of the arrays' dtypes, shapes and values (core.kept.digest's)."""
+    return kept.digest(*arrays).hex()
 
 
 def _stored_digests(mesh):
@@ -428,27 +428,18 @@ def _set_edge_flags(mesh, flags):
 
 
 def _mesh_edges(face_sizes, face_indices, count):
-    """(edges (E,2) int64, loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count``
-    vertices), each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from
-    each corner to its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that
-    lets _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next
-    one's vertex (Blender's own edges are made then)."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    start = np.asarray(face_indices, dtype=np.int64)
-    following = np.empty_like(start)
-    following[:-1] = start[1:]
-    if len(sizes):
-        ends = np.cumsum(sizes)
-        following[ends - 1] = start[ends - sizes]
-    if (start == following).any():
-        return None
-    low, high = np.minimum(start, following), np.maximum(start, following)
-    keys, loop_edges = _unique_pairs(low, high, count)
-    return np.column_stack([keys // count, keys % count]), loop_edges
+    """(edges (E,2), loop_edges (L,)): the edges of the polygons (flat sizes and indices over ``count`` vertices),
+    each as (lower, higher) vertex in increasing order of lower·count + higher, and the edge from each corner to
+    its polygon's next one: the edges Blender's update(calc_edges=True) makes, in an order that lets
+    _set_edge_flags find them by their vertices without sorting (#13). None when some corner has its next one's
+    vertex (Blender's own edges are made then). pipcore.mesh_edges, one counting sort in C++: 0.1 against
+    1.4-2.3 ms in numpy (_unique_pairs) at 22,712 corners."""
+    return native().mesh_edges(face_sizes, face_indices, count)
 
 
 def _unique_pairs(low, high, count):
-    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count``. Up to 65,536 vertices
+    """np.unique(low·count + high, return_inverse=True) of vertex pairs below ``count`` (what _mesh_edges did in
+    numpy before pipcore.mesh_edges; kept for blender_tests/test_new_mesh.py, which checks it). Up to 65,536 vertices
     the pairs are ordered by two stable sorts of uint16 (numpy's radix sort, linear) instead of one comparison
     sort: 0.34 against 1.16 ms at 22,712 corners (#13)."""
     keys = low * count + high
@@ -466,7 +457,9 @@ def _unique_pairs(low, high, count):
 
 
 def _fill_mesh(mesh, vertices, face_sizes, face_indices):
-    """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``."""
+    """Write vertices (M,3) and polygons (flat sizes and indices) into the empty ``mesh``; the caller calls
+    mesh.update() after what it adds (Blender's own edges, made when some corner has its next one's vertex, are
+    made here)."""
     edges = _mesh_edges(face_sizes, face_indices, len(vertices))
     mesh.vertices.add(len(vertices))
     if edges is not None:
@@ -486,7 +479,9 @@ def _fill_mesh(mesh, vertices, face_sizes, face_indices):
         pass  # read-only in newer Blender, where sizes follow from loop_start
     if len(sizes) and mesh.polygons[0].use_smooth:  # new polygons are flat in 3.4 (one at a time to set), smooth
         mesh.polygons.foreach_set("use_smooth", np.zeros(len(sizes), dtype=bool))  # in 4.1+ (no sharp_face)
-    mesh.update(calc_edges=edges is None)
+    if edges is None:
+        mesh.update(calc_edges=True)
+    # else no update here: the caller's comes after the looks, as a UV map added after an update costs 3× (#13)
 
 
 def read_family(mesh):
@@ -538,6 +533,7 @@ def new_mesh(name, vertices, face_sizes, face_indices, materials=(), material_in
         mesh.materials.append(material)
     if material_indices is not None:
         set_material_indices(mesh, material_indices)
+    mesh.update()
     return mesh
 
 
