@@ -1305,32 +1305,38 @@ Boundary to_boundary(const Combination& family, const std::vector<int>& offset, 
   return out;
 }
 
-// The solid from the family as it is (near = false), or with the exact sums of near_sums where it was rounded.
-// (Over 60 lines: one pass from the superset to the boundary, whose steps share the cutter and the pieces.)
-Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t, bool near,
-               double weld_fraction) {
-  auto offsets = [](const Combination& c) {
-    std::vector<int> offset{0};
-    for (int size : c.face_sizes) offset.push_back(offset.back() + size);
-    return offset;
-  };
-  const std::vector<int> family_offset = offsets(family);
-  const std::vector<glm::dvec3> family_at = positions(family, {1 - t, t});
+std::vector<int> face_offsets(const Combination& c) {
+  std::vector<int> offset{0};
+  for (int size : c.face_sizes) offset.push_back(offset.back() + size);
+  return offset;
+}
+
+// The family with the exact sums of near_sums where the general method rounded it (planarity decided at t).
+NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   int exponent = 0;
-  NearSums sums;
-  if (near) {
-    sums = with_near_sums(a, b, family, planar_faces(family, family_offset, exact_positions(family, t, exponent)));
-  } else {
-    sums.family = family;
-    for (size_t f = 0; f < family.face_sizes.size(); ++f) sums.parent.push_back(static_cast<int>(f));
-  }
-  const Combination& all = sums.family;
+  return with_near_sums(a, b, family, planar_faces(family, face_offsets(family), exact_positions(family, t, exponent)));
+}
+
+// The solid from the family as it is (sums null), or from it with the exact sums of near_sums, welding
+// `weld_fraction` of the size. (Over 60 lines: one pass from the superset to the boundary, whose steps share the
+// cutter and the pieces.)
+Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, const NearSums* sums, double t,
+               double weld_fraction) {
+  const bool near = sums != nullptr;
+  const std::vector<int> family_offset = face_offsets(family);
+  const std::vector<glm::dvec3> family_at = positions(family, {1 - t, t});
+  std::vector<int> identity;
+  if (!near)
+    for (size_t f = 0; f < family.face_sizes.size(); ++f) identity.push_back(static_cast<int>(f));
+  const Combination& all = near ? sums->family : family;
+  const std::vector<int>& parent = near ? sums->parent : identity;
   const std::vector<glm::dvec3> at = positions(all, {1 - t, t});
-  const std::vector<int> offset = offsets(all);
+  const std::vector<int> offset = face_offsets(all);
   std::vector<int> names(all.face_sizes.size());
   for (size_t f = 0; f < names.size(); ++f) names[f] = static_cast<int>(f);
   std::vector<std::array<int, 2>> overlapping, pairs;
   std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, all.face_indices, names}, overlapping);
+  int exponent = 0;
   std::vector<IVec> grid = exact_positions(all, t, exponent);
   std::vector<int> index;
   tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index);
@@ -1382,8 +1388,8 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
                             " edges are not shared by exactly two pieces facing opposite ways, e.g. " + where(edge[0]) +
                             " to " + where(edge[1]) + why);
   }
-  merge_pieces(cut, sums.parent, weld, joined);
-  return to_boundary(family, family_offset, sums.parent, cut, joined);
+  merge_pieces(cut, parent, weld, joined);
+  return to_boundary(family, family_offset, parent, cut, joined);
 }
 
 }  // namespace
@@ -1397,7 +1403,7 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
   if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
   try {
-    return detail::solve(a, b, family, t, false, detail::kWeld);
+    return detail::solve(a, b, family, nullptr, t, detail::kWeld);
   } catch (const GeometryError& e) {
     // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
@@ -1405,12 +1411,13 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   // With no weld at all, pieces narrower than a double's rounding (cut points of nearly concurrent planes, 1e-17
   // apart) can be left unmatched next to axis-aligned stacks; a weld of 1e-15 of the size, far below float32's
   // features (1e-8) and above those, closes most of them (measured: 7 of 9 float32 torus ⊕ cube cases, 3 without).
+  const detail::NearSums sums = detail::exact_sums(a, b, family, t);
   try {
-    return detail::solve(a, b, family, t, true, 0.0);
+    return detail::solve(a, b, family, &sums, t, 0.0);
   } catch (const GeometryError& e) {
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
-  return detail::solve(a, b, family, t, true, detail::kHairWeld);
+  return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
 }
 
 }  // namespace pip
