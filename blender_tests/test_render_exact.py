@@ -368,7 +368,7 @@ def test_the_panel_shows_the_option_and_warns_for_a_non_convex_pip(cube_to_spher
     assert "exact_in_renders" in shown and "Not convex: renders keep" not in shown
     bpy.context.view_layer.objects.active = torus_to_cube
     shown = draw_panel()
-    assert "exact_in_renders" in shown and "Not convex: slower renders," in shown
+    assert "exact_in_renders" in shown and "Not convex: slower," in shown
 
 
 def test_the_option_says_what_it_does_for_each_kind(api, cube_to_sphere, torus_to_cube):
@@ -382,4 +382,4 @@ def test_the_option_says_what_it_does_for_each_kind(api, cube_to_sphere, torus_t
         addon_part("panels").draw_render_option(RecordingLayout(shown[obj.name]), obj.pip)
     warnings = [[s for s in shown[obj.name] if s.startswith("Not convex")]
                 for obj in (cube_to_sphere[0], torus_to_cube, bezier)]
-    assert warnings == [[], ["Not convex: slower renders,"], ["Not convex: renders keep"]]
+    assert warnings == [[], ["Not convex: slower,"], ["Not convex: renders keep"]]

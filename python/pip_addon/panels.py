@@ -65,7 +65,7 @@ def draw_render_option(layout, settings):
     if settings.exact_in_renders and not settings.stat_exact:
         column = layout.column(align=True)
         if settings.kind == "PIP":  # the kernel cuts its solid at every rendered frame
-            column.label(text="Not convex: slower renders,", icon='INFO')
+            column.label(text="Not convex: slower,", icon='INFO')  # fits the sidebar's default width
             column.label(text="seconds per frame if large")
         else:  # api.apply_keeps_inner_faces: no k-shape solid yet
             column.label(text="Not convex: renders keep", icon='ERROR')
