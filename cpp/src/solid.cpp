@@ -27,7 +27,7 @@
 // are taken as one plane (flat_pair): a flat-topped torus ⊕ a parallel cube makes stacks of faces coplanar but
 // for the last bit, which cutting along each other's planes would shred into slivers. Float32 data bends faces by
 // far more (1e-8): when the welded pass does not close, a second one makes the superset exact there
-// (near_sums.hpp) and runs with no weld at all (solve()).
+// (near_sums.hpp) and runs with a hair weld (1e-15 of the size), then with none (general_boundary).
 #include "pip/solid.hpp"
 
 #include <algorithm>
@@ -650,7 +650,7 @@ class Cutter {
       if (s[i] > 0) above = std::max(above, d);
       if (s[i] < 0) below = std::max(below, -d);
     }
-    return above <= weld_ || below <= weld_;
+    return weld_ > 0 && (above <= weld_ || below <= weld_);
   }
 
   // Whether what plane c stands for in the piece's plane may cross the piece: the triangle whose plane c is, or
@@ -1028,7 +1028,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
           continue;
         const glm::dvec3 ab = b.approx - a.approx, ac = c.approx - a.approx;
         const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
-        const bool near = s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
+        const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
                           glm::length(c.approx - b.approx) > tol;
         if (near || strictly_between(a, b, c)) on.push_back({glm::length(c.approx - a.approx), *it});
       }
@@ -1044,7 +1044,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       area += glm::cross(p - o, q - o);
       extent = std::max({extent, glm::length(p - o), glm::length(q - o)});
     }
-    if (glm::length(area) <= 4 * tol * extent) continue;
+    if (tol > 0 && glm::length(area) <= 4 * tol * extent) continue;
     out.faces.push_back(std::move(full));
     out.triangles.push_back(piece.triangle);
   }
@@ -1341,7 +1341,7 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   std::vector<int> index;
   tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
-  // without it, and it could weld real features (on float32 data some are 1e-10 wide): no weld, no flat stacks.
+  // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
   Cutter cut(std::move(grid), exponent, tris, weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
@@ -1376,7 +1376,7 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
       const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
       return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
     };
-    std::string why;  // only the second attempt's error reaches the caller (general_boundary)
+    std::string why;  // only the last attempt's error reaches the caller (general_boundary)
     if (const double bent = bend(family, family_offset, family_at); near && bent > 0) {
       char text[200];
       std::snprintf(text, sizeof text, "; faces bent by up to %.2g (float32 rounding?) were remade from exact sums",
@@ -1408,16 +1408,17 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
     // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
-  // With no weld at all, pieces narrower than a double's rounding (cut points of nearly concurrent planes, 1e-17
-  // apart) can be left unmatched next to axis-aligned stacks; a weld of 1e-15 of the size, far below float32's
-  // features (1e-8) and above those, closes most of them (measured: 7 of 9 float32 torus ⊕ cube cases, 3 without).
+  // First with a weld of 1e-15 of the size, far below float32's features (1e-8): points closer than that are one
+  // point in the doubles the solid is returned in, so welding them gives the mesh doubles can hold (with no weld
+  // a face may get corners 1e-17 apart, which the caller sees as one point twice). Then with no weld at all,
+  // where the pieces are exact and close whenever the superset holds the boundary.
   const detail::NearSums sums = detail::exact_sums(a, b, family, t);
   try {
-    return detail::solve(a, b, family, &sums, t, 0.0);
+    return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
   } catch (const GeometryError& e) {
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
-  return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
+  return detail::solve(a, b, family, &sums, t, 0.0);
 }
 
 }  // namespace pip

@@ -204,17 +204,22 @@ def test_float32_tori(segments, t):
     check_solid(bd, N.SumOracle(ta.pieces, tb.pieces, t), rng, samples=200, dist_tol=1e-7)
 
 
-@pytest.mark.parametrize("segments, cube, t", [((24, 12), 1.0, 0.5), ((24, 12), 1.0, 0.8), ((12, 6), 2.0, 0.5)])
+@pytest.mark.parametrize("segments, cube, t", [((24, 12), 1.0, 0.25), ((24, 12), 1.0, 0.5), ((24, 12), 1.0, 0.8),
+                                               ((12, 6), 2.0, 0.5)])
 def test_float32_torus_and_axis_aligned_cube(segments, cube, t):
     """A float32 torus ⊕ an axis-aligned cube: level rings tilted by rounding against the cube's faces, flat stacks
-    (the 12×6 torus's rings are flat), pieces narrower than a double's rounding; closed by the exact pass (its
-    last resort, a weld of 1e-15 of the size). GeometryError before."""
+    (the 12×6 torus's rings are flat), pieces narrower than a double's rounding; closed by the exact pass (a weld
+    of 1e-15 of the size, or none). GeometryError before (t = 0.25 until joining stopped taking a point whose
+    distance to an edge rounds to 0 for a point on it). No two vertices may be one point in doubles: the solid
+    must be a mesh its doubles can hold (with no weld first, t = 0.5 gave a face with corners 1e-17 apart)."""
     torus = N.round_torus(*segments, float32=True)
     shift = (3, 0, 0.2) if segments == (12, 6) else (0, 0, 0)
     box_ = box((-cube / 2,) * 3, (cube / 2,) * 3).transformed(np.eye(3), shift)
     a, b = polyhedron(torus), polyhedron(box_)
     bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
     check_solid(bd, N.SumOracle(torus.pieces, box_.pieces, t), np.random.default_rng(17), samples=200, dist_tol=1e-7)
+    vertices = np.asarray(bd.vertices)
+    assert len(np.unique(vertices, axis=0)) == len(vertices)
 
 
 def test_convex_pair_matches_the_convex_boundary():

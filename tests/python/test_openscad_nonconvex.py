@@ -47,9 +47,7 @@ HAUSDORFF_OF_DIAGONAL = 1e-6
 SAMPLE_STEP = 0.02
 #: Cases general_boundary cannot do reliably yet: (pair, t) → reason (xfails that may only raise GeometryError: a
 #: wrong answer still fails; where the pieces happen to close, every check runs and passes).
-_F32 = ("the 24×12 torus in float32 (as Blender stores it) ⊕ a turned cube at t = 0.5: even the exact second pass "
-        "(faces bent by ~1e-8 remade from exact sums) leaves 4 edges open (GeometryError); t = 0.25 and 0.8 close")
-NOT_YET = {("torus24x12_f32_cube", 0.5): _F32}
+NOT_YET = {}
 
 
 def case(pair, t):
