@@ -6,10 +6,9 @@ inside its faces, and for the volume of C(t) the union of the convex pieces of t
 union of its ring segments (each the convex hull of two neighbouring minor rings), so C(t) =
 ∪ᵢ hull((1-t)·segmentᵢ ⊕ t·cube) (Qhull), whose volume is that of Blender's exact Boolean union of those hulls.
 
-The pairs are a 12 × 8 torus (no flat ring) and an axis-aligned cube at t = 0.5, and two 6 × 4 tori, one
-turned: float32 data, which the kernel closes in its second, exact pass. It still fails on some float32 pairs
-(a 24 × 12 torus ⊕ an axis-aligned cube at t = 0.5; README "The exact solid of a non-convex PIP"), which the
-add-on reports (test_a_failed_solid_is_reported).
+The pairs are a 12 × 8 torus (no flat ring) and an axis-aligned cube at t = 0.5, a 12 × 7 torus and a smaller
+cube off its centre at three t, and two 6 × 4 tori, one turned: float32 data, which the kernel closes in its
+exact pass. A solid the kernel cannot close is reported (test_a_failed_solid_is_reported).
 """
 import bmesh
 import bpy
@@ -331,6 +330,24 @@ def test_worker_thread_cancelled_changes_nothing_and_its_result_is_the_solid(api
         copy = api.apply_at_frame(obj, MIDDLE)
     manifold, boundary, _ = edge_verdicts(copy)
     assert manifold and boundary == 0
+
+
+@pytest.mark.parametrize("frame", [26, 51, 81])
+def test_torus_with_odd_rings_and_an_off_centre_cube(api, empty_scene, frame):
+    """A 12 × 7 torus ⊕ a cube of side 0.6 at (0.2, -0.1, 0.15): cut points of the exact pass 1e-17 apart on one
+    edge were put in the wrong order when joining (the double distances tie), which left 5 edges open at every t
+    (GeometryError before)."""
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    bpy.ops.mesh.primitive_torus_add(major_segments=12, minor_segments=7, major_radius=1.0, minor_radius=0.35)
+    a = bpy.context.active_object
+    bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.2, -0.1, 0.15))
+    b = bpy.context.active_object
+    obj = api.create_pip(a, b, method="general")
+    copy = api.apply_at_frame(obj, frame)
+    manifold, boundary, volume = edge_verdicts(copy)
+    assert manifold and boundary == 0 and is_manifold_by_blender(copy)
+    t = (frame - 1) / 100
+    assert volume == pytest.approx(union_of_pieces_volume(world_mesh(a)[0], world_mesh(b)[0], t), rel=VOLUME_RTOL)
 
 
 def test_two_float32_tori_give_a_closed_solid_with_the_union_of_pieces_volume(api, empty_scene):

@@ -39,6 +39,7 @@
 #include <glm/geometric.hpp>
 #include <initializer_list>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -927,6 +928,11 @@ bool strictly_between(const HPoint& a, const HPoint& b, const HPoint& c) {
   return x.x == 0 && x.y == 0 && x.z == 0 && sign(dot(ab, ac)) > 0 && sign(dot(ab, cb)) > 0;
 }
 
+// The sign of (q - p)·(b - a): 1 when q is farther than p along the direction from a to b.
+int farther_along(const HPoint& a, const HPoint& b, const HPoint& p, const HPoint& q) {
+  return sign(dot(a.w * b.p - b.w * a.p, p.w * q.p - q.w * p.p));
+}
+
 // The kept pieces as one mesh: equal points merged (exactly), every point that lies inside another piece's edge
 // put into that edge, so that pieces meet edge to edge.
 struct Joined {
@@ -1032,7 +1038,13 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
                           glm::length(c.approx - b.approx) > tol;
         if (near || strictly_between(a, b, c)) on.push_back({glm::length(c.approx - a.approx), *it});
       }
-      std::sort(on.begin(), on.end());
+      // In order along the edge: by the doubles where they tell, exactly where points are closer than their
+      // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
+      std::sort(on.begin(), on.end(), [&](const std::pair<double, int>& p, const std::pair<double, int>& q) {
+        if (std::abs(p.first - q.first) > 1e-12 * (p.first + q.first)) return p.first < q.first;
+        const int s = farther_along(a, b, cut.point_of(out.points[p.second]), cut.point_of(out.points[q.second]));
+        return s != 0 ? s > 0 : p.second < q.second;
+      });
       for (const auto& o : on) full.push_back(o.second);
     }
     // A sliver narrower than the weld (two of its sides welded together) is no face: drop it.
@@ -1311,6 +1323,19 @@ std::vector<int> face_offsets(const Combination& c) {
   return offset;
 }
 
+// Two vertices closer than `fraction` of the size (at one point in doubles, for one).
+bool has_close_vertices(const Boundary& b, double fraction) {
+  std::vector<glm::dvec3> v = b.vertices;
+  Box3 all;
+  for (const glm::dvec3& p : v) all.add(p);
+  const double tol = fraction * glm::length(all.hi - all.lo);
+  std::sort(v.begin(), v.end(), [](const glm::dvec3& p, const glm::dvec3& q) { return p.x < q.x; });
+  for (size_t i = 0; i < v.size(); ++i)
+    for (size_t j = i + 1; j < v.size() && v[j].x - v[i].x <= tol; ++j)
+      if (glm::length(v[j] - v[i]) <= tol) return true;
+  return false;
+}
+
 // The family with the exact sums of near_sums where the general method rounded it (planarity decided at t).
 NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   int exponent = 0;
@@ -1408,17 +1433,24 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
     // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
-  // First with a weld of 1e-15 of the size, far below float32's features (1e-8): points closer than that are one
-  // point in the doubles the solid is returned in, so welding them gives the mesh doubles can hold (with no weld
-  // a face may get corners 1e-17 apart, which the caller sees as one point twice). Then with no weld at all,
-  // where the pieces are exact and close whenever the superset holds the boundary.
+  // With no weld at all first: the pieces are exact and close whenever the superset holds the boundary, but
+  // points of it may be closer than doubles tell apart (cut points 1e-17 apart) and flat stacks are cut into
+  // slivers. The solid is returned in doubles, so then a hair weld (1e-15 of the size, far below float32's
+  // features, 1e-8) is tried: it gives a mesh doubles can hold when it closes (less often: it decides in doubles).
   const detail::NearSums sums = detail::exact_sums(a, b, family, t);
+  std::optional<Boundary> exact;
   try {
-    return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
+    exact = detail::solve(a, b, family, &sums, t, 0.0);
+    if (!detail::has_close_vertices(*exact, detail::kHairWeld)) return *exact;
   } catch (const GeometryError& e) {
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
-  return detail::solve(a, b, family, &sums, t, 0.0);
+  try {
+    return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
+  } catch (const GeometryError& e) {
+    if (e.problem() != GeometryProblem::kUnresolvable || !exact) throw;
+  }
+  return *exact;
 }
 
 }  // namespace pip
