@@ -1323,17 +1323,60 @@ std::vector<int> face_offsets(const Combination& c) {
   return offset;
 }
 
-// Two vertices closer than `fraction` of the size (at one point in doubles, for one).
-bool has_close_vertices(const Boundary& b, double fraction) {
-  std::vector<glm::dvec3> v = b.vertices;
+// `b` with its vertices closer than `fraction` of the size merged (points doubles cannot hold apart, for one),
+// corners that then repeat dropped and faces left with fewer than three dropped. False when that result is not
+// closed and oriented or a face of it passes a vertex twice: then `b` is unchanged.
+bool welded_close_vertices(Boundary& b, double fraction) {
+  const size_t n = b.vertices.size();
   Box3 all;
-  for (const glm::dvec3& p : v) all.add(p);
+  for (const glm::dvec3& p : b.vertices) all.add(p);
   const double tol = fraction * glm::length(all.hi - all.lo);
-  std::sort(v.begin(), v.end(), [](const glm::dvec3& p, const glm::dvec3& q) { return p.x < q.x; });
-  for (size_t i = 0; i < v.size(); ++i)
-    for (size_t j = i + 1; j < v.size() && v[j].x - v[i].x <= tol; ++j)
-      if (glm::length(v[j] - v[i]) <= tol) return true;
-  return false;
+  std::vector<int> order(n), root(n);
+  for (size_t i = 0; i < n; ++i) order[i] = root[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return b.vertices[i].x < b.vertices[j].x; });
+  bool any = false;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n && b.vertices[order[j]].x - b.vertices[order[i]].x <= tol; ++j)
+      if (glm::length(b.vertices[order[j]] - b.vertices[order[i]]) <= tol) {
+        const int u = find(order[i]), v = find(order[j]);
+        if (u != v) root[std::max(u, v)] = std::min(u, v), any = true;
+      }
+  if (!any) return true;
+  Boundary out;
+  std::vector<int> number(n, -1);
+  std::vector<std::vector<int>> faces;
+  for (size_t f = 0, start = 0; f < b.face_sizes.size(); start += b.face_sizes[f++]) {
+    std::vector<int> face, corners;
+    for (int k = 0; k < b.face_sizes[f]; ++k) {
+      const int v = find(b.face_indices[start + k]);
+      if (face.empty() || face.back() != v) face.push_back(v), corners.push_back(b.corner_origins[start + k]);
+    }
+    while (face.size() > 1 && face.back() == face.front()) face.pop_back(), corners.pop_back();
+    if (face.size() < 3) continue;
+    std::vector<int> sorted = face;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+    for (int& v : face) {
+      if (number[v] < 0) {
+        number[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(b.vertices[v]), out.vertex_origins.push_back(b.vertex_origins[v]);
+      }
+      v = number[v];
+    }
+    out.face_sizes.push_back(static_cast<int>(face.size()));
+    out.face_indices.insert(out.face_indices.end(), face.begin(), face.end());
+    out.corner_origins.insert(out.corner_origins.end(), corners.begin(), corners.end());
+    out.face_normals.push_back(b.face_normals[f]), out.face_origins.push_back(b.face_origins[f]);
+    faces.push_back(std::move(face));
+  }
+  std::array<int, 2> edge{};
+  if (unmatched_edges(faces, edge) > 0) return false;
+  b = std::move(out);
+  return true;
 }
 
 // The family with the exact sums of near_sums where the general method rounded it (planarity decided at t).
@@ -1435,13 +1478,14 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   }
   // With no weld at all first: the pieces are exact and close whenever the superset holds the boundary, but
   // points of it may be closer than doubles tell apart (cut points 1e-17 apart) and flat stacks are cut into
-  // slivers. The solid is returned in doubles, so then a hair weld (1e-15 of the size, far below float32's
-  // features, 1e-8) is tried: it gives a mesh doubles can hold when it closes (less often: it decides in doubles).
+  // slivers. The solid is returned in doubles, so points within a hair (1e-15 of the size, far below float32's
+  // features, 1e-8) are merged where the mesh stays closed; where it does not, or the pieces do not close, the
+  // pass runs again welding that hair while cutting (it closes less often: its welds decide in doubles).
   const detail::NearSums sums = detail::exact_sums(a, b, family, t);
   std::optional<Boundary> exact;
   try {
     exact = detail::solve(a, b, family, &sums, t, 0.0);
-    if (!detail::has_close_vertices(*exact, detail::kHairWeld)) return *exact;
+    if (detail::welded_close_vertices(*exact, detail::kHairWeld)) return *exact;
   } catch (const GeometryError& e) {
     if (e.problem() != GeometryProblem::kUnresolvable) throw;
   }
