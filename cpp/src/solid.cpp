@@ -170,8 +170,22 @@ HPoint meet(const Plane& a, const Plane& b, const Plane& c) {
   return point(Int(-1) * (a.d * bc + b.d * ca + c.d * ab), w);
 }
 
+//: Integer points of at most this many bits take orient3d in fixed-width integers.
+constexpr int kSmallBits = 168;
+
 // orient3d of integer points: the sign of (b - a)·((c - a) × (d - a)), in double first.
 int orient(const IVec& a, const IVec& b, const IVec& c, const IVec& d) {
+  if (std::max({max_bits(a), max_bits(b), max_bits(c), max_bits(d)}) <= kSmallBits) {
+    // The common case on the superset's grid: fixed-width integers, no allocation (differences below 2^169,
+    // so the determinant is below 6·2^507 < 2^512).
+    using Small = boost::multiprecision::int512_t;
+    auto small = [](const IVec& p) { return std::array<Small, 3>{Small(p.x), Small(p.y), Small(p.z)}; };
+    const auto A = small(a), B = small(b), C = small(c), D = small(d);
+    const Small ux = B[0] - A[0], uy = B[1] - A[1], uz = B[2] - A[2], vx = C[0] - A[0], vy = C[1] - A[1],
+                vz = C[2] - A[2], wx = D[0] - A[0], wy = D[1] - A[1], wz = D[2] - A[2];
+    const Small det = ux * (vy * wz - vz * wy) + uy * (vz * wx - vx * wz) + uz * (vx * wy - vy * wx);
+    return det.sign();
+  }
   const IVec u = b - a, v = c - a, w = d - a;
   const int shift = std::max({0, max_bits(u) - 300, max_bits(v) - 300, max_bits(w) - 300});
   auto dv = [shift](const IVec& x) {
@@ -229,6 +243,37 @@ Solid triangulated(const Polyhedron& s) {
   return out;
 }
 
+// The closed segment p q meets the closed triangle a b c, all in one plane, seen along `axis` (where the plane's
+// normal is largest), in integers of type N (Int, or fixed-width ones when the points are small).
+template <class N>
+bool segment_meets_triangle_2d(int axis, const IVec& p, const IVec& q, const IVec& a, const IVec& b, const IVec& c) {
+  using P2 = std::array<N, 2>;
+  auto uv = [axis](const IVec& v) -> P2 {
+    return axis == 0 ? P2{N(v.y), N(v.z)} : axis == 1 ? P2{N(v.z), N(v.x)} : P2{N(v.x), N(v.y)};
+  };
+  const P2 P = uv(p), Q = uv(q), A = uv(a), B = uv(b), C = uv(c);
+  auto o2 = [](const P2& r, const P2& s, const P2& u) {
+    const N d = (s[0] - r[0]) * (u[1] - r[1]) - (s[1] - r[1]) * (u[0] - r[0]);
+    return d > 0 ? 1 : d < 0 ? -1 : 0;
+  };
+  auto inside = [&](const P2& x) {
+    const int d1 = o2(A, B, x), d2 = o2(B, C, x), d3 = o2(C, A, x);
+    return (d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0);
+  };
+  if (inside(P) || inside(Q)) return true;
+  auto crosses = [&](const P2& r, const P2& s) {  // closed segments P Q and r s
+    const int d1 = o2(P, Q, r), d2 = o2(P, Q, s), d3 = o2(r, s, P), d4 = o2(r, s, Q);
+    if (d1 * d2 > 0 || d3 * d4 > 0) return false;
+    if (d1 != 0 || d2 != 0 || d3 != 0 || d4 != 0) return true;
+    auto lo = [](const N& x, const N& y) { return x < y ? x : y; };
+    auto hi = [](const N& x, const N& y) { return x < y ? y : x; };
+    for (int k = 0; k < 2; ++k)  // collinear: the ranges overlap on both axes
+      if (hi(P[k], Q[k]) < lo(r[k], s[k]) || hi(r[k], s[k]) < lo(P[k], Q[k])) return false;
+    return true;
+  };
+  return crosses(A, B) || crosses(B, C) || crosses(C, A);
+}
+
 // The closed segment p q meets the closed triangle a b c (all integer points).
 bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const IVec& b, const IVec& c) {
   const int op = orient(a, b, c, p), oq = orient(a, b, c, q);
@@ -241,31 +286,9 @@ bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const I
   const IVec n = cross(b - a, c - a);
   const Int ax = abs(n.x), ay = abs(n.y), az = abs(n.z);
   const int axis = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
-  auto uv = [axis](const IVec& v) -> std::array<Int, 2> {
-    return axis == 0   ? std::array<Int, 2>{v.y, v.z}
-           : axis == 1 ? std::array<Int, 2>{v.z, v.x}
-                       : std::array<Int, 2>{v.x, v.y};
-  };
-  const auto P = uv(p), Q = uv(q), A = uv(a), B = uv(b), C = uv(c);
-  auto o2 = [](const std::array<Int, 2>& r, const std::array<Int, 2>& s, const std::array<Int, 2>& u) {
-    return sign((s[0] - r[0]) * (u[1] - r[1]) - (s[1] - r[1]) * (u[0] - r[0]));
-  };
-  auto inside = [&](const std::array<Int, 2>& x) {
-    const int d1 = o2(A, B, x), d2 = o2(B, C, x), d3 = o2(C, A, x);
-    return (d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0);
-  };
-  if (inside(P) || inside(Q)) return true;
-  auto crosses = [&](const std::array<Int, 2>& r, const std::array<Int, 2>& s) {  // closed segments P Q and r s
-    const int d1 = o2(P, Q, r), d2 = o2(P, Q, s), d3 = o2(r, s, P), d4 = o2(r, s, Q);
-    if (d1 * d2 > 0 || d3 * d4 > 0) return false;
-    if (d1 != 0 || d2 != 0 || d3 != 0 || d4 != 0) return true;
-    auto lo = [](const Int& x, const Int& y) { return x < y ? x : y; };
-    auto hi = [](const Int& x, const Int& y) { return x < y ? y : x; };
-    for (int k = 0; k < 2; ++k)  // collinear: the ranges overlap on both axes
-      if (hi(P[k], Q[k]) < lo(r[k], s[k]) || hi(r[k], s[k]) < lo(P[k], Q[k])) return false;
-    return true;
-  };
-  return crosses(A, B) || crosses(B, C) || crosses(C, A);
+  if (std::max({max_bits(p), max_bits(q), max_bits(a), max_bits(b), max_bits(c)}) <= kSmallBits)
+    return segment_meets_triangle_2d<boost::multiprecision::int512_t>(axis, p, q, a, b, c);
+  return segment_meets_triangle_2d<Int>(axis, p, q, a, b, c);
 }
 
 // A point of the membership test: exact integers and their approximation (each coordinate rounded once from the
@@ -762,10 +785,12 @@ std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent)
   return out;
 }
 
-// Closed triangles meet: an edge of one meets the other (orientations decided on the approximations first, every
-// coordinate below m in magnitude: see orient(MPoint)). One's corners all strictly on one side of the other's
-// plane is the common answer, found first.
+// Closed triangles meet: they have a corner in common, or an edge of one meets the other (orientations decided
+// on the approximations first, every coordinate below m in magnitude: see orient(MPoint)). One's corners all
+// strictly on one side of the other's plane is the common answer, found first.
 bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, const std::array<int, 3>& u, double m) {
+  for (int i : t)  // a corner in common: they meet there (neighbours in the mesh, most pairs)
+    if (i == u[0] || i == u[1] || i == u[2]) return true;
   auto apart = [&](const std::array<int, 3>& of, const std::array<int, 3>& by) {
     const int s0 = orient(p[by[0]], p[by[1]], p[by[2]], p[of[0]], m);
     if (s0 == 0) return false;
@@ -1349,17 +1374,8 @@ bool welded_close_vertices(Boundary& b, double fraction) {
   Boundary out;
   std::vector<int> number(n, -1);
   std::vector<std::vector<int>> faces;
-  for (size_t f = 0, start = 0; f < b.face_sizes.size(); start += b.face_sizes[f++]) {
-    std::vector<int> face, corners;
-    for (int k = 0; k < b.face_sizes[f]; ++k) {
-      const int v = find(b.face_indices[start + k]);
-      if (face.empty() || face.back() != v) face.push_back(v), corners.push_back(b.corner_origins[start + k]);
-    }
-    while (face.size() > 1 && face.back() == face.front()) face.pop_back(), corners.pop_back();
-    if (face.size() < 3) continue;
-    std::vector<int> sorted = face;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+  auto add = [&](size_t f, std::vector<int> face, std::vector<int> corners) {
+    if (face.size() < 3) return;  // its two edges, one each way, pair with each other
     for (int& v : face) {
       if (number[v] < 0) {
         number[v] = static_cast<int>(out.vertices.size());
@@ -1372,6 +1388,24 @@ bool welded_close_vertices(Boundary& b, double fraction) {
     out.corner_origins.insert(out.corner_origins.end(), corners.begin(), corners.end());
     out.face_normals.push_back(b.face_normals[f]), out.face_origins.push_back(b.face_origins[f]);
     faces.push_back(std::move(face));
+  };
+  for (size_t f = 0, start = 0; f < b.face_sizes.size(); start += b.face_sizes[f++]) {
+    // Corners that repeat are dropped; a face that now passes a vertex twice (a notch narrower than the hair) is
+    // split there into loops, which keeps its directed edges.
+    std::vector<int> path, corners;
+    for (int k = 0; k < b.face_sizes[f]; ++k) {
+      const int v = find(b.face_indices[start + k]);
+      if (!path.empty() && path.back() == v) continue;
+      const auto seen = std::find(path.begin(), path.end(), v);
+      if (seen == path.end()) {
+        path.push_back(v), corners.push_back(b.corner_origins[start + k]);
+        continue;
+      }
+      const auto from = seen - path.begin();
+      add(f, {seen, path.end()}, {corners.begin() + from, corners.end()});
+      path.resize(from + 1), corners.resize(from + 1);
+    }
+    add(f, path, corners);
   }
   std::array<int, 2> edge{};
   if (unmatched_edges(faces, edge) > 0) return false;
