@@ -2,7 +2,7 @@
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
         [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--new-mesh] [--out TABLE.md]
-        [--profile ROW [--sort tottime]]
+        [--profile ROW [--sort tottime]] [--interleave N]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
@@ -31,6 +31,9 @@ general position) it prints, in one run:
 rebuilds of that row after a first one (top 30 by cumulative time, or --sort tottime; on the CPU clock with
 --clock cpu) instead, and the share of
 their time spent in the core, in the other pipcore calls, in Blender's calls and in the add-on (SHARE_RULES).
+--interleave N prints, per row, only the core and the two rebuilds measured in turn (core, new mesh, kept mesh)
+N times in one process, min of each: on this shared machine a load change then reaches all three alike, which
+makes the ratios steadier than --repeat's blocks (#13).
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -70,6 +73,8 @@ def arguments():
     parser.add_argument("--sort", default="cumulative", help="pstats order of the profile: cumulative, tottime")
     parser.add_argument("--new-mesh", action="store_true",
                         help="write a new mesh on every rebuild, as when the topology changed (no kept mesh)")
+    parser.add_argument("--interleave", type=int, default=None,
+                        help="only core / new-mesh / kept-mesh rebuilds, measured in turn this many times")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                         help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
@@ -236,10 +241,33 @@ def _kept(kept):
     return "kept" if count == len(kept) else "new" if count == 0 else f"kept {count} of {len(kept)}"
 
 
+def interleaved(rows, rounds):
+    """Print per row the minimum of ``rounds`` turns of (core, rebuild with a new mesh, rebuild keeping it)."""
+    print(f"Blender {bpy.app.version_string}, {rounds} turns of core / new mesh / kept mesh, minimum\n"
+          "| pair | PIP faces | core | rebuild, new mesh (ratio) | rebuild, mesh kept (ratio) |\n|---|---:|---:|---:|---:|")
+    for row in rows:
+        a, b, obj = scene_of(row)
+        core, rebuild = core_run(a, b), addon_run(obj)
+        addon_run(obj)(evaluated())  # warm: the first rebuild after Create PIP pays one-time costs
+        times = [[], [], []]
+        for _ in range(rounds):
+            times[0].append(best(core, 1))
+            with new_meshes():
+                times[1].append(best(rebuild, 1, evaluated))
+            best(rebuild, 1, evaluated)  # back to a mesh the kept rebuild can keep (its looks digests written)
+            times[2].append(best(rebuild, 1, evaluated))
+        core, new, kept = (min(t) for t in times)
+        print(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} | {milliseconds(core)} | "
+              f"{milliseconds(new)} ({new / core:.2f}×) | {milliseconds(kept)} ({kept / core:.2f}×) |", flush=True)
+
+
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
     CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
+    if args.interleave is not None:
+        interleaved([int(r) for r in args.rows.split(",")], args.interleave)
+        return
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
         profile = cProfile.Profile(CLOCK[0])  # --clock cpu: preemption by other jobs is not counted
