@@ -244,7 +244,8 @@ def _kept(kept):
 def interleaved(rows, rounds):
     """Print per row the minimum of ``rounds`` turns of (core, rebuild with a new mesh, rebuild keeping it)."""
     print(f"Blender {bpy.app.version_string}, {rounds} turns of core / new mesh / kept mesh, minimum\n"
-          "| pair | PIP faces | core | rebuild, new mesh (ratio) | rebuild, mesh kept (ratio) |\n|---|---:|---:|---:|---:|")
+          "| pair | PIP faces | core | rebuild, new mesh (ratio) | rebuild, mesh kept (ratio) |\n"
+          "|---|---:|---:|---:|---:|")
     for row in rows:
         a, b, obj = scene_of(row)
         core, rebuild = core_run(a, b), addon_run(obj)
