@@ -152,17 +152,18 @@ def read_sources_with_looks(objects, depsgraph, frames=None):
 def read_source_with_looks(obj, depsgraph):
     """((MeshArrays, material index per polygon), SourceLooks) of obj's evaluated mesh in world coordinates."""
     def both(mesh, matrix):
-        shape = mesh_io.world_source(mesh, matrix)
-        return shape, _source_looks(mesh, matrix, shape[0].vertices)
+        loops = mesh_io.loop_arrays(mesh)  # polygons' loops and loop vertices read once for both
+        shape = mesh_io.world_source(mesh, matrix, loops)
+        return shape, _source_looks(mesh, matrix, shape[0].vertices, loops)
     return mesh_io.with_evaluated_mesh(obj, depsgraph, both)
 
 
-def _source_looks(mesh, matrix, positions=None):
+def _source_looks(mesh, matrix, positions=None, loop_arrays=None):
     """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose. ``positions``: its
-    vertices in world space when already read (mesh_io.world_source computes them the same way)."""
+    vertices in world space when already read (mesh_io.world_source computes them the same way);
+    ``loop_arrays``: its mesh_io.loop_arrays when already read."""
     loops, polygons = len(mesh.loops), len(mesh.polygons)
-    starts = _get_index(mesh.polygons, "MeshPolygon", "loop_start", polygons)
-    sizes = _get_index(mesh.polygons, "MeshPolygon", "loop_total", polygons)
+    starts, sizes, loop_vertex = mesh_io.loop_arrays(mesh) if loop_arrays is None else loop_arrays
     owner = np.zeros(loops, dtype=np.int32)
     owner[starts[sizes > 0]] = 1
     owner = np.cumsum(owner) - 1
@@ -184,13 +185,13 @@ def _source_looks(mesh, matrix, positions=None):
         corner_normals = polygon_normals[owner]
     return SourceLooks(
         positions=positions,
-        loop_vertex=_get_index(mesh.loops, "MeshLoop", "vertex_index", loops), loop_polygon=owner,
+        loop_vertex=loop_vertex, loop_polygon=owner,
         loop_next=(starts[owner] + (position + 1) % sizes[owner]).astype(np.int32),
         loop_edge=_get_index(mesh.loops, "MeshLoop", "edge_index", loops),
         corner_normals=corner_normals, polygon_normals=polygon_normals, smooth=smooth,
         edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
         edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
-        uv=uv, attributes=_corner_attributes(mesh, set(uv)), active_uv=(render_uv or [""])[0],
+        uv=uv, attributes=_corner_attributes(mesh, set(uv), loop_vertex), active_uv=(render_uv or [""])[0],
         colours=_colour_names(mesh))
 
 
@@ -202,10 +203,10 @@ def _colour_names(mesh):
     return active, colours[index].name if 0 <= index < len(colours) else ""
 
 
-def _corner_attributes(mesh, uv_names):
-    """name → (data type, (L, width)) of mesh's corner and point attributes (points read at each corner)."""
+def _corner_attributes(mesh, uv_names, loop_vertex):
+    """name → (data type, (L, width)) of mesh's corner and point attributes (points read at each corner, whose
+    vertex is ``loop_vertex`` (L,))."""
     found = {}
-    loop_vertex = None
     for attribute in mesh.attributes:
         name, kind = attribute.name, attribute.data_type
         if (attribute.domain not in ("CORNER", "POINT") or kind not in COPIED_TYPES or name.startswith(".")
@@ -215,8 +216,6 @@ def _corner_attributes(mesh, uv_names):
         dtype = {"INT": np.int32, "BOOLEAN": bool}.get(kind, np.float32)
         values = _get(attribute.data, key, dtype, width * len(attribute.data)).reshape(-1, width)
         if attribute.domain == "POINT":
-            if loop_vertex is None:
-                loop_vertex = _get_index(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops))
             values = values[loop_vertex]
         found[name] = (kind, values)
     return found

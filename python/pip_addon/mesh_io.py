@@ -26,11 +26,12 @@ def read_world_mesh(obj, depsgraph):
     return with_evaluated_mesh(obj, depsgraph, _world_arrays)
 
 
-def _world_arrays(mesh, matrix):
-    """MeshArrays of ``mesh`` transformed by the 4×4 ``matrix``; windings flip back when it mirrors."""
+def _world_arrays(mesh, matrix, loops=None):
+    """MeshArrays of ``mesh`` transformed by the 4×4 ``matrix``; windings flip back when it mirrors. ``loops``:
+    its loop_arrays when already read."""
     local = _get(mesh.vertices, "co", np.float32, 3 * len(mesh.vertices)).reshape(-1, 3)
     world = local.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
-    sizes, indices = _polygon_loops(mesh)
+    sizes, indices = _polygon_loops(mesh, loops)
     if not (sizes > 3).any():  # a triangle is never bent: no tessellation to split by (core.solids.split_bent)
         triangles = owners = None
     else:
@@ -55,12 +56,19 @@ def _loop_triangles(mesh):
     return triangles[order], owners[order]
 
 
-def _polygon_loops(mesh):
-    """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order."""
+def loop_arrays(mesh):
+    """(loop_start, loop_total (P,), vertex_index (L,)) of ``mesh``'s polygons and loops, int32, as Blender
+    stores them: what _polygon_loops and looks' source reading both need, read once per source (#13)."""
     count = len(mesh.polygons)
-    starts = _get_indices(mesh.polygons, "MeshPolygon", "loop_start", count)
-    sizes = _get_indices(mesh.polygons, "MeshPolygon", "loop_total", count)
-    loop_vertices = _get_indices(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops))
+    return (_get_indices(mesh.polygons, "MeshPolygon", "loop_start", count),
+            _get_indices(mesh.polygons, "MeshPolygon", "loop_total", count),
+            _get_indices(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops)))
+
+
+def _polygon_loops(mesh, loops=None):
+    """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order; ``loops``: its
+    loop_arrays when already read."""
+    starts, sizes, loop_vertices = loop_arrays(mesh) if loops is None else loops
     offsets = np.cumsum(sizes) - sizes
     loops = np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
     return sizes, loop_vertices[loops]
@@ -90,10 +98,11 @@ def read_world_source(obj, depsgraph):
     return with_evaluated_mesh(obj, depsgraph, world_source)
 
 
-def world_source(mesh, matrix):
+def world_source(mesh, matrix, loops=None):
     """read_world_source of the evaluated ``mesh`` (with_evaluated_mesh's reader), for readers that also take
-    other data from the same evaluated mesh (looks.read_source_with_looks)."""
-    return _world_arrays(mesh, matrix), material_indices(mesh)
+    other data from the same evaluated mesh (looks.read_source_with_looks, which gives its ``loops``,
+    loop_arrays)."""
+    return _world_arrays(mesh, matrix, loops), material_indices(mesh)
 
 
 def read_world_source_at(obj, depsgraph, frame):
