@@ -2,7 +2,7 @@
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
         [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--new-mesh] [--out TABLE.md]
-        [--profile ROW [--sort tottime]] [--interleave N]
+        [--profile ROW [--sort tottime]] [--interleave N] [--floor N]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
@@ -34,6 +34,12 @@ their time spent in the core, in the other pipcore calls, in Blender's calls and
 --interleave N prints, per row, only the core and the two rebuilds measured in turn (core, new mesh, kept mesh)
 N times in one process, min of each: on this shared machine a load change then reaches all three alike, which
 makes the ratios steadier than --repeat's blocks (#13).
+--floor N prints, per row, Blender's own floor for the new mesh of that row's PIP: a bare script makes a mesh with
+the PIP mesh's vertices, edges, loops, polygons, UV maps, Basis and key and nine face attributes with the fewest
+Blender calls (no add-on code, arrays prepared beforehand in the dtypes Blender copies at once) and removes the
+old one, N times; the minimum of each step and of the whole. What a kept mesh writes instead (the three
+position arrays and the nine attributes' values) is timed the same way, so new − kept is the least a new mesh
+can cost over a kept one.
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -75,6 +81,8 @@ def arguments():
                         help="write a new mesh on every rebuild, as when the topology changed (no kept mesh)")
     parser.add_argument("--interleave", type=int, default=None,
                         help="only core / new-mesh / kept-mesh rebuilds, measured in turn this many times")
+    parser.add_argument("--floor", type=int, default=None,
+                        help="only Blender's own cost of the PIP's new mesh, step by step, this many times")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                         help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
@@ -262,12 +270,108 @@ def interleaved(rows, rounds):
               f"{milliseconds(new)} ({new / core:.2f}×) | {milliseconds(kept)} ({kept / core:.2f}×) |", flush=True)
 
 
+def _arrays(collection, attribute, dtype, width):
+    """foreach_get of ``attribute`` of every element of ``collection`` into a flat array of ``dtype``."""
+    values = np.empty(width * len(collection), dtype=dtype)
+    collection.foreach_get(attribute, values)
+    return values
+
+
+def floor_steps(mesh):
+    """(new, kept): the bare steps (name, run(holder)) that make a mesh like ``mesh`` (a PIP's: vertices, edges,
+    loops, polygons, UV maps, Basis and one key, nine INT face attributes) on the object ``holder`` in place of
+    its mesh, and those that write what a kept mesh gets instead; the arrays read beforehand, in the dtypes the
+    add-on writes (compat.index_dtype: 3.4's unsigned indices are copied at once). Long because the steps share
+    the arrays and the mesh being made; each step is a few lines."""
+    index = addon("compat").index_dtype
+    counts = len(mesh.vertices), len(mesh.edges), len(mesh.loops), len(mesh.polygons)
+    co = _arrays(mesh.vertices, "co", np.float32, 3)
+    key = _arrays(mesh.shape_keys.key_blocks[-1].data, "co", np.float32, 3)
+    loops = {name: _arrays(mesh.loops, name, index("MeshLoop", name), 1) for name in ("vertex_index", "edge_index")}
+    edges = _arrays(mesh.edges, "vertices", index("MeshEdge", "vertices"), 2)
+    polygons = {name: _arrays(mesh.polygons, name, index("MeshPolygon", name), 1)
+                for name in ("loop_start", "loop_total")}
+    uv = {layer.name: _arrays(layer.data, "uv", np.float32, 2) for layer in mesh.uv_layers}
+    ints = np.arange(counts[3], dtype=np.int32)
+    made = {}
+
+    def fill(holder):
+        new = made["mesh"] = bpy.data.meshes.new("floor")
+        for collection, count in zip((new.vertices, new.edges, new.loops, new.polygons), counts):
+            collection.add(count)
+        new.vertices.foreach_set("co", co)
+        new.edges.foreach_set("vertices", edges)
+        for name, values in (*loops.items(), *polygons.items()):
+            try:
+                (new.loops if name in loops else new.polygons).foreach_set(name, values)
+            except (AttributeError, TypeError):
+                pass  # loop_total is read-only in newer Blender, where sizes follow from loop_start
+
+    def keys(holder):
+        made["old"], holder.data = holder.data, made["mesh"]
+        holder.shape_key_add(name="Basis", from_mix=False)
+        made["mesh"].vertices.foreach_set("co", key)
+        holder.shape_key_add(name="PIP", from_mix=False)
+        made["mesh"].vertices.foreach_set("co", co)
+
+    def uv_maps(holder):
+        for name, values in uv.items():
+            made["mesh"].uv_layers.new(name=name, do_init=False).data.foreach_set("uv", values)
+
+    def attributes(holder):
+        for i in range(9):
+            made["mesh"].attributes.new(f"pip_{i}", 'INT', 'FACE').data.foreach_set("value", ints)
+
+    def positions(holder):
+        kept = holder.data
+        kept.vertices.foreach_set("co", co)
+        for block in kept.shape_keys.key_blocks:
+            block.data.foreach_set("co", co)
+
+    def values(holder):
+        for i in range(9):
+            holder.data.attributes[f"pip_{i}"].data.foreach_set("value", ints)
+
+    new = (("add elements, write vertices, edges, loops, polygons", fill), ("Basis and key", keys),
+           ("UV maps", uv_maps), ("nine face attributes", attributes), ("update", lambda h: made["mesh"].update()),
+           ("remove the old mesh", lambda h: bpy.data.meshes.remove(made["old"])))
+    kept = (("positions", positions), ("nine face attributes' values", values), ("update", lambda h: h.data.update()))
+    return new, kept
+
+
+def floor(rows, rounds):
+    """Print per row the minimum over ``rounds`` of each floor_steps step, of a whole new mesh and of a kept one."""
+    print(f"Blender {bpy.app.version_string}, Blender's own work for the PIP's mesh, minimum of {rounds} "
+          f"({CLOCK[0].__name__})")
+    for row in rows:
+        _, _, obj = scene_of(row)
+        new, kept = floor_steps(obj.data)
+        holder = bpy.data.objects.new("holder", bpy.data.meshes.new("floor"))
+        bpy.context.scene.collection.objects.link(holder)
+        times = {}
+        for _ in range(rounds):
+            for whole, steps in (("new mesh", new), ("kept mesh", kept)):
+                total = 0.0
+                for name, step in steps:
+                    started = CLOCK[0]()
+                    step(holder)
+                    spent = CLOCK[0]() - started
+                    times.setdefault((whole, name), []).append(spent)
+                    total += spent
+                times.setdefault((whole, "whole"), []).append(total)
+                evaluated()  # Blender evaluates (draws) the mesh before the next write, as between two rebuilds
+        print(f"{ROWS[row][0]} ({len(obj.data.polygons):,} faces, {len(obj.data.loops):,} corners):")
+        for (whole, name), spent in times.items():
+            print(f"  {whole}: {name:55s} {1000 * min(spent):.2f} ms")
+
+
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
     CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
-    if args.interleave is not None:
-        interleaved([int(r) for r in args.rows.split(",")], args.interleave)
+    if args.interleave is not None or args.floor is not None:
+        rows = [int(r) for r in args.rows.split(",")]
+        interleaved(rows, args.interleave) if args.floor is None else floor(rows, args.floor)
         return
     if args.profile is not None:
         _, _, obj = scene_of(args.profile)
