@@ -12,7 +12,11 @@ and measures with the add-on's own handler, timer and debounce doing the work:
 
 - edit → PIP: from just before the Move to the moment live update has written the PIP's new mesh;
 - edit → drawn: to the first redraw of the 3D View after that (a POST_PIXEL draw handler);
-- rebuild: the rebuild's own wall time (live.last_build_seconds), which decides the debounce.
+- rebuild: the rebuild's own wall time (live.last_build_seconds), which decides the debounce;
+- of it CPU: the CPU time of Blender's main thread in that flush (time.thread_time), which leaves out the time
+  other processes and the software renderer's threads take the cores from it (this machine is shared);
+- mesh kept: how many counted steps kept the PIP's mesh (mesh_io.keeps_topology: only positions and changed
+  looks written) rather than writing a new one.
 
 Each step checks that the PIP's Basis (t = 0, which is A) reaches exactly as high as the dragged vertex, so a
 latency is only counted for a PIP that really has the new geometry. It prints the median and the maximum of
@@ -134,20 +138,20 @@ class Run:
     """The state of the measurement, advanced by one timer (each step waits for the rebuild and a redraw)."""
 
     HEADER = ("| pair | A faces | B faces | PIP faces | edit → PIP | edit → drawn | of it Blender drawing | "
-              "edit → PIP without drawing | rebuild | steps |")
+              "edit → PIP without drawing | rebuild | of it CPU | mesh kept | steps |")
 
     def __init__(self, args):
         self.args, self.rows = args, [int(r) for r in args.rows.split(",")]
-        self.lines = [self.HEADER, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        self.lines = [self.HEADER, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         self.draws, self.built = [], []
         self.live = addon("live")
         flush = self.live.flush
 
         def timed_flush():  # live._tick calls flush() by name: this records when the new mesh is in place
-            begun = time.perf_counter()
+            begun, cpu = time.perf_counter(), time.thread_time()
             self.trace.append(("flush", begun))
             names = flush()
-            self.built.append((time.perf_counter(), names, begun))
+            self.built.append((time.perf_counter(), names, begun, time.thread_time() - cpu))
             return names
         self.live.flush = timed_flush
         schedule = self.live.schedule
@@ -191,6 +195,7 @@ class Run:
     def _edit(self):
         self.built.clear()
         self.expected = edit_top(self.a, self.top) + STEP
+        self.mesh = self.obj.data.as_pointer()
         self.started = time.perf_counter()
         with override():
             bpy.ops.transform.translate(value=(0.0, 0.0, STEP))
@@ -199,13 +204,13 @@ class Run:
 
     def _wait(self):
         now = time.perf_counter()
-        done = [(t, begun) for t, names, begun in self.built if self.obj.name in names]
+        done = [(t, begun, cpu) for t, names, begun, cpu in self.built if self.obj.name in names]
         if not done:
             if now - self.started > TIMEOUT:
                 print(f"step {self.step}: no rebuild within {TIMEOUT} s", flush=True)
                 return self._next_step(None)
             return 0.001
-        (done, begun), = done[:1]
+        (done, begun, cpu), = done[:1]
         drawn = [t for t in self.draws if t > done]
         if not drawn:
             return 0.001
@@ -222,7 +227,8 @@ class Run:
         if not correct:
             print(f"step {self.step}: the PIP's top is {pip_top(self.obj):.6f}, the vertex's {self.expected:.6f}")
         rebuild = self.live.last_build_seconds(self.obj.name)
-        sample = (done - self.started, drawn[0] - self.started, drawing, done - self.started - drawing, rebuild)
+        sample = (done - self.started, drawn[0] - self.started, drawing, done - self.started - drawing, rebuild,
+                  cpu, self.obj.data.as_pointer() == self.mesh)
         return self._next_step(sample if correct else None)
 
     def _next_step(self, sample):
@@ -237,9 +243,10 @@ class Run:
         b = next(o for o in bpy.data.objects if o not in (self.a, self.obj))
         cells = [ROWS[row][0], f"{len(self.a.data.polygons):,}", f"{len(b.data.polygons):,}",
                  f"{len(self.obj.data.polygons):,}"]
-        for column in range(5):
+        for column in range(6):
             values = [sample[column] * 1000 for sample in self.samples]
             cells.append(f"{statistics.median(values):.0f} ms (max {max(values):.0f})" if values else "–")
+        cells.append(f"{sum(sample[6] for sample in self.samples)} of {len(self.samples)}")
         cells.append(f"{len(self.samples)}/{self.args.steps}")
         self.lines.append("| " + " | ".join(cells) + " |")
         print(self.lines[-1], flush=True)
