@@ -65,10 +65,10 @@ def loop_arrays(mesh):
             _get_indices(mesh.loops, "MeshLoop", "vertex_index", len(mesh.loops)))
 
 
-def _polygon_loops(mesh, loops=None):
-    """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order; ``loops``: its
+def _polygon_loops(mesh, arrays=None):
+    """(face_sizes, face_indices) of ``mesh``, polygons in order, each polygon's loops in order; ``arrays``: its
     loop_arrays when already read."""
-    starts, sizes, loop_vertices = loop_arrays(mesh) if loops is None else loops
+    starts, sizes, loop_vertices = loop_arrays(mesh) if arrays is None else arrays
     offsets = np.cumsum(sizes) - sizes
     loops = np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
     return sizes, loop_vertices[loops]
