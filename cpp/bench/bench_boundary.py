@@ -23,9 +23,9 @@ seconds on the float32 torus 24×12 ⊕ cube: the grid is part of its speed.) Ma
 approximate (#12: 1.9 % too much on two turned tori): printed, not judged.
 
 Pairs: torus 24×12 ⊕ cube (bench_general case 1: float32 coordinates, as Blender stores them), the same with the
-torus in float64 (general_boundary closes that one, not yet the float32 one), torus 10×6 (60 quads) ⊕ the 9-face
-W prism (#12 measured OpenSCAD at 20 minutes on such a case; --slow-timeout), torus 100×100 ⊕ UV sphere 24×21
-(bench_general case 5), and a convex pair (UV sphere 24×12 ⊕ rotated cube).
+torus in float64 (closed in the first, welded pass; the float32 one needs the exact pass), torus 10×6 (60 quads) ⊕
+the 9-face W prism (#12 measured OpenSCAD at 20 minutes on such a case; --slow-timeout), torus 100×100 ⊕ UV sphere
+24×21 (bench_general case 5), and a convex pair (UV sphere 24×12 ⊕ rotated cube).
 
 Run:  PIPCORE_PATH=build/cpp /usr/bin/python3 cpp/bench/bench_boundary.py [--timeout 120] [--slow-timeout 1500]
       [--skip-openscad]
