@@ -211,25 +211,32 @@ def _concatenated(solids):
 ON_EDGE_TOLERANCE = 1e-9
 
 
-def face_corners_at(solid, family, t):
+def positions_at(family, at):
+    """(M,3) the family's vertices at ``at``: a t of a k = 2 family, or the weights (k,) of its controls."""
+    if np.ndim(at) == 0:
+        return (1.0 - at) * family.controls[0] + at * family.controls[1]
+    return np.tensordot(np.asarray(at, dtype=np.float64), family.controls, axes=1)
+
+
+def face_corners_at(solid, family, at):
     """(corners (L,n), positions (L,n,3), counts (L,)): for each corner of ``solid``, the flat family corners of
-    its family face (padded with the last one) and their positions at t."""
+    its family face (padded with the last one) and their positions at ``at`` (positions_at: t or weights)."""
     sizes = family.face_sizes.astype(np.int64)
     starts = np.cumsum(sizes) - sizes
     origin = np.repeat(solid.face_origins, solid.face_sizes)
     counts = sizes[origin]
     width = int(counts.max(initial=1))
     corners = starts[origin][:, None] + np.minimum(np.arange(width)[None, :], counts[:, None] - 1)
-    at = (1.0 - t) * family.controls[0] + t * family.controls[1]
-    return corners, at[family.face_indices[corners]], counts
+    return corners, positions_at(family, at)[family.face_indices[corners]], counts
 
 
-def corner_weights(solid, family, t):
+def corner_weights(solid, family, at):
     """(corners (L,n), weights (L,n)): each corner of ``solid`` as a combination of its family face's corners
-    (face_corners_at), for its looks. A corner at a family vertex of that face is that corner (weight 1); a cut
-    point takes the barycentric weights of the fan triangle (first corner, i, i + 1) of the face at t that holds
-    it best (largest smallest weight), so its UVs are those the face's fan triangulation interpolates there."""
-    corners, positions, counts = face_corners_at(solid, family, t)
+    (face_corners_at at ``at``: t or weights), for its looks. A corner at a family vertex of that face is that
+    corner (weight 1); a cut point takes the barycentric weights of the fan triangle (first corner, i, i + 1) of
+    the face there that holds it best (largest smallest weight), so its UVs are those the face's fan
+    triangulation interpolates there."""
+    corners, positions, counts = face_corners_at(solid, family, at)
     weights = np.zeros(corners.shape)
     origin_vertex = family.face_indices[solid.corner_origins]
     exact = origin_vertex == solid.vertex_origins[solid.face_indices]
@@ -264,11 +271,12 @@ def _fan_weights(points, positions, counts):
     return weights / np.maximum(weights.sum(axis=1, keepdims=True), 1e-300)
 
 
-def edges_on_family_edges(solid, family, t):
+def edges_on_family_edges(solid, family, at):
     """(L,) for each edge of ``solid`` (from each corner to the next), the flat family corner whose edge (to the
     next corner of that family face) it lies on, or -1 (a cut across the face): both ends within
-    ON_EDGE_TOLERANCE of the diagonal of that edge at t. Its edge flags (sharp, seam) are that edge's."""
-    corners, positions, counts = face_corners_at(solid, family, t)
+    ON_EDGE_TOLERANCE of the diagonal of that edge at ``at`` (t or weights). Its edge flags (sharp, seam) are
+    that edge's."""
+    corners, positions, counts = face_corners_at(solid, family, at)
     if not len(corners):
         return np.zeros(0, dtype=np.int64)
     size = np.linalg.norm(np.ptp(solid.vertices, axis=0))
@@ -351,3 +359,275 @@ def _closed(solid, target):
     owner = np.repeat(np.arange(len(sizes)), sizes)
     return (len(np.unique(codes)) == len(codes) and np.isin(following * count + indices, codes).all()
             and len(np.unique(owner * count + indices)) == len(indices))
+
+
+# --- The exact solid of a general family of k shapes: Bézier PIPs, patches, sequences (#12) ----------------------
+#
+# Σ wᵢ·Aᵢ is folded into pair sums, S₁ = A₁ and S_{j+1} = (1-s)·S_j ⊕ s·A_{j+1} with s = w_{j+1} / (w₁+…+w_{j+1})
+# over the shapes of non-zero weight, each step pipcore.general_boundary of the general PIP of (S_j, A_{j+1})
+# (pipcore.interpolate and the convex boundary when both are convex). Every step is exact, but S_j is rounded to
+# doubles before the next one, so the result is exact up to that rounding (1e-16 of the size per step). Its faces
+# are then matched to the family's (match_family_faces) for their looks.
+
+#: Of the size: how far a solid face's interior point may lie off a family face's plane at the weights and still
+#: be in it (solid points are exact points rounded once per step, 1e-16; a family face bent by float32 rounding,
+#: ~1e-8 off its plane, is still where the face is); and the sine of the angle their normals may differ by.
+MATCH_TOLERANCE = 1e-6
+
+
+@dataclass
+class Matched:
+    """What match_family_faces found: face_origins (F,), corner_origins (L,), vertex_origins (V,), and fallbacks:
+    how many faces had no coplanar family face holding their interior point (given the nearest parallel one)."""
+    face_origins: np.ndarray
+    corner_origins: np.ndarray
+    vertex_origins: np.ndarray
+    fallbacks: int
+
+
+def combination_solid(family, weights, kernel_arguments=None, on_step=None):
+    """Solid of the general family ``family`` (FamilyArrays of k shapes) at ``weights`` (k,), by pair sums (see
+    above): for each part pair, its shapes rebuilt from the family (shape_faces), those of weight 0 skipped and
+    those that are a point in that part added as a shift; one shape left is that shape itself (no kernel call).
+    Its faces are matched to the family's (match_family_faces). ``kernel_arguments``: progress / cancel for every
+    kernel call (pipcore.Cancelled); on_step(fraction) after every pair step. Raises ValueError
+    (pipcore.GeometryError) when a step's solid cannot be made."""
+    w = np.asarray(weights, dtype=np.float64)
+    w = w / w.sum()
+    solids = []
+    for faces in _pair_faces(family):
+        part, vertices = _subset(family, faces)
+        solid = _part_combination(part, w, kernel_arguments or {}, on_step)
+        if solid is not None:
+            solids.append(_renumbered(solid, faces, vertices, family))
+    return _concatenated(solids)
+
+
+def _part_combination(part, w, kernel_arguments, on_step):
+    """Solid of one part pair at weights ``w`` (summing to 1), or None when the part is a point there."""
+    ids = vertex_ids(part)
+    used = [c for c in np.flatnonzero(w > 0) if (part.face_dims[:, c] == 2).any()]
+    points = [c for c in np.flatnonzero(w > 0) if c not in used]  # a part that grows from a point in shape c
+    shift = sum((w[c] * part.controls[c][0] for c in points), np.zeros(3))
+    if not used:
+        return None
+    if len(used) == 1:
+        solid = end_solid(part, used[0])
+    else:
+        vertices, sizes, indices = fold_pair_sums([shape_polyhedron(part, ids, c) for c in used], w[used],
+                                                  kernel_arguments, on_step)
+        solid = Solid(vertices=vertices, face_sizes=sizes, face_indices=indices,
+                      face_origins=np.zeros(len(sizes), np.int64), corner_origins=np.zeros(len(indices), np.int64),
+                      vertex_origins=np.full(len(vertices), -1, np.int64))
+    total = w[used].sum()
+    solid.vertices = total * solid.vertices + shift  # Σ over used of (w / total)·A, scaled back; the points' shift
+    return welded_as_stored(_matched(solid, part, w))
+
+
+def fold_pair_sums(shapes, weights, kernel_arguments=None, on_step=None):
+    """(vertices (V,3), face_sizes (F,), face_indices) of Σ wᵢ·shapesᵢ / Σ wᵢ (pipcore.Polyhedron each, weights
+    > 0, two or more): len(shapes) - 1 pair steps, each the exact boundary (pipcore.general_boundary, or the convex
+    PIP's boundary when both are convex) of the previous step's solid, rounded to doubles and made a Polyhedron
+    (coplanar tolerance 0), and the next shape. Seconds per step for hundreds of faces, like general_boundary."""
+    pc, arguments = native(), kernel_arguments or {}
+    current, total = shapes[0], float(weights[0])
+    for j, (shape, weight) in enumerate(zip(shapes[1:], weights[1:])):
+        total += float(weight)
+        s = float(weight) / total
+        if _plainly_convex(current) and _plainly_convex(shape):
+            found = pc.interpolate(current, shape, method="convex", **arguments).boundary(s)
+        else:
+            pip = pc.interpolate(current, shape, method="general", **arguments)
+            found = pc.general_boundary(current, shape, pip, s, **arguments)
+        arrays = (np.asarray(found.vertices, dtype=np.float64), np.asarray(found.face_sizes, dtype=np.int64),
+                  np.asarray(found.face_indices, dtype=np.int64))
+        if on_step is not None:
+            on_step((j + 1) / (len(shapes) - 1))
+        if j + 2 < len(shapes):
+            vertices, sizes, indices = without_straight_vertices(*arrays)
+            current = pc.Polyhedron.from_arrays(vertices, sizes.astype(np.int32), indices.astype(np.int32),
+                                                coplanar_tolerance=0.0)
+    return arrays
+
+
+#: The sine of the angle within which a vertex between two faces counts as in the middle of a straight edge.
+STRAIGHT_SINE = 1e-12
+
+
+def without_straight_vertices(vertices, face_sizes, face_indices):
+    """(vertices, face_sizes, face_indices) of a closed mesh without the vertices in the middle of a straight edge
+    (on two faces only, their two edges in one line within STRAIGHT_SINE), which pipcore.Polyhedron would dissolve
+    anyway: its self-intersection test, run before, reads the zero-area fan triangles such runs of corners make
+    along an edge two faces share as touching the other face (general_boundary leaves such runs where pieces of
+    one face were merged). Vertices are not renumbered."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    indices = np.asarray(face_indices, dtype=np.int64)
+    after = indices[next_loop(sizes)]
+    before = np.empty_like(indices)
+    before[next_loop(sizes)] = indices
+    uses = np.bincount(indices, minlength=len(vertices))
+    here, p, n = vertices[indices], vertices[before], vertices[after]
+    d1, d2 = here - p, n - here
+    sine = np.linalg.norm(np.cross(d1, d2), axis=1)
+    scale = np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1)
+    straight = (uses[indices] == 2) & ((d1 * d2).sum(axis=1) > 0) & (sine <= STRAIGHT_SINE * scale)
+    drop = np.zeros(len(vertices), dtype=bool)
+    drop[indices[straight]] = True
+    drop[indices[~straight]] = False  # both corners of a vertex must be straight (its two faces' edges)
+    keep = ~drop[indices]
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    return vertices, np.bincount(owner[keep], minlength=len(sizes)), indices[keep]
+
+
+def _plainly_convex(polyhedron):
+    """Convex as it is (not only up to float32 rounding, where the convex method would take the hull)."""
+    return polyhedron.is_convex and not polyhedron.replaced_by_hull
+
+
+def _matched(solid, family, weights):
+    """``solid`` with the origins match_family_faces finds in ``family`` at ``weights``."""
+    found = match_family_faces(solid.vertices, solid.face_sizes, solid.face_indices, family, weights)
+    return Solid(vertices=solid.vertices, face_sizes=solid.face_sizes, face_indices=solid.face_indices,
+                 face_origins=found.face_origins, corner_origins=found.corner_origins,
+                 vertex_origins=found.vertex_origins)
+
+
+def match_family_faces(vertices, face_sizes, face_indices, family, weights):
+    """Matched origins of the solid (vertices (V,3), face_sizes, face_indices) made from ``family`` at
+    ``weights`` (k,). Rule: every face of the solid lies in a family face at the weights (the family is a superset
+    that covers the boundary), so a face takes the family face whose normal is within MATCH_TOLERANCE of its own,
+    whose plane is within MATCH_TOLERANCE of the size of an interior point of it (_interior_points) and which
+    holds that point best (deepest inside; then nearest plane, then the fewest dimensions from other shapes: a
+    face ⊕ vertices keeps its own looks); a face merged from coplanar pieces of several family faces takes the one
+    at its interior point. None found (counted in fallbacks): the nearest family face to the point among those of
+    a normal within the tolerance, else of the nearest normal. Each corner takes its family face's nearest corner,
+    each vertex the family vertex there (within ON_EDGE_TOLERANCE of the size) or -1."""
+    at = np.tensordot(np.asarray(weights, dtype=np.float64), family.controls, axes=1)
+    size = max(float(np.linalg.norm(np.ptp(vertices, axis=0))), 1e-300) if len(vertices) else 1.0
+    family_normals, family_planar = _unit_normals(at, family.face_sizes, family.face_indices, size)
+    normals, _ = _unit_normals(vertices, face_sizes, face_indices, size)
+    points = _interior_points(vertices, face_sizes, face_indices, normals)
+    origins, fallbacks = _best_faces(points, normals, at, family, family_normals, family_planar, size)
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    probe = Solid(vertices=vertices, face_sizes=sizes, face_indices=np.asarray(face_indices, np.int64),
+                  face_origins=origins, corner_origins=np.zeros(int(sizes.sum()), np.int64),
+                  vertex_origins=np.full(len(vertices), -1, np.int64))
+    corners, positions, counts = face_corners_at(probe, family, weights)
+    gap = np.linalg.norm(positions - vertices[probe.face_indices][:, None, :], axis=2)
+    gap[np.arange(corners.shape[1])[None, :] >= counts[:, None]] = np.inf
+    nearest = gap.argmin(axis=1)
+    corner_origins = corners[np.arange(len(corners)), nearest]
+    exact = gap[np.arange(len(corners)), nearest] <= ON_EDGE_TOLERANCE * size
+    vertex_origins = np.full(len(vertices), -1, np.int64)
+    vertex_origins[probe.face_indices[exact]] = family.face_indices[corner_origins[exact]]
+    return Matched(face_origins=origins, corner_origins=corner_origins, vertex_origins=vertex_origins,
+                   fallbacks=fallbacks)
+
+
+def _unit_normals(positions, face_sizes, face_indices, size):
+    """((F,3) unit Newell normals of the polygons, (F,) whether each has an area above 1e-24 of size²)."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    here = positions[np.asarray(face_indices, dtype=np.int64)]
+    there = here[next_loop(sizes)]
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    newell = np.zeros((len(sizes), 3))
+    np.add.at(newell, owner, np.cross(here, there))
+    length = np.linalg.norm(newell, axis=1)
+    planar = length > 1e-24 * size * size
+    return newell / np.where(planar, length, 1.0)[:, None], planar
+
+
+def _best_faces(points, normals, at, family, family_normals, family_planar, size):
+    """((F,) the family face of each solid face by match_family_faces' rule, how many fell back)."""
+    candidates = np.flatnonzero(family_planar)
+    tree = cKDTree(family_normals[candidates])
+    lists = tree.query_ball_point(normals, r=MATCH_TOLERANCE)
+    solid_of = np.repeat(np.arange(len(points)), [len(c) for c in lists])
+    face_of = candidates[np.concatenate([np.asarray(c, dtype=np.int64) for c in lists])] if len(lists) else \
+        np.zeros(0, np.int64)
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    first = at[family.face_indices[starts[face_of]]]
+    plane = np.abs(((points[solid_of] - first) * family_normals[face_of]).sum(axis=1))
+    depth = _depth_in_faces(points[solid_of], face_of, at, family, family_normals)
+    near = plane <= MATCH_TOLERANCE * size
+    inside = near & (depth >= -MATCH_TOLERANCE * size)
+    dims = family.face_dims[face_of].sum(axis=1)
+    origins = np.full(len(points), -1, np.int64)
+    order = np.lexsort((dims, plane, -depth, ~inside, solid_of))
+    chosen = order[np.r_[True, solid_of[order][1:] != solid_of[order][:-1]]] if len(order) else order
+    good = inside[chosen]
+    origins[solid_of[chosen][good]] = face_of[chosen][good]
+    missing = origins < 0
+    if missing.any():  # the fallback: nearest to the point, by plane distance and distance outside the polygon
+        far = np.hypot(plane, np.maximum(-depth, 0.0))
+        order = np.lexsort((far, solid_of))
+        chosen = order[np.r_[True, solid_of[order][1:] != solid_of[order][:-1]]] if len(order) else order
+        rows = chosen[missing[solid_of[chosen]]]
+        origins[solid_of[rows]] = face_of[rows]
+        still = origins < 0
+        if still.any():
+            origins[still] = candidates[np.argmax(normals[still] @ family_normals[candidates].T, axis=1)]
+    return origins, int(missing.sum())
+
+
+def _plane_basis(normals):
+    """(u (P,3), v (P,3)): unit vectors spanning the plane of each unit normal."""
+    axis = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
+    u = np.cross(normals, axis)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    return u, np.cross(normals, u)
+
+
+def _signed_depth(points, polygons, normals):
+    """(P,) how deep each point (P,3) lies inside its polygon (P,n,3; padded with its last corner) seen along
+    its unit normal: the distance to the polygon's edges, negative outside (even-odd rule, in the plane)."""
+    u, v = _plane_basis(normals)
+    x = np.stack([(points * u).sum(1), (points * v).sum(1)], axis=1)
+    a = np.stack([(polygons * u[:, None]).sum(2), (polygons * v[:, None]).sum(2)], axis=2)
+    b = np.roll(a, -1, axis=1)
+    edge, offset = b - a, x[:, None, :] - a
+    length2 = (edge * edge).sum(2)
+    along = np.clip((offset * edge).sum(2) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    distance = np.linalg.norm(offset - along[..., None] * edge, axis=2).min(axis=1)
+    straddles = (a[..., 1] > x[:, None, 1]) != (b[..., 1] > x[:, None, 1])
+    dy = np.where(straddles, edge[..., 1], 1.0)
+    crossing = straddles & (x[:, None, 0] < a[..., 0] + (x[:, None, 1] - a[..., 1]) * edge[..., 0] / dy)
+    return np.where(crossing.sum(axis=1) % 2 == 1, distance, -distance)
+
+
+def _padded(positions, face_sizes, face_indices, faces):
+    """(P,n,3) the corners of the polygons ``faces``, padded with each one's last corner."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    starts = np.cumsum(sizes) - sizes
+    width = int(sizes[faces].max(initial=1))
+    flat = starts[faces][:, None] + np.minimum(np.arange(width)[None, :], sizes[faces][:, None] - 1)
+    return positions[np.asarray(face_indices, dtype=np.int64)[flat]]
+
+
+def _depth_in_faces(points, faces, at, family, family_normals):
+    """(P,) _signed_depth of each point in family face faces[i] at positions ``at``, in groups of one face size
+    (so a large n-gon does not pad every triangle)."""
+    depth = np.empty(len(points))
+    sizes = family.face_sizes[faces]
+    for n in np.unique(sizes):
+        rows = np.flatnonzero(sizes == n)
+        depth[rows] = _signed_depth(points[rows], _padded(at, family.face_sizes, family.face_indices, faces[rows]),
+                                    family_normals[faces[rows]])
+    return depth
+
+
+def _interior_points(vertices, face_sizes, face_indices, normals):
+    """(F,3) a point inside each polygon, away from its edges: of its centroid and the centroids of its corners'
+    triangles (previous, corner, next: a simple polygon has two ears, whose centroids are inside), the deepest."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    points = np.zeros((len(sizes), 3))
+    for n in np.unique(sizes):
+        faces = np.flatnonzero(sizes == n)
+        corners = _padded(vertices, sizes, face_indices, faces)  # (G,n,3): no padding, all of size n
+        ears = (np.roll(corners, 1, axis=1) + corners + np.roll(corners, -1, axis=1)) / 3.0
+        trial = np.concatenate([corners.mean(axis=1, keepdims=True), ears], axis=1)  # (G,n+1,3)
+        count = trial.shape[1]
+        depth = _signed_depth(trial.reshape(-1, 3), np.repeat(corners, count, axis=0),
+                              np.repeat(normals[faces], count, axis=0)).reshape(len(faces), count)
+        points[faces] = trial[np.arange(len(faces)), depth.argmax(axis=1)]
+    return points
