@@ -2,7 +2,7 @@
 
 References are Blender's and scipy's, not the add-on's: Blender's Select Non Manifold and its Solidify
 modifier, scipy hulls of the sources' world vertices at t, the sources' own corner normals and UVs at the
-ends. A non-convex Bézier PIP keeps its inner faces, and says so (a plain one: test_apply_general.py).
+ends. A non-convex Bézier PIP gives its exact solid too (test_apply_kshape.py; a plain one: test_apply_general.py).
 """
 import bpy
 import bmesh
@@ -164,19 +164,24 @@ def test_bezier_at_its_first_frame_is_its_first_control(api, empty_scene):
     assert signed_volume(*world_mesh(copy)) == pytest.approx(volume, rel=VOLUME_RTOL)
 
 
-def test_non_convex_bezier_pip_keeps_its_inner_faces_and_says_not_yet(api, empty_scene, capfd):
-    """A plain non-convex PIP gives its exact solid (test_apply_general.py); a Bézier one is copied as drawn."""
+@pytest.mark.parametrize("frame", [1, 41])
+def test_non_convex_bezier_pip_gives_its_exact_solid(api, empty_scene, capfd, frame):
+    """A Bézier torus → cube → icosphere: the exact solid (#12, folded from pair sums; test_apply_kshape.py checks
+    its volume), closed by Blender's verdict, and the operator says so (it used to copy the inner faces)."""
     empty_scene.frame_start, empty_scene.frame_end = 1, 101
     bpy.ops.mesh.primitive_torus_add(major_segments=12, minor_segments=6)
     shapes = [bpy.context.active_object, add_primitive("cube", "Cube", location=(3, 0, 0)),
               add_primitive("icosphere", "Ico", location=(6, 0, 0))]
     obj = api.create_bezier_pip(shapes)
-    assert api.apply_keeps_inner_faces(obj)
+    assert not obj.pip.stat_exact and not api.apply_keeps_inner_faces(obj)
     bpy.context.view_layer.objects.active = obj
+    empty_scene.frame_set(frame)
     assert bpy.ops.pip.apply_at_frame('EXEC_DEFAULT') == {'FINISHED'}
     printed = capfd.readouterr().out  # Blender prints an operator's reports in background mode
-    assert f"Warning: Made '{obj.name}_frame_1'" in printed and "inner faces" in printed
-    assert "non-convex Bézier PIP is not made yet" in printed
+    assert f"Info: Made '{obj.name}_frame_{frame}', the exact solid" in printed
+    copy = bpy.data.objects[f"{obj.name}_frame_{frame}"]
+    assert is_manifold_by_blender(copy)
+    assert len(copy.data.polygons) < len(obj.data.polygons)  # not the superset
 
 
 def test_operator_reports_a_mesh_without_its_family(api, smooth_pair, empty_scene):

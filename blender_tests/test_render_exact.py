@@ -372,7 +372,7 @@ def test_the_panel_shows_the_option_and_warns_for_a_non_convex_pip(cube_to_spher
 
 
 def test_the_option_says_what_it_does_for_each_kind(api, cube_to_sphere, torus_to_cube):
-    """A non-convex plain PIP gets its solid, slower; a non-convex Bézier PIP keeps its inner faces."""
+    """A non-convex PIP of any kind gets its solid, slower (a Bézier PIP's too, since #12's k-shape solids)."""
     from test_settings import RecordingLayout
     bezier = api.create_bezier_pip([torus_to_cube.pip.source_a, torus_to_cube.pip.source_b])
     shown = {}
@@ -382,4 +382,4 @@ def test_the_option_says_what_it_does_for_each_kind(api, cube_to_sphere, torus_t
         addon_part("panels").draw_render_option(RecordingLayout(shown[obj.name]), obj.pip)
     warnings = [[s for s in shown[obj.name] if s.startswith("Not convex")]
                 for obj in (cube_to_sphere[0], torus_to_cube, bezier)]
-    assert warnings == [[], ["Not convex: slower,"], ["Not convex: renders keep"]]
+    assert warnings == [[], ["Not convex: slower,"], ["Not convex: slower,"]]

@@ -210,16 +210,17 @@ def bezier_torus_to_cube(api, scene):
     return obj
 
 
-def test_a_non_convex_bezier_pip_renders_as_it_is_and_names_its_kind_once(bezier_torus_to_cube, scene,
-                                                                          render_module):
+def test_a_non_convex_bezier_pip_renders_its_exact_solid(bezier_torus_to_cube, scene, render_module):
+    """A Bézier torus → cube renders its exact solid at each frame (it used to render as it is and name its kind):
+    closed by bmesh, no report (test_apply_kshape.py checks the volumes of k-shape solids)."""
     obj = bezier_torus_to_cube
     obj.pip.exact_in_renders = True
     scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 50
     before = state(obj)
     count = len(render_module.reports())
-    with Rendered(obj) as rendered:
-        bpy.ops.render.render(animation=True)
-    assert [r["mesh"] for r in rendered.frames] == [before["mesh"][0]] * 2
-    new = render_module.reports()[count:]
-    assert len(new) == 1 and f"'{obj.name}' is rendered as it is" in new[0] and "non-convex Bézier PIP" in new[0]
+    with Verdicts(obj) as rendered:
+        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
+    assert all(r["mesh"] != before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
+    assert all(r["manifold"] and r["boundary"] == 0 for r in rendered.frames)
+    assert render_module.reports()[count:] == []
     assert state(obj) == before

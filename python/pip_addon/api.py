@@ -284,12 +284,12 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
     3D printing) with the PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied
     (not applied). A convex PIP's is its faces with those of no area at that frame dropped (milliseconds); a
     non-convex one's is cut from its faces by pipcore.general_family_boundary (seconds for a few hundred PIP
-    faces, README), which takes the progress and cancel of an enclosing core.interpolate.monitored block
-    (pipcore.Cancelled, nothing made) and runs through objects.with_progress (``window_manager``'s progress
-    bar; a worker thread under the operator). A non-convex Bézier PIP, patch or sequence is copied as drawn,
-    modifiers applied: it keeps its inner faces (apply_keeps_inner_faces says so). Raises PipError when ``obj``
-    is not a PIP, its mesh no longer holds its family (rebuild it) or its solid cannot be made (the message
-    names the PIP and the frame); nothing is made then."""
+    faces, README), and a non-convex Bézier PIP's, patch's or sequence's folded from pair sums by
+    core.exact_solid.combination_solid (one such cut per shape of non-zero weight after the first); both take
+    the progress and cancel of an enclosing core.interpolate.monitored block (pipcore.Cancelled, nothing made)
+    and run through objects.with_progress (``window_manager``'s progress bar; a worker thread under the
+    operator). Raises PipError when ``obj`` is not a PIP, its mesh no longer holds its family (rebuild it) or its
+    solid cannot be made (the message names the PIP and the frame); nothing is made then."""
     _check_pip(obj)
     scene = bpy.context.scene
     current = scene.frame_current, scene.frame_subframe
@@ -298,26 +298,21 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
         evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
         matrix = evaluated.matrix_world.copy()
         name = name or f"{obj.name}_frame_{frame:g}"
-        copied = apply_keeps_inner_faces(obj)
-        if copied:
-            mesh = bpy.data.meshes.new_from_object(evaluated)
-        else:
-            mesh = exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name, frame, window_manager)
+        mesh = exact_solid_maker(obj)(mesh_io.key_weights(obj.data), name, frame, window_manager)
     finally:
         scene.frame_set(current[0], subframe=current[1])
     copy = bpy.data.objects.new(name, mesh)
     copy.matrix_world = matrix
     for collection in obj.users_collection:
         collection.objects.link(copy)
-    if not copied:
-        _copy_modifiers(obj, copy)
+    _copy_modifiers(obj, copy)
     return copy
 
 
 def apply_keeps_inner_faces(obj):
-    """Whether apply_at_frame copies ``obj`` with its inner faces rather than making the exact solid: a
-    non-convex Bézier PIP, patch or sequence (their exact solid is not made yet; a plain PIP's is)."""
-    return not obj.pip.stat_exact and obj.pip.kind != "PIP"
+    """Whether apply_at_frame copies ``obj`` with its inner faces rather than making the exact solid: never
+    since every kind has its exact solid (#12); kept so that scripts that ask still run."""
+    return False
 
 
 def exact_solid_is_convex(obj):
@@ -342,15 +337,12 @@ def _family_of(obj):
 
 def exact_solid_maker(obj):
     """make(weights, name, frame=None, window_manager=None): a new mesh, the exact solid of the PIP ``obj`` (any
-    convex one, or a non-convex plain PIP) at ``weights`` (k,) of its controls, with the looks of the PIP's own
-    faces. A convex PIP's takes milliseconds (_convex_maker); a non-convex plain PIP's is cut by the kernel at
-    t = weights[1] (seconds, _general_maker) and its failure (PipError) names ``frame``. What does not depend on
-    the weights (the family, the looks at the family's middle) is read here once, so a render reads it once for
-    all its frames. Raises PipError when the mesh no longer holds the family, or for a non-convex Bézier PIP,
-    patch or sequence (apply_keeps_inner_faces: no exact solid yet; the message names the kind)."""
-    if apply_keeps_inner_faces(obj):
-        raise PipError(f"the exact solid of a non-convex {KIND_LABELS[obj.pip.kind]} is not made yet (a plain "
-                       f"PIP's is), so '{obj.name}' keeps its inner faces")
+    kind) at ``weights`` (k,) of its controls, with the looks of the PIP's own faces. A convex PIP's takes
+    milliseconds (_convex_maker); a non-convex one's is cut by the kernel (seconds, _general_maker: a plain PIP
+    at t = weights[1], the other kinds folded from pair sums) and its failure (PipError) names the kind,
+    ``frame`` and the parameters. What does not depend on the weights (the family, the looks at the family's
+    middle) is read here once, so a render reads it once for all its frames. Raises PipError when the mesh no
+    longer holds the family."""
     family = _family_of(obj)
     return (_convex_maker if exact_solid_is_convex(obj) else _general_maker)(obj, family)
 
@@ -380,31 +372,52 @@ def _convex_maker(obj, family):
 
 
 def _general_maker(obj, family):
-    """exact_solid_maker of the non-convex plain PIP ``obj`` whose _family_of is ``family``: core.exact_solid.
-    general_solid at t = weights[1] (through objects.with_progress, so on a worker thread under the operator,
-    ``window_manager``'s progress bar otherwise), with the looks of the PIP's faces (looks.of_pieces: a cut
-    point's UVs and normals interpolated in its PIP face)."""
-    pip_mesh, object_name = obj.data, obj.name
+    """exact_solid_maker of the non-convex PIP ``obj`` whose _family_of is ``family``: core.exact_solid.
+    general_solid at t = weights[1] for a plain PIP, combination_solid at the weights for the other kinds (through
+    objects.with_progress, so on a worker thread under the operator, ``window_manager``'s progress bar
+    otherwise), with the looks of the PIP's faces (looks.of_pieces: a cut point's UVs and normals interpolated in
+    its PIP face)."""
+    pip_mesh, object_name, kind = obj.data, obj.name, obj.pip.kind
     arrays, loops, own, materials_of_faces = family
 
     def make(at_weights, name, frame=None, window_manager=None):
-        t = float(np.clip(at_weights[1], 0.0, 1.0))
+        if kind == "PIP":
+            at = float(np.clip(at_weights[1], 0.0, 1.0))
+            solve = lambda step: exact_solid.general_solid(arrays, at, build_arguments())  # noqa: E731
+        else:
+            at = np.clip(np.asarray(at_weights, dtype=np.float64), 0.0, None)
+            solve = lambda step: exact_solid.combination_solid(arrays, at, build_arguments(), step)  # noqa: E731
         try:
-            solid = objects.with_progress(window_manager, lambda step: exact_solid.general_solid(
-                arrays, t, build_arguments()))
+            solid = objects.with_progress(window_manager, solve)
         except ValueError as exc:
-            at = f" at frame {frame:g}" if frame is not None else ""
-            raise PipError(f"Cannot make the exact solid of '{object_name}'{at} (t = {t:.4g}): {exc} (another "
-                           f"frame, or a rebuild after a small change of a source, may work)") from exc
+            where = f" at frame {frame:g}" if frame is not None else ""
+            raise PipError(f"Cannot make the exact solid of '{object_name}'{where} ({KIND_LABELS[kind]}, "
+                           f"{parameters_text(kind, at_weights)}): {exc} (another frame, or a rebuild after a "
+                           f"small change of a source, may work)") from exc
         mesh = mesh_io.new_mesh(name, solid.vertices, solid.face_sizes, solid.face_indices, pip_mesh.materials,
                                 materials_of_faces[solid.face_origins])
-        corners, corner_weights = exact_solid.corner_weights(solid, arrays, t)
-        on_edges = exact_solid.edges_on_family_edges(solid, arrays, t)
+        corners, corner_weights = exact_solid.corner_weights(solid, arrays, at)
+        on_edges = exact_solid.edges_on_family_edges(solid, arrays, at)
         edge_loops = np.where(on_edges >= 0, loops[np.maximum(on_edges, 0)], -1)
         mesh_io.write_looks(mesh, looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops),
                             solid.vertices)
         return mesh
     return make
+
+
+def parameters_text(kind, at_weights):
+    """The parameters of a ``kind`` family at the control weights ``at_weights``, as a report says them ("t = 0.4",
+    "u = 0.25, v = 0.5", "s = 1.5"): every kind's weights reproduce its parameters linearly (Bernstein weights
+    average i/n to t, the patch's bilinear ones sum to u and v, the hat weights average i to s)."""
+    w = np.asarray(at_weights, dtype=np.float64)
+    index = np.arange(len(w))
+    if kind == "PATCH":
+        values = {"u": w[2] + w[3], "v": w[1] + w[3]}
+    elif kind == "SEQUENCE":
+        values = {"s": float(index @ w)}
+    else:
+        values = {"t": float(index @ w) / max(len(w) - 1, 1)}
+    return ", ".join(f"{name} = {value:.4g}" for name, value in values.items())
 
 
 def _copy_modifiers(source, target):

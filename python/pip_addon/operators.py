@@ -596,13 +596,7 @@ solid, to edit, export, 3D print or use in Booleans (a non-convex PIP's takes se
             copy = api.apply_at_frame(obj, frame, window_manager=context.window_manager)
         except api.PipError as exc:
             return failure(self, f"Cannot apply '{obj.name}' at frame {frame}", exc)
-        if api.apply_keeps_inner_faces(obj):
-            self.report({'WARNING'}, f"Made '{copy.name}' from '{obj.name}' at frame {frame}, with inner faces: "
-                                     f"the exact solid of a non-convex {api.KIND_LABELS[obj.pip.kind]} is not made "
-                                     f"yet (a plain PIP's is). Fine in opaque renders; X-ray, glass, Solidify, "
-                                     f"Booleans, Remesh and 3D printing see the inner faces")
-        else:
-            self.report({'INFO'}, f"Made '{copy.name}', the exact solid of '{obj.name}' at frame {frame}")
+        self.report({'INFO'}, f"Made '{copy.name}', the exact solid of '{obj.name}' at frame {frame}")
         return {'FINISHED'}
 
 

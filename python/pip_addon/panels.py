@@ -62,14 +62,10 @@ def draw_render_option(layout, settings):
     row = layout.row()
     row.use_property_split = False  # the label needs the width
     row.prop(settings, "exact_in_renders")
-    if settings.exact_in_renders and not settings.stat_exact:
+    if settings.exact_in_renders and not settings.stat_exact:  # the kernel cuts its solid at every rendered frame
         column = layout.column(align=True)
-        if settings.kind == "PIP":  # the kernel cuts its solid at every rendered frame
-            column.label(text="Not convex: slower,", icon='INFO')  # fits the sidebar's default width
-            column.label(text="seconds per frame if large")
-        else:  # api.apply_keeps_inner_faces: no k-shape solid yet
-            column.label(text="Not convex: renders keep", icon='ERROR')
-            column.label(text="their inner faces")
+        column.label(text="Not convex: slower,", icon='INFO')  # fits the sidebar's default width
+        column.label(text="seconds per frame if large")
 
 
 class VIEW3D_PT_pip_create(bpy.types.Panel):

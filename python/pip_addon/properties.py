@@ -233,8 +233,8 @@ class PIP_PG_settings(bpy.types.PropertyGroup):
         name="Exact Solid in Renders", default=False, update=_lock_interface,
         description="Final renders (F12, command line) show the exact solid at each frame: no inner faces, for "
                     "glass and transparency; the file keeps its animated mesh. Convex PIPs: milliseconds; "
-                    "non-convex plain PIPs: slower, seconds per frame on large pairs (Bézier PIPs, patches and "
-                    "sequences keep their inner faces). Turns on Render > Lock Interface")
+                    "non-convex ones: slower, seconds per frame on large pairs (Bézier PIPs and patches: one cut "
+                    "per further shape). Turns on Render > Lock Interface")
     custom_pairs: bpy.props.BoolProperty(name="Custom Pairs", update=_rebuild_if_live,
                                          description="Use the part pairs of the list instead of the automatic "
                                                      "assignment")

@@ -1,8 +1,8 @@
 """Exact Solid in Renders (issue #12): a final render gives each opted-in PIP its exact solid at the frame being
 rendered, and afterwards puts everything back as it was. A convex PIP's solid takes milliseconds; a non-convex
-plain PIP's is cut by the kernel at each frame (api.exact_solid_maker serves both: seconds per frame on large
-pairs). A frame whose solid cannot be made (pipcore.GeometryError), and a non-convex Bézier PIP, patch or sequence
-(no exact solid yet), render the PIP as it is, with one report naming the PIP, the frame or the kind, and why.
+one's is cut by the kernel at each frame (a Bézier PIP's, patch's or sequence's folded from pair sums; api.
+exact_solid_maker serves every kind: seconds per frame on large pairs). A frame whose solid cannot be made
+(pipcore.GeometryError) renders the PIP as it is, with one report naming the PIP, its kind, the frame and why.
 
 How Blender calls the render handlers, measured with ``blender -b -f`` / ``-a`` on 3.4 and 4.3 alike (each gets
 (scene, depsgraph), the depsgraph None except where said): render_init once; then for each frame render_pre,
