@@ -131,4 +131,5 @@ def main():
         row(addon, t, label, make_a, make_b)
 
 
-main()
+if __name__ == "__main__":  # Blender runs --python scripts as __main__; bench_apply_kshape imports the shapes
+    main()

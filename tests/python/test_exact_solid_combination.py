@@ -165,3 +165,38 @@ def test_cancel_reaches_every_step():
     steps = []
     X.combination_solid(family, bernstein(3, 0.5), on_step=steps.append)
     assert steps == [0.5, 1.0]
+
+
+def test_orders_put_the_convex_shapes_first_then_the_given_order():
+    assert X._orders([False, True, False]) == [[1, 0, 2], [0, 1, 2], [2, 1, 0]]
+    assert X._orders([True, True]) == [[0, 1], [1, 0]]
+
+
+def test_a_step_refused_in_one_order_is_tried_in_another(monkeypatch):
+    """The kernel's GeometryError in the first order: the next order gives the same sum (its volume); an error in
+    every order is the first one's."""
+    shapes = boxes_shapes()
+    family = family_of(pipcore.bezier([polyhedron(x) for x in shapes], method="general"))
+    fold, calls = X.fold_pair_sums, []
+
+    def refuses_the_first(polyhedra, weights, *args):
+        calls.append([p.num_faces for p in polyhedra])
+        if len(calls) == 1:
+            raise pipcore.GeometryError("the pieces do not close (mocked)")
+        return fold(polyhedra, weights, *args)
+
+    monkeypatch.setattr(X, "fold_pair_sums", refuses_the_first)
+    w = bernstein(3, 0.6)
+    solid = X.combination_solid(family, w)
+    assert len(calls) == 2 and calls[0] != calls[1]
+    assert solid_volume(solid) == pytest.approx(union_of_boxes(shapes, w), rel=VOLUME_RTOL)
+    refused = []
+
+    def refuses_all(*args):
+        refused.append(len(refused))
+        raise pipcore.GeometryError(f"refused {len(refused)}")
+
+    monkeypatch.setattr(X, "fold_pair_sums", refuses_all)
+    with pytest.raises(pipcore.GeometryError, match="refused 1"):
+        X.combination_solid(family, w)
+    assert len(refused) == X.ORDER_ATTEMPTS

@@ -8,6 +8,7 @@ the same vertex of every control with a weight, and a vertex of a control is kno
 controls of a valid polyhedron have distinct positions (pipcore welds closer ones), and two parts' vertices
 are kept apart by their part pair, so parts that touch at a vertex stay separate solids.
 """
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -414,14 +415,48 @@ def _part_combination(part, w, kernel_arguments, on_step):
     if len(used) == 1:
         solid = end_solid(part, used[0])
     else:
-        vertices, sizes, indices = fold_pair_sums([shape_polyhedron(part, ids, c) for c in used], w[used],
-                                                  kernel_arguments, on_step)
+        vertices, sizes, indices = _fold_in_some_order([shape_polyhedron(part, ids, c) for c in used], w[used],
+                                                       kernel_arguments, on_step)
         solid = Solid(vertices=vertices, face_sizes=sizes, face_indices=indices,
                       face_origins=np.zeros(len(sizes), np.int64), corner_origins=np.zeros(len(indices), np.int64),
                       vertex_origins=np.full(len(vertices), -1, np.int64))
     total = w[used].sum()
     solid.vertices = total * solid.vertices + shift  # Σ over used of (w / total)·A, scaled back; the points' shift
     return welded_as_stored(_matched(solid, part, w))
+
+
+#: How many orders of the shapes _fold_in_some_order tries. The sum does not depend on the order, but the kernel's
+#: steps do: on float32 data (Blender's 12 × 6 torus, a cube and an icosphere as a Bézier PIP) a step fails to
+#: close, or its rounded solid is refused as a Polyhedron (slivers 1e-17 wide, faces 1e-7 rad apart read as
+#: crossing), now in one order, now in another; measured in cpp/bench/bench_apply_kshape.py (README).
+ORDER_ATTEMPTS = 3
+
+
+def _fold_in_some_order(shapes, weights, kernel_arguments, on_step):
+    """fold_pair_sums of the shapes in the first of _orders that closes; the first order's error if none does."""
+    first = None
+    for order in _orders([_plainly_convex(shape) for shape in shapes]):
+        try:
+            return fold_pair_sums([shapes[i] for i in order], weights[order], kernel_arguments, on_step)
+        except ValueError as exc:  # pipcore.GeometryError (pipcore.Cancelled is not one: it stops the search)
+            first = first or exc
+    raise first
+
+
+def _orders(convex):
+    """Up to ORDER_ATTEMPTS distinct orders of the shapes (``convex`` (n,) whether each is): the convex ones first
+    (their sums exact and fast by the convex method, so one general step per non-convex shape only), the given
+    order, its reverse, then the other permutations."""
+    n = len(convex)
+    candidates = itertools.chain([sorted(range(n), key=lambda i: not convex[i]), list(range(n)),
+                                  list(range(n))[::-1]], (list(p) for p in itertools.permutations(range(n))))
+    orders = []
+    for order in candidates:
+        if order not in orders:
+            orders.append(order)
+        if len(orders) == ORDER_ATTEMPTS:
+            break
+    return orders
 
 
 def fold_pair_sums(shapes, weights, kernel_arguments=None, on_step=None):
