@@ -43,14 +43,14 @@ def icosphere():
     return bpy.context.active_object
 
 
-#: (label, kind, shape makers in order, frames)
+#: (label, kind, shape makers in order, frames, repeats); the torus's frames are t = 0.1 … 0.9 in steps of 0.1
 CASES = [("L, cube, octahedron", "BEZIER", [l_prism, lambda: shapes.cube("cube"),
-                                            lambda: shapes.octahedron("octa")], [26, 51]),
-         ("torus, cube, ico", "BEZIER", [torus, lambda: shapes.cube("cube"), icosphere], [26, 51]),
+                                            lambda: shapes.octahedron("octa")], [26, 51], REPEATS),
          ("L, cube, octa, comb 4", "PATCH", [l_prism, lambda: shapes.cube("cube"), lambda: shapes.octahedron("octa"),
-                                             comb4], [26, 51]),
+                                             comb4], [26, 51], REPEATS),
          ("L, cube, octahedron", "SEQUENCE", [l_prism, lambda: shapes.cube("cube"),
-                                              lambda: shapes.octahedron("octa")], [26, 76])]
+                                              lambda: shapes.octahedron("octa")], [26, 76], REPEATS),
+         ("torus, cube, ico", "BEZIER", [torus, lambda: shapes.cube("cube"), icosphere], list(range(11, 100, 10)), 1)]
 
 
 def create(api, kind, objects):
@@ -61,17 +61,17 @@ def create(api, kind, objects):
     return api.create_sequence(objects, frames=[1, 51, 101])
 
 
-def best(run):
-    """(min wall seconds of REPEATS runs of run(), its last result)."""
+def best(run, repeats):
+    """(min wall seconds of ``repeats`` runs of run(), its last result)."""
     times, result = [], None
-    for _ in range(REPEATS):
+    for _ in range(repeats):
         start = time.perf_counter()
         result = run()
         times.append(time.perf_counter() - start)
     return min(times), result
 
 
-def rows(part, label, kind, makers, frames):
+def rows(part, label, kind, makers, frames, repeats):
     shapes.new_scene()
     objects = [make() for make in makers]
     for k, obj in enumerate(objects):
@@ -86,12 +86,12 @@ def rows(part, label, kind, makers, frames):
         w = part("mesh_io").key_weights(obj.data)
         start = time.perf_counter()
         try:
-            solid_seconds, solid = best(lambda: exact_solid.combination_solid(family, w))
+            solid_seconds, solid = best(lambda: exact_solid.combination_solid(family, w), repeats)
         except ValueError as exc:  # pipcore.GeometryError: the kernel could not close a step
             print(f"{kind:<9} {label:<24} {frame:>5} {len(obj.data.polygons):>6} failed after "
                   f"{time.perf_counter() - start:.3f} s: {str(exc)[:90]}", flush=True)
             continue
-        make_seconds, mesh = best(lambda: make(w, "bench solid"))
+        make_seconds, mesh = best(lambda: make(w, "bench solid"), repeats)
         found = exact_solid.match_family_faces(solid.vertices, solid.face_sizes, solid.face_indices, family,
                                                      w / w.sum())
         print(f"{kind:<9} {label:<24} {frame:>5} {len(obj.data.polygons):>6} {solid_seconds:>8.3f} "
@@ -105,9 +105,10 @@ def main():
     def part(dotted):
         return importlib.import_module(f"{addon.__name__}.{dotted}")
     print(f"Exact solid of non-convex k-shape PIPs, Blender {bpy.app.version_string}, wall seconds, min of "
-          f"{REPEATS} (kind, shapes, frame, PIP faces, solid, make, pair steps, solid faces, fallbacks)")
-    for label, kind, makers, frames in CASES:
-        rows(part, label, kind, makers, frames)
+          f"{REPEATS} (1 for the torus) (kind, shapes, frame, PIP faces, solid, make, pair steps, solid faces, "
+          f"fallbacks)")
+    for case in CASES:
+        rows(part, *case)
 
 
 if __name__ == "__main__":

@@ -428,7 +428,8 @@ def _part_combination(part, w, kernel_arguments, on_step):
 #: How many orders of the shapes _fold_in_some_order tries. The sum does not depend on the order, but the kernel's
 #: steps do: on float32 data (Blender's 12 × 6 torus, a cube and an icosphere as a Bézier PIP) a step fails to
 #: close, or its rounded solid is refused as a Polyhedron (slivers 1e-17 wide, faces 1e-7 rad apart read as
-#: crossing), now in one order, now in another; measured in cpp/bench/bench_apply_kshape.py (README).
+#: crossing), now in one order, now in another. Measured (cpp/bench/bench_apply_kshape.py, README): at t = 0.1 …
+#: 0.9 the given order alone closes 5 of 9, these three orders 8 of 9 (t = 0.5 fails in all six).
 ORDER_ATTEMPTS = 3
 
 
@@ -606,10 +607,12 @@ def _best_faces(points, normals, at, family, family_normals, family_planar, size
 
 
 def _plane_basis(normals):
-    """(u (P,3), v (P,3)): unit vectors spanning the plane of each unit normal."""
+    """(u (P,3), v (P,3)): unit vectors spanning the plane of each unit normal (zeros for a zero normal: a face of
+    no area, which then holds no point and falls back)."""
     axis = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
     u = np.cross(normals, axis)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    length = np.linalg.norm(u, axis=1, keepdims=True)
+    u = u / np.where(length > 0, length, 1.0)
     return u, np.cross(normals, u)
 
 
