@@ -13,14 +13,18 @@ import itertools
 import bpy
 import numpy as np
 import pytest
+from mathutils import Vector
 
 from helpers import addon_part
 from test_apply_at_frame import is_manifold_by_blender
-from test_apply_general import L_BOXES, VOLUME_RTOL, edge_verdicts, hull_object, l_prism
+from test_apply_general import L_BOXES, SLIVER_AREA, VOLUME_RTOL, barycentric, edge_verdicts, hull_object, l_prism
 from test_render_exact import scene, state  # noqa: F401
 from test_render_general import Verdicts, octahedron
 
 PLANE_ATOL = 1e-5  # float32 positions of size ~3 (1e-7 each), mixed by shape keys: far below a face's offset
+#: The octahedron's faces are 0.14 wide in the sum at t = 0.4: float32 corners (1e-7) move a corner's barycentric
+#: coordinates by ~1e-6 and its interpolated UV (of spread ~0.5) by ~5e-7; a wrong face or corner is off by 0.1.
+BARYCENTRIC_ATOL, UV_ATOL = 1e-5, 1e-5
 
 
 @pytest.fixture
@@ -200,11 +204,53 @@ def test_bezier_pip_with_an_octahedron_has_each_sources_material(api, scene):
     pieces = [[box_corners(lo, hi, l_obj.location) for lo, hi in l_boxes],
               [box_corners(lo, hi, cube.location) for lo, hi in cube_boxes],
               [np.array([v.co[:] for v in octa.data.vertices]) + np.asarray(octa.location)]]
+    uv_layer = octa.data.uv_layers.new(name="UVMap")
+    for loop in octa.data.loops:  # affine in the position, so any tessellation interpolates the same UVs
+        x, y, z = octa.data.vertices[loop.vertex_index].co
+        uv_layer.data[loop.index].uv = (0.5 + 0.7 * x - 0.2 * y, 0.5 + 0.3 * y + 0.6 * z)
     obj = api.create_bezier_pip([l_obj, cube, octa])
     w = bernstein(3, 0.4)
     used = check_applied(api, obj, 41, union_of_hulls_volume(pieces, w))
     # the octahedron's faces and the L's (the cube's are parallel to the L's, coplanar in the sum: either's)
-    assert len(used) >= 2 and obj.data.materials.find(octa.data.materials[0].name) in used
+    octa_slot = obj.data.materials.find(octa.data.materials[0].name)
+    assert len(used) >= 2 and octa_slot in used
+    assert uvs_fit_the_drawn_pip(bpy.data.objects[f"{obj.name}_frame_41"], obj, 41, octa_slot) > 4
+
+
+def uvs_fit_the_drawn_pip(copy, obj, frame, slot):
+    """How many polygons of material ``slot`` of ``copy`` have at every corner the UV that a drawn PIP triangle
+    of that material holding the corner interpolates there (Blender's own tessellation of the PIP at ``frame``);
+    asserts that every such polygon does."""
+    bpy.context.scene.frame_set(frame)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    pip_mesh = evaluated.to_mesh()
+    pip_mesh.calc_loop_triangles()
+    tris = [([Vector(pip_mesh.vertices[v].co) for v in tri.vertices],
+             [Vector(pip_mesh.uv_layers["UVMap"].data[loop].uv) for loop in tri.loops])
+            for tri in pip_mesh.loop_triangles if pip_mesh.polygons[tri.polygon_index].material_index == slot]
+    evaluated.to_mesh_clear()
+    mesh, checked = copy.data, 0
+    for polygon in mesh.polygons:
+        if polygon.material_index != slot or polygon.area < SLIVER_AREA:
+            continue
+        for loop in polygon.loop_indices:
+            point = Vector(mesh.vertices[mesh.loops[loop].vertex_index].co)
+            assert fits(tris, polygon.normal, point, Vector(mesh.uv_layers["UVMap"].data[loop].uv)), \
+                f"corner {loop} of polygon {polygon.index} has other UVs than the PIP there"
+        checked += 1
+    return checked
+
+
+def fits(tris, normal, point, got):
+    """Whether a triangle of ``tris`` facing ``normal`` holds ``point`` and interpolates the UV ``got`` there."""
+    for (p, q, r), uvs in tris:
+        n = (q - p).cross(r - p)
+        if n.length == 0 or n.normalized().dot(normal) < 0.9999 or abs((point - p).dot(n.normalized())) > PLANE_ATOL:
+            continue
+        w = barycentric(point, p, q, r)
+        if min(w) > -BARYCENTRIC_ATOL and (w[0] * uvs[0] + w[1] * uvs[1] + w[2] * uvs[2] - got).length < UV_ATOL:
+            return True
+    return False
 
 
 def test_patch(api, scene):
