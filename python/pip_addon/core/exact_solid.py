@@ -445,15 +445,19 @@ def _fold_in_some_order(shapes, weights, kernel_arguments, on_step):
 
 
 def _orders(convex):
-    """Up to ORDER_ATTEMPTS distinct orders of the shapes (``convex`` (n,) whether each is): the convex ones first
-    (their sums exact and fast by the convex method, so one general step per non-convex shape only), the given
-    order, its reverse, then the other permutations."""
+    """Up to ORDER_ATTEMPTS orders of the shapes (``convex`` (n,) whether each is) that give the kernel different
+    steps: the convex ones first (their sums exact and fast by the convex method, so one general step per
+    non-convex shape only), the given order, its reverse, then the other permutations; orders that differ only in
+    their leading convex shapes (summed exactly whatever their order) count as one."""
     n = len(convex)
     candidates = itertools.chain([sorted(range(n), key=lambda i: not convex[i]), list(range(n)),
                                   list(range(n))[::-1]], (list(p) for p in itertools.permutations(range(n))))
-    orders = []
+    orders, seen = [], set()
     for order in candidates:
-        if order not in orders:
+        lead = next((k for k, i in enumerate(order) if not convex[i]), n)
+        steps = (frozenset(order[:max(lead, 1)]), tuple(order[max(lead, 1):]))
+        if steps not in seen:
+            seen.add(steps)
             orders.append(order)
         if len(orders) == ORDER_ATTEMPTS:
             break
