@@ -9,6 +9,7 @@ material is that of a polygon of the PIP as Blender draws it at that frame (its 
 polygon lies, holding a point of it; the PIP's mesh, keys and keyframes are unchanged.
 """
 import itertools
+import math
 
 import bpy
 import numpy as np
@@ -81,7 +82,7 @@ def union_of_boxes(box_lists, w):
 
 
 def bernstein(k, t):
-    return np.array([np.math.comb(k - 1, i) * t ** i * (1 - t) ** (k - 1 - i) for i in range(k)])
+    return np.array([math.comb(k - 1, i) * t ** i * (1 - t) ** (k - 1 - i) for i in range(k)])
 
 
 def drawn_triangles(obj, frame):

@@ -8,6 +8,7 @@ gives exactly; for turned ones, the union-of-convex-pieces oracle (nonconvex.Com
 inside a segment against pipcore.general_boundary of the segment's two shapes (a different kernel entry point).
 """
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -34,7 +35,7 @@ def family_of(combination):
 def bernstein(k, t):
     """(k,) the Bernstein weights of degree k - 1 at t (a Bézier PIP's)."""
     n = k - 1
-    return np.array([np.math.comb(n, i) * t ** i * (1 - t) ** (n - i) for i in range(k)])
+    return np.array([math.comb(n, i) * t ** i * (1 - t) ** (n - i) for i in range(k)])
 
 
 def union_of_boxes(shapes, w):
