@@ -386,6 +386,7 @@ def _general_maker(obj, family):
             solve = lambda step: exact_solid.general_solid(arrays, at, build_arguments())  # noqa: E731
         else:
             at = np.clip(np.asarray(at_weights, dtype=np.float64), 0.0, None)
+            at = at / at.sum()  # key values summing past 1 leave the Basis at 0 and the rest over 1
             solve = lambda step: exact_solid.combination_solid(arrays, at, build_arguments(), step)  # noqa: E731
         try:
             solid = objects.with_progress(window_manager, solve)
