@@ -20,7 +20,7 @@ from helpers import addon_part
 from test_apply_at_frame import is_manifold_by_blender
 from test_apply_general import L_BOXES, SLIVER_AREA, VOLUME_RTOL, barycentric, edge_verdicts, hull_object, l_prism
 from test_render_exact import scene, state  # noqa: F401
-from test_render_general import Verdicts, octahedron
+from test_render_general import octahedron, rendered_solids
 
 PLANE_ATOL = 1e-5  # float32 positions of size ~3 (1e-7 each), mixed by shape keys: far below a face's offset
 #: The octahedron's faces are 0.14 wide in the sum at t = 0.4: float32 corners (1e-7) move a corner's barycentric
@@ -303,16 +303,8 @@ def test_a_failed_step_is_reported_with_the_kind_and_the_parameters(api, scene, 
 def test_an_animation_render_draws_the_bezier_pips_exact_solid(api, scene):
     shapes = sources(3)
     obj = api.create_bezier_pip([s for s, _ in shapes])
-    obj.pip.exact_in_renders = True
-    scene.frame_set(1)
-    scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 50
-    before = state(obj)
-    with Verdicts(obj) as rendered:
-        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
-    assert [r["frame"] for r in rendered.frames] == [26, 76]
-    for record in rendered.frames:
-        assert record["mesh"] != before["mesh"][0]  # the solid stood in for the PIP's mesh
-        assert record["manifold"] and record["boundary"] == 0
+    frames, before = rendered_solids(obj, scene)
+    for record in frames:
         w = bernstein(3, (record["frame"] - 1) / 100)
         assert record["volume"] == pytest.approx(union_of_boxes([b for _, b in shapes], w), rel=VOLUME_RTOL)
     assert state(obj) == before

@@ -66,8 +66,9 @@ def looks_of(mesh):
     return materials, uvs, [m.name for m in mesh.materials]
 
 
-def test_an_animation_renders_each_frames_exact_solid_and_puts_everything_back(api, l_to_cube, scene):
-    obj = l_to_cube
+def rendered_solids(obj, scene):
+    """(Verdicts records, the PIP's state before) of an animation render of frames 26 and 76 with Exact Solid in
+    Renders on; each record checked to be a closed solid standing in for the PIP's mesh."""
     obj.pip.exact_in_renders = True
     scene.frame_set(1)
     scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 50
@@ -78,9 +79,15 @@ def test_an_animation_renders_each_frames_exact_solid_and_puts_everything_back(a
     for record in rendered.frames:
         assert record["mesh"] != before["mesh"][0]  # the solid stood in for the PIP's mesh
         assert record["manifold"] and record["boundary"] == 0
+    return rendered.frames, before
+
+
+def test_an_animation_renders_each_frames_exact_solid_and_puts_everything_back(api, l_to_cube, scene):
+    frames, before = rendered_solids(l_to_cube, scene)
+    for record in frames:
         assert record["volume"] == pytest.approx(union_of_boxes_volume(t_of(record["frame"])), rel=VOLUME_RTOL)
-    assert max(r["meshes"] for r in rendered.frames) == len(before["meshes"]) + 1  # one solid at a time
-    assert state(obj) == before
+    assert max(r["meshes"] for r in frames) == len(before["meshes"]) + 1  # one solid at a time
+    assert state(l_to_cube) == before
 
 
 @pytest.mark.parametrize("frame, vertices, volume", [(1, 12, 3.0), (101, 8, 1.0)])
@@ -214,13 +221,7 @@ def test_a_non_convex_bezier_pip_renders_its_exact_solid(bezier_torus_to_cube, s
     """A Bézier torus → cube renders its exact solid at each frame (it used to render as it is and name its kind):
     closed by bmesh, no report (test_apply_kshape.py checks the volumes of k-shape solids)."""
     obj = bezier_torus_to_cube
-    obj.pip.exact_in_renders = True
-    scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 50
-    before = state(obj)
     count = len(render_module.reports())
-    with Verdicts(obj) as rendered:
-        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
-    assert all(r["mesh"] != before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
-    assert all(r["manifold"] and r["boundary"] == 0 for r in rendered.frames)
+    _, before = rendered_solids(obj, scene)
     assert render_module.reports()[count:] == []
     assert state(obj) == before

@@ -1,6 +1,6 @@
 """Benchmark inside Blender: the exact solid of non-convex Bézier PIPs, patches and PIP Sequences per frame (#12).
 
-    blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_apply_kshape.py
+    blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_apply_kshape.py [-- WORD...]
 
 For each family (shapes exact in float32 from bench_render_general: an L prism, a comb prism of 4 teeth, a cube, an
 octahedron; and a Blender torus 12 × 6 with a cube and an icosphere, float32 data) it builds the PIP with the
@@ -8,7 +8,7 @@ add-on's API and prints, at each of a few frames of 1..101: the PIP's faces; wal
 solid alone (core.exact_solid.combination_solid: the pair steps and the face matching) and of api.
 exact_solid_maker's make (what Apply at Frame and each rendered frame cost: the solid, its looks, the new mesh);
 the pair steps (shapes of non-zero weight - 1); the solid's faces; and how many faces fell back in the matching
-(match_family_faces: 0 when every face found its family face).
+(match_family_faces: 0 when every face found its family face). Words after -- keep the cases whose shapes name one.
 """
 import importlib
 import os
@@ -107,8 +107,10 @@ def main():
     print(f"Exact solid of non-convex k-shape PIPs, Blender {bpy.app.version_string}, wall seconds, min of "
           f"{REPEATS} (1 for the torus) (kind, shapes, frame, PIP faces, solid, make, pair steps, solid faces, "
           f"fallbacks)")
+    only = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []  # e.g. -- torus: those cases only
     for case in CASES:
-        rows(part, *case)
+        if not only or any(word in case[0] for word in only):
+            rows(part, *case)
 
 
 if __name__ == "__main__":

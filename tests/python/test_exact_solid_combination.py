@@ -169,10 +169,9 @@ def test_cancel_reaches_every_step():
 
 
 def test_orders_put_the_convex_shapes_first_then_the_given_order():
-    assert X._orders([False, True, False]) == [[1, 0, 2], [0, 1, 2], [2, 1, 0]]
-    assert X._orders([True, True]) == [[0, 1]]  # two convex shapes give one exact sum in either order
-    # the torus, cube, icosphere of the benchmark: cube ⊕ icosphere first in one order only, then other steps
-    assert X._orders([False, True, True]) == [[1, 2, 0], [0, 1, 2], [0, 2, 1]]
+    assert X._orders([False, True, False]) == [[1, 0, 2], [0, 1, 2], [2, 1, 0], [0, 2, 1]]
+    assert X._orders([True, True]) == [[0, 1], [1, 0]]
+    assert X._orders([False, True, True]) == [[1, 2, 0], [0, 1, 2], [2, 1, 0], [0, 2, 1]]  # the benchmark's torus
 
 
 def test_a_step_refused_in_one_order_is_tried_in_another(monkeypatch):

@@ -428,9 +428,10 @@ def _part_combination(part, w, kernel_arguments, on_step):
 #: How many orders of the shapes _fold_in_some_order tries. The sum does not depend on the order, but the kernel's
 #: steps do: on float32 data (Blender's 12 × 6 torus, a cube and an icosphere as a Bézier PIP) a step fails to
 #: close, or its rounded solid is refused as a Polyhedron (slivers 1e-17 wide, faces 1e-7 rad apart read as
-#: crossing), now in one order, now in another. Measured (cpp/bench/bench_apply_kshape.py, README): at t = 0.1 …
-#: 0.9 the given order alone closes 5 of 9, these three orders 8 of 9 (t = 0.5 fails in all six).
-ORDER_ATTEMPTS = 3
+#: crossing), now in one order, now in another, and a ulp of the weights decides (README, cpp/bench/
+#: bench_apply_kshape.py: at t = 0.1 … 0.9 the given order alone closes about half, four orders 8 of 9; t = 0.5
+#: fails in all six). A frame that fails in every order costs that many attempts (seconds each) before the report.
+ORDER_ATTEMPTS = 4
 
 
 def _fold_in_some_order(shapes, weights, kernel_arguments, on_step):
@@ -445,19 +446,17 @@ def _fold_in_some_order(shapes, weights, kernel_arguments, on_step):
 
 
 def _orders(convex):
-    """Up to ORDER_ATTEMPTS orders of the shapes (``convex`` (n,) whether each is) that give the kernel different
-    steps: the convex ones first (their sums exact and fast by the convex method, so one general step per
-    non-convex shape only), the given order, its reverse, then the other permutations; orders that differ only in
-    their leading convex shapes (summed exactly whatever their order) count as one."""
+    """Up to ORDER_ATTEMPTS distinct orders of the shapes (``convex`` (n,) whether each is): the convex ones first
+    (their sums exact and fast by the convex method, so one general step per non-convex shape only), the given
+    order, its reverse, then the other permutations. Orders that differ only in their leading convex shapes are
+    the same sum but not the same doubles (cube ⊕ icosphere at s and icosphere ⊕ cube at 1 - s round apart), and
+    the next step can close on one and not the other, so they count as different."""
     n = len(convex)
     candidates = itertools.chain([sorted(range(n), key=lambda i: not convex[i]), list(range(n)),
                                   list(range(n))[::-1]], (list(p) for p in itertools.permutations(range(n))))
-    orders, seen = [], set()
+    orders = []
     for order in candidates:
-        lead = next((k for k, i in enumerate(order) if not convex[i]), n)
-        steps = (frozenset(order[:max(lead, 1)]), tuple(order[max(lead, 1):]))
-        if steps not in seen:
-            seen.add(steps)
+        if order not in orders:
             orders.append(order)
         if len(orders) == ORDER_ATTEMPTS:
             break
