@@ -412,17 +412,18 @@ def _part_combination(part, w, kernel_arguments, on_step):
     shift = sum((w[c] * part.controls[c][0] for c in points), np.zeros(3))
     if not used:
         return None
-    if len(used) == 1:
-        solid = end_solid(part, used[0])
-    else:
-        vertices, sizes, indices = _fold_in_some_order([shape_polyhedron(part, ids, c) for c in used], w[used],
-                                                       kernel_arguments, on_step)
-        solid = Solid(vertices=vertices, face_sizes=sizes, face_indices=indices,
-                      face_origins=np.zeros(len(sizes), np.int64), corner_origins=np.zeros(len(indices), np.int64),
-                      vertex_origins=np.full(len(vertices), -1, np.int64))
     total = w[used].sum()
-    solid.vertices = total * solid.vertices + shift  # Σ over used of (w / total)·A, scaled back; the points' shift
-    return welded_as_stored(_matched(solid, part, w))
+    if len(used) == 1:  # that shape's own faces, their origins as they are (no kernel call, no matching)
+        solid = end_solid(part, used[0])
+        solid.vertices = total * solid.vertices + shift
+        return solid
+    vertices, sizes, indices = _fold_in_some_order([shape_polyhedron(part, ids, c) for c in used], w[used],
+                                                   kernel_arguments, on_step)
+    vertices = total * vertices + shift  # Σ over used of (w / total)·A, scaled back; the points' shift
+    found = match_family_faces(vertices, sizes, indices, part, w)
+    return welded_as_stored(Solid(vertices=vertices, face_sizes=sizes, face_indices=indices,
+                                  face_origins=found.face_origins, corner_origins=found.corner_origins,
+                                  vertex_origins=found.vertex_origins))
 
 
 #: How many orders of the shapes _fold_in_some_order tries. The sum does not depend on the order, but the kernel's
@@ -521,14 +522,6 @@ def without_straight_vertices(vertices, face_sizes, face_indices):
 def _plainly_convex(polyhedron):
     """Convex as it is (not only up to float32 rounding, where the convex method would take the hull)."""
     return polyhedron.is_convex and not polyhedron.replaced_by_hull
-
-
-def _matched(solid, family, weights):
-    """``solid`` with the origins match_family_faces finds in ``family`` at ``weights``."""
-    found = match_family_faces(solid.vertices, solid.face_sizes, solid.face_indices, family, weights)
-    return Solid(vertices=solid.vertices, face_sizes=solid.face_sizes, face_indices=solid.face_indices,
-                 face_origins=found.face_origins, corner_origins=found.corner_origins,
-                 vertex_origins=found.vertex_origins)
 
 
 def match_family_faces(vertices, face_sizes, face_indices, family, weights):
