@@ -430,8 +430,9 @@ def _part_combination(part, w, kernel_arguments, on_step):
 #: steps do: on float32 data (Blender's 12 × 6 torus, a cube and an icosphere as a Bézier PIP) a step fails to
 #: close, or its rounded solid is refused as a Polyhedron (slivers 1e-17 wide, faces 1e-7 rad apart read as
 #: crossing), now in one order, now in another, and a ulp of the weights decides (README, cpp/bench/
-#: bench_apply_kshape.py: at t = 0.1 … 0.9 the given order alone closes about half, four orders 8 of 9; t = 0.5
-#: fails in all six). A frame that fails in every order costs that many attempts (seconds each) before the report.
+#: bench_apply_kshape.py: at t = 0.1 … 0.9 the given order alone closed about half, four orders 8 of 9, and 9 of 9
+#: since the kernel's no-weld joining was fixed). A frame that fails in every order costs that many attempts
+#: (seconds each) before the report.
 ORDER_ATTEMPTS = 4
 
 
