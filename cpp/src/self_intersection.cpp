@@ -231,11 +231,27 @@ class ReflexGrid {
 // rounding makes a 24,000-gon's rim wobble) is clipped in rounds of small triangles like balanced_triangles, each
 // with a small box: about O(n log n), where testing every corner for every ear was O(n²). A walk once around
 // without an ear (a projection that is not simple) ends with a fan of what is left.
+//: Of the coordinates' magnitude: how far off the line through its neighbours a polygon's corner may lie and
+//: count as straight in clip_ears (float32 rounds by up to 6e-8 of it).
+constexpr double kStraight = 4e-7;
+
 void clip_ears(const std::vector<const glm::dvec3*>& q, int axis, int turn, std::vector<std::array<int, 3>>& out) {
   const int n = static_cast<int>(q.size());
   std::vector<int> prev(n), next(n), reflex;
   for (int k = 0; k < n; ++k) prev[k] = (k + n - 1) % n, next[k] = (k + 1) % n;
-  auto convex = [&](int b) { return orient2d(*q[prev[b]], *q[b], *q[next[b]], axis) == turn; };
+  // A corner on a straight run (within kStraight of the coordinates' magnitude of the line through its
+  // neighbours: float32 rounding of collinear points) is an ear tip only when a walk once around finds no other
+  // (`lenient`; a dense polygon, a 24,000-gon's rim, is straight everywhere by that measure): its ear is a sliver
+  // that the face on the run's other side may clip too (the same three corners, which read as one triangle in two
+  // faces), so it is clipped from a corner off the run instead. The grid holds the straight corners too.
+  bool lenient = false;
+  auto convex = [&](int b) {
+    const glm::dvec3 &a = *q[prev[b]], &x = *q[b], &c = *q[next[b]];
+    if (orient2d(a, x, c, axis) != turn) return false;
+    if (lenient) return true;
+    const glm::dvec3 m = glm::max(glm::abs(a), glm::max(glm::abs(x), glm::abs(c)));
+    return glm::length(glm::cross(x - a, c - a)) > kStraight * std::max({m.x, m.y, m.z}) * glm::length(c - a);
+  };
   for (int k = 0; k < n; ++k)
     if (!convex(k)) reflex.push_back(k);
   const ReflexGrid grid(q, reflex, axis);
@@ -254,6 +270,7 @@ void clip_ears(const std::vector<const glm::dvec3*>& q, int axis, int turn, std:
       b = next[c];  // past the ear: the next round's triangles are built on what this one leaves
     } else {
       b = c, ++misses;
+      if (misses == left && !lenient) lenient = true, misses = 0;
     }
   }
   const int first = b;

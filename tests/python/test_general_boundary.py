@@ -271,3 +271,22 @@ def test_progress_and_cancel():
     with pytest.raises(pipcore.Cancelled):
         pipcore.general_boundary(a, b, pip, 0.5, progress=lambda n: seen.append(n) or len(seen) < 2)
     assert len(seen) == 2 and 0 < seen[0] < seen[1]
+
+
+@pytest.mark.parametrize("float32", [False, True])
+def test_the_solid_is_a_valid_polyhedron_again(float32):
+    """The solid of a float32 torus 12×6 ⊕ cube, as it is and rounded to float32 as Blender stores Apply at Frame's
+    mesh, is taken as a shape for another PIP (or a Bézier PIP's next pair step). Its merged faces have runs of
+    corners along a shared edge that are straight only up to rounding; the self-intersection test's ear clipping
+    took the same sliver ear (three corners of the run) in both faces and refused it ("faces 16 and 82 cross")."""
+    torus, cube = N.round_torus(12, 6, float32=True), box((-0.5,) * 3, (0.5,) * 3)
+    a, b = polyhedron(torus), polyhedron(cube)
+    pip = pipcore.interpolate(a, b, method="general")
+    for t in (0.3, 0.5):
+        bd = pipcore.general_boundary(a, b, pip, t)
+        vertices = np.asarray(bd.vertices)
+        if float32:
+            vertices = vertices.astype(np.float32).astype(np.float64)
+        again = pipcore.Polyhedron.from_arrays(vertices, np.asarray(bd.face_sizes, dtype=np.int32),
+                                               np.asarray(bd.face_indices, dtype=np.int32))
+        assert again.volume == pytest.approx(volume(bd), rel=1e-6)

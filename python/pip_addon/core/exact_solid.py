@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from .interpolate import native
-from .solids import next_loop
+from .solids import newell_sums, next_loop
 
 
 @dataclass
@@ -485,39 +485,10 @@ def fold_pair_sums(shapes, weights, kernel_arguments=None, on_step=None):
         if on_step is not None:
             on_step((j + 1) / (len(shapes) - 1))
         if j + 2 < len(shapes):
-            vertices, sizes, indices = without_straight_vertices(*arrays)
+            vertices, sizes, indices = arrays
             current = pc.Polyhedron.from_arrays(vertices, sizes.astype(np.int32), indices.astype(np.int32),
                                                 coplanar_tolerance=0.0)
     return arrays
-
-
-#: The sine of the angle within which a vertex between two faces counts as in the middle of a straight edge.
-STRAIGHT_SINE = 1e-12
-
-
-def without_straight_vertices(vertices, face_sizes, face_indices):
-    """(vertices, face_sizes, face_indices) of a closed mesh without the vertices in the middle of a straight edge
-    (on two faces only, their two edges in one line within STRAIGHT_SINE), which pipcore.Polyhedron would dissolve
-    anyway: its self-intersection test, run before, reads the zero-area fan triangles such runs of corners make
-    along an edge two faces share as touching the other face (general_boundary leaves such runs where pieces of
-    one face were merged). Vertices are not renumbered."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    indices = np.asarray(face_indices, dtype=np.int64)
-    after = indices[next_loop(sizes)]
-    before = np.empty_like(indices)
-    before[next_loop(sizes)] = indices
-    uses = np.bincount(indices, minlength=len(vertices))
-    here, p, n = vertices[indices], vertices[before], vertices[after]
-    d1, d2 = here - p, n - here
-    sine = np.linalg.norm(np.cross(d1, d2), axis=1)
-    scale = np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1)
-    straight = (uses[indices] == 2) & ((d1 * d2).sum(axis=1) > 0) & (sine <= STRAIGHT_SINE * scale)
-    drop = np.zeros(len(vertices), dtype=bool)
-    drop[indices[straight]] = True
-    drop[indices[~straight]] = False  # both corners of a vertex must be straight (its two faces' edges)
-    keep = ~drop[indices]
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    return vertices, np.bincount(owner[keep], minlength=len(sizes)), indices[keep]
 
 
 def _plainly_convex(polyhedron):
@@ -559,12 +530,7 @@ def match_family_faces(vertices, face_sizes, face_indices, family, weights):
 
 def _unit_normals(positions, face_sizes, face_indices, size):
     """((F,3) unit Newell normals of the polygons, (F,) whether each has an area above 1e-24 of size²)."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    here = positions[np.asarray(face_indices, dtype=np.int64)]
-    there = here[next_loop(sizes)]
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    newell = np.zeros((len(sizes), 3))
-    np.add.at(newell, owner, np.cross(here, there))
+    newell = newell_sums(positions, face_sizes, face_indices)
     length = np.linalg.norm(newell, axis=1)
     planar = length > 1e-24 * size * size
     return newell / np.where(planar, length, 1.0)[:, None], planar
