@@ -107,10 +107,7 @@ def check_apart(parts, label, operand):
 
 def _newell(vertices, sizes, indices):
     """(F,3) unit Newell normal of every polygon."""
-    starts = np.cumsum(sizes) - sizes
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    following = starts[owner] + (np.arange(len(indices)) - starts[owner] + 1) % sizes[owner]
-    normals = np.add.reduceat(np.cross(vertices[indices], vertices[indices[following]]), starts, axis=0)
+    normals = solids.newell_sums(vertices, sizes, indices)
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
 
 

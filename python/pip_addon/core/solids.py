@@ -46,6 +46,16 @@ def next_loop(face_sizes):
     return starts + (local + 1) % np.repeat(face_sizes, face_sizes)
 
 
+def newell_sums(vertices, face_sizes, face_indices):
+    """(F,3) each polygon's Newell sum Σ pᵢ × pᵢ₊₁: along its normal, twice its (projected) area long."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    indices = np.asarray(face_indices, dtype=np.int64)
+    if not len(sizes):
+        return np.zeros((0, 3))
+    starts = np.cumsum(sizes) - sizes
+    return np.add.reduceat(np.cross(vertices[indices], vertices[indices[next_loop(sizes)]]), starts, axis=0)
+
+
 def _subset(mesh, face_part, vertex_part, k):
     """Part ``k``'s polygons with its vertices renumbered in their order; (MeshArrays, polygon ids)."""
     face_mask = face_part == k
