@@ -624,6 +624,7 @@ class Cutter {
   std::vector<Piece> cut(std::vector<Piece> pieces, const std::vector<int>& cuts,
                          std::map<std::array<int, 2>, int>& made) {
     for (int c : cuts) {
+      progress_tick(pieces.size());  // a unit: one piece against one plane
       std::vector<Piece> next;
       for (Piece& piece : pieces) {
         std::vector<int> s(piece.v.size());
@@ -643,7 +644,6 @@ class Cutter {
     return pieces;
   }
 
- private:
   // side(plane c, point v), 0 without arithmetic when v is known to be on c: a corner of the triangle or edge
   // that c is the plane of, or a point made on c.
   int side_of(int c, int v) const {
@@ -664,6 +664,7 @@ class Cutter {
     return side(planes_[c], points_[v]);
   }
 
+ private:
   // One side of plane c holds only points within the weld of it: the part there would be a sliver that join()
   // welds away (see sliver()), so the piece is not split.
   bool thin_side(const Piece& piece, const std::vector<int>& s, int c) const {
@@ -1174,15 +1175,21 @@ std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<
 
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
 // sides, and the edge planes of every one it is flat with (flat_pair, meeting or not: near-coplanar faces are
-// taken as coplanar); and the flat ones facing the same way with a lower index, whose copies it does not keep.
+// taken as coplanar) that faces the other way; and the flat ones facing the same way with a lower index
+// (`covered_by`), whose copies it does not keep: it is cut along their edges as it drops them (solve). The
+// lower one is not cut along the higher one's edges: the space in front of both is the same, so that split
+// would tell nothing (in a stack of k translated copies of a face, it made O(k²) pieces of each).
 void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
                const std::vector<std::array<int, 2>>& flat, std::vector<std::vector<int>>& cuts,
                std::vector<std::vector<int>>& covered_by) {
   const size_t n = cut.tris_.size();
   cuts.assign(n, {}), covered_by.assign(n, {});
   auto coplanar = [&](int i, int j) {
+    if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) {
+      covered_by[std::max(i, j)].push_back(std::min(i, j));
+      return;
+    }
     for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
-    if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) covered_by[j].push_back(i);
   };
   for (const auto& [i, j] : flat) coplanar(i, j);
   std::vector<std::array<int, 2>> sorted_flat = flat;
@@ -1220,6 +1227,26 @@ bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
     if (in) return true;
   }
   return false;
+}
+
+// Whether a piece (cut along the edge planes of triangle k, coplanar with it) lies in k: no corner outside
+// an edge of k, or where a corner is on each side of one (the cut was not made there: reaches()), its interior
+// point inside k.
+bool inside_triangle(const Cutter& cut, const Piece& piece, int k) {
+  bool mixed = false;
+  for (int e = 0; e < 3; ++e) {
+    const int edge = cut.edge_plane(k, e);
+    const int inner = side(cut.plane_of(edge), cut.point_of(cut.tris_[k].v[(e + 2) % 3]));
+    bool in = false, out = false;
+    for (int v : piece.v) {
+      const int s = cut.side_of(edge, v) * inner;
+      in |= s > 0, out |= s < 0;
+    }
+    if (out && !in) return false;
+    mixed |= out;
+  }
+  HPoint m;
+  return !mixed || (interior_point(cut, piece, m) && covered(cut, m, {k}));
 }
 
 // The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
@@ -1452,17 +1479,19 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
   for (size_t i = 0; i < tris.size(); ++i) {
-    // The edge planes of the flat triangles first (cuts is sorted: the triangles' planes come first): then the
-    // pieces inside a lower flat triangle facing the same way can be dropped before they are cut further.
-    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+    // First the lower flat triangles facing the same way, one at a time: cut along one's edges, the pieces
+    // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing the
+    // other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross it.
     std::map<std::array<int, 2>, int> made;
-    std::vector<Piece> open;
-    for (Piece& piece : cut.cut(cut.whole(static_cast<int>(i)), {first_edge, cuts[i].end()}, made)) {
-      progress_tick();
-      HPoint m;
-      if (covered_by[i].empty() || !interior_point(cut, piece, m) || !covered(cut, m, covered_by[i]))
-        open.push_back(std::move(piece));
+    std::vector<Piece> open = cut.whole(static_cast<int>(i));
+    for (int k : covered_by[i]) {
+      open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
+      open.erase(std::remove_if(open.begin(), open.end(), [&](const Piece& p) { return inside_triangle(cut, p, k); }),
+                 open.end());
+      if (open.empty()) break;
     }
+    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+    open = cut.cut(std::move(open), {first_edge, cuts[i].end()}, made);
     for (Piece& piece : cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made)) {
       progress_tick();
       HPoint m;
