@@ -596,6 +596,7 @@ class Cutter {
       for (int v : t.v) box.add(points_[v].approx);
       boxes_.push_back(box);
     }
+    index_ = BoxIndex(boxes_);
     for (size_t i = 0; i < tris_.size(); ++i)  // the planes through each edge, across the triangle's plane
       for (int k = 0; k < 3; ++k) {
         const IVec &p = grid_[tris_[i].v[k]], &q = grid_[tris_[i].v[(k + 1) % 3]];
@@ -757,6 +758,7 @@ class Cutter {
   std::vector<std::array<int, 3>> on_;  // the planes each point past the grid's was made on
   std::vector<Plane> planes_;
   std::vector<Box3> boxes_;
+  BoxIndex index_;  // of boxes_
   std::vector<int> edge_planes_;
   const std::vector<MeshTriangle>& tris_;
   int exponent_ = 0;
@@ -786,23 +788,58 @@ std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent)
   return out;
 }
 
+// The axis along which the (non-degenerate) triangle a b c is seen in 2D: where its normal is largest, from
+// the doubles when they tell (any axis within a factor of the largest one will do), exactly otherwise.
+int plane_axis(const MPoint& a, const MPoint& b, const MPoint& c) {
+  const glm::dvec3 e = b.approx - a.approx, f = c.approx - a.approx, n = glm::abs(glm::cross(e, f));
+  if (std::max({n.x, n.y, n.z}) > 1e-6 * glm::length(e) * glm::length(f))
+    return n.x >= n.y && n.x >= n.z ? 0 : n.y >= n.z ? 1 : 2;
+  const IVec x = cross(*b.exact - *a.exact, *c.exact - *a.exact);
+  const Int ax = abs(x.x), ay = abs(x.y), az = abs(x.z);
+  return ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+}
+
+// segment_meets_triangle_2d in fixed-width integers where the points are small.
+bool meets_2d(int axis, const MPoint& p, const MPoint& q, const MPoint& a, const MPoint& b, const MPoint& c) {
+  if (std::max({max_bits(*p.exact), max_bits(*q.exact), max_bits(*a.exact), max_bits(*b.exact), max_bits(*c.exact)}) <=
+      kSmallBits)
+    return segment_meets_triangle_2d<boost::multiprecision::int512_t>(axis, *p.exact, *q.exact, *a.exact, *b.exact,
+                                                                      *c.exact);
+  return segment_meets_triangle_2d<Int>(axis, *p.exact, *q.exact, *a.exact, *b.exact, *c.exact);
+}
+
 // Closed triangles meet: they have a corner in common, or an edge of one meets the other (orientations decided
 // on the approximations first, every coordinate below m in magnitude: see orient(MPoint)). One's corners all
-// strictly on one side of the other's plane is the common answer, found first.
+// strictly on one side of the other's plane is the common answer, found first; each corner's side of the other's
+// plane is found once and used for its edges. A pair in one plane counts as meeting without a look in the plane:
+// such pairs are flat (flat_pair) and cut by the flat rules whether they meet or not (plan_cuts).
 bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, const std::array<int, 3>& u, double m) {
   for (int i : t)  // a corner in common: they meet there (neighbours in the mesh, most pairs)
     if (i == u[0] || i == u[1] || i == u[2]) return true;
-  auto apart = [&](const std::array<int, 3>& of, const std::array<int, 3>& by) {
-    const int s0 = orient(p[by[0]], p[by[1]], p[by[2]], p[of[0]], m);
-    if (s0 == 0) return false;
-    for (int k = 1; k < 3; ++k)
-      if (orient(p[by[0]], p[by[1]], p[by[2]], p[of[k]], m) != s0) return false;
+  int of_t[3], of_u[3];  // t's corners about u's plane, u's about t's
+  auto apart = [&](const std::array<int, 3>& of, const std::array<int, 3>& by, int* s) {
+    for (int k = 0; k < 3; ++k) {
+      s[k] = orient(p[by[0]], p[by[1]], p[by[2]], p[of[k]], m);
+      if (s[k] == 0 || (k > 0 && s[k] != s[0])) {
+        for (int r = k + 1; r < 3; ++r) s[r] = orient(p[by[0]], p[by[1]], p[by[2]], p[of[r]], m);
+        return false;
+      }
+    }
     return true;
   };
-  if (apart(u, t) || apart(t, u)) return false;
+  if (apart(u, t, of_u) || apart(t, u, of_t)) return false;
+  if (of_u[0] == 0 && of_u[1] == 0 && of_u[2] == 0) return true;
+  // Edge r s (its ends' sides sr, ss of the other's plane) against triangle `by`.
+  auto edge_meets = [&](int r, int s, int sr, int ss, const std::array<int, 3>& by) {
+    if (sr * ss > 0) return false;
+    const MPoint &a = p[by[0]], &b = p[by[1]], &c = p[by[2]];
+    if (sr == 0 && ss == 0) return meets_2d(plane_axis(a, b, c), p[r], p[s], a, b, c);
+    const int s1 = orient(p[r], p[s], a, b, m), s2 = orient(p[r], p[s], b, c, m), s3 = orient(p[r], p[s], c, a, m);
+    return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+  };
   for (int k = 0; k < 3; ++k)
-    if (segment_meets_triangle(p[t[k]], p[t[(k + 1) % 3]], p[u[0]], p[u[1]], p[u[2]], m) ||
-        segment_meets_triangle(p[u[k]], p[u[(k + 1) % 3]], p[t[0]], p[t[1]], p[t[2]], m))
+    if (edge_meets(t[k], t[(k + 1) % 3], of_t[k], of_t[(k + 1) % 3], u) ||
+        edge_meets(u[k], u[(k + 1) % 3], of_u[k], of_u[(k + 1) % 3], t))
       return true;
   return false;
 }
@@ -886,19 +923,16 @@ double rounding_of(const glm::dvec3& p) { return 1e-15 * (std::abs(p.x) + std::a
 // Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count.
 bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack,
                    const std::vector<int>& flat) {
-  Box3 seg;
-  seg.add(c.approx), seg.add(x.approx);
   const glm::dvec3 dd = x.approx - c.approx;
   const double ec = rounding_of(c.approx), ed = rounding_of(x.approx) + ec;
   IVec d;  // along the segment, times c.w·x.w: made when a sign needs it
   bool have_d = false;
-  for (size_t u = 0; u < cut.boxes_.size(); ++u) {
-    if (static_cast<int>(u) == piece.triangle || !cut.boxes_[u].meets(seg, slack)) continue;
-    if (std::binary_search(flat.begin(), flat.end(), static_cast<int>(u))) continue;
-    const Plane& other = cut.plane_of(static_cast<int>(u));
+  return !cut.index_.find_on_segment(c.approx, x.approx, slack, [&](int u) {  // true: u is in the way
+    if (u == piece.triangle || std::binary_search(flat.begin(), flat.end(), u)) return false;
+    const Plane& other = cut.plane_of(u);
     const int sx = side(other, x), sc = side(other, c);
-    if (sx == 0) return false;
-    if (sc == 0 || sc == sx) continue;  // on it only at c, or not at all
+    if (sx == 0) return true;
+    if (sc == 0 || sc == sx) return false;  // on it only at c, or not at all
     const auto& t = cut.tris_[u].v;
     int s[3];
     for (int k = 0; k < 3; ++k) {  // the line through c along d about the triangle's edges
@@ -909,9 +943,8 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
       const IVec a = c.w * cut.grid_[t[k]] - c.p, b = c.w * cut.grid_[t[(k + 1) % 3]] - c.p;
       s[k] = sign(dot(d, cross(a, b)));
     }
-    if ((s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0)) return false;
-  }
-  return true;
+    return (s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0);
+  });
 }
 
 // Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
@@ -1062,7 +1095,11 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
         const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
         const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
                           glm::length(c.approx - b.approx) > tol;
-        if (near || strictly_between(a, b, c)) on.push_back({glm::length(c.approx - a.approx), *it});
+        // Exactly only where the doubles cannot rule it out: off the line or past an end by far more than the
+        // approximations' rounding (1e-16 of the magnitudes).
+        const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
+        const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
+        if (near || (possible && strictly_between(a, b, c))) on.push_back({glm::length(c.approx - a.approx), *it});
       }
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
@@ -1533,12 +1570,24 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
   if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
-  try {
-    return detail::solve(a, b, family, nullptr, t, detail::kWeld);
-  } catch (const GeometryError& e) {
-    // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly.
-    if (e.problem() != GeometryProblem::kUnresolvable) throw;
-  }
+  // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly
+  // below. Where faces are bent by more than the rounding of doubles (1e-12 of the size; float32 data bends
+  // them by about 1e-8) the welded pass rarely closes (2 of 15 float32 tori in the tests) and costs as much as
+  // the exact one, so it is the last resort there, not the first.
+  const std::vector<glm::dvec3> at = positions(family, {1 - t, t});
+  detail::Box3 box;
+  for (const glm::dvec3& p : at) box.add(p);
+  const bool bent = detail::bend(family, detail::face_offsets(family), at) > 1e-12 * glm::length(box.hi - box.lo);
+  auto welded = [&]() -> std::optional<Boundary> {
+    try {
+      return detail::solve(a, b, family, nullptr, t, detail::kWeld);
+    } catch (const GeometryError& e) {
+      if (e.problem() != GeometryProblem::kUnresolvable) throw;
+    }
+    return std::nullopt;
+  };
+  if (!bent)
+    if (std::optional<Boundary> done = welded()) return *done;
   // With no weld at all first: the pieces are exact and close whenever the superset holds the boundary, but
   // points of it may be closer than doubles tell apart (cut points 1e-17 apart) and flat stacks are cut into
   // slivers. The solid is returned in doubles, so points within a hair (1e-15 of the size, far below float32's
@@ -1555,7 +1604,10 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   try {
     return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
   } catch (const GeometryError& e) {
-    if (e.problem() != GeometryProblem::kUnresolvable || !exact) throw;
+    if (e.problem() != GeometryProblem::kUnresolvable) throw;
+    if (!exact && bent)
+      if (std::optional<Boundary> done = welded()) return *done;
+    if (!exact) throw;
   }
   return *exact;
 }
