@@ -5,7 +5,8 @@
 // exponent; every plane is spanned by three integer points (its normal and offset are integers), and every cut
 // point is the meeting point of three such planes, kept as integer homogeneous coordinates (Cramer's rule). A
 // point's side of a plane is then the sign of an integer, decided in double first with a bound far above the
-// rounding of the approximations (1e-9 of the magnitudes against errors near 1e-15) and exactly otherwise.
+// rounding of the approximations (1e-12 of the magnitudes against errors below 1e-15: side()) and exactly
+// otherwise.
 //
 // Classifying a piece: a point x with integer coordinates is chosen in front of the piece; the line from x
 // back along the piece's normal meets the piece's plane at c (a rational point); when c is strictly inside the
@@ -153,13 +154,16 @@ Plane plane(const IVec& p, const IVec& q, const IVec& r) {
 
 int sign(const Int& v) { return v.sign(); }
 
-// The side of the plane the point is on: 1 in front (along n), -1 behind, 0 on it.
+// The side of the plane the point is on: 1 in front (along n), -1 behind, 0 on it. In double first: x's
+// approximation and the plane's unit normal and offset are each within a few roundings (2^-53) of the exact
+// values scaled by one factor, so f is within about 10·2^-53 of `size` of the exact value's scaled sign; the
+// bound is a thousand times that. (1e-9 before: float32 data's pieces, 1e-8 wide, then fell to integers.)
 int side(const Plane& h, const HPoint& x) {
   const glm::dvec3 u = h.unit * x.approx;
   const double f = u.x + u.y + u.z + h.offset;
   const double size = std::abs(u.x) + std::abs(u.y) + std::abs(u.z) + std::abs(h.offset);
-  if (f > 1e-9 * size) return 1;
-  if (f < -1e-9 * size) return -1;
+  if (f > 1e-12 * size) return 1;
+  if (f < -1e-12 * size) return -1;
   return sign(dot(h.n, x.p) + h.d * x.w);
 }
 
