@@ -587,9 +587,11 @@ struct Piece {  // a convex polygon in its triangle's plane
 
 class Cutter {
  public:
-  /// weld: the fraction of the size welded (kWeld, or less with exact sums: see solve)
-  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, double weld)
-      : grid_(std::move(grid)), tris_(tris), exponent_(exponent) {
+  /// plane_no: each triangle's plane's number (meeting_pairs); weld: the fraction of the size welded (kWeld, or
+  /// less with exact sums: see solve)
+  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, std::vector<int> plane_no,
+         double weld)
+      : grid_(std::move(grid)), tris_(tris), plane_no_(std::move(plane_no)), exponent_(exponent) {
     Box3 all;
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
     weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
@@ -601,6 +603,10 @@ class Cutter {
       boxes_.push_back(box);
     }
     index_ = BoxIndex(boxes_);
+    corner_planes_.resize(grid_.size());
+    for (size_t i = 0; i < tris_.size(); ++i)
+      for (int v : tris_[i].v) corner_planes_[v].push_back(plane_no_[i]);
+    for (auto& c : corner_planes_) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
     for (size_t i = 0; i < tris_.size(); ++i)  // the planes through each edge, across the triangle's plane
       for (int k = 0; k < 3; ++k) {
         const IVec &p = grid_[tris_[i].v[k]], &q = grid_[tris_[i].v[(k + 1) % 3]];
@@ -617,6 +623,8 @@ class Cutter {
   const Plane& plane_of(int id) const { return planes_[id]; }
   const HPoint& point_of(int id) const { return points_[id]; }
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
+  /// Triangles t and u lie in one plane (exactly).
+  bool same_plane(int t, int u) const { return plane_no_[t] == plane_no_[u]; }
   size_t num_points() const { return points_.size(); }
 
   /// Triangle t as one piece.
@@ -650,13 +658,12 @@ class Cutter {
   }
 
   // side(plane c, point v), 0 without arithmetic when v is known to be on c: a corner of the triangle or edge
-  // that c is the plane of, or a point made on c.
+  // that c is the plane of or of a triangle in the same plane, or a point made on c or on such a triangle's plane.
   int side_of(int c, int v) const {
     const int grid = static_cast<int>(grid_.size()), tri_planes = static_cast<int>(tris_.size());
     if (v < grid) {
       if (c < tri_planes) {
-        const auto& t = tris_[c].v;
-        if (v == t[0] || v == t[1] || v == t[2]) return 0;
+        if (std::binary_search(corner_planes_[v].begin(), corner_planes_[v].end(), plane_no_[c])) return 0;
       } else {
         const auto& t = tris_[(c - tri_planes) / 3].v;
         const int k = (c - tri_planes) % 3;
@@ -665,6 +672,9 @@ class Cutter {
     } else {
       const auto& on = on_[v - grid];
       if (on[0] == c || on[1] == c || on[2] == c) return 0;
+      if (c < tri_planes)
+        for (int k : on)
+          if (k < tri_planes && plane_no_[k] == plane_no_[c]) return 0;
     }
     return side(planes_[c], points_[v]);
   }
@@ -765,6 +775,8 @@ class Cutter {
   BoxIndex index_;  // of boxes_
   std::vector<int> edge_planes_;
   const std::vector<MeshTriangle>& tris_;
+  std::vector<int> plane_no_;                   // of each triangle (meeting_pairs)
+  std::vector<std::vector<int>> corner_planes_;  // of each grid point: the plane numbers of its triangles, sorted
   int exponent_ = 0;
   double margin_ = 0;  // for reaches(): far above the approximations' errors, far below any face
   double weld_ = 0;    // for thin_side(): kWeld of the size
@@ -832,7 +844,7 @@ bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, c
     return true;
   };
   if (apart(u, t, of_u) || apart(t, u, of_t)) return false;
-  if (of_u[0] == 0 && of_u[1] == 0 && of_u[2] == 0) return true;
+  if (of_u[0] == 0 && of_u[1] == 0 && of_u[2] == 0) return true;  // (meeting_pairs finds most such pairs first)
   // Edge r s (its ends' sides sr, ss of the other's plane) against triangle `by`.
   auto edge_meets = [&](int r, int s, int sr, int ss, const std::array<int, 3>& by) {
     if (sr * ss > 0) return false;
@@ -1160,15 +1172,31 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
 }
 
 // The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
-// those of the `near` pairs that meet, closed, exactly.
+// those of the `near` pairs that meet, closed, exactly; in `plane_no`, the number of each one's plane, the same
+// for triangles in one plane (facing either way): its integer equation n·x + d divided by the gcd of n and d,
+// signed so that its first non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the
+// numbers tell them without a determinant (every one an exact zero).
 std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                         const std::vector<std::array<int, 2>>& near,
-                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index) {
+                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index,
+                                        std::vector<int>& plane_no) {
   index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
+  std::map<std::array<Int, 4>, int> planes;
+  plane_no.clear();
   for (size_t i = 0; i < tris.size(); ++i) {
-    const IVec n = cross(grid[tris[i].v[1]] - grid[tris[i].v[0]], grid[tris[i].v[2]] - grid[tris[i].v[0]]);
-    if (n.x != 0 || n.y != 0 || n.z != 0) index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
+    const IVec& a = grid[tris[i].v[0]];
+    const IVec n = cross(grid[tris[i].v[1]] - a, grid[tris[i].v[2]] - a);
+    if (n.x == 0 && n.y == 0 && n.z == 0) continue;
+    index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
+    const Int d = -dot(n, a);
+    using boost::multiprecision::gcd;
+    const Int g = gcd(gcd(abs(n.x), abs(n.y)), gcd(abs(n.z), abs(d)));
+    std::array<Int, 4> key{n.x / g, n.y / g, n.z / g, d / g};
+    if ((key[0] != 0 ? key[0] : key[1] != 0 ? key[1] : key[2]) < 0)
+      for (Int& k : key) k = -k;
+    const int next = static_cast<int>(planes.size());
+    plane_no.push_back(planes.emplace(std::move(key), next).first->second);
   }
   std::vector<MPoint> points(grid.size());
   double m = 0;
@@ -1178,22 +1206,24 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
   }
   pairs.clear();
   for (const auto& [i, j] : near)
-    if (index[i] >= 0 && index[j] >= 0 && triangles_meet(points, tris[i].v, tris[j].v, m))
+    if (index[i] >= 0 && index[j] >= 0 &&
+        (plane_no[index[i]] == plane_no[index[j]] || triangles_meet(points, tris[i].v, tris[j].v, m)))
       pairs.push_back({index[i], index[j]});
   return kept;
 }
 
-// Triangles i and j lie in one plane up to `tol`: each one's corners within tol of the other's plane. Faces
+// Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or each one's corners within tol
+// of the other's plane. Faces
 // merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and sin 120°
 // differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last bits;
 // cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
 bool flat_pair(const Cutter& cut, int i, int j, double tol) {
-  auto near = [&](int of, int by) {  // without a weld (tol 0), exactly coplanar
+  if (cut.same_plane(i, j)) return true;
+  if (tol == 0) return false;
+  auto near = [&](int of, int by) {
     const Plane& h = cut.plane_of(by);
     for (int v : cut.tris_[of].v)
-      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > (tol > 0 ? tol : 1e-3 * cut.margin()) ||
-          (tol == 0 && side(h, cut.point_of(v)) != 0))
-        return false;
+      if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
     return true;
   };
   return near(i, j) && near(j, i);
@@ -1508,11 +1538,11 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   std::vector<MeshTriangle> tris = overlapping_triangles({at, offset, all.face_indices, names}, overlapping);
   int exponent = 0;
   std::vector<IVec> grid = exact_positions(all, t, exponent);
-  std::vector<int> index;
-  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index);
+  std::vector<int> index, plane_no;
+  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index, plane_no);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
-  Cutter cut(std::move(grid), exponent, tris, weld_fraction);
+  Cutter cut(std::move(grid), exponent, tris, std::move(plane_no), weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
