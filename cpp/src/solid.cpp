@@ -124,8 +124,20 @@ struct HPoint {  // the point p / w, w > 0, with its approximation
   glm::dvec3 approx;
 };
 
+// The common power of two of some integers' non-zero ones (their lowest set bit), 0 when all are zero.
+unsigned common_twos(std::initializer_list<const Int*> values) {
+  unsigned low = ~0u;
+  for (const Int* v : values)
+    if (*v != 0) low = std::min(low, static_cast<unsigned>(boost::multiprecision::lsb(abs(*v))));
+  return low == ~0u ? 0 : low;
+}
+
 HPoint point(IVec p, Int w) {
   if (w < 0) p = Int(-1) * p, w = -w;
+  // Cramer's rule leaves large powers of two in common (the grid's step is one): without them every later
+  // product is shorter.
+  if (const unsigned twos = common_twos({&p.x, &p.y, &p.z, &w}); twos > 0)
+    p.x >>= twos, p.y >>= twos, p.z >>= twos, w >>= twos;  // exact: every one is a multiple of 2^twos
   const int shift = std::max(0, std::max(max_bits(p), bits(w)) - 900);  // keep the doubles finite
   const double wd = to_double(w, shift);
   HPoint h{std::move(p), std::move(w), {}};
@@ -145,6 +157,8 @@ struct Plane {  // side(x) = n·x + d
 Plane plane(const IVec& p, const IVec& q, const IVec& r) {
   Plane h{cross(q - p, r - p), {}, {}, 0.0};
   h.d = -dot(h.n, p);
+  if (const unsigned twos = common_twos({&h.n.x, &h.n.y, &h.n.z, &h.d}); twos > 0)  // as in point()
+    h.n.x >>= twos, h.n.y >>= twos, h.n.z >>= twos, h.d >>= twos;
   const int shift = std::max(0, std::max(max_bits(h.n), bits(h.d)) - 900);
   const glm::dvec3 n{to_double(h.n.x, shift), to_double(h.n.y, shift), to_double(h.n.z, shift)};
   const double len = glm::length(n);
@@ -302,14 +316,23 @@ struct MPoint {
   glm::dvec3 approx;
 };
 
-// orient3d decided on the approximations when they are far from zero: with every coordinate below `m` in
-// magnitude, each difference is within 4.5e-16·m of the exact one and the determinant within 3e-14·m³ (three
-// such errors times products of differences below 3.5·m); 1e-12·m³ leaves a wide margin. Exactly otherwise.
+// orient3d decided on the approximations when they are far from zero. Every coordinate is below `m` in
+// magnitude and within three roundings of it (the membership's x - t·B_j is a sum of two rounded doubles), so
+// each difference is within e = 1e-15·m of the exact one, and the determinant within 2·e·(|v||w| + |u||w| +
+// |u||v|) (one difference's error times the other two's lengths, to first order; 9·e² and 21·e³ times the
+// lengths for the rest) plus its own rounding (below 1e-15·|u||v||w|): at most 1.2e-13·m³ for any points (the
+// differences are below 3.5·m), so 1e-12·m³ decides most at once. Near zero, ten times the bound from the
+// lengths (small triangles, as in the membership's rays, have far smaller ones), then exactly.
 int orient(const MPoint& a, const MPoint& b, const MPoint& c, const MPoint& d, double m) {
   const glm::dvec3 u = b.approx - a.approx, v = c.approx - a.approx, w = d.approx - a.approx;
   const double det = glm::dot(u, glm::cross(v, w)), bound = 1e-12 * m * m * m;
   if (det > bound) return 1;
   if (det < -bound) return -1;
+  const double lu = glm::length(u), lv = glm::length(v), lw = glm::length(w), e = 1e-15 * m;
+  const double tight = 10 * (2 * e * (lv * lw + lu * lw + lu * lv) + 9 * e * e * (lu + lv + lw) + 21 * e * e * e +
+                             1e-15 * lu * lv * lw);
+  if (det > tight) return 1;
+  if (det < -tight) return -1;
   return orient(*a.exact, *b.exact, *c.exact, *d.exact);
 }
 
@@ -998,9 +1021,10 @@ bool same_point(const HPoint& a, const HPoint& b) {
 
 // c strictly between a and b on the segment a b.
 bool strictly_between(const HPoint& a, const HPoint& b, const HPoint& c) {
-  const IVec ab = a.w * b.p - b.w * a.p, ac = a.w * c.p - c.w * a.p, cb = c.w * b.p - b.w * c.p;
-  const IVec x = cross(ab, ac);
-  return x.x == 0 && x.y == 0 && x.z == 0 && sign(dot(ab, ac)) > 0 && sign(dot(ab, cb)) > 0;
+  const IVec ab = a.w * b.p - b.w * a.p, ac = a.w * c.p - c.w * a.p;
+  // ab × ac = 0, one coordinate at a time (the numbers are long: most points off the line fail the first)
+  if (ab.y * ac.z != ab.z * ac.y || ab.z * ac.x != ab.x * ac.z || ab.x * ac.y != ab.y * ac.x) return false;
+  return sign(dot(ab, ac)) > 0 && sign(dot(ab, c.w * b.p - b.w * c.p)) > 0;
 }
 
 // The sign of (q - p)·(b - a): 1 when q is farther than p along the direction from a to b.
@@ -1086,6 +1110,34 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     if (find(static_cast<int>(i)) == static_cast<int>(i)) by_x.push_back(static_cast<int>(i));
   auto X = [&](int m) { return cut.point_of(out.points[m]).approx.x; };
   std::sort(by_x.begin(), by_x.end(), [&](int i, int j) { return X(i) < X(j); });
+  // The points on each edge (between its ends, or within tol of it), found once for its two faces.
+  std::map<std::array<int, 2>, std::vector<int>> on_edge;
+  auto points_on = [&](int from, int to) -> const std::vector<int>& {
+    const std::array<int, 2> key{std::min(from, to), std::max(from, to)};
+    if (auto it = on_edge.find(key); it != on_edge.end()) return it->second;
+    const HPoint &a = cut.point_of(out.points[key[0]]), &b = cut.point_of(out.points[key[1]]);
+    Box3 box;
+    box.add(a.approx), box.add(b.approx);
+    const double margin = cell;
+    auto lo = std::lower_bound(by_x.begin(), by_x.end(), box.lo.x - margin, [&](int m, double x) { return X(m) < x; });
+    std::vector<int> on;
+    for (auto it = lo; it != by_x.end() && X(*it) <= box.hi.x + margin; ++it) {
+      const HPoint& c = cut.point_of(out.points[*it]);
+      if (*it == key[0] || *it == key[1] || c.approx.y < box.lo.y - margin || c.approx.y > box.hi.y + margin ||
+          c.approx.z < box.lo.z - margin || c.approx.z > box.hi.z + margin)
+        continue;
+      const glm::dvec3 ab = b.approx - a.approx, ac = c.approx - a.approx;
+      const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
+      const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
+                        glm::length(c.approx - b.approx) > tol;
+      // Exactly only where the doubles cannot rule it out: off the line or past an end by far more than the
+      // approximations' rounding (1e-16 of the magnitudes).
+      const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
+      const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
+      if (near || (possible && strictly_between(a, b, c))) on.push_back(*it);
+    }
+    return on_edge.emplace(key, std::move(on)).first->second;
+  };
   for (const Piece& piece : kept) {
     std::vector<int> f;
     for (int v : piece.v)
@@ -1096,27 +1148,9 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     for (size_t i = 0; i < f.size(); ++i) {
       const HPoint &a = cut.point_of(out.points[f[i]]), &b = cut.point_of(out.points[f[(i + 1) % f.size()]]);
       full.push_back(f[i]);
-      Box3 box;
-      box.add(a.approx), box.add(b.approx);
-      const double margin = cell;
-      auto lo =
-          std::lower_bound(by_x.begin(), by_x.end(), box.lo.x - margin, [&](int m, double x) { return X(m) < x; });
       std::vector<std::pair<double, int>> on;
-      for (auto it = lo; it != by_x.end() && X(*it) <= box.hi.x + margin; ++it) {
-        const HPoint& c = cut.point_of(out.points[*it]);
-        if (*it == f[i] || *it == f[(i + 1) % f.size()] || c.approx.y < box.lo.y - margin ||
-            c.approx.y > box.hi.y + margin || c.approx.z < box.lo.z - margin || c.approx.z > box.hi.z + margin)
-          continue;
-        const glm::dvec3 ab = b.approx - a.approx, ac = c.approx - a.approx;
-        const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
-        const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
-                          glm::length(c.approx - b.approx) > tol;
-        // Exactly only where the doubles cannot rule it out: off the line or past an end by far more than the
-        // approximations' rounding (1e-16 of the magnitudes).
-        const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
-        const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
-        if (near || (possible && strictly_between(a, b, c))) on.push_back({glm::length(c.approx - a.approx), *it});
-      }
+      for (int c : points_on(f[i], f[(i + 1) % f.size()]))
+        on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
       std::sort(on.begin(), on.end(), [&](const std::pair<double, int>& p, const std::pair<double, int>& q) {
