@@ -56,7 +56,11 @@ namespace pip {
 namespace detail {
 namespace {
 
-using Int = boost::multiprecision::cpp_int;
+// Integers of any length, the first 512 bits inside the object: after the common powers of two are gone (point,
+// plane) nearly every number here is shorter, and cpp_int's heap blocks were a fifth of the time.
+using Int = boost::multiprecision::number<boost::multiprecision::cpp_int_backend<
+    512, 0, boost::multiprecision::signed_magnitude, boost::multiprecision::unchecked,
+    std::allocator<boost::multiprecision::limb_type>>>;
 
 /// Points closer than this fraction of the size are welded at the end (see the top of the file).
 constexpr double kWeld = 1e-11;
