@@ -331,7 +331,9 @@ def _family_of(obj):
     # Corner normals are read with the vertices at the family's middle, where no face has collapsed.
     kind = obj.pip.kind
     at_middle = np.tensordot(weights(kind, len(arrays.controls), middle(kind)), arrays.controls, axes=1)
-    own = mesh_io.read_at_positions(pip_mesh, at_middle, looks.read_own)
+    groups = obj.vertex_groups  # its weights follow the solid (looks.of_boundary, of_pieces)
+    names = ([group.name for group in groups], groups.active.name if groups.active else "")
+    own = mesh_io.read_at_positions(pip_mesh, at_middle, lambda mesh: looks.read_own(mesh, names))
     return arrays, mesh_io.flat_loops(pip_mesh), own, mesh_io.material_indices(pip_mesh)
 
 
@@ -364,9 +366,10 @@ def _convex_maker(obj, family):
             raise PipError(f"Cannot make the exact solid of '{object_name}' ({exc}): rebuild it") from exc
         mesh = mesh_io.new_mesh(name, boundary.vertices, boundary.face_sizes, boundary.face_indices,
                                 pip_mesh.materials, materials_of_faces[boundary.face_origins])
-        mesh_io.write_looks(mesh, looks.of_boundary(own, boundary, loops[boundary.corner_origins],
-                                                    loops[exact_solid.edge_corners(boundary, arrays.face_sizes)]),
-                            boundary.vertices)
+        solid_looks = looks.of_boundary(own, boundary, loops[boundary.corner_origins],
+                                        loops[exact_solid.edge_corners(boundary, arrays.face_sizes)])
+        mesh_io.write_looks(mesh, solid_looks, boundary.vertices)
+        mesh_io.write_mesh_vertex_groups(mesh, solid_looks.groups, solid_looks.active_group)
         return mesh
     return make
 
@@ -400,8 +403,9 @@ def _general_maker(obj, family):
         corners, corner_weights = exact_solid.corner_weights(solid, arrays, at)
         on_edges = exact_solid.edges_on_family_edges(solid, arrays, at)
         edge_loops = np.where(on_edges >= 0, loops[np.maximum(on_edges, 0)], -1)
-        mesh_io.write_looks(mesh, looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops),
-                            solid.vertices)
+        solid_looks = looks.of_pieces(own, solid, loops[corners], corner_weights, edge_loops)
+        mesh_io.write_looks(mesh, solid_looks, solid.vertices)
+        mesh_io.write_mesh_vertex_groups(mesh, solid_looks.groups, solid_looks.active_group)
         return mesh
     return make
 

@@ -25,6 +25,23 @@ The documented choices for faces no source gives a face to (edge ⊕ edge, and e
 
 A face ⊕ face face (parallel faces) takes the first source's data, right at that end only.
 
+Vertex groups (not attributes in Blender: names on the mesh, weights in its deform vertices) are per vertex, and
+a PIP vertex moves from one vertex of each control (SourceLooks.nearest_vertex) to the next. Every group of
+every control is on the PIP by name, A's first, then each later control's new names, the first control's active
+group active (mesh_io.write_vertex_groups). A group takes all its weights from the first control, in control
+order, that has a group of that name: at each PIP vertex, that control's weight at the vertex it moves from, and
+no member where that vertex is none (no 0-weight members). So every group of A is exactly A's at t = 0, and a
+group only B has is exactly B's at t = 1 (and a middle control's at its key). A weight cannot change with t, so
+a name in both can be right at one end only; the start's is the one chosen, as it is what the animator set up
+the PIP's modifiers on at the first frame, and the whole group comes from it rather than falling back to B's
+weight where A's vertex is not a member: a Mask or Displace of A's group then shows A's region at t = 0, not
+A's region plus parts of B's. (The other rule the brief named, the weight of the source whose faces a vertex is
+on, has no answer per vertex: a PIP vertex is a corner of faces from A, from B and edge ⊕ edge faces at once.)
+Two groups that should blend with t can be given different names in the sources and mixed on the PIP with a
+Vertex Weight Mix modifier driven by the key value. On the exact solid (of_boundary, of_pieces) each vertex
+takes the mean over its corners of the weight at each corner (a PIP vertex's weight; a cut point's interpolated
+in its PIP face as the UVs are), and is a member where that is above 0.
+
 Known limit, Blender's: custom normals are stored relative to each corner's own edges, so a corner beside an
 edge that has collapsed to length 0 decodes its normal wrongly at exactly that end (t = 0 or 1). That happens
 only on a smooth-shaded face of one source that is parallel to an edge or face of the other (an upright
@@ -60,7 +77,8 @@ class SourceLooks:
     positions (V,3) float64; loop_vertex, loop_polygon, loop_next, loop_edge (L,); corner_normals (L,3) unit;
     polygon_normals (P,3) unit; smooth (P,) bool; edge_sharp, edge_seam (E,) bool; uv: name → (L,2);
     attributes: name → (data type, (L, width) values), point attributes read per corner; active_uv: the UV
-    map renders use; colours: (active, render) colour attribute names ("" for none).
+    map renders use; colours: (active, render) colour attribute names ("" for none); groups: vertex group name →
+    (V,) float32 weights (0 = not a member), in the object's order; active_group: the active one's name.
     """
     positions: np.ndarray
     loop_vertex: np.ndarray
@@ -76,6 +94,8 @@ class SourceLooks:
     attributes: dict = field(default_factory=dict)
     active_uv: str = ""
     colours: tuple = ("", "")
+    groups: dict = field(default_factory=dict)
+    active_group: str = ""
 
     def moved(self, matrix):
         """These looks with positions and normals moved by the rigid 4×4 ``matrix`` (a source's alignment);
@@ -116,7 +136,9 @@ class SourceLooks:
 @dataclass
 class PipLooks:
     """What the PIP's mesh gets (mesh_io.write_looks): normals (L,3) per corner, smooth (F,), uv and attributes
-    by name as in SourceLooks (per PIP corner), sharp and seam as (S,2) PIP vertex pairs, active_uv, colours."""
+    by name as in SourceLooks (per PIP corner), sharp and seam as (S,2) PIP vertex pairs, active_uv, colours;
+    groups: vertex group name → (M,) weights per PIP vertex (0 = not a member), in order, and the active one's
+    name (mesh_io.write_vertex_groups, write_mesh_vertex_groups)."""
     normals: np.ndarray
     smooth: np.ndarray
     uv: dict
@@ -126,6 +148,8 @@ class PipLooks:
     active_uv: str = ""
     colours: tuple = ("", "")
     flat: bool = False  # every corner's normal is its face's own (Blender's default for flat faces)
+    groups: dict = field(default_factory=dict)
+    active_group: str = ""
 
 
 def read_sources(objects, depsgraph, frames=None):
@@ -137,7 +161,14 @@ def read_sources(objects, depsgraph, frames=None):
 
 def read_source(obj, depsgraph):
     """SourceLooks of obj's evaluated mesh (modifiers and shape keys applied) in world coordinates."""
-    return mesh_io.with_evaluated_mesh(obj, depsgraph, _source_looks)
+    names = _group_names(obj, depsgraph)
+    return mesh_io.with_evaluated_mesh(obj, depsgraph, lambda mesh, matrix: _source_looks(mesh, matrix, groups=names))
+
+
+def _group_names(obj, depsgraph):
+    """(names of the vertex groups of obj's evaluated mesh in order, the active one's name or "")."""
+    groups = obj.evaluated_get(depsgraph).vertex_groups
+    return [group.name for group in groups], groups.active.name if groups.active else ""
 
 
 def read_sources_with_looks(objects, depsgraph, frames=None):
@@ -151,17 +182,20 @@ def read_sources_with_looks(objects, depsgraph, frames=None):
 
 def read_source_with_looks(obj, depsgraph):
     """((MeshArrays, material index per polygon), SourceLooks) of obj's evaluated mesh in world coordinates."""
+    names = _group_names(obj, depsgraph)
+
     def both(mesh, matrix):
         loops = mesh_io.loop_arrays(mesh)  # polygons' loops and loop vertices read once for both
         shape = mesh_io.world_source(mesh, matrix, loops)
-        return shape, _source_looks(mesh, matrix, shape[0].vertices, loops)
+        return shape, _source_looks(mesh, matrix, shape[0].vertices, loops, names)
     return mesh_io.with_evaluated_mesh(obj, depsgraph, both)
 
 
-def _source_looks(mesh, matrix, positions=None, loop_arrays=None):
+def _source_looks(mesh, matrix, positions=None, loop_arrays=None, groups=((), "")):
     """SourceLooks of ``mesh`` moved by the 4×4 ``matrix``; normals by its inverse transpose. ``positions``: its
     vertices in world space when already read (mesh_io.world_source computes them the same way);
-    ``loop_arrays``: its mesh_io.loop_arrays when already read."""
+    ``loop_arrays``: its mesh_io.loop_arrays when already read; ``groups``: (its vertex group names in order,
+    the active one's), whose weights are read (none: no cost)."""
     loops, polygons = len(mesh.loops), len(mesh.polygons)
     starts, sizes, loop_vertex = mesh_io.loop_arrays(mesh) if loop_arrays is None else loop_arrays
     owner = np.zeros(loops, dtype=np.int32)
@@ -192,7 +226,8 @@ def _source_looks(mesh, matrix, positions=None, loop_arrays=None):
         edge_sharp=_get(mesh.edges, "use_edge_sharp", bool, len(mesh.edges)),
         edge_seam=_get(mesh.edges, "use_seam", bool, len(mesh.edges)),
         uv=uv, attributes=_corner_attributes(mesh, set(uv), loop_vertex), active_uv=(render_uv or [""])[0],
-        colours=_colour_names(mesh))
+        colours=_colour_names(mesh), active_group=groups[1],
+        groups=dict(zip(groups[0], mesh_io.read_vertex_weights(mesh, len(groups[0])))))
 
 
 def _colour_names(mesh):
@@ -260,12 +295,17 @@ def pip_looks(family, sources, matrices):
         family.face_sizes, family.face_indices, family.face_shape, family.face_dims, family.face_polygons,
         family.interior_positions(), ends, moved)
     shape = np.repeat(np.asarray(family.face_shape), np.asarray(family.face_sizes, dtype=np.int64))
+    groups = {}
+    for source, end in zip(moved, ends):  # the first control that has a group gives all its weights
+        for name, weights in source.groups.items():
+            groups.setdefault(name, weights[end])
     # Blender shades a face that is not smooth with its own normal whatever custom normals its corners have,
     # so a PIP with no smooth face needs none (setting them costs 0.8 s per 130,000 corners in Blender)
     return PipLooks(normals=normals, smooth=smooth, uv=_gather(moved, shape, loops, "uv"),
                     attributes=_gather(moved, shape, loops, "attributes"), sharp=sharp, seam=seam,
                     active_uv=next((s.active_uv for s in moved if s.active_uv), ""),
-                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")), flat=not smooth.any())
+                    colours=next((s.colours for s in moved if any(s.colours)), ("", "")), flat=not smooth.any(),
+                    groups=groups, active_group=next((s.active_group for s in moved if s.active_group), ""))
 
 
 def _gather(moved, shape, loops, which):
@@ -293,9 +333,20 @@ def _gather(moved, shape, loops, which):
     return result
 
 
-def read_own(mesh):
-    """SourceLooks of a mesh as it is, in its own coordinates (a PIP's own looks, for Apply at Frame)."""
-    return _source_looks(mesh, np.eye(4))
+def read_own(mesh, groups=((), "")):
+    """SourceLooks of a mesh as it is, in its own coordinates (a PIP's own looks, for Apply at Frame), with the
+    weights of its vertex groups ``groups`` (names in order, the active one's: its object's groups)."""
+    return _source_looks(mesh, np.eye(4), groups=groups)
+
+
+def _solid_groups(own, corner_weights, corner_vertices, count):
+    """name → (count,) weights of a solid's vertices from the PIP's own groups: each solid corner's value is
+    ``corner_weights(per-PIP-loop values (L_pip,))`` (L,), each vertex the mean over its corners
+    (``corner_vertices`` (L,)): a solid vertex at a PIP vertex has its weights; one where PIP faces of
+    different weights meet (a cut) their mean."""
+    corners = np.bincount(corner_vertices, minlength=count)
+    return {name: (np.bincount(corner_vertices, weights=corner_weights(weights[own.loop_vertex]), minlength=count)
+                   / np.maximum(corners, 1)).astype(np.float32) for name, weights in own.groups.items()}
 
 
 def of_boundary(own, boundary, corner_loops, edge_loops):
@@ -310,7 +361,9 @@ def of_boundary(own, boundary, corner_loops, edge_loops):
     edges = own.loop_edge[edge_loops]
     ends = np.column_stack([indices, following])
     smooth = own.smooth[np.asarray(boundary.face_origins)]
-    return PipLooks(normals=own.corner_normals[corner_loops], smooth=smooth,
+    groups = _solid_groups(own, lambda values: values[corner_loops], indices, len(boundary.vertices))
+    return PipLooks(normals=own.corner_normals[corner_loops], smooth=smooth, groups=groups,
+                    active_group=own.active_group,
                     uv={name: values[corner_loops] for name, values in own.uv.items()},
                     attributes={name: (kind, values[corner_loops]) for name, (kind, values) in own.attributes.items()},
                     sharp=ends[own.edge_sharp[edges]], seam=ends[own.edge_seam[edges]], active_uv=own.active_uv,
@@ -339,7 +392,10 @@ def of_pieces(own, solid, corner_loops, weights, edge_loops):
         return np.einsum("ln,lnw->lw", weights, values[corner_loops].astype(np.float64)).astype(values.dtype)
 
     smooth = own.smooth[np.asarray(solid.face_origins)]
-    return PipLooks(normals=_unit(mixed(own.corner_normals)), smooth=smooth,
+    groups = _solid_groups(own, lambda values: mixed(values[:, None].astype(np.float64))[:, 0], indices,
+                           len(solid.vertices))
+    return PipLooks(normals=_unit(mixed(own.corner_normals)), smooth=smooth, groups=groups,
+                    active_group=own.active_group,
                     uv={name: mixed(values) for name, values in own.uv.items()},
                     attributes={name: (kind, mixed(values)) for name, (kind, values) in own.attributes.items()},
                     sharp=ends[on][own.edge_sharp[edges]], seam=ends[on][own.edge_seam[edges]],

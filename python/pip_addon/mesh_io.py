@@ -1,6 +1,7 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
 import json
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
@@ -383,6 +384,143 @@ def write_looks(mesh, looks, middle, fresh=True):
         mesh.vertices.foreach_set("co", basis)
     mesh[LOOKS_DIGESTS] = json.dumps(digests)
     mesh.update()
+
+
+#: Hidden custom property of a PIP's mesh (where Blender 3.0+ keeps vertex group names): JSON, each vertex group
+#: write_vertex_groups wrote from the sources → a digest of its weights. A group not named there is the user's.
+VERTEX_GROUPS = "_pip_vertex_groups"
+
+
+def read_vertex_weights(mesh, count):
+    """(count, V) float32: each vertex's weight in each of the first ``count`` vertex groups of ``mesh``, 0 where
+    it is not a member. Blender has no foreach_get for deform weights: one pass over the vertices' group
+    elements (about 0.5 µs per element in 3.4), and nothing at all when ``count`` is 0."""
+    vertices = mesh.vertices
+    weights = np.zeros((count, len(vertices)), dtype=np.float32)
+    if not count or not len(vertices):
+        return weights
+    per_vertex = [vertex.groups for vertex in vertices]
+    sizes = np.fromiter(map(len, per_vertex), dtype=np.int64, count=len(per_vertex))
+    total = int(sizes.sum())
+    if total:
+        elements = [element for groups in per_vertex for element in groups]
+        group = np.fromiter((element.group for element in elements), dtype=np.int64, count=total)
+        weight = np.fromiter((element.weight for element in elements), dtype=np.float32, count=total)
+        vertex = np.repeat(np.arange(len(vertices)), sizes)
+        inside = group < count
+        weights[group[inside], vertex[inside]] = weight[inside]
+    return weights
+
+
+@dataclass
+class VertexGroups:
+    """What a PIP object's vertex groups were before a rebuild (vertex_group_state): names in order, those the
+    add-on wrote (name → digest, VERTEX_GROUPS), each group's weights (V,) when read (else None) and lock flag,
+    the active group's name and the vertex count."""
+    names: list = field(default_factory=list)
+    ours: dict = field(default_factory=dict)
+    weights: dict = field(default_factory=dict)
+    locked: dict = field(default_factory=dict)
+    active: str = ""
+    count: int = 0
+
+
+def vertex_group_state(obj, read_weights):
+    """VertexGroups of ``obj`` as it is; the weights are read when ``read_weights`` (obj is about to get a new
+    mesh, which takes the groups' names with it)."""
+    groups, mesh = obj.vertex_groups, obj.data
+    if not len(groups) and VERTEX_GROUPS not in mesh:
+        return VertexGroups(count=len(mesh.vertices))
+    try:
+        ours = json.loads(mesh.get(VERTEX_GROUPS, "{}"))
+    except (TypeError, ValueError):
+        ours = {}
+    names = [group.name for group in groups]
+    weights = read_vertex_weights(mesh, len(names)) if read_weights else [None] * len(names)
+    return VertexGroups(names=names, ours={n: d for n, d in ours.items() if n in names},
+                        weights=dict(zip(names, weights)), locked={g.name: g.lock_weight for g in groups},
+                        active=groups.active.name if groups.active else "", count=len(mesh.vertices))
+
+
+def write_vertex_groups(obj, groups, state, fresh, active=""):
+    """Give the PIP ``obj`` the sources' vertex groups ``groups`` (name → (M,) weights, 0 = not a member, in
+    order; None: not known, every group stays as it was) after a rebuild, ``state`` (vertex_group_state) being
+    what it had before. A group the add-on did not write (not in state.ours) is the user's and is never removed
+    or written: on a ``fresh`` mesh it comes back with its weights when the vertex count is the same, empty
+    otherwise; a source group of the same name is then left out. On a kept mesh (keeps_topology) only groups
+    whose weights changed are written again, a group no source has any more is removed, a new one is added
+    last; on a fresh one the groups come back in their old order, new names after them. The active group stays
+    the one it was when it is there, else ``active`` (the first source's), else the first."""
+    vertex_groups, mesh = obj.vertex_groups, obj.data
+    if not groups and not state.names:
+        return  # nothing to write, nothing to keep: no cost for PIPs without groups
+    ours = {}
+    sourced = {} if groups is None else {name: w for name, w in groups.items() if name not in state.weights
+                                        or name in state.ours}
+    if fresh:
+        for name in [n for n in state.names if n in sourced or n not in state.ours or groups is None] + [
+                n for n in sourced if n not in state.names]:
+            group = vertex_groups.new(name=name)
+            group.lock_weight = state.locked.get(name, False)
+            if name in sourced:
+                ours[name] = _write_weights(group, sourced[name], None)
+            else:
+                if state.weights.get(name) is not None and state.count == len(mesh.vertices):
+                    _write_weights(group, state.weights[name], None)
+                if name in state.ours:  # sources not known: still the add-on's ("": its weights not known)
+                    ours[name] = state.ours[name] if state.count == len(mesh.vertices) else ""
+    else:
+        for name in state.ours:
+            if groups is not None and name not in sourced and name in vertex_groups:
+                vertex_groups.remove(vertex_groups[name])
+            elif groups is None:
+                ours[name] = state.ours[name]
+        for name, weights in sourced.items():
+            group = vertex_groups.get(name) or vertex_groups.new(name=name)
+            ours[name] = _write_weights(group, weights, state.ours.get(name, "") if name in state.names else None)
+    if ours or VERTEX_GROUPS in mesh:
+        mesh[VERTEX_GROUPS] = json.dumps(ours)
+    names = [group.name for group in vertex_groups]
+    for wanted in (state.active, active):
+        if wanted in names:
+            vertex_groups.active_index = names.index(wanted)
+            break
+
+
+def _write_weights(group, weights, written):
+    """Make ``group`` hold the vertices of ``weights`` (V,) > 0 at those weights, unless ``written`` (the digest
+    of what it holds; "": unknown; None: it is new and empty) says it does already; returns the digest. Blender adds one weight to a list of
+    vertices per call: one call per distinct weight (a ramp over n rings: n calls, about 1 µs each)."""
+    digest = _digest(np.asarray(weights, dtype=np.float32))
+    if digest == written:
+        return digest
+    if written is not None:
+        group.remove(list(range(len(weights))))
+    weights = np.asarray(weights, dtype=np.float32)
+    members = np.flatnonzero(weights > 0.0)
+    if len(members):
+        values, inverse = np.unique(weights[members], return_inverse=True)
+        order = np.argsort(inverse, kind="stable")
+        bounds = np.searchsorted(inverse[order], np.arange(len(values) + 1)).tolist()
+        vertices = members[order].tolist()
+        for k, value in enumerate(values.tolist()):
+            group.add(vertices[bounds[k]:bounds[k + 1]], value, 'REPLACE')
+    return digest
+
+
+def write_mesh_vertex_groups(mesh, groups, active=""):
+    """Give the new ``mesh`` (an exact solid) the vertex groups ``groups`` (name → (V,) weights, 0 = not a
+    member), ``active`` the active one. Blender 3.0+ keeps the names on the mesh but adds groups through an
+    object: a temporary one holds it meanwhile."""
+    if not groups:
+        return
+    holder = bpy.data.objects.new("_pip_vertex_groups", mesh)
+    try:
+        write_vertex_groups(holder, groups, VertexGroups(count=len(mesh.vertices)), fresh=True, active=active)
+        if VERTEX_GROUPS in mesh:
+            del mesh[VERTEX_GROUPS]  # the solid's groups are the PIP's, not a rebuild's
+    finally:
+        bpy.data.objects.remove(holder)
 
 
 def _digest(*arrays):

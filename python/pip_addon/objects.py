@@ -138,7 +138,8 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
                source_looks=None):
     """Put the BuildResult ``result`` into obj: its mesh with the shape keys, face attributes, the material
     slot of every face (materials.indices) and, given the sources' looks.SourceLooks, their normals, UVs and
-    attributes (looks.pip_looks). Returns the mesh.
+    attributes (looks.pip_looks), and their vertex groups (mesh_io.write_vertex_groups, which keeps the user's
+    own). Returns the mesh.
 
     When obj's mesh already has the result's polygons (mesh_io.keeps_topology: every live drag step that keeps
     the PIP's structure, a rebuild of unchanged sources), that mesh is kept and only its positions and the
@@ -148,6 +149,7 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
     pip_looks = looks.pip_looks(family, source_looks, looks.alignments(result)) if source_looks else None
     mesh = obj.data
     kept = not new_materials and mesh_io.keeps_topology(mesh, family, key_names, pip_looks)
+    groups = mesh_io.vertex_group_state(obj, read_weights=not kept)  # a new mesh takes the group names with it
     if kept:
         mesh_io.write_family_positions(mesh, family)
     else:
@@ -156,6 +158,8 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
         mesh_io.write_looks(mesh, pip_looks, family.interior_positions(), fresh=not kept)  # and mesh.update()
     else:
         mesh.update()
+    mesh_io.write_vertex_groups(obj, pip_looks.groups if pip_looks else None, groups, fresh=not kept,
+                                active=pip_looks.active_group if pip_looks else "")
     mesh_io.set_face_ints(mesh, "pip_shape", family.face_shape)
     for i in range(family.k):
         mesh_io.set_face_ints(mesh, f"pip_dim_{i}", family.face_dims[:, i])
