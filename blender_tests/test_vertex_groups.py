@@ -148,6 +148,32 @@ def test_rebuild_follows_a_weight_edit_and_keeps_the_user_s_group(api, weighted_
     assert_group_follows(pip, "top", weights_of(a)["top"][at_a])
     assert np.isclose(weights_of(pip)["top"][at_a == top], 0.25).all() and (at_a == top).any()
     assert members_of(pip)["mine"] == {0, 3, 5} and np.allclose(weights_of(pip)["mine"][[0, 3, 5]], 0.7)
+    mesh = pip.data
+    a.vertex_groups["top"].remove([top])  # out of the group: its PIP vertices leave it
+    other = next(v.index for v in a.data.vertices if v.co.z > 0 and v.index != top)
+    a.vertex_groups["top"].add([other], 0.6, 'REPLACE')
+    a.vertex_groups["grad"].add([top], 0.9, 'REPLACE')  # into A's "grad"
+    api.rebuild(pip)
+    assert pip.data == mesh  # a kept mesh: only the changed weights written
+    assert_group_follows(pip, "top", weights_of(a)["top"][at_a])
+    assert_group_follows(pip, "grad", weights_of(a)["grad"][at_a])
+    assert [group.name for group in pip.vertex_groups] == names
+
+
+def test_live_update_follows_a_weight_edit(weighted_pip, empty_scene):
+    a, b, (a_positions, _), _, pip = weighted_pip
+    live = addon_part("live")
+    bpy.context.view_layer.update()
+    live.flush()
+    corner = next(v.index for v in a.data.vertices if v.co.z > 0)
+    a.vertex_groups["top"].add([corner], 0.125, 'REPLACE')
+    a.data.update()  # what Weight Paint's stroke does: the mesh's geometry changes
+    bpy.context.view_layer.update()
+    assert live.pending() == {pip.name}
+    assert live.flush() == [pip.name], pip.pip.status
+    at_a = source_vertex(a_positions, pip_positions(empty_scene, pip, 1))
+    assert np.isclose(weights_of(pip)["top"][at_a == corner], 0.125).all()
+    assert_group_follows(pip, "top", weights_of(a)["top"][at_a])
 
 
 def test_new_mesh_keeps_the_user_s_group_and_drops_a_gone_source_group(api, weighted_pip, empty_scene):

@@ -40,6 +40,13 @@ Blender calls (no add-on code, arrays prepared beforehand in the dtypes Blender 
 old one, N times; the minimum of each step and of the whole. What a kept mesh writes instead (the three
 position arrays and the nine attributes' values) is timed the same way, so new − kept is the least a new mesh
 can cost over a kept one.
+--groups N prints, per row, the cost of vertex groups (#12): rebuilds of the row's PIP with the mesh kept and with
+a new mesh, measured in turn N times (minimum), first with sources without groups, then with two groups on each
+source (WEIGHTED, named after it, so the PIP has four: a ramp over every vertex, one weight per ring or row, and
+random weights on half of them, one Blender call per vertex, the writer's worst case), unchanged, and kept with
+one weight of A edited before each rebuild (only that vertex is written again); the differences are what the
+groups cost. Without groups the add-on reads and writes none, so the first two columns match the branch before
+(PIP_ADDON_PATH at its python/).
 Row 3 (a 500k-face UV sphere) takes about a minute per repeat; leave it out with --rows 0,1,2.
 """
 import argparse
@@ -83,6 +90,8 @@ def arguments():
                         help="only core / new-mesh / kept-mesh rebuilds, measured in turn this many times")
     parser.add_argument("--floor", type=int, default=None,
                         help="only Blender's own cost of the PIP's new mesh, step by step, this many times")
+    parser.add_argument("--groups", type=int, default=None,
+                        help="only the cost of vertex groups on the sources, this many turns")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                         help="wall time, or this process's CPU time (steadier when other jobs share the cores)")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
@@ -365,10 +374,71 @@ def floor(rows, rounds):
             print(f"  {whole}: {name:55s} {1000 * min(spent):.2f} ms")
 
 
+def weigh(obj, seed):
+    """Give ``obj`` the WEIGHTED groups, named after it: "ramp NAME", every vertex at (a function of) its local z,
+    and "patch NAME", the vertices with x above the median at random weights in (0, 1]."""
+    co = _arrays(obj.data.vertices, "co", np.float32, 3).reshape(-1, 3)
+    ramp = 0.05 + 0.9 * (co[:, 2] - co[:, 2].min()) / max(float(np.ptp(co[:, 2])), 1e-9)
+    patch = np.where(co[:, 0] > np.median(co[:, 0]), np.random.default_rng(seed).uniform(0.01, 1.0, len(co)), 0.0)
+    for name, weights in (("ramp", ramp), ("patch", patch)):
+        group = obj.vertex_groups.new(name=f"{name} {obj.name}")
+        for index in np.flatnonzero(weights > 0).tolist():
+            group.add([index], float(weights[index]), 'REPLACE')
+
+
+#: What --groups puts on each source.
+WEIGHTED = ("ramp", "patch")
+
+
+def groups_cost(rows, rounds):
+    """Print per row the minimum of ``rounds`` turns of rebuilds (mesh kept, new mesh) without and with WEIGHTED
+    groups on the sources, and kept ones with a weight of A edited before each (weigh)."""
+    print(f"Blender {bpy.app.version_string}, {rounds} turns each, minimum {CLOCK[0].__name__}\n"
+          "| pair | PIP faces (vertices) | sources' vertices | kept, no groups | new mesh, no groups | "
+          "kept, weighted (cost) | kept, a weight edited (cost) | new mesh, weighted (cost) | PIP groups |\n"
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for row in rows:
+        a, b, obj = scene_of(row)
+        rebuild = addon_run(obj)
+        rebuild(evaluated())  # warm: the first rebuild after Create PIP pays one-time costs
+        plain = [[], []]
+        for _ in range(rounds):
+            with new_meshes():
+                plain[1].append(best(rebuild, 1, evaluated))
+            best(rebuild, 1, evaluated)  # back to a mesh the kept rebuild can keep
+            plain[0].append(best(rebuild, 1, evaluated))
+        weigh(a, 1)
+        weigh(b, 2)
+        rebuild(evaluated())  # the groups written once
+        edits = iter(np.random.default_rng(3).uniform(0.01, 1.0, 2 * rounds).tolist())
+
+        def edited():
+            a.vertex_groups[f"ramp {a.name}"].add([0], next(edits), 'REPLACE')
+            a.data.update()
+            return evaluated()
+
+        weighted = [[], [], []]
+        for _ in range(rounds):
+            with new_meshes():
+                weighted[2].append(best(rebuild, 1, evaluated))
+            best(rebuild, 1, evaluated)
+            weighted[0].append(best(rebuild, 1, evaluated))
+            weighted[1].append(best(rebuild, 1, edited))
+        kept, new = (min(t) for t in plain)
+        costs = [min(t) for t in weighted]
+        cells = [f"{milliseconds(cost)} (+{milliseconds(cost - base)})" for cost, base in zip(costs, (kept, kept, new))]
+        print(f"| {ROWS[row][0]} | {len(obj.data.polygons):,} ({len(obj.data.vertices):,}) | "
+              f"{len(a.data.vertices):,} + {len(b.data.vertices):,} | {milliseconds(kept)} | {milliseconds(new)} | "
+              + " | ".join(cells) + f" | {len(obj.vertex_groups)} |", flush=True)
+
+
 def main():
     """Print the table, or the profile of one row."""
     args = arguments()
     CLOCK[0] = time.process_time if args.clock == "cpu" else time.perf_counter
+    if args.groups is not None:
+        groups_cost([int(r) for r in args.rows.split(",")], args.groups)
+        return
     if args.interleave is not None or args.floor is not None:
         rows = [int(r) for r in args.rows.split(",")]
         interleaved(rows, args.interleave) if args.floor is None else floor(rows, args.floor)

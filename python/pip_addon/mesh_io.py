@@ -2,6 +2,8 @@
 import json
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from itertools import chain
+from operator import attrgetter
 
 import bpy
 import numpy as np
@@ -145,8 +147,10 @@ def forget_changed(depsgraph):
 
 
 def forget_reads():
-    """Drop every kept read (another file was loaded, or an undo step restored the file)."""
+    """Drop every kept read (another file was loaded, or an undo step restored the file), and what
+    _write_weights remembers of the vertex groups it wrote."""
     _kept_reads.clear()
+    _written_weights.clear()
 
 
 def _proof(obj):
@@ -403,9 +407,9 @@ def read_vertex_weights(mesh, count):
     sizes = np.fromiter(map(len, per_vertex), dtype=np.int64, count=len(per_vertex))
     total = int(sizes.sum())
     if total:
-        elements = [element for groups in per_vertex for element in groups]
-        group = np.fromiter((element.group for element in elements), dtype=np.int64, count=total)
-        weight = np.fromiter((element.weight for element in elements), dtype=np.float32, count=total)
+        elements = list(chain.from_iterable(per_vertex))
+        group = np.fromiter(map(attrgetter("group"), elements), dtype=np.int64, count=total)
+        weight = np.fromiter(map(attrgetter("weight"), elements), dtype=np.float32, count=total)
         vertex = np.repeat(np.arange(len(vertices)), sizes)
         inside = group < count
         weights[group[inside], vertex[inside]] = weight[inside]
@@ -425,9 +429,10 @@ class VertexGroups:
     count: int = 0
 
 
-def vertex_group_state(obj, read_weights):
+def vertex_group_state(obj, read_weights, users_only=True):
     """VertexGroups of ``obj`` as it is; the weights are read when ``read_weights`` (obj is about to get a new
-    mesh, which takes the groups' names with it)."""
+    mesh, which takes the groups' names with it), of the user's groups only when ``users_only`` (the add-on's
+    are written again from the sources: reading them would cost as much as writing them)."""
     groups, mesh = obj.vertex_groups, obj.data
     if not len(groups) and VERTEX_GROUPS not in mesh:
         return VertexGroups(count=len(mesh.vertices))
@@ -436,8 +441,12 @@ def vertex_group_state(obj, read_weights):
     except (TypeError, ValueError):
         ours = {}
     names = [group.name for group in groups]
-    weights = read_vertex_weights(mesh, len(names)) if read_weights else [None] * len(names)
-    return VertexGroups(names=names, ours={n: d for n, d in ours.items() if n in names},
+    ours = {name: digest for name, digest in ours.items() if name in names}
+    wanted = [name not in ours or not users_only for name in names]
+    weights = [None] * len(names)
+    if read_weights and any(wanted):
+        weights = [w if keep else None for w, keep in zip(read_vertex_weights(mesh, len(names)), wanted)]
+    return VertexGroups(names=names, ours=ours,
                         weights=dict(zip(names, weights)), locked={g.name: g.lock_weight for g in groups},
                         active=groups.active.name if groups.active else "", count=len(mesh.vertices))
 
@@ -463,7 +472,7 @@ def write_vertex_groups(obj, groups, state, fresh, active=""):
             group = vertex_groups.new(name=name)
             group.lock_weight = state.locked.get(name, False)
             if name in sourced:
-                ours[name] = _write_weights(group, sourced[name], None)
+                ours[name] = _write_weights(group, sourced[name], None, mesh)
             else:
                 if state.weights.get(name) is not None and state.count == len(mesh.vertices):
                     _write_weights(group, state.weights[name], None)
@@ -477,7 +486,8 @@ def write_vertex_groups(obj, groups, state, fresh, active=""):
                 ours[name] = state.ours[name]
         for name, weights in sourced.items():
             group = vertex_groups.get(name) or vertex_groups.new(name=name)
-            ours[name] = _write_weights(group, weights, state.ours.get(name, "") if name in state.names else None)
+            written = state.ours.get(name, "") if name in state.names else None
+            ours[name] = _write_weights(group, weights, written, mesh)
     if ours or VERTEX_GROUPS in mesh:
         mesh[VERTEX_GROUPS] = json.dumps(ours)
     names = [group.name for group in vertex_groups]
@@ -487,25 +497,49 @@ def write_vertex_groups(obj, groups, state, fresh, active=""):
             break
 
 
-def _write_weights(group, weights, written):
+#: (mesh pointer, group name) → (digest, weights (V,) float32) of what _write_weights wrote last into that group,
+#: so a rebuild after a few weights changed (a weight-paint stroke on a source) writes only those (#13's
+#: figures: cpp/bench/bench_addon_vs_core.py --groups). Used only while the mesh's stored digest is the same.
+_written_weights = {}
+
+
+def _write_weights(group, weights, written, mesh=None):
     """Make ``group`` hold the vertices of ``weights`` (V,) > 0 at those weights, unless ``written`` (the digest
-    of what it holds; "": unknown; None: it is new and empty) says it does already; returns the digest. Blender adds one weight to a list of
-    vertices per call: one call per distinct weight (a ramp over n rings: n calls, about 1 µs each)."""
-    digest = _digest(np.asarray(weights, dtype=np.float32))
+    of what it holds; "": unknown; None: it is new and empty) says it does already; returns the digest. When
+    _written_weights has what ``mesh``'s group holds, only the vertices whose weight changed are written."""
+    weights = np.asarray(weights, dtype=np.float32)
+    digest = _digest(weights)
+    key = (mesh.as_pointer(), group.name) if mesh is not None else None
     if digest == written:
         return digest
-    if written is not None:
-        group.remove(list(range(len(weights))))
-    weights = np.asarray(weights, dtype=np.float32)
-    members = np.flatnonzero(weights > 0.0)
-    if len(members):
-        values, inverse = np.unique(weights[members], return_inverse=True)
-        order = np.argsort(inverse, kind="stable")
-        bounds = np.searchsorted(inverse[order], np.arange(len(values) + 1)).tolist()
-        vertices = members[order].tolist()
-        for k, value in enumerate(values.tolist()):
-            group.add(vertices[bounds[k]:bounds[k + 1]], value, 'REPLACE')
+    before = _written_weights.get(key, (None, None))
+    if written and before[0] == written and len(before[1]) == len(weights):
+        gone = np.flatnonzero((before[1] > 0.0) & (weights <= 0.0))
+        if len(gone):
+            group.remove(gone.tolist())
+        _add_weights(group, np.where(weights != before[1], weights, 0.0))
+    else:
+        if written is not None:
+            group.remove(list(range(len(weights))))
+        _add_weights(group, weights)
+    if key is not None:
+        _written_weights[key] = (digest, weights)
     return digest
+
+
+def _add_weights(group, weights):
+    """Set the weight of each vertex of ``weights`` (V,) > 0 in ``group`` (others untouched). Blender adds one
+    weight to a list of vertices per call: one call per distinct weight (a ramp over n rings: n calls, about
+    1 µs each)."""
+    members = np.flatnonzero(weights > 0.0)
+    if not len(members):
+        return
+    values, inverse = np.unique(weights[members], return_inverse=True)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(values) + 1)).tolist()
+    vertices = members[order].tolist()
+    for k, value in enumerate(values.tolist()):
+        group.add(vertices[bounds[k]:bounds[k + 1]], value, 'REPLACE')
 
 
 def write_mesh_vertex_groups(mesh, groups, active=""):

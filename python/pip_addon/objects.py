@@ -149,7 +149,8 @@ def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=No
     pip_looks = looks.pip_looks(family, source_looks, looks.alignments(result)) if source_looks else None
     mesh = obj.data
     kept = not new_materials and mesh_io.keeps_topology(mesh, family, key_names, pip_looks)
-    groups = mesh_io.vertex_group_state(obj, read_weights=not kept)  # a new mesh takes the group names with it
+    # a new mesh takes the group names with it: the user's own come back with their weights
+    groups = mesh_io.vertex_group_state(obj, read_weights=not kept, users_only=pip_looks is not None)
     if kept:
         mesh_io.write_family_positions(mesh, family)
     else:
