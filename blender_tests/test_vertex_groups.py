@@ -262,3 +262,28 @@ def test_sources_without_groups_give_none(api, empty_scene):
     b = add_primitive("uvsphere", "B", **PLACE_B)
     pip = api.create_pip(a, b)
     assert len(pip.vertex_groups) == 0 and "_pip_vertex_groups" not in pip.data
+
+
+def test_apply_at_frame_of_a_general_pip_gives_the_solid_the_groups(api, empty_scene):
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    bpy.ops.mesh.primitive_torus_add(major_segments=12, minor_segments=8, major_radius=1.0, minor_radius=0.35)
+    a = bpy.context.active_object
+    add_group(a, "outer", lambda co: 0.5 * Vector((co.x, co.y)).length - 0.3 if co.to_2d().length > 1.0 else 0.0)
+    b = add_primitive("cube", "B", location=(0.3, 0.1, 0.2), rotation=(0.3, 0.2, 0.1), scale=(0.5, 0.5, 0.5))
+    add_group(b, "up", lambda co: 0.4 + 0.3 * co.z if co.z > 0 else 0.0)
+    (a_positions, a_weights), (b_positions, b_weights) = snapshot(a), snapshot(b)
+    pip = api.create_pip(a, b, method="general", frame_start=1, frame_end=101)
+    assert not pip.pip.stat_exact  # the general method: of_pieces
+    solid = api.apply_at_frame(pip, 51)
+    assert [group.name for group in solid.vertex_groups] == ["outer", "up"]
+    positions, got, members = world_mesh(solid)[0], weights_of(solid), members_of(solid)
+    checked = 0
+    for index, point in enumerate(positions):
+        pair = pair_at(a_positions, b_positions, point)
+        if pair is None:
+            continue  # a cut vertex (where the PIP's faces cross) or one of two pairs: no single reference
+        checked += 1
+        for name, expected in (("outer", a_weights["outer"][pair[0]]), ("up", b_weights["up"][pair[1]])):
+            assert (index in members[name]) == (expected > 0), (name, index)
+            assert abs(got[name][index] - expected) < WEIGHT_ATOL, (name, index)
+    assert checked > len(positions) / 4, (checked, len(positions))

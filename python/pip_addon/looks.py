@@ -38,9 +38,10 @@ weight where A's vertex is not a member: a Mask or Displace of A's group then sh
 A's region plus parts of B's. (The other rule the brief named, the weight of the source whose faces a vertex is
 on, has no answer per vertex: a PIP vertex is a corner of faces from A, from B and edge ⊕ edge faces at once.)
 Two groups that should blend with t can be given different names in the sources and mixed on the PIP with a
-Vertex Weight Mix modifier driven by the key value. On the exact solid (of_boundary, of_pieces) each vertex
-takes the mean over its corners of the weight at each corner (a PIP vertex's weight; a cut point's interpolated
-in its PIP face as the UVs are), and is a member where that is above 0.
+Vertex Weight Mix modifier driven by the key value. On the exact solid (of_boundary, of_pieces) a vertex at a
+PIP vertex (the kernel's vertex_origins, or a corner whose weight there is 1) has its weights; a cut point
+(where the PIP's faces cross) the mean over its corners of the weight interpolated in each corner's PIP face
+(as the UVs are), and is a member where that is above 0.
 
 Known limit, Blender's: custom normals are stored relative to each corner's own edges, so a corner beside an
 edge that has collapsed to length 0 decodes its normal wrongly at exactly that end (t = 0 or 1). That happens
@@ -339,14 +340,31 @@ def read_own(mesh, groups=((), "")):
     return _source_looks(mesh, np.eye(4), groups=groups)
 
 
-def _solid_groups(own, corner_weights, corner_vertices, count):
-    """name → (count,) weights of a solid's vertices from the PIP's own groups: each solid corner's value is
-    ``corner_weights(per-PIP-loop values (L_pip,))`` (L,), each vertex the mean over its corners
-    (``corner_vertices`` (L,)): a solid vertex at a PIP vertex has its weights; one where PIP faces of
-    different weights meet (a cut) their mean."""
-    corners = np.bincount(corner_vertices, minlength=count)
-    return {name: (np.bincount(corner_vertices, weights=corner_weights(weights[own.loop_vertex]), minlength=count)
-                   / np.maximum(corners, 1)).astype(np.float32) for name, weights in own.groups.items()}
+#: A cut point's corner whose weight at one PIP corner is above this lies on that PIP vertex (barycentric
+#: weights of float32 positions near 1 are off by ~1e-7): the kernel met it as a crossing, not as the vertex.
+AT_VERTEX_WEIGHT = 1.0 - 1e-5
+
+
+def _solid_groups(own, vertex_origins, corner_weights, corner_vertices, corner_at=None):
+    """name → (V,) weights of a solid's vertices from the PIP's own groups: a vertex at a PIP vertex
+    (``vertex_origins`` (V,) ≥ 0, or a corner of it on one: ``corner_at`` (L,) that PIP loop, else -1) takes that
+    vertex's weights; a cut point the mean of its corners' values, ``corner_weights(per-PIP-loop values (L_pip,))``
+    (L,) (each interpolated in its PIP face), over its corners (``corner_vertices`` (L,): their solid vertex)."""
+    origins = np.asarray(vertex_origins, dtype=np.int64).copy()
+    if corner_at is not None:
+        on = np.flatnonzero((corner_at >= 0) & (origins[corner_vertices] < 0))
+        origins[corner_vertices[on]] = own.loop_vertex[corner_at[on]]
+    cut = np.flatnonzero(origins < 0)
+    corners = np.bincount(corner_vertices, minlength=len(origins))
+    result = {}
+    for name, weights in own.groups.items():
+        values = weights[np.maximum(origins, 0)].astype(np.float64)
+        if len(cut):
+            mean = np.bincount(corner_vertices, weights=corner_weights(weights[own.loop_vertex]),
+                               minlength=len(origins)) / np.maximum(corners, 1)
+            values[cut] = mean[cut]
+        result[name] = values.astype(np.float32)
+    return result
 
 
 def of_boundary(own, boundary, corner_loops, edge_loops):
@@ -361,7 +379,7 @@ def of_boundary(own, boundary, corner_loops, edge_loops):
     edges = own.loop_edge[edge_loops]
     ends = np.column_stack([indices, following])
     smooth = own.smooth[np.asarray(boundary.face_origins)]
-    groups = _solid_groups(own, lambda values: values[corner_loops], indices, len(boundary.vertices))
+    groups = _solid_groups(own, boundary.vertex_origins, lambda values: values[corner_loops], indices)
     return PipLooks(normals=own.corner_normals[corner_loops], smooth=smooth, groups=groups,
                     active_group=own.active_group,
                     uv={name: values[corner_loops] for name, values in own.uv.items()},
@@ -392,8 +410,9 @@ def of_pieces(own, solid, corner_loops, weights, edge_loops):
         return np.einsum("ln,lnw->lw", weights, values[corner_loops].astype(np.float64)).astype(values.dtype)
 
     smooth = own.smooth[np.asarray(solid.face_origins)]
-    groups = _solid_groups(own, lambda values: mixed(values[:, None].astype(np.float64))[:, 0], indices,
-                           len(solid.vertices))
+    at = np.where(weights.max(axis=1) > AT_VERTEX_WEIGHT, strongest, -1)
+    groups = _solid_groups(own, solid.vertex_origins, lambda values: mixed(values[:, None].astype(np.float64))[:, 0],
+                           indices, at)
     return PipLooks(normals=_unit(mixed(own.corner_normals)), smooth=smooth, groups=groups,
                     active_group=own.active_group,
                     uv={name: mixed(values) for name, values in own.uv.items()},
