@@ -287,3 +287,24 @@ def test_apply_at_frame_of_a_general_pip_gives_the_solid_the_groups(api, empty_s
             assert (index in members[name]) == (expected > 0), (name, index)
             assert abs(got[name][index] - expected) < WEIGHT_ATOL, (name, index)
     assert checked > len(positions) / 4, (checked, len(positions))
+
+
+def test_patch_has_every_corner_s_groups(api, empty_scene):
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    corners = [[weighted_cube(), add_primitive("cone", "S01", location=(-2.0, 2.0, 0.0), rotation=(0.6, 0.1, 0.2))],
+               [add_primitive("cylinder", "S10", location=(2.0, -2.0, 0.0), rotation=(0.2, 0.7, 0.1)),
+                weighted_sphere()]]
+    add_group(corners[0][1], "cone", lambda co: 0.3 if co.z > 0 else 0.0)
+    add_group(corners[1][0], "cylinder", lambda co: 0.5 + 0.2 * co.x if co.x > 0 else 0.0)
+    first, cone, last = snapshot(corners[0][0]), snapshot(corners[0][1]), snapshot(corners[1][1])
+    pip = api.create_patch(corners, frame_start=1, frame_end=101)
+    assert sorted(group.name for group in pip.vertex_groups) == ["cone", "cylinder", "grad", "left", "top"]
+    assert [group.name for group in pip.vertex_groups][:2] == ["top", "grad"]  # S(0,0)'s first
+    at_first = source_vertex(first[0], pip_positions(empty_scene, pip, 1))  # S(0,0)
+    at_last = source_vertex(last[0], pip_positions(empty_scene, pip, 101))  # S(1,1)
+    assert_group_follows(pip, "top", first[1]["top"][at_first])
+    assert_group_follows(pip, "left", last[1]["left"][at_last])
+    key = pip.data.shape_keys.key_blocks["S(0,1)"]  # S(0,1)'s positions, which no frame shows alone
+    at_cone = source_vertex(cone[0], np.array([tuple(pip.matrix_world @ Vector(p.co)) for p in key.data]))
+    assert_group_follows(pip, "cone", cone[1]["cone"][at_cone])
+    assert len(members_of(pip)["cylinder"]) > 0
