@@ -2,7 +2,7 @@
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_addon_vs_core.py -- \
         [--rows 0,1,2,3] [--repeat 3] [--clock wall|cpu] [--new-mesh] [--out TABLE.md]
-        [--profile ROW [--sort tottime]] [--interleave N] [--floor N]
+        [--profile ROW [--sort tottime]] [--interleave N] [--floor N] [--groups N]
 
 For each pair of the table (Blender's own primitives, A at the origin, B moved and turned so the two are in
 general position) it prints, in one run:
