@@ -35,8 +35,8 @@ group only B has is exactly B's at t = 1 (and a middle control's at its key). A 
 a name in both can be right at one end only; the start's is the one chosen, as it is what the animator set up
 the PIP's modifiers on at the first frame, and the whole group comes from it rather than falling back to B's
 weight where A's vertex is not a member: a Mask or Displace of A's group then shows A's region at t = 0, not
-A's region plus parts of B's. (The other rule the brief named, the weight of the source whose faces a vertex is
-on, has no answer per vertex: a PIP vertex is a corner of faces from A, from B and edge ⊕ edge faces at once.)
+A's region plus parts of B's. (Taking the weight of the source whose faces a vertex is on has no answer per
+vertex: a PIP vertex is a corner of faces from A, from B and edge ⊕ edge faces at once.)
 Two groups that should blend with t can be given different names in the sources and mixed on the PIP with a
 Vertex Weight Mix modifier driven by the key value. On the exact solid (of_boundary, of_pieces) a vertex at a
 PIP vertex (the kernel's vertex_origins, or a corner whose weight there is 1) has its weights; a cut point
