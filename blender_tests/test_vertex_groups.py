@@ -102,11 +102,22 @@ def assert_group_follows(pip, name, expected):
 
 @pytest.fixture
 def weighted_pip(api, empty_scene):
-    """(A snapshot, B snapshot, the PIP of the weighted cube into the weighted sphere), frames 1..101."""
+    """(A, B, A snapshot, B snapshot, the PIP of the weighted cube into the weighted sphere), frames 1..101."""
     empty_scene.frame_start, empty_scene.frame_end = 1, 101
     a, b = weighted_cube(), weighted_sphere()
     sources = snapshot(a), snapshot(b)
     return (a, b, *sources, api.create_pip(a, b, frame_start=1, frame_end=101))
+
+
+def test_an_aligned_pip_s_groups_follow_both_ends(api, empty_scene):
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    a, b = weighted_cube(), weighted_sphere()
+    (a_positions, a_weights), (b_positions, b_weights) = snapshot(a), snapshot(b)
+    pip = api.create_pip(a, b, alignment="PRINCIPAL", motion="RIGID", frame_start=1, frame_end=101)
+    at_a = source_vertex(a_positions, pip_positions(empty_scene, pip, 1))  # B was moved onto A for the sum
+    at_b = source_vertex(b_positions, pip_positions(empty_scene, pip, 101))  # and the object moves it back
+    assert_group_follows(pip, "top", a_weights["top"][at_a])
+    assert_group_follows(pip, "left", b_weights["left"][at_b])
 
 
 def test_groups_of_both_sources_in_order(weighted_pip):
@@ -308,3 +319,17 @@ def test_patch_has_every_corner_s_groups(api, empty_scene):
     at_cone = source_vertex(cone[0], np.array([tuple(pip.matrix_world @ Vector(p.co)) for p in key.data]))
     assert_group_follows(pip, "cone", cone[1]["cone"][at_cone])
     assert len(members_of(pip)["cylinder"]) > 0
+
+
+def test_a_user_s_group_named_like_a_new_source_group_is_left_alone(api, weighted_pip):
+    a, b, _, _, pip = weighted_pip
+    mine = pip.vertex_groups.new(name="extra")
+    mine.add([2], 0.4, 'REPLACE')
+    mine.lock_weight = True
+    add_group(a, "extra", lambda co: 1.0)  # the same name on a source afterwards
+    for rebuilt in range(2):  # a kept mesh, then a new one (new looks)
+        if rebuilt:
+            a.data.uv_layers.new(name="extra")
+        api.rebuild(pip)
+        assert [group.name for group in pip.vertex_groups].count("extra") == 1
+        assert members_of(pip)["extra"] == {2} and pip.vertex_groups["extra"].lock_weight
