@@ -1,6 +1,9 @@
 """The only module that moves data between Blender meshes and numpy (foreach_get / foreach_set)."""
 import json
 from contextlib import contextmanager
+from dataclasses import dataclass, field
+from itertools import chain
+from operator import attrgetter
 
 import bpy
 import numpy as np
@@ -144,8 +147,10 @@ def forget_changed(depsgraph):
 
 
 def forget_reads():
-    """Drop every kept read (another file was loaded, or an undo step restored the file)."""
+    """Drop every kept read (another file was loaded, or an undo step restored the file), and what
+    _write_weights remembers of the vertex groups it wrote."""
     _kept_reads.clear()
+    _written_weights.clear()
 
 
 def _proof(obj):
@@ -383,6 +388,173 @@ def write_looks(mesh, looks, middle, fresh=True):
         mesh.vertices.foreach_set("co", basis)
     mesh[LOOKS_DIGESTS] = json.dumps(digests)
     mesh.update()
+
+
+#: Hidden custom property of a PIP's mesh (where Blender 3.0+ keeps vertex group names): JSON, each vertex group
+#: write_vertex_groups wrote from the sources → a digest of its weights. A group not named there is the user's.
+VERTEX_GROUPS = "_pip_vertex_groups"
+
+
+def read_vertex_weights(mesh, count):
+    """(count, V) float32: each vertex's weight in each of the first ``count`` vertex groups of ``mesh``, 0 where
+    it is not a member. Blender has no foreach_get for deform weights: one pass over the vertices' group
+    elements (about 0.5 µs per element in 3.4), and nothing at all when ``count`` is 0."""
+    vertices = mesh.vertices
+    weights = np.zeros((count, len(vertices)), dtype=np.float32)
+    if not count or not len(vertices):
+        return weights
+    per_vertex = [vertex.groups for vertex in vertices]
+    sizes = np.fromiter(map(len, per_vertex), dtype=np.int64, count=len(per_vertex))
+    total = int(sizes.sum())
+    if total:
+        elements = list(chain.from_iterable(per_vertex))
+        group = np.fromiter(map(attrgetter("group"), elements), dtype=np.int64, count=total)
+        weight = np.fromiter(map(attrgetter("weight"), elements), dtype=np.float32, count=total)
+        vertex = np.repeat(np.arange(len(vertices)), sizes)
+        inside = group < count
+        weights[group[inside], vertex[inside]] = weight[inside]
+    return weights
+
+
+@dataclass
+class VertexGroups:
+    """What a PIP object's vertex groups were before a rebuild (vertex_group_state): names in order, those the
+    add-on wrote (name → digest, VERTEX_GROUPS), each group's weights (V,) when read (else None) and lock flag,
+    the active group's name and the vertex count."""
+    names: list = field(default_factory=list)
+    ours: dict = field(default_factory=dict)
+    weights: dict = field(default_factory=dict)
+    locked: dict = field(default_factory=dict)
+    active: str = ""
+    count: int = 0
+
+
+def vertex_group_state(obj, read_weights, users_only=True):
+    """VertexGroups of ``obj`` as it is; the weights are read when ``read_weights`` (obj is about to get a new
+    mesh, which takes the groups' names with it), of the user's groups only when ``users_only`` (the add-on's
+    are written again from the sources: reading them would cost as much as writing them)."""
+    groups, mesh = obj.vertex_groups, obj.data
+    if not len(groups) and VERTEX_GROUPS not in mesh:
+        return VertexGroups(count=len(mesh.vertices))
+    try:
+        ours = json.loads(mesh.get(VERTEX_GROUPS, "{}"))
+    except (TypeError, ValueError):
+        ours = {}
+    names = [group.name for group in groups]
+    ours = {name: digest for name, digest in ours.items() if name in names}
+    wanted = [name not in ours or not users_only for name in names]
+    weights = [None] * len(names)
+    if read_weights and any(wanted):
+        weights = [w if keep else None for w, keep in zip(read_vertex_weights(mesh, len(names)), wanted)]
+    return VertexGroups(names=names, ours=ours,
+                        weights=dict(zip(names, weights)), locked={g.name: g.lock_weight for g in groups},
+                        active=groups.active.name if groups.active else "", count=len(mesh.vertices))
+
+
+def write_vertex_groups(obj, groups, state, fresh, active=""):
+    """Give the PIP ``obj`` the sources' vertex groups ``groups`` (name → (M,) weights, 0 = not a member, in
+    order; None: not known, every group stays as it was) after a rebuild, ``state`` (vertex_group_state) being
+    what it had before. A group the add-on did not write (not in state.ours) is the user's and is never removed
+    or written: on a ``fresh`` mesh it comes back with its weights when the vertex count is the same, empty
+    otherwise; a source group of the same name is then left out. On a kept mesh (keeps_topology) only groups
+    whose weights changed are written again, a group no source has any more is removed, a new one is added
+    last; on a fresh one the groups come back in their old order, new names after them. The active group stays
+    the one it was when it is there, else ``active`` (the first source's), else the first."""
+    vertex_groups, mesh = obj.vertex_groups, obj.data
+    if not groups and not state.names:
+        return  # nothing to write, nothing to keep: no cost for PIPs without groups
+    ours = {}
+    sourced = {} if groups is None else {name: w for name, w in groups.items() if name not in state.weights
+                                        or name in state.ours}
+    if fresh:
+        for name in [n for n in state.names if n in sourced or n not in state.ours or groups is None] + [
+                n for n in sourced if n not in state.names]:
+            group = vertex_groups.new(name=name)
+            group.lock_weight = state.locked.get(name, False)
+            if name in sourced:
+                ours[name] = _write_weights(group, sourced[name], None, mesh)
+            else:
+                if state.weights.get(name) is not None and state.count == len(mesh.vertices):
+                    _write_weights(group, state.weights[name], None)
+                if name in state.ours:  # sources not known: still the add-on's ("": its weights not known)
+                    ours[name] = state.ours[name] if state.count == len(mesh.vertices) else ""
+    else:
+        for name in state.ours:
+            if groups is not None and name not in sourced and name in vertex_groups:
+                vertex_groups.remove(vertex_groups[name])
+            elif groups is None:
+                ours[name] = state.ours[name]
+        for name, weights in sourced.items():
+            group = vertex_groups.get(name) or vertex_groups.new(name=name)
+            written = state.ours.get(name, "") if name in state.names else None
+            ours[name] = _write_weights(group, weights, written, mesh)
+    if ours or VERTEX_GROUPS in mesh:
+        mesh[VERTEX_GROUPS] = json.dumps(ours)
+    names = [group.name for group in vertex_groups]
+    for wanted in (state.active, active):
+        if wanted in names:
+            vertex_groups.active_index = names.index(wanted)
+            break
+
+
+#: (mesh pointer, group name) → (digest, weights (V,) float32) of what _write_weights wrote last into that group,
+#: so a rebuild after a few weights changed (a weight-paint stroke on a source) writes only those (#13's
+#: figures: cpp/bench/bench_addon_vs_core.py --groups). Used only while the mesh's stored digest is the same.
+_written_weights = {}
+
+
+def _write_weights(group, weights, written, mesh=None):
+    """Make ``group`` hold the vertices of ``weights`` (V,) > 0 at those weights, unless ``written`` (the digest
+    of what it holds; "": unknown; None: it is new and empty) says it does already; returns the digest. When
+    _written_weights has what ``mesh``'s group holds, only the vertices whose weight changed are written."""
+    weights = np.asarray(weights, dtype=np.float32)
+    digest = _digest(weights)
+    key = (mesh.as_pointer(), group.name) if mesh is not None else None
+    if digest == written:
+        return digest
+    before = _written_weights.get(key, (None, None))
+    if written and before[0] == written and len(before[1]) == len(weights):
+        gone = np.flatnonzero((before[1] > 0.0) & (weights <= 0.0))
+        if len(gone):
+            group.remove(gone.tolist())
+        _add_weights(group, np.where(weights != before[1], weights, 0.0))
+    else:
+        if written is not None:
+            group.remove(list(range(len(weights))))
+        _add_weights(group, weights)
+    if key is not None:
+        _written_weights[key] = (digest, weights)
+    return digest
+
+
+def _add_weights(group, weights):
+    """Set the weight of each vertex of ``weights`` (V,) > 0 in ``group`` (others untouched). Blender adds one
+    weight to a list of vertices per call: one call per distinct weight (a ramp over n rings: n calls, about
+    1 µs each)."""
+    members = np.flatnonzero(weights > 0.0)
+    if not len(members):
+        return
+    values, inverse = np.unique(weights[members], return_inverse=True)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(values) + 1)).tolist()
+    vertices = members[order].tolist()
+    for k, value in enumerate(values.tolist()):
+        group.add(vertices[bounds[k]:bounds[k + 1]], value, 'REPLACE')
+
+
+def write_mesh_vertex_groups(mesh, groups, active=""):
+    """Give the new ``mesh`` (an exact solid) the vertex groups ``groups`` (name → (V,) weights, 0 = not a
+    member), ``active`` the active one. Blender 3.0+ keeps the names on the mesh but adds groups through an
+    object: a temporary one holds it meanwhile."""
+    if not groups:
+        return
+    holder = bpy.data.objects.new("_pip_vertex_groups", mesh)
+    try:
+        write_vertex_groups(holder, groups, VertexGroups(count=len(mesh.vertices)), fresh=True, active=active)
+        if VERTEX_GROUPS in mesh:
+            del mesh[VERTEX_GROUPS]  # the solid's groups are the PIP's, not a rebuild's
+    finally:
+        bpy.data.objects.remove(holder)
 
 
 def _digest(*arrays):
