@@ -1287,17 +1287,18 @@ std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<
 // taken as coplanar) that faces the other way; and the flat ones facing the same way with a lower index
 // (`covered_by`), whose copies it does not keep: it is cut along their edges as it drops them (solve). The
 // lower one is not cut along the higher one's edges: the space in front of both is the same, so that split
-// would tell nothing (in a stack of k translated copies of a face, it made O(k²) pieces of each).
+// would tell nothing (in a stack of k translated copies of a face, it made O(k²) pieces of each). `mutual`: cut
+// both along each other's edges all the same (the way of sessions before, general_boundary's fallback: on
+// float32 data with sub-double slivers the finer partition closes some cases the other does not).
 void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
-               const std::vector<std::array<int, 2>>& flat, std::vector<std::vector<int>>& cuts,
+               const std::vector<std::array<int, 2>>& flat, bool mutual, std::vector<std::vector<int>>& cuts,
                std::vector<std::vector<int>>& covered_by) {
   const size_t n = cut.tris_.size();
   cuts.assign(n, {}), covered_by.assign(n, {});
   auto coplanar = [&](int i, int j) {
-    if (glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0) {
-      covered_by[std::max(i, j)].push_back(std::min(i, j));
-      return;
-    }
+    const bool same_way = glm::dot(cut.plane_of(i).unit, cut.plane_of(j).unit) > 0;
+    if (same_way) covered_by[std::max(i, j)].push_back(std::min(i, j));
+    if (same_way && !mutual) return;
     for (int k = 0; k < 3; ++k) cuts[i].push_back(cut.edge_plane(j, k)), cuts[j].push_back(cut.edge_plane(i, k));
   };
   for (const auto& [i, j] : flat) coplanar(i, j);
@@ -1559,7 +1560,7 @@ NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination&
 // `weld_fraction` of the size. (Over 60 lines: one pass from the superset to the boundary, whose steps share the
 // cutter and the pieces.)
 Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, const NearSums* sums, double t,
-               double weld_fraction) {
+               double weld_fraction, bool mutual) {
   const bool near = sums != nullptr;
   const std::vector<int> family_offset = face_offsets(family);
   const std::vector<glm::dvec3> family_at = positions(family, {1 - t, t});
@@ -1584,7 +1585,7 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
-  plan_cuts(cut, pairs, flat, cuts, covered_by);
+  plan_cuts(cut, pairs, flat, mutual, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
   for (size_t i = 0; i < tris.size(); ++i) {
@@ -1650,38 +1651,35 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   detail::Box3 box;
   for (const glm::dvec3& p : at) box.add(p);
   const bool bent = detail::bend(family, detail::face_offsets(family), at) > 1e-12 * glm::length(box.hi - box.lo);
-  auto welded = [&]() -> std::optional<Boundary> {
+  std::optional<detail::NearSums> sums;
+  std::optional<GeometryError> last;  // for the caller when none closes: the last exact pass's (it names the bend)
+  auto pass = [&](bool exact_sums, double weld, bool mutual) -> std::optional<Boundary> {
     try {
-      return detail::solve(a, b, family, nullptr, t, detail::kWeld);
+      if (exact_sums && !sums) sums = detail::exact_sums(a, b, family, t);
+      return detail::solve(a, b, family, exact_sums ? &*sums : nullptr, t, weld, mutual);
     } catch (const GeometryError& e) {
       if (e.problem() != GeometryProblem::kUnresolvable) throw;
+      if (exact_sums || !last) last = e;
     }
     return std::nullopt;
   };
-  if (!bent)
-    if (std::optional<Boundary> done = welded()) return *done;
-  // With no weld at all first: the pieces are exact and close whenever the superset holds the boundary, but
-  // points of it may be closer than doubles tell apart (cut points 1e-17 apart) and flat stacks are cut into
-  // slivers. The solid is returned in doubles, so points within a hair (1e-15 of the size, far below float32's
-  // features, 1e-8) are merged where the mesh stays closed; where it does not, or the pieces do not close, the
-  // pass runs again welding that hair while cutting (it closes less often: its welds decide in doubles).
-  const detail::NearSums sums = detail::exact_sums(a, b, family, t);
-  std::optional<Boundary> exact;
-  try {
-    exact = detail::solve(a, b, family, &sums, t, 0.0);
-    if (detail::welded_close_vertices(*exact, detail::kHairWeld)) return *exact;
-  } catch (const GeometryError& e) {
-    if (e.problem() != GeometryProblem::kUnresolvable) throw;
+  // With no weld at all (after the welded pass where faces are not bent): the pieces are exact and close
+  // whenever the superset holds the boundary, but points of it may be closer than doubles tell apart (cut points
+  // 1e-17 apart) and flat stacks are cut into slivers. The solid is returned in doubles, so points within a hair
+  // (1e-15 of the size, far below float32's features, 1e-8) are merged where the mesh stays closed; where it does
+  // not, or the pieces do not close, the pass runs again welding that hair while cutting (it closes less often:
+  // its welds decide in doubles). All of it with flat stacks cut the short way, then the mutual way (plan_cuts).
+  for (const bool mutual : {false, true}) {
+    if (!bent)
+      if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
+    std::optional<Boundary> exact = pass(true, 0.0, mutual);
+    if (exact && detail::welded_close_vertices(*exact, detail::kHairWeld)) return *exact;
+    if (std::optional<Boundary> done = pass(true, detail::kHairWeld, mutual)) return *done;
+    if (exact) return *exact;
+    if (bent)
+      if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
   }
-  try {
-    return detail::solve(a, b, family, &sums, t, detail::kHairWeld);
-  } catch (const GeometryError& e) {
-    if (e.problem() != GeometryProblem::kUnresolvable) throw;
-    if (!exact && bent)
-      if (std::optional<Boundary> done = welded()) return *done;
-    if (!exact) throw;
-  }
-  return *exact;
+  throw *last;
 }
 
 }  // namespace pip

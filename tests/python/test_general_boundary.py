@@ -222,6 +222,21 @@ def test_float32_torus_and_axis_aligned_cube(segments, cube, t):
     assert len(np.unique(vertices, axis=0)) == len(vertices)
 
 
+def test_float32_torus_turned_against_a_box():
+    """A float32 8×6 torus turned and moved against a box, t = ½ (found by a random search against the oracle):
+    with flat stacks cut the short way (the higher of two coplanar faces along the lower's edges only) no pass
+    closes, sub-double slivers of the exact sums leaving two edges open; general_boundary then cuts them both
+    ways, as it always did (GeometryError without that fallback)."""
+    turn = np.array([[0.24036255, -0.78842979, -0.56621932], [0.86947019, 0.43421889, -0.23553247],
+                     [0.43156394, -0.43569763, 0.78988615]])
+    torus = N.round_torus(8, 6, float32=True).transformed(turn, (0.10706610, 0.03162427, -0.27914041))
+    box_ = box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))
+    a, b = polyhedron(box_), polyhedron(torus)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), 0.5)
+    assert N.directed_edge_problems(faces_of(bd)) == []
+    check_solid(bd, N.SumOracle(box_.pieces, torus.pieces, 0.5), np.random.default_rng(19), samples=200, dist_tol=1e-7)
+
+
 def test_convex_pair_matches_the_convex_boundary():
     iv, if_ = S.icosphere(2)
     ico = pipcore.Polyhedron(np.asarray(iv, dtype=np.float64), [list(x) for x in if_])
