@@ -1,0 +1,55 @@
+"""general_boundary on random non-convex pairs against the union-of-convex-pieces oracle (nonconvex.SumOracle).
+
+Each seed picks two shapes (L, U and cross prisms, a comb, 8×6 and 12×6 tori in float64 or float32, a box), turns
+and moves the second (a random rotation, or an exact quarter turn, or neither) and a t; the solid must be closed
+and oriented, every face point within 1e-7 of the diagonal of ∂C(t), and every sampled point of ∂C(t) as near the
+solid (1e-7: the oracle's pieces are hulls of the float32 tori's rounded cross-sections). Session 11's search over
+seeds 0-53 found one pair that the faster cutting of flat stacks did not close (seed 7: the fallback closes it) and
+four that no version closes yet (xfail, only as GeometryError: a wrong solid still fails). Seeds 0 and 17 take
+15-50 s each (tori against tori) and are left out.
+"""
+import numpy as np
+import pytest
+
+import nonconvex as N
+import pipcore
+import shapes as S
+import test_general_boundary as G
+
+MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(), lambda r: N.comb(),
+          lambda r: N.round_torus(8, 6, float32=bool(r.integers(2))),
+          lambda r: N.round_torus(12, 6, float32=bool(r.integers(2))),
+          lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
+#: Seeds no version of general_boundary closes yet (float32 tori turned against prisms or tori).
+NOT_YET = {12, 14, 47, 50}
+SLOW = {0, 17}
+
+
+def pair(seed):
+    """(A, B, t, rng) of one seed."""
+    r = np.random.default_rng(seed)
+    ia, ib = r.integers(len(MAKERS), size=2)
+    sa, sb = MAKERS[ia](r), MAKERS[ib](r)
+    if r.integers(2):
+        sb = sb.transformed(S.random_rotation(r), tuple(r.normal(size=3) * 0.3))
+    elif r.integers(2):
+        sb = sb.transformed(N.exact_quarter_turn(int(r.integers(3))), (0.5, 0.0, 0.25))
+    return sa, sb, float(r.choice([0.3, 1 / 3, 0.5, 0.71, 0.125])), r
+
+
+def seeds():
+    for seed in range(54):
+        if seed in SLOW:
+            continue
+        marks = [pytest.mark.xfail(strict=False, raises=pipcore.GeometryError, reason="does not close yet")] \
+            if seed in NOT_YET else []
+        yield pytest.param(seed, marks=marks, id=f"seed{seed}")
+
+
+@pytest.mark.parametrize("seed", seeds())
+def test_random_pair_matches_the_oracle(seed):
+    sa, sb, t, rng = pair(seed)
+    a, b = G.polyhedron(sa), G.polyhedron(sb)
+    bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
+    assert N.directed_edge_problems(G.faces_of(bd)) == []
+    G.check_solid(bd, N.SumOracle(sa.pieces, sb.pieces, t), rng, samples=150, dist_tol=1e-7)
