@@ -131,8 +131,10 @@ struct HPoint {  // the point p / w, w > 0, with its approximation
 // The common power of two of some integers' non-zero ones (their lowest set bit), 0 when all are zero.
 unsigned common_twos(std::initializer_list<const Int*> values) {
   unsigned low = ~0u;
-  for (const Int* v : values)
+  for (const Int* v : values) {
     if (*v != 0) low = std::min(low, static_cast<unsigned>(boost::multiprecision::lsb(abs(*v))));
+    if (low == 0) return 0;  // an odd one (a grid point's w = 1)
+  }
   return low == ~0u ? 0 : low;
 }
 
@@ -140,7 +142,7 @@ HPoint point(IVec p, Int w) {
   if (w < 0) p = Int(-1) * p, w = -w;
   // Cramer's rule leaves large powers of two in common (the grid's step is one): without them every later
   // product is shorter.
-  if (const unsigned twos = common_twos({&p.x, &p.y, &p.z, &w}); twos > 0)
+  if (const unsigned twos = common_twos({&w, &p.x, &p.y, &p.z}); twos > 0)
     p.x >>= twos, p.y >>= twos, p.z >>= twos, w >>= twos;  // exact: every one is a multiple of 2^twos
   const int shift = std::max(0, std::max(max_bits(p), bits(w)) - 900);  // keep the doubles finite
   const double wd = to_double(w, shift);
@@ -296,6 +298,20 @@ bool segment_meets_triangle_2d(int axis, const IVec& p, const IVec& q, const IVe
   return crosses(A, B) || crosses(B, C) || crosses(C, A);
 }
 
+// segment_meets_triangle_2d in fixed-width integers where the points are small.
+bool meets_2d(int axis, const IVec& p, const IVec& q, const IVec& a, const IVec& b, const IVec& c) {
+  if (std::max({max_bits(p), max_bits(q), max_bits(a), max_bits(b), max_bits(c)}) <= kSmallBits)
+    return segment_meets_triangle_2d<boost::multiprecision::int512_t>(axis, p, q, a, b, c);
+  return segment_meets_triangle_2d<Int>(axis, p, q, a, b, c);
+}
+
+// The axis along which triangle a b c's normal is largest, exactly.
+int largest_axis(const IVec& a, const IVec& b, const IVec& c) {
+  const IVec n = cross(b - a, c - a);
+  const Int ax = abs(n.x), ay = abs(n.y), az = abs(n.z);
+  return ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+}
+
 // The closed segment p q meets the closed triangle a b c (all integer points).
 bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const IVec& b, const IVec& c) {
   const int op = orient(a, b, c, p), oq = orient(a, b, c, q);
@@ -304,13 +320,7 @@ bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const I
     const int s1 = orient(p, q, a, b), s2 = orient(p, q, b, c), s3 = orient(p, q, c, a);
     return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
   }
-  // In the triangle's plane: seen along the axis where its normal is largest.
-  const IVec n = cross(b - a, c - a);
-  const Int ax = abs(n.x), ay = abs(n.y), az = abs(n.z);
-  const int axis = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
-  if (std::max({max_bits(p), max_bits(q), max_bits(a), max_bits(b), max_bits(c)}) <= kSmallBits)
-    return segment_meets_triangle_2d<boost::multiprecision::int512_t>(axis, p, q, a, b, c);
-  return segment_meets_triangle_2d<Int>(axis, p, q, a, b, c);
+  return meets_2d(largest_axis(a, b, c), p, q, a, b, c);  // in the triangle's plane
 }
 
 // A point of the membership test: exact integers and their approximation (each coordinate rounded once from the
@@ -837,18 +847,7 @@ int plane_axis(const MPoint& a, const MPoint& b, const MPoint& c) {
   const glm::dvec3 e = b.approx - a.approx, f = c.approx - a.approx, n = glm::abs(glm::cross(e, f));
   if (std::max({n.x, n.y, n.z}) > 1e-6 * glm::length(e) * glm::length(f))
     return n.x >= n.y && n.x >= n.z ? 0 : n.y >= n.z ? 1 : 2;
-  const IVec x = cross(*b.exact - *a.exact, *c.exact - *a.exact);
-  const Int ax = abs(x.x), ay = abs(x.y), az = abs(x.z);
-  return ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
-}
-
-// segment_meets_triangle_2d in fixed-width integers where the points are small.
-bool meets_2d(int axis, const MPoint& p, const MPoint& q, const MPoint& a, const MPoint& b, const MPoint& c) {
-  if (std::max({max_bits(*p.exact), max_bits(*q.exact), max_bits(*a.exact), max_bits(*b.exact), max_bits(*c.exact)}) <=
-      kSmallBits)
-    return segment_meets_triangle_2d<boost::multiprecision::int512_t>(axis, *p.exact, *q.exact, *a.exact, *b.exact,
-                                                                      *c.exact);
-  return segment_meets_triangle_2d<Int>(axis, *p.exact, *q.exact, *a.exact, *b.exact, *c.exact);
+  return largest_axis(*a.exact, *b.exact, *c.exact);
 }
 
 // Closed triangles meet: they have a corner in common, or an edge of one meets the other (orientations decided
@@ -876,7 +875,8 @@ bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, c
   auto edge_meets = [&](int r, int s, int sr, int ss, const std::array<int, 3>& by) {
     if (sr * ss > 0) return false;
     const MPoint &a = p[by[0]], &b = p[by[1]], &c = p[by[2]];
-    if (sr == 0 && ss == 0) return meets_2d(plane_axis(a, b, c), p[r], p[s], a, b, c);
+    if (sr == 0 && ss == 0)
+      return meets_2d(plane_axis(a, b, c), *p[r].exact, *p[s].exact, *a.exact, *b.exact, *c.exact);
     const int s1 = orient(p[r], p[s], a, b, m), s2 = orient(p[r], p[s], b, c, m), s3 = orient(p[r], p[s], c, a, m);
     return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
   };
@@ -1251,10 +1251,10 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
 }
 
 // Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or each one's corners within tol
-// of the other's plane. Faces
-// merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and sin 120°
-// differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last bits;
-// cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
+// of the other's plane. Faces merged within the coplanar tolerance are bent by rounding (a Blender torus's flat
+// top: sin 60° and sin 120° differ in the last bit), so the superset holds stacks of faces that are coplanar in
+// all but the last bits; cutting them along each other's planes (lines at angles near 1e-16) gives slivers
+// anywhere along them.
 bool flat_pair(const Cutter& cut, int i, int j, double tol) {
   if (cut.same_plane(i, j)) return true;
   if (tol == 0) return false;
@@ -1326,17 +1326,13 @@ void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
   for (auto& c : covered_by) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
 }
 
-// The interior point m of a piece lies in one of the triangles `by` (coplanar with it, facing the same way).
-bool covered(const Cutter& cut, const HPoint& m, const std::vector<int>& by) {
-  for (int k : by) {
-    bool in = true;
-    for (int e = 0; e < 3 && in; ++e) {
-      const Plane& edge = cut.plane_of(cut.edge_plane(k, e));
-      in = side(edge, m) == side(edge, cut.point_of(cut.tris_[k].v[(e + 2) % 3]));
-    }
-    if (in) return true;
+// The point m (in triangle k's plane) lies strictly inside k.
+bool covered(const Cutter& cut, const HPoint& m, int k) {
+  for (int e = 0; e < 3; ++e) {
+    const Plane& edge = cut.plane_of(cut.edge_plane(k, e));
+    if (side(edge, m) != side(edge, cut.point_of(cut.tris_[k].v[(e + 2) % 3]))) return false;
   }
-  return false;
+  return true;
 }
 
 // Whether a piece (cut along the edge planes of triangle k, coplanar with it) lies in k: no corner outside
@@ -1356,7 +1352,7 @@ bool inside_triangle(const Cutter& cut, const Piece& piece, int k) {
     mixed |= out;
   }
   HPoint m;
-  return !mixed || (interior_point(cut, piece, m) && covered(cut, m, {k}));
+  return !mixed || (interior_point(cut, piece, m) && covered(cut, m, k));
 }
 
 // The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
