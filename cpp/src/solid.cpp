@@ -160,8 +160,9 @@ struct Plane {  // side(x) = n·x + d
   double offset;    // d / |n| in double
 };
 
-Plane plane(const IVec& p, const IVec& q, const IVec& r) {
-  Plane h{cross(q - p, r - p), {}, {}, 0.0};
+// The plane n·x + d with normal n through p, without the powers of two n and d have in common, approximated.
+Plane plane_through(IVec normal, const IVec& p) {
+  Plane h{std::move(normal), {}, {}, 0.0};
   h.d = -dot(h.n, p);
   if (const unsigned twos = common_twos({&h.n.x, &h.n.y, &h.n.z, &h.d}); twos > 0)  // as in point()
     h.n.x >>= twos, h.n.y >>= twos, h.n.z >>= twos, h.d >>= twos;
@@ -170,6 +171,20 @@ Plane plane(const IVec& p, const IVec& q, const IVec& r) {
   const double len = glm::length(n);
   h.unit = n / len, h.offset = to_double(h.d, shift) / len;
   return h;
+}
+
+Plane plane(const IVec& p, const IVec& q, const IVec& r) { return plane_through(cross(q - p, r - p), p); }
+
+// The plane through the edge p q that holds the direction of axis `axis` (not in the edge's triangle's plane):
+// normal (q - p) × e_axis, whose coordinates are those of q - p, not their products with a normal's as a plane
+// across the triangle at right angles would have. In the triangle's plane it is the edge's line all the same,
+// and every cut point made on it is a third shorter.
+Plane plane_along(const IVec& p, const IVec& q, int axis) {
+  const IVec e = q - p;
+  return plane_through(axis == 0   ? IVec{Int(0), e.z, -e.y}
+                       : axis == 1 ? IVec{-e.z, Int(0), e.x}
+                                   : IVec{e.y, -e.x, Int(0)},
+                       p);
 }
 
 int sign(const Int& v) { return v.sign(); }
@@ -644,14 +659,18 @@ class Cutter {
     for (size_t i = 0; i < tris_.size(); ++i)
       for (int v : tris_[i].v) corner_planes_[v].push_back(plane_no_[i]);
     for (auto& c : corner_planes_) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
-    for (size_t i = 0; i < tris_.size(); ++i)  // the planes through each edge, across the triangle's plane
+    for (size_t i = 0; i < tris_.size(); ++i) {  // the planes through each edge, across the triangle's plane
+      // along the normal's largest axis (by the doubles: it is at least 1/√3 of the unit normal, far from 0)
+      const glm::dvec3 u = glm::abs(planes_[i].unit);
+      const int axis = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2;
       for (int k = 0; k < 3; ++k) {
-        const IVec &p = grid_[tris_[i].v[k]], &q = grid_[tris_[i].v[(k + 1) % 3]];
-        const double len = glm::length(points_[tris_[i].v[k]].approx - points_[tris_[i].v[(k + 1) % 3]].approx);
-        IVec up = rounded(planes_[i].unit * std::max(len, 1.0));
         edge_planes_.push_back(static_cast<int>(planes_.size()));
-        planes_.push_back(plane(p, q, p + up));
+        planes_.push_back(plane_along(grid_[tris_[i].v[k]], grid_[tris_[i].v[(k + 1) % 3]], axis));
+        // its distances, seen in the triangle's plane, are shorter by the sine of the angle between the two
+        const double cosine = glm::dot(planes_.back().unit, planes_[i].unit);
+        in_plane_.push_back(1 / std::sqrt(std::max(1 - cosine * cosine, 1e-300)));
       }
+    }
   }
 
   int exponent() const { return exponent_; }
@@ -721,9 +740,11 @@ class Cutter {
   // welds away (see sliver()), so the piece is not split.
   bool thin_side(const Piece& piece, const std::vector<int>& s, int c) const {
     const Plane& h = planes_[c];
+    const int tri_planes = static_cast<int>(tris_.size());
+    const double scale = c < tri_planes ? 1.0 : in_plane_[c - tri_planes];  // distances in the piece's plane
     double above = 0, below = 0;
     for (size_t i = 0; i < s.size(); ++i) {
-      const double d = glm::dot(h.unit, points_[piece.v[i]].approx) + h.offset;
+      const double d = scale * (glm::dot(h.unit, points_[piece.v[i]].approx) + h.offset);
       if (s[i] > 0) above = std::max(above, d);
       if (s[i] < 0) below = std::max(below, -d);
     }
@@ -811,6 +832,7 @@ class Cutter {
   std::vector<Box3> boxes_;
   BoxIndex index_;  // of boxes_
   std::vector<int> edge_planes_;
+  std::vector<double> in_plane_;  // of each edge plane: 1 / the sine of its angle with its triangle's plane
   const std::vector<MeshTriangle>& tris_;
   std::vector<int> plane_no_;                   // of each triangle (meeting_pairs)
   std::vector<std::vector<int>> corner_planes_;  // of each grid point: the plane numbers of its triangles, sorted
