@@ -645,6 +645,9 @@ class Cutter {
          double weld)
       : grid_(std::move(grid)), tris_(tris), plane_no_(std::move(plane_no)), exponent_(exponent) {
     Box3 all;
+    // Points and planes are large (four integers of 512 bits inside): reserved, not copied as the vectors grow
+    // (that and the fresh pages it touched were a tenth of the time); the cuts make a few points per triangle.
+    planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size() + 8 * tris_.size());
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
     weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
@@ -692,11 +695,13 @@ class Cutter {
   /// triangle's edges so far, (edge plane, cut plane) -> point, so that neighbouring pieces share them.
   std::vector<Piece> cut(std::vector<Piece> pieces, const std::vector<int>& cuts,
                          std::map<std::array<int, 2>, int>& made) {
+    std::vector<int> s;  // the sides of one piece's points
+    std::vector<Piece> next;
     for (int c : cuts) {
       progress_tick(pieces.size());  // a unit: one piece against one plane
-      std::vector<Piece> next;
+      next.clear(), next.reserve(pieces.size() + 1);
       for (Piece& piece : pieces) {
-        std::vector<int> s(piece.v.size());
+        s.resize(piece.v.size());
         bool pos = false, neg = false;
         for (size_t i = 0; i < s.size(); ++i) s[i] = side_of(c, piece.v[i]), pos |= s[i] > 0, neg |= s[i] < 0;
         if (!pos || !neg || thin_side(piece, s, c) || !reaches(piece, s, c)) {
@@ -708,7 +713,7 @@ class Cutter {
           if (part.v.size() >= 3) next.push_back(std::move(part));
         }
       }
-      pieces = std::move(next);
+      std::swap(pieces, next);
     }
     return pieces;
   }
@@ -806,6 +811,7 @@ class Cutter {
   Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
     Piece out{piece.triangle, {}, {}};
     const size_t n = piece.v.size();
+    out.v.reserve(n + 1), out.sup.reserve(n + 1);
     for (size_t i = 0; i < n; ++i) {
       const size_t j = (i + 1) % n;
       const int si = s[i] * keep, sj = s[j] * keep;
@@ -1042,6 +1048,9 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Member
 }
 
 bool same_point(const HPoint& a, const HPoint& b) {
+  // Each approximation is within a few roundings (1e-16) of its own coordinate: apart by far more, not equal.
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(a.approx[k] - b.approx[k]) > 1e-13 * (std::abs(a.approx[k]) + std::abs(b.approx[k]))) return false;
   return a.p.x * b.w == b.p.x * a.w && a.p.y * b.w == b.p.y * a.w && a.p.z * b.w == b.p.z * a.w;
 }
 
@@ -1251,7 +1260,9 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
     index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
     const Int d = -dot(n, a);
     using boost::multiprecision::gcd;
-    const Int g = gcd(gcd(abs(n.x), abs(n.y)), gcd(abs(n.z), abs(d)));
+    Int g = gcd(abs(n.x), abs(n.y));  // one at a time: once it is small, each next one is a single division
+    if (g != 1) g = gcd(g, abs(n.z));
+    if (g != 1) g = gcd(g, abs(d));
     std::array<Int, 4> key{n.x / g, n.y / g, n.z / g, d / g};
     if ((key[0] != 0 ? key[0] : key[1] != 0 ? key[1] : key[2]) < 0)
       for (Int& k : key) k = -k;
@@ -1329,7 +1340,7 @@ void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
   auto sides = [&](int of, int by, bool& pos, bool& neg) {
     pos = neg = false;
     for (int v : cut.tris_[of].v) {
-      const int s = side(cut.plane_of(by), cut.point_of(v));
+      const int s = cut.side_of(by, v);  // 0 at once for a corner of `by` (most pairs are neighbours)
       pos |= s > 0, neg |= s < 0;
     }
   };
