@@ -340,9 +340,16 @@ bool segment_meets_triangle(const IVec& p, const IVec& q, const IVec& a, const I
 
 // A point of the membership test: exact integers and their approximation (each coordinate rounded once from the
 // exact value, so within 2^-53 of its magnitude).
+// Its integers may be made only when a sign needs them (`lazy`: most tests are decided on the approximations).
+struct LazyPoints {
+  virtual const IVec& make(int j) const = 0;
+};
 struct MPoint {
-  const IVec* exact;
+  const IVec* exact;  // or null: made by lazy->make(j)
   glm::dvec3 approx;
+  const LazyPoints* lazy = nullptr;
+  int j = 0;
+  const IVec& value() const { return exact != nullptr ? *exact : lazy->make(j); }
 };
 
 // orient3d decided on the approximations when they are far from zero. Every coordinate is below `m` in
@@ -362,14 +369,14 @@ int orient(const MPoint& a, const MPoint& b, const MPoint& c, const MPoint& d, d
                              1e-15 * lu * lv * lw);
   if (det > tight) return 1;
   if (det < -tight) return -1;
-  return orient(*a.exact, *b.exact, *c.exact, *d.exact);
+  return orient(a.value(), b.value(), c.value(), d.value());
 }
 
 bool segment_meets_triangle(const MPoint& p, const MPoint& q, const MPoint& a, const MPoint& b, const MPoint& c,
                             double m) {
   const int op = orient(a, b, c, p, m), oq = orient(a, b, c, q, m);
   if (op * oq > 0) return false;
-  if (op == 0 && oq == 0) return segment_meets_triangle(*p.exact, *q.exact, *a.exact, *b.exact, *c.exact);
+  if (op == 0 && oq == 0) return segment_meets_triangle(p.value(), q.value(), a.value(), b.value(), c.value());
   const int s1 = orient(p, q, a, b, m), s2 = orient(p, q, b, c, m), s3 = orient(p, q, c, a, m);
   return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
 }
@@ -485,7 +492,7 @@ struct MeshIndex {
 // (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t). B's
 // points are x - t·B for each x: kept in the frame of -t·B (its trees built once) and made exact only when a
 // sign needs them.
-class Membership {
+class Membership : public LazyPoints {
  public:
   Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
       : a_(triangulated(a)), b_(triangulated(b)) {
@@ -516,7 +523,7 @@ class Membership {
     a_index_ = MeshIndex(a_, a_.approx);
     b_index_ = MeshIndex(b_, minus_tb);
     minus_tb_ = std::move(minus_tb);
-    pb_.resize(tb_.size()), mb_.resize(tb_.size()), made_.assign(tb_.size(), 0);
+    pb_.resize(tb_.size()), mb_.resize(tb_.size()), made_.assign(tb_.size(), 0), exact_made_.assign(tb_.size(), 0);
   }
 
   /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
@@ -532,14 +539,10 @@ class Membership {
       for (size_t i = 0; i < scaled_a.size(); ++i) scaled_ma.push_back({&scaled_a[i], a_.approx[i]});
     }
     const std::vector<MPoint>& ma = whole ? ma_ : scaled_ma;  // built once for the usual integer x
-    const IVec xs{x.p.x << shift_, x.p.y << shift_, x.p.z << shift_};
+    xs_ = {x.p.x << shift_, x.p.y << shift_, x.p.z << shift_}, w_ = &x.w;
     ++stamp_;
-    auto mb = [&](int j) -> const MPoint& {  // x - t·B_j, exact when first asked for
-      if (made_[j] != stamp_) {
-        pb_[j] = whole ? xs - tb_[j] : xs - x.w * tb_[j];
-        mb_[j] = {&pb_[j], x_world + minus_tb_[j]};
-        made_[j] = stamp_;
-      }
+    auto mb = [&](int j) -> const MPoint& {  // x - t·B_j, its integers made when a sign needs them (make)
+      if (made_[j] != stamp_) mb_[j] = {nullptr, x_world + minus_tb_[j], this, j}, made_[j] = stamp_;
       return mb_[j];
     };
     const Box3 pb_box = shifted(b_index_.box, x_world);
@@ -575,6 +578,12 @@ class Membership {
     return inside(b0, a_index_.box, a_.triangles, a_index_.triangles, glm::dvec3(0.0), point, m, x.w, margin);
   }
 
+  /// x - t·B_j exactly, for the x of the current contains().
+  const IVec& make(int j) const override {
+    if (exact_made_[j] != stamp_) pb_[j] = *w_ == 1 ? xs_ - tb_[j] : xs_ - *w_ * tb_[j], exact_made_[j] = stamp_;
+    return pb_[j];
+  }
+
  private:
   // Whether the point p, on no triangle, is inside the closed mesh (triangles over point(i), in a box `box`,
   // their tree in a frame `frame` away): the parity of the crossings of a segment from p to beyond the mesh, in a
@@ -596,7 +605,7 @@ class Membership {
       const glm::dvec3 dir(d[0], d[1], d[2]);
       const double scale = std::ceil(2 * reach / glm::length(dir)) + 1;
       const glm::dvec3 grid_step = glm::round(std::ldexp(scale, -e_) * dir);  // in the grid's units (times w)
-      const IVec far_exact = *p.exact + w * rounded(grid_step);
+      const IVec far_exact = p.value() + w * rounded(grid_step);
       const MPoint far{&far_exact, p.approx + std::ldexp(1.0, e_) * grid_step};
       const double mf = m + 2 * std::ldexp(1.0, e_) * glm::length(grid_step);
       int crossings = 0;
@@ -621,9 +630,12 @@ class Membership {
   std::vector<glm::dvec3> minus_tb_;  // -t·B in double: the frame of b_index_
   MeshIndex a_index_, b_index_;
   std::vector<MPoint> ma_;  // (1-t)·A's points for an x with denominator 1
-  std::vector<IVec> pb_;    // x - t·B for the current x, where made_ is stamp_
-  std::vector<MPoint> mb_;
+  mutable std::vector<IVec> pb_;  // x - t·B for the current x, where exact_made_ is stamp_
+  mutable std::vector<unsigned> exact_made_;
+  std::vector<MPoint> mb_;  // their approximations, where made_ is stamp_
   std::vector<unsigned> made_;
+  IVec xs_;                  // the current x times w on A's and B's grid
+  const Int* w_ = nullptr;   // its denominator
   unsigned stamp_ = 0;
   double a_max_ = 0, tb_max_ = 0;
   int e_ = 0, shift_ = 0;
@@ -875,7 +887,7 @@ int plane_axis(const MPoint& a, const MPoint& b, const MPoint& c) {
   const glm::dvec3 e = b.approx - a.approx, f = c.approx - a.approx, n = glm::abs(glm::cross(e, f));
   if (std::max({n.x, n.y, n.z}) > 1e-6 * glm::length(e) * glm::length(f))
     return n.x >= n.y && n.x >= n.z ? 0 : n.y >= n.z ? 1 : 2;
-  return largest_axis(*a.exact, *b.exact, *c.exact);
+  return largest_axis(a.value(), b.value(), c.value());
 }
 
 // Closed triangles meet: they have a corner in common, or an edge of one meets the other (orientations decided
@@ -904,7 +916,7 @@ bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, c
     if (sr * ss > 0) return false;
     const MPoint &a = p[by[0]], &b = p[by[1]], &c = p[by[2]];
     if (sr == 0 && ss == 0)
-      return meets_2d(plane_axis(a, b, c), *p[r].exact, *p[s].exact, *a.exact, *b.exact, *c.exact);
+      return meets_2d(plane_axis(a, b, c), p[r].value(), p[s].value(), a.value(), b.value(), c.value());
     const int s1 = orient(p[r], p[s], a, b, m), s2 = orient(p[r], p[s], b, c, m), s3 = orient(p[r], p[s], c, a, m);
     return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
   };
@@ -1076,24 +1088,34 @@ struct Joined {
 };
 
 // Equal points (exactly) as one: `reps` gets one point of the cutter per place; the map sends each of `used` to
-// its place. Points are bucketed by their approximations in cells of `cell`, and compared exactly with the
-// points of the 27 cells around.
+// its place. Points are bucketed by their approximations in cells of `cell` and compared exactly with the points
+// of their cell, and of a neighbouring cell only where they lie within the approximations' rounding (far below
+// a cell: 1e-12 of the magnitudes) of the side between: equal points' approximations are no farther apart.
 std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<int>& used, const Box3& all, double cell,
                                          std::vector<int>& reps) {
-  auto key = [&](const glm::dvec3& p, int dx, int dy, int dz) {
-    const glm::dvec3 q = (p - all.lo) / cell;
-    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(q.x) + dx, static_cast<std::int64_t>(q.y) + dy,
-                                       static_cast<std::int64_t>(q.z) + dz};
+  using Key = std::array<std::int64_t, 3>;
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      return static_cast<size_t>(k[0] * 73856093 ^ k[1] * 19349663 ^ k[2] * 83492791);
+    }
   };
-  std::map<std::array<std::int64_t, 3>, std::vector<int>> cells;
+  std::unordered_map<Key, std::vector<int>, Hash> cells;
   std::unordered_map<int, int> merged;
   for (int v : used) {
     const HPoint& p = cut.point_of(v);
+    const glm::dvec3 q = (p.approx - all.lo) / cell;
+    const Key home{static_cast<std::int64_t>(q.x), static_cast<std::int64_t>(q.y), static_cast<std::int64_t>(q.z)};
+    const double near = 1e-6 + 1e-12 * (std::abs(p.approx.x) + std::abs(p.approx.y) + std::abs(p.approx.z)) / cell;
+    int lo[3], hi[3];  // the cells to look in along each axis: home, and a neighbour where p is near its side
+    for (int k = 0; k < 3; ++k) {
+      const double f = q[k] - static_cast<double>(home[k]);
+      lo[k] = f < near ? -1 : 0, hi[k] = f > 1 - near ? 1 : 0;
+    }
     int found = -1;
-    for (int dx = -1; dx <= 1 && found < 0; ++dx)
-      for (int dy = -1; dy <= 1 && found < 0; ++dy)
-        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-          auto it = cells.find(key(p.approx, dx, dy, dz));
+    for (int dx = lo[0]; dx <= hi[0] && found < 0; ++dx)
+      for (int dy = lo[1]; dy <= hi[1] && found < 0; ++dy)
+        for (int dz = lo[2]; dz <= hi[2] && found < 0; ++dz) {
+          auto it = cells.find({home[0] + dx, home[1] + dy, home[2] + dz});
           if (it == cells.end()) continue;
           for (int m : it->second)
             if (same_point(cut.point_of(reps[m]), p)) {
@@ -1104,7 +1126,7 @@ std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<in
     if (found < 0) {
       found = static_cast<int>(reps.size());
       reps.push_back(v);
-      cells[key(p.approx, 0, 0, 0)].push_back(found);
+      cells[home].push_back(found);
     }
     merged[v] = found;
   }
