@@ -98,11 +98,36 @@ Int product_on_grid(double u, double v, int e) {
 }
 Int on_grid(double v, int e) { return product_on_grid(v, 1.0, e); }
 
-double to_double(const Int& v, int shift) {  // v / 2^shift
-  if (shift <= 0) return std::ldexp(v.convert_to<double>(), -shift);
-  return Int(v >> static_cast<unsigned>(shift)).convert_to<double>();
+// The number of bits of |v| (0 for 0), from its limbs (msb(abs(v)) copies the number).
+int bits(const Int& v) {
+  const auto& b = v.backend();
+  const unsigned n = b.size();
+  const auto top = static_cast<std::uint64_t>(b.limbs()[n - 1]);
+  return top == 0 ? 0 : static_cast<int>(64 * (n - 1)) + 64 - __builtin_clzll(top);
 }
-int bits(const Int& v) { return v == 0 ? 0 : static_cast<int>(boost::multiprecision::msb(abs(v))) + 1; }
+
+// v / 2^shift rounded once to the nearest double, from its top 64 bits and a sticky bit for the rest (Boost's
+// conversion scales each limb by a long-double ldexp: a twentieth of the time went there).
+double to_double(const Int& v, int shift) {
+  static_assert(sizeof(boost::multiprecision::limb_type) == 8, "64-bit limbs");
+  const auto& b = v.backend();
+  const auto* limb = b.limbs();
+  const int n = bits(v);
+  if (n == 0) return 0.0;
+  double r;
+  if (n <= 64) {
+    r = static_cast<double>(static_cast<std::uint64_t>(limb[0]));
+    if (shift != 0) r = std::ldexp(r, -shift);
+  } else {
+    const int low = n - 64, i = low / 64, off = low % 64;  // the top 64 bits start at bit `low`
+    std::uint64_t top = static_cast<std::uint64_t>(limb[i]) >> off;
+    if (off != 0) top |= static_cast<std::uint64_t>(limb[i + 1]) << (64 - off);
+    bool rest = off != 0 && (static_cast<std::uint64_t>(limb[i]) << (64 - off)) != 0;
+    for (int k = 0; k < i && !rest; ++k) rest = limb[k] != 0;
+    r = std::ldexp(static_cast<double>(top | (rest ? 1u : 0u)), low - shift);  // 64 > 53 + 1 bits: one rounding
+  }
+  return v.sign() < 0 ? -r : r;
+}
 
 struct IVec {
   Int x, y, z;
