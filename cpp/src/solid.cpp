@@ -141,8 +141,12 @@ IVec cross(const IVec& a, const IVec& b) {
 Int dot(const IVec& a, const IVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 int max_bits(const IVec& a) { return std::max({bits(a.x), bits(a.y), bits(a.z)}); }
 IVec on_grid(const glm::dvec3& v, int e) { return {on_grid(v.x, e), on_grid(v.y, e), on_grid(v.z, e)}; }
+Int nearest_integer(double v) {
+  const double r = std::nearbyint(v);
+  return std::abs(r) < 0x1p62 ? Int(static_cast<std::int64_t>(r)) : on_grid(r, 0);  // (one machine word: at once)
+}
 IVec rounded(const glm::dvec3& v) {  // the nearest integer point
-  return {on_grid(std::nearbyint(v.x), 0), on_grid(std::nearbyint(v.y), 0), on_grid(std::nearbyint(v.z), 0)};
+  return {nearest_integer(v.x), nearest_integer(v.y), nearest_integer(v.z)};
 }
 
 // ---- points and planes ----
@@ -1004,7 +1008,7 @@ bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const glm::dvec3 u = glm::abs(h.unit);
   const int k = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2, i = (k + 1) % 3, j = (k + 2) % 3;
   const Int* n[3] = {&h.n.x, &h.n.y, &h.n.z};
-  Int xi = on_grid(std::nearbyint(mean[i]), 0), xj = on_grid(std::nearbyint(mean[j]), 0);
+  Int xi = nearest_integer(mean[i]), xj = nearest_integer(mean[j]);
   Int xk = -(h.d + *n[i] * xi + *n[j] * xj);
   const Int w = *n[k];
   IVec p;
@@ -1194,7 +1198,9 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::sort(by_x.begin(), by_x.end(), [&](int i, int j) { return X(i) < X(j); });
   // The points on each edge (between its ends, or within tol of it), found once for its two faces.
   std::map<std::array<int, 2>, std::vector<int>> on_edge;
-  auto points_on = [&](int from, int to) -> const std::vector<int>& {
+  // `plane` and `triangle`: two planes the edge lies on (the piece's edge and its triangle's), so that without
+  // a weld a point is on its line when it is on both: most such points were made on them (side_of says so at once).
+  auto points_on = [&](int from, int to, int plane, int triangle) -> const std::vector<int>& {
     const std::array<int, 2> key{std::min(from, to), std::max(from, to)};
     if (auto it = on_edge.find(key); it != on_edge.end()) return it->second;
     const HPoint &a = cut.point_of(out.points[key[0]]), &b = cut.point_of(out.points[key[1]]);
@@ -1216,22 +1222,34 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       // approximations' rounding (1e-16 of the magnitudes).
       const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
       const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
-      if (near || (possible && strictly_between(a, b, c))) on.push_back(*it);
+      auto on_line = [&] {
+        if (tol > 0) return strictly_between(a, b, c);  // welded points need not be on the pieces' planes
+        const int id = out.points[*it];
+        if (cut.side_of(plane, id) != 0 || cut.side_of(triangle, id) != 0) return false;
+        return (s * len > round && (1 - s) * len > round) || strictly_between(a, b, c);
+      };
+      if (near || (possible && on_line())) on.push_back(*it);
     }
     return on_edge.emplace(key, std::move(on)).first->second;
   };
   for (const Piece& piece : kept) {
-    std::vector<int> f;
-    for (int v : piece.v)
-      if (f.empty() || f.back() != merged[v]) f.push_back(merged[v]);
-    while (f.size() > 1 && f.back() == f.front()) f.pop_back();
+    std::vector<int> f, along;  // merged points, and the plane of the piece's edge from each to the next
+    for (size_t k = 0; k < piece.v.size(); ++k) {
+      const int m = merged[piece.v[k]];
+      if (!f.empty() && f.back() == m) {
+        along.back() = piece.sup[k];
+        continue;
+      }
+      f.push_back(m), along.push_back(piece.sup[k]);
+    }
+    while (f.size() > 1 && f.back() == f.front()) f.pop_back(), along.pop_back();
     if (f.size() < 3) continue;
     std::vector<int> full;
     for (size_t i = 0; i < f.size(); ++i) {
       const HPoint &a = cut.point_of(out.points[f[i]]), &b = cut.point_of(out.points[f[(i + 1) % f.size()]]);
       full.push_back(f[i]);
       std::vector<std::pair<double, int>> on;
-      for (int c : points_on(f[i], f[(i + 1) % f.size()]))
+      for (int c : points_on(f[i], f[(i + 1) % f.size()], along[i], piece.triangle))
         on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
@@ -1261,13 +1279,20 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
 // Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
 // pinched). The number of edges that are not so, and one of them in `example`.
 int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
-  std::map<std::array<int, 2>, int> count;
+  std::vector<std::array<int, 2>> edges;  // sorted: each edge's copies side by side
   for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) ++count[{f[i], f[(i + 1) % f.size()]}];
+    for (size_t i = 0; i < f.size(); ++i) edges.push_back({f[i], f[(i + 1) % f.size()]});
+  std::sort(edges.begin(), edges.end());
+  auto copies = [&](const std::array<int, 2>& e) {
+    const auto range = std::equal_range(edges.begin(), edges.end(), e);
+    return range.second - range.first;
+  };
   int bad = 0;
-  for (const auto& [e, n] : count) {
-    auto it = count.find({e[1], e[0]});
-    if (n != 1 || it == count.end() || it->second != 1) example = e, ++bad;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i != 1 || copies({edges[i][1], edges[i][0]}) != 1) example = edges[i], ++bad;
+    i = j;
   }
   return bad;
 }
