@@ -143,7 +143,10 @@ int max_bits(const IVec& a) { return std::max({bits(a.x), bits(a.y), bits(a.z)})
 IVec on_grid(const glm::dvec3& v, int e) { return {on_grid(v.x, e), on_grid(v.y, e), on_grid(v.z, e)}; }
 Int nearest_integer(double v) {
   const double r = std::nearbyint(v);
-  return std::abs(r) < 0x1p62 ? Int(static_cast<std::int64_t>(r)) : on_grid(r, 0);  // (one machine word: at once)
+  if (std::abs(r) < 0x1p62) return Int(static_cast<std::int64_t>(r));  // one machine word: at once
+  int e = 0;
+  const Int m(mantissa(r, e));  // |r| = m·2^e, e > 0
+  return r < 0 ? Int(-(m << static_cast<unsigned>(e))) : Int(m << static_cast<unsigned>(e));
 }
 IVec rounded(const glm::dvec3& v) {  // the nearest integer point
   return {nearest_integer(v.x), nearest_integer(v.y), nearest_integer(v.z)};
@@ -682,18 +685,19 @@ class Cutter {
  public:
   /// plane_no: each triangle's plane's number (meeting_pairs); weld: the fraction of the size welded (kWeld, or
   /// less with exact sums: see solve)
-  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, std::vector<int> plane_no,
-         double weld)
-      : grid_(std::move(grid)), tris_(tris), plane_no_(std::move(plane_no)), exponent_(exponent) {
+  /// planes: each triangle's (meeting_pairs)
+  Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, std::vector<Plane> planes,
+         std::vector<int> plane_no, double weld)
+      : grid_(std::move(grid)), planes_(std::move(planes)), tris_(tris), plane_no_(std::move(plane_no)),
+        exponent_(exponent) {
     Box3 all;
     // Points and planes are large (four integers of 512 bits inside): reserved, not copied as the vectors grow
     // (that and the fresh pages it touched were a tenth of the time); the cuts make a few points per triangle.
     planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size() + 8 * tris_.size());
+    if (planes_.size() != tris_.size()) throw std::logic_error("Cutter: one plane per triangle");
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
     weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
     for (const MeshTriangle& t : tris_) {
-      const IVec &a = grid_[t.v[0]], &b = grid_[t.v[1]], &c = grid_[t.v[2]];
-      planes_.push_back(plane(a, b, c));
       Box3 box;
       for (int v : t.v) box.add(points_[v].approx);
       boxes_.push_back(box);
@@ -1313,24 +1317,24 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
 }
 
 // The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
-// those of the `near` pairs that meet, closed, exactly; in `plane_no`, the number of each one's plane, the same
-// for triangles in one plane (facing either way): its integer equation n·x + d divided by the gcd of n and d,
-// signed so that its first non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the
+// those of the `near` pairs that meet, closed, exactly; in `plane_of` each one's plane (for the Cutter), in
+// `plane_no` the number of that plane, the same for triangles in one plane (facing either way): its integer
+// equation n·x + d divided by the gcd of n and d, signed so that its first non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the
 // numbers tell them without a determinant (every one an exact zero).
 std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                         const std::vector<std::array<int, 2>>& near,
                                         std::vector<std::array<int, 2>>& pairs, std::vector<int>& index,
-                                        std::vector<int>& plane_no) {
+                                        std::vector<Plane>& plane_of, std::vector<int>& plane_no) {
   index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
   std::map<std::array<Int, 4>, int> planes;
-  plane_no.clear();
+  plane_of.clear(), plane_no.clear();
   for (size_t i = 0; i < tris.size(); ++i) {
-    const IVec& a = grid[tris[i].v[0]];
-    const IVec n = cross(grid[tris[i].v[1]] - a, grid[tris[i].v[2]] - a);
-    if (n.x == 0 && n.y == 0 && n.z == 0) continue;
+    Plane h = plane(grid[tris[i].v[0]], grid[tris[i].v[1]], grid[tris[i].v[2]]);
+    if (h.n.x == 0 && h.n.y == 0 && h.n.z == 0) continue;
     index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
-    const Int d = -dot(n, a);
+    const IVec& n = h.n;
+    const Int& d = h.d;
     using boost::multiprecision::gcd;
     Int g = gcd(abs(n.x), abs(n.y));  // one at a time: once it is small, each next one is a single division
     if (g != 1) g = gcd(g, abs(n.z));
@@ -1340,6 +1344,7 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
       for (Int& k : key) k = -k;
     const int next = static_cast<int>(planes.size());
     plane_no.push_back(planes.emplace(std::move(key), next).first->second);
+    plane_of.push_back(std::move(h));
   }
   std::vector<MPoint> points(grid.size());
   double m = 0;
@@ -1679,10 +1684,11 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   int exponent = 0;
   std::vector<IVec> grid = exact_positions(all, t, exponent);
   std::vector<int> index, plane_no;
-  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index, plane_no);
+  std::vector<Plane> planes;
+  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index, planes, plane_no);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
-  Cutter cut(std::move(grid), exponent, tris, std::move(plane_no), weld_fraction);
+  Cutter cut(std::move(grid), exponent, tris, std::move(planes), std::move(plane_no), weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
