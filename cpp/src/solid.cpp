@@ -234,11 +234,17 @@ int side(const Plane& h, const HPoint& x) {
   return sign(dot(h.n, x.p) + h.d * x.w);
 }
 
-// The point where three planes meet. @pre they meet in one point
-HPoint meet(const Plane& a, const Plane& b, const Plane& c) {
-  const IVec bc = cross(b.n, c.n), ca = cross(c.n, a.n), ab = cross(a.n, b.n);
-  const Int w = dot(a.n, bc);
-  return point(Int(-1) * (a.d * bc + b.d * ca + c.d * ab), w);
+// The line where planes a and b meet, for its points on other planes (meet_on): its direction a.n × b.n and
+// q = a.d·b.n - b.d·a.n, so that Cramer's rule for the point on plane c, a.d·(b.n × c.n) + b.d·(c.n × a.n) +
+// c.d·(a.n × b.n) over a.n·(b.n × c.n), is q × c.n + c.d·dir over dir·c.n: 12 products instead of 30.
+struct Line {
+  IVec dir, q;
+};
+Line line_of(const Plane& a, const Plane& b) { return {cross(a.n, b.n), a.d * b.n - b.d * a.n}; }
+
+// The point where the line meets plane c. @pre they meet in one point
+HPoint meet_on(const Line& l, const Plane& c) {
+  return point(Int(-1) * (cross(l.q, c.n) + c.d * l.dir), dot(l.dir, c.n));
 }
 
 //: Integer points of at most this many bits take orient3d in fixed-width integers.
@@ -852,6 +858,14 @@ class Cutter {
     return true;
   }
 
+  // The line of triangle t's plane and plane `sup` (made once for all the points on it).
+  const Line& line(int t, int sup) {
+    if (t != lines_of_) lines_.clear(), lines_of_ = t;  // a triangle's pieces are cut one triangle after another
+    auto it = lines_.find(sup);
+    if (it == lines_.end()) it = lines_.emplace(sup, line_of(planes_[t], planes_[sup])).first;
+    return it->second;
+  }
+
   // The part of `piece` on side `keep` of plane c (s: its points' sides).
   Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
     Piece out{piece.triangle, {}, {}};
@@ -865,7 +879,7 @@ class Cutter {
         const std::array<int, 2> key{piece.sup[i], c};
         auto it = made.find(key);
         if (it == made.end()) {
-          points_.push_back(meet(planes_[piece.triangle], planes_[piece.sup[i]], planes_[c]));
+          points_.push_back(meet_on(line(piece.triangle, piece.sup[i]), planes_[c]));
           on_.push_back({piece.triangle, piece.sup[i], c});
           it = made.emplace(key, static_cast<int>(points_.size()) - 1).first;
         }
@@ -884,6 +898,8 @@ class Cutter {
   BoxIndex index_;  // of boxes_
   std::vector<int> edge_planes_;
   std::vector<double> in_plane_;  // of each edge plane: 1 / the sine of its angle with its triangle's plane
+  std::unordered_map<int, Line> lines_;  // of triangle lines_of_'s plane with others (line())
+  int lines_of_ = -1;
   const std::vector<MeshTriangle>& tris_;
   std::vector<int> plane_no_;                   // of each triangle (meeting_pairs)
   std::vector<std::vector<int>> corner_planes_;  // of each grid point: the plane numbers of its triangles, sorted
