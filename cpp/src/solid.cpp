@@ -1052,9 +1052,10 @@ int filtered_det(const glm::dvec3& d, const glm::dvec3& a, const glm::dvec3& b, 
 double rounding_of(const glm::dvec3& p) { return 1e-15 * (std::abs(p.x) + std::abs(p.y) + std::abs(p.z)); }
 
 // The segment from c (inside the piece) to x (in front of its plane) meets no other triangle but at c.
-// Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count.
+// Triangles flat with the piece's (`flat`, sorted) are the piece's plane: they do not count. When one is in the
+// way, `at` gets about where along the segment its plane crosses it (from the doubles: a hint, not a decision).
 bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const HPoint& x, double slack,
-                   const std::vector<int>& flat) {
+                   const std::vector<int>& flat, double& at) {
   const glm::dvec3 dd = x.approx - c.approx;
   const double ec = rounding_of(c.approx), ed = rounding_of(x.approx) + ec;
   IVec d;  // along the segment, times c.w·x.w: made when a sign needs it
@@ -1075,13 +1076,19 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
       const IVec a = c.w * cut.grid_[t[k]] - c.p, b = c.w * cut.grid_[t[(k + 1) % 3]] - c.p;
       s[k] = sign(dot(d, cross(a, b)));
     }
-    return (s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0);
+    const bool in_the_way = (s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0);
+    if (in_the_way) {
+      const double dc = glm::dot(other.unit, c.approx) + other.offset, dx = glm::dot(other.unit, x.approx) + other.offset;
+      at = dc != dx ? std::clamp(dc / (dc - dx), 0.0, 1.0) : 1.0;
+    }
+    return in_the_way;
   });
 }
 
 // Whether the region of space just in front of the piece is inside C(t) (see the top of the file): x = c + λ·n
-// for the piece's interior point c and its plane's normal n, with λ = 2^-j halved until the segment c..x meets
-// no other triangle but at c.
+// for the piece's interior point c and its plane's normal n, with λ = 2^-j made smaller until the segment c..x
+// meets no other triangle but at c: halved, or at once to half of where what was in the way crossed it (on
+// float32 data, faces 1e-8 of the size in front of a piece took 27 halvings, two segment tests each).
 bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Membership& member,
                   const std::vector<int>& flat) {
   const Plane& own = cut.plane_of(piece.triangle);
@@ -1092,17 +1099,23 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Member
   const double length = std::ldexp(
       glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
   const double slack = 1e-12 * glm::length(c.approx) + 1e-9 * size;  // of the approximations, for the boxes
+  double h = 0.5 * size;
   for (int attempt = 0; attempt < 80; ++attempt) {
-    const double h = 0.5 * size * std::ldexp(1.0, -attempt);
     const int j = static_cast<int>(std::ceil(std::log2(length / h)));
     const HPoint x = j >= 0 ? point(Int(c.p.x << j) + c.w * own.n.x, Int(c.p.y << j) + c.w * own.n.y,
                                     Int(c.p.z << j) + c.w * own.n.z, Int(c.w << j))
                             : point(c.p + Int(c.w << -j) * own.n, c.w);
-    // A grid point near x is cheaper to test than x itself: try it first.
+    // A grid point near x is cheaper to test than x itself: try it first; x only where rounding to the grid
+    // moves it by a visible part of h (a few grid steps), or puts it behind the plane.
     const HPoint xi = point(rounded(x.approx));
-    const HPoint& chosen = side(own, xi) > 0 && clear_between(cut, piece, c, xi, slack, flat) ? xi : x;
-    const bool clear = &chosen == &xi || clear_between(cut, piece, c, x, slack, flat);
-    if (clear) return member.contains(chosen, std::ldexp(1.0, cut.exponent()) * chosen.approx);
+    double at = 1;
+    const bool ahead = side(own, xi) > 0;
+    if (ahead && clear_between(cut, piece, c, xi, slack, flat, at))
+      return member.contains(xi, std::ldexp(1.0, cut.exponent()) * xi.approx);
+    if ((!ahead || h < 1024) && clear_between(cut, piece, c, x, slack, flat, at))
+      return member.contains(x, std::ldexp(1.0, cut.exponent()) * x.approx);
+    h *= std::clamp(0.5 * at, 0x1p-40, 0.5);
+    if (!(h > 1e-60 * size)) break;  // (the halvings alone stopped at 2^-80)
   }
   throw GeometryError(GeometryProblem::kUnresolvable,
                       "a piece of the superset could not be classified (no clear point in front of it)");
