@@ -1078,7 +1078,8 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
     }
     const bool in_the_way = (s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0);
     if (in_the_way) {
-      const double dc = glm::dot(other.unit, c.approx) + other.offset, dx = glm::dot(other.unit, x.approx) + other.offset;
+      const double dc = glm::dot(other.unit, c.approx) + other.offset;
+      const double dx = glm::dot(other.unit, x.approx) + other.offset;
       at = dc != dx ? std::clamp(dc / (dc - dx), 0.0, 1.0) : 1.0;
     }
     return in_the_way;
@@ -1348,8 +1349,9 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
 // The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
 // those of the `near` pairs that meet, closed, exactly; in `plane_of` each one's plane (for the Cutter), in
 // `plane_no` the number of that plane, the same for triangles in one plane (facing either way): its integer
-// equation n·x + d divided by the gcd of n and d, signed so that its first non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the
-// numbers tell them without a determinant (every one an exact zero).
+// equation n·x + d divided by the gcd of n and d, signed so that its first non-zero coefficient is positive.
+// Flat stacks make most pairs coplanar, and the numbers tell them without a determinant (every one an exact
+// zero).
 std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                         const std::vector<std::array<int, 2>>& near,
                                         std::vector<std::array<int, 2>>& pairs, std::vector<int>& index,
