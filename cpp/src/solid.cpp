@@ -1135,9 +1135,10 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
                         glm::length(c.approx - b.approx) > tol;
       // Exactly only where the doubles cannot rule it out: off the line or past an end by far more than the
-      // approximations' rounding (1e-16 of the magnitudes).
+      // approximations' rounding (1e-16 of the magnitudes). An edge shorter than that may have ends with one
+      // approximation (s is then 0/0): the test is written so that NaN leaves it to the exact one.
       const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
-      const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
+      const bool possible = !(glm::length(ac - s * ab) > round || s * len < -round || (s - 1) * len > round);
       if (near || (possible && strictly_between(a, b, c))) on.push_back(*it);
     }
     return on_edge.emplace(key, std::move(on)).first->second;
@@ -1157,8 +1158,12 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
         on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
+      // The distances from a are differences of approximations, each coordinate within a few roundings
+      // (~3e-16) of its magnitude: they can be wrong by ~1e-15 of the edge's ends' magnitudes however short they
+      // are (cut points 1e-17 apart near a), so that absolute error (times 100) is in the bound too.
+      const double rounding = 1e-13 * (glm::length(a.approx) + glm::length(b.approx));
       std::sort(on.begin(), on.end(), [&](const std::pair<double, int>& p, const std::pair<double, int>& q) {
-        if (std::abs(p.first - q.first) > 1e-12 * (p.first + q.first)) return p.first < q.first;
+        if (std::abs(p.first - q.first) > 1e-12 * (p.first + q.first) + rounding) return p.first < q.first;
         const int s = farther_along(a, b, cut.point_of(out.points[p.second]), cut.point_of(out.points[q.second]));
         return s != 0 ? s > 0 : p.second < q.second;
       });
