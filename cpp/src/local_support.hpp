@@ -65,13 +65,26 @@ void edge_loop(const GaussMap& m, int e, Loop& l);
 void point_loop(int v, Loop& l);
 
 
+/// Two face normals less than 1e-6 rad apart (in double: a doubtful case either way is a short arc).
+inline bool hair_arc(const IVec3& a, const IVec3& b) {
+  const glm::dvec3 x = to_dvec(a), y = to_dvec(b);
+  return glm::length(glm::cross(x, y)) < 1e-6 * glm::length(x) * glm::length(y);
+}
+
 template <class Dir>
 bool in_open_cone(const GaussMap& m, const Features& f, int v, const Dir& n) {
   if (!f.convex_corner[v]) return false;
   if (f.convex_vertex[v])
     return around_vertex(m, v, [&](int h, int g) {
       const IVec3 &a = m.normal[m.face(h)], &b = m.normal[m.face(g)];
-      return same_point(a, b) || orient(a, b, n) > 0;  // a flat edge is no side of the cone
+      if (same_point(a, b)) return true;  // a flat edge is no side of the cone
+      // Normals a hair apart (coplanar float32 quads left unmerged, snapped): the snapping turns their great
+      // circle anyhow, and it can cut the polygon through the middle, leaving directions far inside the cone
+      // (a turned torus's top vertex, straight up) to no feature: the superset then lacks the face there.
+      // For planar faces that side is the side of their common edge g (the arc is perpendicular to it, from b
+      // to a for a convex edge): n·dir(g) < 0, which the edge's length decides well.
+      if (hair_arc(a, b)) return sign_dot(n, m.dir[g]) < 0;
+      return orient(a, b, n) > 0;
     });
   bool below = false;
   const bool none_above = around_vertex(m, v, [&](int h, int) {

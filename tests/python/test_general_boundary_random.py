@@ -6,8 +6,9 @@ and oriented, every face point within 1e-7 of the diagonal of ∂C(t), and every
 solid (1e-7: the oracle's pieces are hulls of the float32 tori's rounded cross-sections). Session 11's search over
 seeds 0-53 found one pair that the faster cutting of flat stacks did not close (seed 7: the fallback closes it) and
 four that no version closed (seeds 12, 14, 47: join put cut points 1e-17 apart in the wrong order along an edge, or
-missed one on an edge whose ends have one approximation; fixed in session 12). Seed 50 is xfail (only as
-GeometryError: a wrong solid still fails). Seeds 0 and 17 take 15-50 s each (tori against tori) and are left out.
+missed one on an edge whose ends have one approximation; 50: the general PIP had no face on the solid's flat top,
+a turned float32 torus's top vertex failing its cone test; both fixed in session 12). NOT_YET is xfail only as
+GeometryError (a wrong solid still fails). Seeds 0 and 17 take 15-50 s each (tori against tori) and are left out.
 """
 import numpy as np
 import pytest
@@ -21,9 +22,8 @@ MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(
           lambda r: N.round_torus(8, 6, float32=bool(r.integers(2))),
           lambda r: N.round_torus(12, 6, float32=bool(r.integers(2))),
           lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
-#: Seeds no version of general_boundary closes yet: 50 (a float32 12×6 torus against a turned one) has no face
-#: A's flat top ⊕ B's top vertex in the general PIP, so the superset misses the solid's top.
-NOT_YET = {50}
+#: Seeds no version of general_boundary closes yet (none now).
+NOT_YET: set = set()
 SLOW = {0, 17}
 
 
