@@ -1214,15 +1214,12 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
   return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
 
-// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
-// those of the `near` pairs that meet, closed, exactly; in `plane_no`, the number of each one's plane, the same
-// for triangles in one plane (facing either way): its integer equation n·x + d divided by the gcd of n and d,
-// signed so that its first non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the
-// numbers tell them without a determinant (every one an exact zero).
-std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
-                                        const std::vector<std::array<int, 2>>& near,
-                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index,
-                                        std::vector<int>& plane_no) {
+// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none); in `plane_no`,
+// the number of each one's plane, the same for triangles in one plane (facing either way): its integer equation
+// n·x + d divided by the gcd of n and d, signed so that its first non-zero coefficient is positive. Flat stacks
+// make most pairs coplanar, and the numbers tell them without a determinant (every one an exact zero).
+std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
+                                             std::vector<int>& index, std::vector<int>& plane_no) {
   index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
   std::map<std::array<Int, 4>, int> planes;
@@ -1241,17 +1238,6 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
     const int next = static_cast<int>(planes.size());
     plane_no.push_back(planes.emplace(std::move(key), next).first->second);
   }
-  std::vector<MPoint> points(grid.size());
-  double m = 0;
-  for (size_t v = 0; v < grid.size(); ++v) {
-    points[v] = {&grid[v], approx(grid[v], 0)};
-    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
-  }
-  pairs.clear();
-  for (const auto& [i, j] : near)
-    if (index[i] >= 0 && index[j] >= 0 &&
-        (plane_no[index[i]] == plane_no[index[j]] || triangles_meet(points, tris[i].v, tris[j].v, m)))
-      pairs.push_back({index[i], index[j]});
   return kept;
 }
 
@@ -1285,6 +1271,30 @@ std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<
     }
   for (auto& f : flat_with) std::sort(f.begin(), f.end());
   return out;
+}
+
+// The `near` pairs (renumbered by `index`) that meet, closed, exactly, but for the flat ones (flat_pair within the
+// weld, as flat_pairs finds them): plan_cuts cuts those by the flat rules whether they meet or not, so they are left
+// out untested. (With a weld, nearly all near pairs of a stack of near sums are flat: 1.4 M of 1.5 M on a float32
+// torus ⊕ torus, where their triangles_meet, nearly all exact orientations, was two thirds of the pass.)
+std::vector<std::array<int, 2>> meeting_pairs(const Cutter& cut, const std::vector<std::array<int, 2>>& near,
+                                              const std::vector<int>& index) {
+  const std::vector<IVec>& grid = cut.grid_;
+  std::vector<MPoint> points(grid.size());
+  double m = 0;
+  for (size_t v = 0; v < grid.size(); ++v) {
+    points[v] = {&grid[v], approx(grid[v], 0)};
+    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
+  }
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& [i, j] : near) {
+    if (index[i] < 0 || index[j] < 0) continue;
+    const std::array<int, 2> pair{index[i], index[j]};
+    if (!flat_pair(cut, pair[0], pair[1], cut.weld()) &&
+        triangles_meet(points, cut.tris_[pair[0]].v, cut.tris_[pair[1]].v, m))
+      pairs.push_back(pair);
+  }
+  return pairs;
 }
 
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
@@ -1579,13 +1589,14 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   int exponent = 0;
   std::vector<IVec> grid = exact_positions(all, t, exponent);
   std::vector<int> index, plane_no;
-  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index, plane_no);
+  tris = numbered_triangles(grid, std::move(tris), index, plane_no);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
   Cutter cut(std::move(grid), exponent, tris, std::move(plane_no), weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
+  pairs = meeting_pairs(cut, overlapping, index);
   plan_cuts(cut, pairs, flat, mutual, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
