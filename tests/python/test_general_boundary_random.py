@@ -8,8 +8,11 @@ seeds 0-53 found one pair that the faster cutting of flat stacks did not close (
 four that no version closed (seeds 12, 14, 47: join put cut points 1e-17 apart in the wrong order along an edge, or
 missed one on an edge whose ends have one approximation; 50: the general PIP had no face on the solid's flat top,
 a turned float32 torus's top vertex failing its cone test; both fixed in session 12). NOT_YET is xfail only as
-GeometryError (a wrong solid still fails). Seeds 0 and 17 take 15-50 s each (tori against tori) and are left out.
+GeometryError (a wrong solid still fails). Session 12 searched on to seed 120 (PIP_RANDOM_SEEDS=121): all close and
+match but seed 100 (NOT_YET); 0, 17, 96, 100 and 104 take 7-30 s or more each (tori against tori) and are left out.
 """
+import os
+
 import numpy as np
 import pytest
 
@@ -22,9 +25,13 @@ MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(
           lambda r: N.round_torus(8, 6, float32=bool(r.integers(2))),
           lambda r: N.round_torus(12, 6, float32=bool(r.integers(2))),
           lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
-#: Seeds no version of general_boundary closes yet (none now).
-NOT_YET: set = set()
-SLOW = {0, 17}
+#: Seeds no version of general_boundary closes yet: 100 (float32 12×6 torus ⊕ the same torus turned, t = ½; every pass
+#: fails: near sums 1e-24 off the flat bottom leave a piece unclassified without a weld, 110 edges open with a hair).
+NOT_YET = {100}
+#: Tori against tori, 7-30 s each (seed 100 fails only after every pass, minutes): left out.
+SLOW = {0, 17, 96, 100, 104}
+#: Seeds 0..SEEDS-1; PIP_RANDOM_SEEDS=121 runs session 12's longer search (about 4 minutes more: the oracle's checks).
+SEEDS = int(os.environ.get("PIP_RANDOM_SEEDS", "54"))
 
 
 def pair(seed):
@@ -40,7 +47,7 @@ def pair(seed):
 
 
 def seeds():
-    for seed in range(54):
+    for seed in range(SEEDS):
         if seed in SLOW:
             continue
         marks = [pytest.mark.xfail(strict=False, raises=pipcore.GeometryError, reason="does not close yet")] \
