@@ -62,3 +62,18 @@ def test_random_pair_matches_the_oracle(seed):
     bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
     assert N.directed_edge_problems(G.faces_of(bd)) == []
     G.check_solid(bd, N.SumOracle(sa.pieces, sb.pieces, t), rng, samples=150, dist_tol=1e-7)
+
+
+def test_turned_float32_torus_top_vertex_supports_straight_up():
+    """Seed 50's B (a float32 12×6 torus, turned) has one highest vertex, strictly above its neighbours: a box's top
+    face ⊕ that vertex must be a face of their general PIP (two of its faces are coplanar quads whose snapped normals
+    differ by a hair; the cone test once rejected straight up there, and the solid had no top)."""
+    _, sb, _, _ = pair(50)
+    b = G.polyhedron(sb)
+    box = G.polyhedron(G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25)))
+    top = int(np.argmax(np.asarray(b.vertices)[:, 2]))  # brute force: the highest vertex
+    pip = pipcore.interpolate(box, b, method="general")
+    sizes, index, sources = pip.face_sizes, pip.face_indices, pip.sources
+    starts = np.concatenate([[0], np.cumsum(sizes)])
+    up = [f for f in range(pip.num_faces) if pip.face_normals[f][2] > 1 - 1e-12]
+    assert any(set(sources[index[starts[f]:starts[f + 1]], 1]) == {top} for f in up)
