@@ -725,9 +725,8 @@ struct Piece {  // a convex polygon in its triangle's plane
 
 class Cutter {
  public:
-  /// plane_no: each triangle's plane's number (meeting_pairs); weld: the fraction of the size welded (kWeld, or
-  /// less with exact sums: see solve)
-  /// planes: each triangle's (meeting_pairs)
+  /// planes, plane_no: each triangle's plane and its number (numbered_triangles); weld: the fraction of the size
+  /// welded (kWeld, or less with exact sums: see solve)
   Cutter(std::vector<IVec> grid, int exponent, const std::vector<MeshTriangle>& tris, std::vector<Plane> planes,
          std::vector<int> plane_no, double weld)
       : grid_(std::move(grid)), planes_(std::move(planes)), tris_(tris), plane_no_(std::move(plane_no)),
@@ -937,7 +936,7 @@ class Cutter {
   std::unordered_map<int, Line> lines_;  // of triangle lines_of_'s plane with others (line())
   int lines_of_ = -1;
   const std::vector<MeshTriangle>& tris_;
-  std::vector<int> plane_no_;                   // of each triangle (meeting_pairs)
+  std::vector<int> plane_no_;                   // of each triangle (numbered_triangles)
   std::vector<std::vector<int>> corner_planes_;  // of each grid point: the plane numbers of its triangles, sorted
   int exponent_ = 0;
   double margin_ = 0;  // for reaches(): far above the approximations' errors, far below any face
@@ -1289,9 +1288,10 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
                         glm::length(c.approx - b.approx) > tol;
       // Exactly only where the doubles cannot rule it out: off the line or past an end by far more than the
-      // approximations' rounding (1e-16 of the magnitudes).
+      // approximations' rounding (1e-16 of the magnitudes). An edge shorter than that may have ends with one
+      // approximation (s is then 0/0): the test is written so that NaN leaves it to the exact one.
       const double len = glm::length(ab), round = 1e-10 * (glm::length(a.approx) + glm::length(ac) + len);
-      const bool possible = glm::length(ac - s * ab) <= round && s * len >= -round && (s - 1) * len <= round;
+      const bool possible = !(glm::length(ac - s * ab) > round || s * len < -round || (s - 1) * len > round);
       auto on_line = [&] {
         if (tol > 0) return strictly_between(a, b, c);  // welded points need not be on the pieces' planes
         const int id = out.points[*it];
@@ -1323,8 +1323,12 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
         on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
+      // The distances from a are differences of approximations, each coordinate within a few roundings
+      // (~3e-16) of its magnitude: they can be wrong by ~1e-15 of the edge's ends' magnitudes however short they
+      // are (cut points 1e-17 apart near a), so that absolute error (times 100) is in the bound too.
+      const double rounding = 1e-13 * (glm::length(a.approx) + glm::length(b.approx));
       std::sort(on.begin(), on.end(), [&](const std::pair<double, int>& p, const std::pair<double, int>& q) {
-        if (std::abs(p.first - q.first) > 1e-12 * (p.first + q.first)) return p.first < q.first;
+        if (std::abs(p.first - q.first) > 1e-12 * (p.first + q.first) + rounding) return p.first < q.first;
         const int s = farther_along(a, b, cut.point_of(out.points[p.second]), cut.point_of(out.points[q.second]));
         return s != 0 ? s > 0 : p.second < q.second;
       });
@@ -1382,16 +1386,14 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
   return 0.5 * glm::length(area) <= 2 * weld * extent;
 }
 
-// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none) and, in `pairs`,
-// those of the `near` pairs that meet, closed, exactly; in `plane_of` each one's plane (for the Cutter), in
-// `plane_no` the number of that plane, the same for triangles in one plane (facing either way): its integer
-// equation n·x + d divided by the gcd of n and d, signed so that its first non-zero coefficient is positive.
-// Flat stacks make most pairs coplanar, and the numbers tell them without a determinant (every one an exact
-// zero).
-std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
-                                        const std::vector<std::array<int, 2>>& near,
-                                        std::vector<std::array<int, 2>>& pairs, std::vector<int>& index,
-                                        std::vector<Plane>& plane_of, std::vector<int>& plane_no) {
+// The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none); in `plane_of`
+// each one's plane (for the Cutter), in `plane_no` the number of that plane, the same for triangles in one plane
+// (facing either way): its integer equation n·x + d divided by the gcd of n and d, signed so that its first
+// non-zero coefficient is positive. Flat stacks make most pairs coplanar, and the numbers tell them without a
+// determinant (every one an exact zero).
+std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
+                                             std::vector<int>& index, std::vector<Plane>& plane_of,
+                                             std::vector<int>& plane_no) {
   index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
   std::map<std::array<Int, 4>, int> planes;
@@ -1413,17 +1415,6 @@ std::vector<MeshTriangle> meeting_pairs(const std::vector<IVec>& grid, std::vect
     plane_no.push_back(planes.emplace(std::move(key), next).first->second);
     plane_of.push_back(std::move(h));
   }
-  std::vector<MPoint> points(grid.size());
-  double m = 0;
-  for (size_t v = 0; v < grid.size(); ++v) {
-    points[v] = {&grid[v], approx(grid[v], 0)};
-    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
-  }
-  pairs.clear();
-  for (const auto& [i, j] : near)
-    if (index[i] >= 0 && index[j] >= 0 &&
-        (plane_no[index[i]] == plane_no[index[j]] || triangles_meet(points, tris[i].v, tris[j].v, m)))
-      pairs.push_back({index[i], index[j]});
   return kept;
 }
 
@@ -1457,6 +1448,30 @@ std::vector<std::array<int, 2>> flat_pairs(const Cutter& cut, const std::vector<
     }
   for (auto& f : flat_with) std::sort(f.begin(), f.end());
   return out;
+}
+
+// The `near` pairs (renumbered by `index`) that meet, closed, exactly, but for the flat ones (flat_pair within the
+// weld, as flat_pairs finds them): plan_cuts cuts those by the flat rules whether they meet or not, so they are left
+// out untested. (With a weld, nearly all near pairs of a stack of near sums are flat: 1.4 M of 1.5 M on a float32
+// torus ⊕ torus, where their triangles_meet, nearly all exact orientations, was two thirds of the pass.)
+std::vector<std::array<int, 2>> meeting_pairs(const Cutter& cut, const std::vector<std::array<int, 2>>& near,
+                                              const std::vector<int>& index) {
+  const std::vector<IVec>& grid = cut.grid_;
+  std::vector<MPoint> points(grid.size());
+  double m = 0;
+  for (size_t v = 0; v < grid.size(); ++v) {
+    points[v] = {&grid[v], approx(grid[v], 0)};
+    m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
+  }
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& [i, j] : near) {
+    if (index[i] < 0 || index[j] < 0) continue;
+    const std::array<int, 2> pair{index[i], index[j]};
+    if (!flat_pair(cut, pair[0], pair[1], cut.weld()) &&
+        triangles_meet(points, cut.tris_[pair[0]].v, cut.tris_[pair[1]].v, m))
+      pairs.push_back(pair);
+  }
+  return pairs;
 }
 
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
@@ -1752,13 +1767,14 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   std::vector<IVec> grid = exact_positions(all, t, exponent);
   std::vector<int> index, plane_no;
   std::vector<Plane> planes;
-  tris = meeting_pairs(grid, std::move(tris), overlapping, pairs, index, planes, plane_no);
+  tris = numbered_triangles(grid, std::move(tris), index, planes, plane_no);
   // The weld closes the cracks of faces bent in the last bits. With the exact sums of near_sums the pieces close
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
   Cutter cut(std::move(grid), exponent, tris, std::move(planes), std::move(plane_no), weld_fraction);
   const double weld = cut.weld();
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
+  pairs = meeting_pairs(cut, overlapping, index);
   plan_cuts(cut, pairs, flat, mutual, cuts, covered_by);
   Membership member(a, b, t, cut.exponent());
   std::vector<Piece> kept;
