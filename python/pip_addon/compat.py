@@ -21,9 +21,16 @@ that backports or renames something takes the right branch by itself:
   once, while ``MeshEdge.use_edge_sharp`` is set edge by edge; 3.x keeps the flag in the edges themselves.
 - Normals: 4.1 removed auto smooth and ``calc_normals_split``; corner normals are ``Mesh.corner_normals``, and
   custom split normals no longer need ``use_auto_smooth``.
+- Ctrl-C in background mode: Blender (3.4 and 4.3 alike) puts its own C handler on SIGINT, which sets its
+  break flag (the render stops after the frame) but never reaches Python; ``interrupts_to`` puts a Python one
+  in front of it for a while, where the C library's ``signal`` can be reached through ctypes (POSIX, Windows).
+- The status bar's text: ``WorkSpace.status_text_set`` reads the window from the context, so a timer (which has
+  none) sets it under ``Context.temp_override``.
 
 Imports bpy lazily so the package's bpy-free parts stay importable outside Blender.
 """
+
+from contextlib import contextmanager
 
 #: The Eevee engine identifiers, newest first.
 EEVEE_ENGINES = ("BLENDER_EEVEE_NEXT", "BLENDER_EEVEE")
@@ -308,3 +315,56 @@ def _is_unsigned(struct, attribute):
     import bpy
     prop = getattr(bpy.types, struct).bl_rna.properties.get(attribute)
     return prop is not None and prop.subtype == 'UNSIGNED'
+
+
+def _c_signal():
+    """The C library's signal(int, handler) -> previous handler, through ctypes; None where it cannot be had."""
+    try:
+        import ctypes
+        import sys
+        library = ctypes.cdll.msvcrt if sys.platform == "win32" else ctypes.CDLL(None)
+        c_signal = library.signal
+    except (ImportError, OSError, AttributeError):
+        return None
+    c_signal.restype, c_signal.argtypes = ctypes.c_void_p, (ctypes.c_int, ctypes.c_void_p)
+    return c_signal
+
+
+@contextmanager
+def interrupts_to(callback):
+    """Within the block, Ctrl-C (SIGINT) calls ``callback()`` and then the handler Blender put there (in background
+    mode it sets Blender's break flag: the render stops after the frame, as without the block). Python runs the
+    callback on the main thread between two bytecodes: while a pipcore build runs, at its next progress report.
+    Does nothing off the main thread, or where no C handler of Blender's is on SIGINT (a window's Blender: Ctrl-C
+    in the terminal quits it, as before)."""
+    import ctypes
+    import signal
+    import threading
+    c_signal = _c_signal() if threading.current_thread() is threading.main_thread() else None
+    blender = c_signal(signal.SIGINT, int(signal.SIG_IGN)) if c_signal else None  # read it (ignored a moment)
+    if c_signal:
+        c_signal(signal.SIGINT, blender)
+    if not blender or blender == int(signal.SIG_IGN):
+        yield
+        return
+    blender_handler = ctypes.CFUNCTYPE(None, ctypes.c_int)(blender)
+
+    def on_interrupt(signum, frame):
+        callback()
+        blender_handler(signum)
+    signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        yield
+    finally:
+        c_signal(signal.SIGINT, blender)  # Blender's own handler again, as the block found it
+
+
+def set_status_text(window, text):
+    """Show ``text`` in the status bar of ``window`` (None: Blender's own again); False where it cannot be set."""
+    import bpy
+    workspace = window.workspace
+    if workspace is None or not hasattr(workspace, "status_text_set") or not hasattr(bpy.context, "temp_override"):
+        return False
+    with bpy.context.temp_override(window=window):
+        workspace.status_text_set(text)
+    return True

@@ -20,12 +20,15 @@ every file save (the solid has no user then, so no file holds it), and at the fi
 render (a render that failed without telling). In a window, F12 runs these handlers on the render thread: Blender's
 documentation asks for Render > Lock Interface when handlers change data, and turning the option on sets it.
 """
+import time
 import traceback
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import bpy
 
-from . import api, mesh_io
+from . import api, compat, mesh_io
+from .core.interpolate import monitored, native
 
 _rendering = [False]  # between render_init and render_complete / render_cancel
 _makers = {}          # PIP object name → api.exact_solid_maker for this render (None: it failed, reported)
@@ -33,6 +36,13 @@ _reported = set()     # (PIP object name, message) reported during this render
 _reports = []         # every report made, oldest first (read by reports())
 _swaps = {}           # PIP object name → _Swap, while its exact solid stands in for its mesh
 _set_aside = []       # the swaps undone for a file save, done again after it
+_progress = []        # the Progress reports of this render, oldest first (read by progress_reports())
+_units = {}           # PIP object name → pieces its last exact solid tested: the next one's 100% (kept across renders)
+_stop = {"asked": False, "token": None, "at": None}  # request_stop() was called in this render; the running
+#                                                   solid's CancelToken; the frame whose solid it stopped
+_live = [None]        # the newest Progress of the solid being made (the status bars show it)
+_shown = [None]       # the text the status bars show now (None: Blender's own)
+REPORT_EVERY = 1.0    # seconds between two progress reports of one solid (tests set 0: every kernel report)
 
 
 @dataclass
@@ -41,6 +51,73 @@ class _Swap:
     mesh: bpy.types.Mesh   # the PIP's own mesh, untouched
     solid: bpy.types.Mesh  # the exact solid rendered in its place
     fake_user: bool        # mesh.use_fake_user before the swap
+
+
+@dataclass(frozen=True)
+class Progress:
+    """One progress report of an exact solid being made: ``fraction`` in [0, 1] of the pieces this PIP's last
+    solid tested (None when it has made none yet: then ``units``, the pieces tested so far, say how far it is);
+    1.0 when the solid is done."""
+    name: str
+    frame: float
+    fraction: object
+    units: int
+    seconds: float
+
+    def text(self):
+        """The report as the console and the status bar show it."""
+        head = f"PIP: exact solid of '{self.name}' at frame {self.frame:g}"
+        if self.fraction is None:
+            return f"{head}: {self.units:,} pieces tested ({self.seconds:.1f} s)"
+        return f"{head}: {100 * self.fraction:.0f}% ({self.seconds:.1f} s)"
+
+
+class _Meter:
+    """The kernel's progress callback for one solid (core.interpolate.monitored): it adds up the pieces tested
+    (a Bézier PIP's or patch's solid is several kernel calls, each counting from 0) and reports at the start, at
+    most every REPORT_EVERY seconds, and at the end (report_end)."""
+
+    def __init__(self, obj, frame):
+        self.name, self.frame, self.expected = obj.name, frame, _units.get(obj.name)
+        self.start, self.base, self.last, self.reported = time.monotonic(), 0, 0, None
+        self.report(0.0)
+
+    def __call__(self, units):
+        if units < self.last:  # a new kernel call
+            self.base += self.last
+        self.last = units
+        total = self.base + units
+        fraction = min(total / self.expected, 0.99) if self.expected else None
+        if time.monotonic() - self.reported >= REPORT_EVERY:
+            self.report(fraction, total)
+        else:
+            _live[0] = Progress(self.name, self.frame, fraction, total, time.monotonic() - self.start)
+
+    def report(self, fraction, units=0):
+        self.reported = time.monotonic()
+        _live[0] = entry = Progress(self.name, self.frame, fraction, units, self.reported - self.start)
+        _progress.append(entry)
+        print(entry.text(), flush=True)
+
+    def report_end(self):
+        """The solid is made: 100%, and its count is the next solid's expectation."""
+        _units[self.name] = max(self.base + self.last, 1)
+        self.report(1.0, self.base + self.last)
+
+
+def progress_reports():
+    """The progress reports (Progress) of the exact solids made in this render or the last, oldest first."""
+    return list(_progress)
+
+
+def request_stop():
+    """Stop the exact solid being made (within one kernel progress report) and make no more in this render: the
+    PIPs render as they are, with one report each. What Ctrl-C calls in background renders (compat.interrupts_to);
+    safe from any thread."""
+    _stop["asked"] = True
+    token = _stop["token"]
+    if token is not None:
+        token.cancel()
 
 
 def reports():
@@ -86,11 +163,9 @@ def _swap(obj, depsgraph):
     old = _swaps.get(obj.name)
     mesh = old.mesh if old else obj.data
     key = depsgraph.id_eval_get(mesh.shape_keys)
-    try:
-        solid = make(mesh_io.key_block_weights(key), f"{obj.name} exact solid (render)",
-                     depsgraph.scene.frame_current + depsgraph.scene.frame_subframe)
-    except api.PipError as exc:
-        _report_once(obj, f"'{obj.name}' is rendered as it is, not as its exact solid: {exc}")
+    solid = _make(obj, make, mesh_io.key_block_weights(key), depsgraph.scene.frame_current +
+                  depsgraph.scene.frame_subframe)
+    if solid is None:
         return
     if old:  # a second evaluation of the same frame (motion blur steps): the newer solid replaces the older
         obj.data = solid
@@ -100,6 +175,38 @@ def _swap(obj, depsgraph):
     _swaps[obj.name] = _Swap(obj, mesh, solid, mesh.use_fake_user)
     mesh.use_fake_user = True
     obj.data = solid
+
+
+def _make(obj, make, weights, frame):
+    """make(weights) for ``obj`` at ``frame``, the kernel's progress reported (_Meter) and stopped by request_stop
+    (and Ctrl-C in background mode); None, reported once, when it fails or is stopped."""
+    def stopped(at):
+        _report_once(obj, f"'{obj.name}' is rendered as it is, not as its exact solid: the render was asked to "
+                          f"stop" + (f" at frame {at:g}" if at is not None else ""))
+    if _stop["asked"]:
+        stopped(_stop["at"])
+        return None
+    convex = api.exact_solid_is_convex(obj)  # milliseconds: nothing to report
+    meter = None if convex else _Meter(obj, frame)
+    _stop["token"] = token = native().CancelToken()
+    if _stop["asked"]:  # asked between the check above and the token
+        token.cancel()
+    interrupts = compat.interrupts_to(request_stop) if bpy.app.background else nullcontext()
+    try:
+        with monitored(progress=meter, cancel=token), interrupts:
+            solid = make(weights, f"{obj.name} exact solid (render)", frame)
+    except native().Cancelled:
+        _stop["at"] = frame
+        stopped(frame)
+        return None
+    except api.PipError as exc:
+        _report_once(obj, f"'{obj.name}' is rendered as it is, not as its exact solid: {exc}")
+        return None
+    finally:
+        _stop["token"], _live[0] = None, None
+    if meter is not None:
+        meter.report_end()
+    return solid
 
 
 def restore():
@@ -121,12 +228,14 @@ def _end():
     _rendering[0] = False
     _makers.clear()
     _reported.clear()
+    _stop["asked"], _stop["at"] = False, None
 
 
 @bpy.app.handlers.persistent
 def on_render_init(scene, depsgraph=None):
     """render_init: a final render starts (F12, blender -b -f / -a)."""
     _end()
+    _progress.clear()
     _rendering[0] = True
     if not bpy.app.background and not scene.render.use_lock_interface:
         for obj in opted_in(scene):
@@ -200,16 +309,33 @@ HANDLERS = (("render_init", on_render_init), ("frame_change_post", on_frame_chan
             ("save_pre", on_save_pre), ("save_post", on_save_post), ("load_pre", on_load_pre))
 
 
+def status_timer():
+    """bpy.app.timers, in a window: the status bar of every window shows how far the exact solid being made is
+    (the render thread cannot draw; Blender runs timers on the main thread during F12, interface locked or not),
+    and Blender's own text again once no solid is being made."""
+    live = _live[0]
+    text = live.text() if live is not None and _stop["token"] is not None else None
+    if text != _shown[0]:
+        for window in bpy.context.window_manager.windows:
+            compat.set_status_text(window, text)
+        _shown[0] = text
+    return 0.25 if _rendering[0] else 1.0
+
+
 def register():
-    """Add the handlers (once each)."""
+    """Add the handlers (once each), and in a window the status bar's timer."""
     for name, handler in HANDLERS:
         handlers = getattr(bpy.app.handlers, name)
         if handler not in handlers:
             handlers.append(handler)
+    if not bpy.app.background and not bpy.app.timers.is_registered(status_timer):
+        bpy.app.timers.register(status_timer, first_interval=1.0, persistent=True)
 
 
 def unregister():
-    """Put back any swapped mesh and remove the handlers."""
+    """Put back any swapped mesh and remove the handlers and the timer."""
+    if bpy.app.timers.is_registered(status_timer):
+        bpy.app.timers.unregister(status_timer)
     _end()
     for name, handler in HANDLERS:
         handlers = getattr(bpy.app.handlers, name)

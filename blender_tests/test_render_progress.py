@@ -1,0 +1,180 @@
+"""Exact Solid in Renders (#12): a render says how far each non-convex exact solid is, and a stop request (what
+Ctrl-C feeds in background renders) stops the solid being made and puts everything back.
+
+The PIP is a 24×12 torus → cube (the kernel cuts its solid: many progress reports at any t). What is rendered is
+read by test_render_exact.Rendered; the PIP's state before and after by test_render_exact.state. The count of
+pieces a finished solid tested comes from the add-on's own reports, but every check against it is an order
+(a stopped solid tested fewer), never a stored value.
+"""
+import os
+import signal
+import subprocess
+import sys
+
+import bpy
+import pytest
+
+from helpers import add_primitive, addon_part
+from test_render_exact import Rendered, scene, state  # noqa: F401  (scene: a fixture)
+
+EVERY = 4096  # pipcore reports progress (and looks at its cancel token) every this many units (pipcore.pyi)
+
+
+@pytest.fixture
+def render_module(monkeypatch):
+    """The add-on's render module with every kernel progress report kept (REPORT_EVERY 0) and no count of earlier
+    solids: each test starts as a first render."""
+    module = addon_part("render")
+    monkeypatch.setattr(module, "REPORT_EVERY", 0.0)
+    monkeypatch.setattr(module, "_units", {})
+    return module
+
+
+@pytest.fixture
+def torus_to_cube(scene):
+    """A 24×12 torus → cube plain PIP (non-convex) with Exact Solid in Renders on, frames 26 and 76 to render."""
+    bpy.ops.mesh.primitive_torus_add(major_segments=24, minor_segments=12)
+    a = bpy.context.active_object
+    b = add_primitive("cube", "Cube", location=(3, 0, 0))
+    obj = addon_part("api").create_pip(a, b)
+    assert not obj.pip.stat_exact
+    obj.pip.exact_in_renders = True
+    scene.frame_start, scene.frame_end, scene.frame_step = 26, 76, 50
+    scene.frame_set(1)
+    return obj
+
+
+def by_frame(reports):
+    """{frame: [Progress, ...]} in the order they came."""
+    frames = {}
+    for report in reports:
+        frames.setdefault(report.frame, []).append(report)
+    return frames
+
+
+def test_each_frames_solid_reports_its_progress_in_order_up_to_100_percent(torus_to_cube, scene, render_module,
+                                                                          capfd):
+    obj = torus_to_cube
+    assert bpy.ops.render.render(animation=True) == {'FINISHED'}
+    frames = by_frame(render_module.progress_reports())
+    assert sorted(frames) == [26, 76]
+    for frame, reports in frames.items():
+        assert {r.name for r in reports} == {obj.name}
+        assert reports[0].fraction == 0.0 and reports[-1].fraction == 1.0
+        assert len(reports) >= 3  # start, at least one kernel report, done
+        units = [r.units for r in reports]
+        assert units[1:] == sorted(units[1:]) and units[-1] > 0
+        seconds = [r.seconds for r in reports]
+        assert seconds == sorted(seconds)
+    # The first solid has no count to measure against: it says how many pieces it tested. The second measures
+    # against the first's count: fractions that grow, below 100% until it is done.
+    assert all(r.fraction is None for r in frames[26][1:-1])
+    middle = [r.fraction for r in frames[76][1:-1]]
+    assert middle == sorted(middle) and all(0.0 < f < 1.0 for f in middle)
+    printed = capfd.readouterr().out
+    for report in render_module.progress_reports():
+        assert report.text() in printed
+    assert f"PIP: exact solid of '{obj.name}' at frame 76: 100%" in printed
+
+
+def test_a_convex_pip_reports_nothing(scene, render_module):
+    a = add_primitive("cube", "A", location=(-1, 0, 0))
+    b = add_primitive("uvsphere", "B", location=(2, 0, 0.5))
+    obj = addon_part("api").create_pip(a, b)
+    obj.pip.exact_in_renders = True
+    assert bpy.ops.render.render(write_still=True) == {'FINISHED'}
+    assert render_module.progress_reports() == []
+
+
+class StopAt:
+    """Calls render.request_stop() (what Ctrl-C calls) at the kernel's ``at``-th progress report of the first solid,
+    or sends this process SIGINT there (``interrupt``); keeps the pieces tested at that moment."""
+
+    def __init__(self, render_module, monkeypatch, at=2, interrupt=False):
+        self.calls, self.at, self.units = 0, at, None
+        meter_call = render_module._Meter.__call__
+
+        def call(meter, units):
+            self.calls += 1
+            if self.calls == self.at:
+                self.units = meter.base + units
+                os.kill(os.getpid(), signal.SIGINT) if interrupt else render_module.request_stop()
+            return meter_call(meter, units)
+        monkeypatch.setattr(render_module._Meter, "__call__", call)
+
+
+def full_count(render_module, obj, scene):
+    """Pieces the solid at frame 26 tests when nothing stops it (a still rendered first)."""
+    scene.frame_set(26)
+    assert bpy.ops.render.render(write_still=True) == {'FINISHED'}
+    scene.frame_set(1)
+    return render_module.progress_reports()[-1].units
+
+
+def test_a_stop_request_stops_the_solid_renders_the_pip_as_it_is_and_puts_everything_back(
+        torus_to_cube, scene, render_module, monkeypatch):
+    obj = torus_to_cube
+    full = full_count(render_module, obj, scene)
+    before = state(obj)
+    stop = StopAt(render_module, monkeypatch)
+    with Rendered(obj) as rendered:
+        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
+    # The kernel stopped within one progress interval of the request, long before the solid was done.
+    reports = render_module.progress_reports()
+    assert stop.units is not None and reports[-1].units <= stop.units + EVERY < full
+    assert all(r.fraction != 1.0 for r in reports) and {r.frame for r in reports} == {26}
+    # Both frames render the PIP as it is (no solid is made after the request), one report says why.
+    assert [r["frame"] for r in rendered.frames] == [26, 76]
+    assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames)
+    stopped = [m for m in render_module.reports() if "asked to stop" in m]
+    assert len(stopped) == 1 and f"'{obj.name}'" in stopped[0] and "frame 26" in stopped[0]
+    assert state(obj) == before and render_module.swapped() == []
+    # The next render makes solids again.
+    monkeypatch.undo()
+    monkeypatch.setattr(render_module, "REPORT_EVERY", 0.0)
+    assert bpy.ops.render.render(write_still=True) == {'FINISHED'}
+    assert render_module.progress_reports()[-1].fraction == 1.0
+
+
+CHILD = "PIP_RENDER_SIGINT_CHILD"
+
+
+@pytest.mark.skipif(os.environ.get(CHILD) != "1", reason="runs in the Blender that the next test starts")
+def test_child_ctrl_c_during_a_solid(torus_to_cube, scene, render_module, monkeypatch):
+    """In a Blender of its own (a second Ctrl-C would end it): SIGINT in the middle of a solid."""
+    obj = torus_to_cube
+    before = state(obj)
+    stop = StopAt(render_module, monkeypatch, interrupt=True)
+    cancels = []
+    def on_cancel(*args):
+        cancels.append(render_module.swapped())
+    bpy.app.handlers.render_cancel.insert(0, on_cancel)
+    try:
+        with Rendered(obj) as rendered:
+            bpy.ops.render.render(animation=True)  # 3.4 says FINISHED, 4.3 CANCELLED
+    finally:
+        bpy.app.handlers.render_cancel.remove(on_cancel)
+    reports = render_module.progress_reports()
+    print(f"CHILD: cancels={cancels} frames={[r['frame'] for r in rendered.frames]} "
+          f"stopped_at={stop.units} last={reports[-1].units} restored={state(obj) == before}")
+    # Blender's own handler ran too: its break flag stopped the render before the frame was drawn.
+    assert cancels == [[]] and rendered.frames == []
+    assert reports[-1].units <= stop.units + EVERY and reports[-1].fraction != 1.0
+    assert any("asked to stop" in m for m in render_module.reports())
+    assert state(obj) == before and render_module.swapped() == []
+
+
+def test_ctrl_c_in_a_background_render_stops_the_solid_and_the_render(tmp_path):
+    """Today's Blender (3.4, 4.3) keeps Ctrl-C from Python in background mode: its handler only sets the break
+    flag, seen after the frame. The add-on puts its own in front while a solid is made (compat.interrupts_to)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, **{CHILD: "1"})
+    command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+               os.path.join(here, "run.py"), "--", "-q", "-s", "-p", "no:cacheprovider", "-k", "test_child_ctrl_c",
+               f"--basetemp={tmp_path / 'child'}"]
+    finished = subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+    output = finished.stdout + finished.stderr
+    assert finished.returncode == 0, output[-3000:]
+    assert "1 passed" in output and "CHILD: cancels=[[]] frames=[]" in output, output[-3000:]
+    assert "Sent an internal break event" in output  # Blender's own handler, chained after the add-on's
+    sys.stdout.write(output[-500:])
