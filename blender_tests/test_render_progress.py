@@ -4,7 +4,7 @@ Ctrl-C feeds in background renders) stops the solid being made and puts everythi
 The PIP is a 24×12 torus → cube (the kernel cuts its solid: many progress reports at any t). What is rendered is
 read by test_render_exact.Rendered; the PIP's state before and after by test_render_exact.state. The count of
 pieces a finished solid tested comes from the add-on's own reports, but every check against it is an order
-(a stopped solid tested fewer), never a stored value.
+(a stopped solid tested fewer), never a stored value; nothing is timed.
 """
 import os
 import signal
@@ -22,11 +22,11 @@ EVERY = 4096  # pipcore reports progress (and looks at its cancel token) every t
 
 @pytest.fixture
 def render_module(monkeypatch):
-    """The add-on's render module with every kernel progress report kept (REPORT_EVERY 0) and no count of earlier
+    """The add-on's render module with every kernel progress report kept (REPORT_EVERY 0) and no time of earlier
     solids: each test starts as a first render."""
     module = addon_part("render")
     monkeypatch.setattr(module, "REPORT_EVERY", 0.0)
-    monkeypatch.setattr(module, "_units", {})
+    monkeypatch.setattr(module, "_seconds", {})
     return module
 
 
@@ -66,8 +66,8 @@ def test_each_frames_solid_reports_its_progress_in_order_up_to_100_percent(torus
         assert units[1:] == sorted(units[1:]) and units[-1] > 0
         seconds = [r.seconds for r in reports]
         assert seconds == sorted(seconds)
-    # The first solid has no count to measure against: it says how many pieces it tested. The second measures
-    # against the first's count: fractions that grow, below 100% until it is done.
+    # The first solid has no time to measure against: it says how many pieces it tested. The second measures
+    # against the first's time: fractions that grow, below 100% until it is done.
     assert all(r.fraction is None for r in frames[26][1:-1])
     middle = [r.fraction for r in frames[76][1:-1]]
     assert middle == sorted(middle) and all(0.0 < f < 1.0 for f in middle)
@@ -132,6 +132,7 @@ def test_a_stop_request_stops_the_solid_renders_the_pip_as_it_is_and_puts_everyt
     # The next render makes solids again.
     monkeypatch.undo()
     monkeypatch.setattr(render_module, "REPORT_EVERY", 0.0)
+    monkeypatch.setattr(render_module, "_seconds", {})
     assert bpy.ops.render.render(write_still=True) == {'FINISHED'}
     assert render_module.progress_reports()[-1].fraction == 1.0
 

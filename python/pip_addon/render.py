@@ -37,10 +37,10 @@ _reports = []         # every report made, oldest first (read by reports())
 _swaps = {}           # PIP object name → _Swap, while its exact solid stands in for its mesh
 _set_aside = []       # the swaps undone for a file save, done again after it
 _progress = []        # the Progress reports of this render, oldest first (read by progress_reports())
-_units = {}           # PIP object name → pieces its last exact solid tested: the next one's 100% (kept across renders)
+_seconds = {}         # PIP object name → seconds its last exact solid took: the next one's 100% (kept across renders)
 _stop = {"asked": False, "token": None, "at": None}  # request_stop() was called in this render; the running
 #                                                   solid's CancelToken; the frame whose solid it stopped
-_live = [None]        # the newest Progress of the solid being made (the status bars show it)
+_live = [None]        # the _Meter of the solid being made (the status bars show its progress)
 _shown = [None]       # the text the status bars show now (None: Blender's own)
 REPORT_EVERY = 1.0    # seconds between two progress reports of one solid (tests set 0: every kernel report)
 
@@ -55,9 +55,10 @@ class _Swap:
 
 @dataclass(frozen=True)
 class Progress:
-    """One progress report of an exact solid being made: ``fraction`` in [0, 1] of the pieces this PIP's last
-    solid tested (None when it has made none yet: then ``units``, the pieces tested so far, say how far it is);
-    1.0 when the solid is done."""
+    """How far an exact solid being made is: ``seconds`` since it began, ``units`` the pieces the kernel tested so
+    far, and ``fraction`` in [0, 1) the share of the time this PIP's last solid took (None before its first: the
+    pieces then say how far it is); 1.0 when the solid is done. Time, not pieces: the kernel reports nothing
+    while it joins the pieces, which on large pairs takes as long as cutting them."""
     name: str
     frame: float
     fraction: object
@@ -74,35 +75,38 @@ class Progress:
 
 class _Meter:
     """The kernel's progress callback for one solid (core.interpolate.monitored): it adds up the pieces tested
-    (a Bézier PIP's or patch's solid is several kernel calls, each counting from 0) and reports at the start, at
-    most every REPORT_EVERY seconds, and at the end (report_end)."""
+    (a Bézier PIP's or patch's solid is several kernel calls, each counting from 0) and reports (prints and keeps)
+    at the start, at kernel reports at most every REPORT_EVERY seconds, and at the end (report_end)."""
 
     def __init__(self, obj, frame):
-        self.name, self.frame, self.expected = obj.name, frame, _units.get(obj.name)
+        self.name, self.frame, self.expected = obj.name, frame, _seconds.get(obj.name)
         self.start, self.base, self.last, self.reported = time.monotonic(), 0, 0, None
-        self.report(0.0)
+        self.report(self.now(0.0))
+
+    def now(self, fraction=None):
+        """The Progress at this moment (``fraction`` given: that one)."""
+        seconds = time.monotonic() - self.start
+        if fraction is None and self.expected:
+            fraction = min(seconds / self.expected, 0.99)
+        return Progress(self.name, self.frame, fraction, self.base + self.last, seconds)
 
     def __call__(self, units):
         if units < self.last:  # a new kernel call
             self.base += self.last
         self.last = units
-        total = self.base + units
-        fraction = min(total / self.expected, 0.99) if self.expected else None
         if time.monotonic() - self.reported >= REPORT_EVERY:
-            self.report(fraction, total)
-        else:
-            _live[0] = Progress(self.name, self.frame, fraction, total, time.monotonic() - self.start)
+            self.report(self.now())
 
-    def report(self, fraction, units=0):
+    def report(self, entry):
         self.reported = time.monotonic()
-        _live[0] = entry = Progress(self.name, self.frame, fraction, units, self.reported - self.start)
         _progress.append(entry)
         print(entry.text(), flush=True)
 
     def report_end(self):
-        """The solid is made: 100%, and its count is the next solid's expectation."""
-        _units[self.name] = max(self.base + self.last, 1)
-        self.report(1.0, self.base + self.last)
+        """The solid is made: 100%, and its time is the next solid's measure."""
+        done = self.now(1.0)
+        _seconds[self.name] = max(done.seconds, 1e-6)
+        self.report(done)
 
 
 def progress_reports():
@@ -187,7 +191,7 @@ def _make(obj, make, weights, frame):
         stopped(_stop["at"])
         return None
     convex = api.exact_solid_is_convex(obj)  # milliseconds: nothing to report
-    meter = None if convex else _Meter(obj, frame)
+    _live[0] = meter = None if convex else _Meter(obj, frame)
     _stop["token"] = token = native().CancelToken()
     if _stop["asked"]:  # asked between the check above and the token
         token.cancel()
@@ -310,14 +314,18 @@ HANDLERS = (("render_init", on_render_init), ("frame_change_post", on_frame_chan
 
 
 def status_timer():
-    """bpy.app.timers, in a window: the status bar of every window shows how far the exact solid being made is
-    (the render thread cannot draw; Blender runs timers on the main thread during F12, interface locked or not),
-    and Blender's own text again once no solid is being made."""
-    live = _live[0]
-    text = live.text() if live is not None and _stop["token"] is not None else None
+    """bpy.app.timers, in a window: the status bar of every window and the header of the Render Result show how
+    far the exact solid being made is (the render thread must not touch the UI; Blender runs timers on the main
+    thread during F12, interface locked or not), and Blender's own text again once no solid is being made."""
+    meter = _live[0]
+    text = meter.now().text() if meter is not None else None
     if text != _shown[0]:
         for window in bpy.context.window_manager.windows:
             compat.set_status_text(window, text)
+            for area in window.screen.areas:  # the render window's header too: where F12 has the user look
+                image = getattr(area.spaces.active, "image", None) if area.type == 'IMAGE_EDITOR' else None
+                if image is not None and image.type == 'RENDER_RESULT':
+                    area.header_text_set(text)
         _shown[0] = text
     return 0.25 if _rendering[0] else 1.0
 
