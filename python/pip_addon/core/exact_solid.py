@@ -16,7 +16,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .interpolate import native
+from .interpolate import check_cancelled, native
 from .solids import newell_sums, next_loop
 
 
@@ -325,6 +325,7 @@ def welded_as_stored(solid):
     _, number = connected_components(graph, directed=False)
     target = np.arange(count)
     for group in np.flatnonzero(np.bincount(number) > 1):
+        check_cancelled()  # one whole-mesh test per group: seconds on large solids, and no kernel there to stop it
         members = np.flatnonzero(number == group)
         trial = target.copy()
         trial[np.isin(target, members)] = members[0]
