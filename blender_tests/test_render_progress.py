@@ -117,6 +117,7 @@ def test_a_stop_request_stops_the_solid_renders_the_pip_as_it_is_and_puts_everyt
     full = full_count(render_module, obj, scene)
     before = state(obj)
     stop = StopAt(render_module, monkeypatch)
+    earlier = len(render_module.reports())
     with Rendered(obj) as rendered:
         assert bpy.ops.render.render(animation=True) == {'FINISHED'}
     # The kernel stopped within one progress interval of the request, long before the solid was done.
@@ -126,7 +127,7 @@ def test_a_stop_request_stops_the_solid_renders_the_pip_as_it_is_and_puts_everyt
     # Both frames render the PIP as it is (no solid is made after the request), one report says why.
     assert [r["frame"] for r in rendered.frames] == [26, 76]
     assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames)
-    stopped = [m for m in render_module.reports() if "asked to stop" in m]
+    stopped = [m for m in render_module.reports()[earlier:] if "asked to stop" in m]
     assert len(stopped) == 1 and f"'{obj.name}'" in stopped[0] and "frame 26" in stopped[0]
     assert state(obj) == before and render_module.swapped() == []
     # The next render makes solids again.
@@ -179,3 +180,58 @@ def test_ctrl_c_in_a_background_render_stops_the_solid_and_the_render(tmp_path):
     assert "1 passed" in output and "CHILD: cancels=[[]] frames=[]" in output, output[-3000:]
     assert "Sent an internal break event" in output  # Blender's own handler, chained after the add-on's
     sys.stdout.write(output[-500:])
+
+
+def test_the_engine_drawing_the_frame_is_found_and_says_whether_to_stop(scene, render_module):
+    """What Esc detection in a window rests on: in frame_change_post of a render with a Python engine (Cycles) the
+    engine drawing the frame is a Python object with a working test_break() (False: nobody asked to stop), and a
+    Workbench render has none."""
+    found = {}
+
+    def look(scene, depsgraph=None):
+        if depsgraph is not None and depsgraph.mode == 'RENDER':
+            engines = render_module._python_engines(scene)
+            found[scene.render.engine] = [(e.bl_idname, e.test_break(), e.is_animation) for e in engines]
+    bpy.app.handlers.frame_change_post.append(look)
+    try:
+        assert bpy.ops.render.render(write_still=True) == {'FINISHED'}  # Workbench
+        scene.render.engine = 'CYCLES'
+        scene.cycles.samples, scene.cycles.use_denoising = 1, False
+        scene.render.resolution_x, scene.render.resolution_y = 8, 6
+        scene.frame_start = scene.frame_end = 1
+        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
+    finally:
+        bpy.app.handlers.frame_change_post.remove(look)
+    assert found == {'BLENDER_WORKBENCH': [], 'CYCLES': [('CYCLES', False, True)]}
+
+
+class Engine:
+    """Stands in for a render engine: test_break() says True from its ``at``-th call on."""
+
+    def __init__(self, at):
+        self.calls, self.at = 0, at
+
+    def test_break(self):
+        self.calls += 1
+        return self.calls >= self.at
+
+
+def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(torus_to_cube, scene,
+                                                                                 render_module, monkeypatch):
+    """Esc in a window under Cycles: the engine's test_break() turns True while the solid is made; the watch
+    thread (which polls while the kernel runs without the GIL) calls request_stop."""
+    obj = torus_to_cube
+    full = full_count(render_module, obj, scene)
+    before = state(obj)
+    engine = Engine(at=2)
+    monkeypatch.setattr(render_module, "_python_engines", lambda scene: [engine])
+    monkeypatch.setattr(render_module._EngineWatch, "POLL", 0.01)
+    earlier = len(render_module.reports())
+    with Rendered(obj) as rendered:
+        assert bpy.ops.render.render(animation=True) == {'FINISHED'}
+    reports = render_module.progress_reports()
+    assert engine.calls == 2  # it stopped asking once it was told
+    assert all(r.fraction != 1.0 for r in reports) and reports[-1].units < full
+    assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
+    assert sum("asked to stop at frame 26" in m for m in render_module.reports()[earlier:]) == 1
+    assert state(obj) == before and render_module.swapped() == []

@@ -19,6 +19,30 @@ It is put back at render_post (the next frame makes its own solid), render_cance
 every file save (the solid has no user then, so no file holds it), and at the first frame change outside a
 render (a render that failed without telling). In a window, F12 runs these handlers on the render thread: Blender's
 documentation asks for Render > Lock Interface when handlers change data, and turning the option on sets it.
+
+Progress and stopping (what Blender 3.4 and 4.3 allow a render handler; both alike). A non-convex solid reports
+its progress (Progress, progress_reports()): printed to the console at its start, at most every REPORT_EVERY
+seconds while the kernel reports, and at 100%; as a share of the time this PIP's last solid took (the first one
+says the pieces tested so far). In a window the handler's thread must not touch the UI, and RenderEngine.
+update_stats / update_progress belong to the engine drawing the frame, which is a Python object only for Python
+engines (Cycles). But Blender runs bpy.app.timers on the main thread during F12, interface locked or not, so
+status_timer shows the same text in every window's status bar and in the Render Result's header. request_stop()
+stops the solid being made through its pipcore.CancelToken (at the kernel's next progress report, or between two
+vertex groups of exact_solid.welded_as_stored) and makes no more in this render: the PIPs render as they are,
+with one report. Who calls it:
+- Ctrl-C in background mode (``blender -b -a``): the handlers run on the main thread, and Blender's own SIGINT
+  handler only sets its break flag, which the render reads after the frame, so before this the solid ran to its
+  end first (16 s on a 10,000-face pair). While a solid is made compat.interrupts_to puts a Python handler in
+  front that calls request_stop and then Blender's (the render stops, render_cancel restores): 0.2-0.6 s from the
+  Ctrl-C to render_cancel at any moment of an 8 s solid (cpp/bench/bench_render_stop.py).
+- Esc in a window, with a Python render engine (Cycles): that engine exists during frame_change_post and its
+  test_break() reads Blender's break flag and the render job's stop flag; _EngineWatch polls it from a thread
+  while the solid is made (0.09 s from Esc to render_cancel, interface locked, Blender 3.4 and 4.3 under Xvfb).
+- Esc in a window with Workbench or Eevee: not possible. Their engines have no Python object, Python can read
+  neither flag otherwise (no bpy attribute; bpy.app.is_job_running('RENDER') stays True until the handler
+  returns), and with the interface locked Blender calls no Python operator, modal or keymap
+  (wm_handler_operator_call skips them: a modal operator saw no Esc while a timer ran 27 times). Esc then stops
+  the render once the solid is made, as before, and everything is put back (render_cancel).
 """
 import time
 import traceback
@@ -196,8 +220,9 @@ def _make(obj, make, weights, frame):
     if _stop["asked"]:  # asked between the check above and the token
         token.cancel()
     interrupts = compat.interrupts_to(request_stop) if bpy.app.background else nullcontext()
+    watch = nullcontext() if convex else _EngineWatch(_python_engines(bpy.context.scene))
     try:
-        with monitored(progress=meter, cancel=token), interrupts:
+        with monitored(progress=meter, cancel=token), interrupts, watch:
             solid = make(weights, f"{obj.name} exact solid (render)", frame)
     except native().Cancelled:
         _stop["at"] = frame
@@ -211,6 +236,61 @@ def _make(obj, make, weights, frame):
     if meter is not None:
         meter.report_end()
     return solid
+
+
+def _python_engines(scene):
+    """The render engines of ``scene``'s engine type that are Python objects (Cycles, add-on engines; Workbench's
+    and Eevee's are not): during frame_change_post the one drawing this frame is among them (measured on 3.4 and
+    4.3: one CyclesRender, test_break() working, is_animation set). Taken from the garbage collector's list, as
+    Blender names no current engine; only while the frame renders, so each is alive (a viewport's, which has no
+    render to stop, always says False)."""
+    import gc
+    engine_type = bpy.types.RenderEngine
+    engines = []
+    for candidate in gc.get_objects():
+        if isinstance(candidate, engine_type) and not isinstance(candidate, type):
+            try:  # some are not (or no longer) bound to an engine of Blender's: they have no RNA functions
+                if candidate.bl_idname == scene.render.engine and callable(candidate.test_break):
+                    engines.append(candidate)
+            except (AttributeError, ReferenceError):
+                pass
+    return engines
+
+
+class _EngineWatch:
+    """While the block runs (a solid being made), a thread asks the Python render engines (_python_engines)
+    test_break() every POLL seconds, and calls request_stop() once one says the render is to stop: Esc in a window
+    (Blender's break flag, the render job's stop flag), its status bar's cancel button, Ctrl-C in background
+    mode. The kernel releases the GIL, so the thread runs while it cuts."""
+    POLL = 0.1
+
+    def __init__(self, engines):
+        self.engines, self.done, self.thread = engines, None, None
+
+    def __enter__(self):
+        import threading
+        if self.engines:
+            self.done = threading.Event()
+            self.thread = threading.Thread(target=self._watch, args=(self.done,), name="PIP render stop",
+                                           daemon=True)
+            self.thread.start()
+        return self
+
+    def _watch(self, done):
+        while not done.wait(self.POLL):
+            try:
+                stop = any(engine.test_break() for engine in self.engines)
+            except (AttributeError, ReferenceError):  # the engine is gone: the render is over
+                return
+            if stop:
+                request_stop()
+                return
+
+    def __exit__(self, *exc):
+        if self.thread is not None:  # the engines are alive until the frame is drawn: let go of them before
+            self.done.set()
+            self.thread.join()
+        self.engines = []
 
 
 def restore():
