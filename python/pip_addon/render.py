@@ -64,6 +64,7 @@ _progress = []        # the Progress reports of this render, oldest first (read 
 _seconds = {}         # PIP object name → seconds its last exact solid took: the next one's 100% (kept across renders)
 _stop = {"asked": False, "token": None, "at": None}  # request_stop() was called in this render; the running
 #                                                   solid's CancelToken; the frame whose solid it stopped
+_engines_before = set()  # ids of the Python render engines there at render_init (viewports'): never asked
 _live = [None]        # the _Meter of the solid being made (the status bars show its progress)
 _shown = [None]       # the text the status bars show now (None: Blender's own)
 REPORT_EVERY = 1.0    # seconds between two progress reports of one solid (tests set 0: every kernel report)
@@ -81,8 +82,8 @@ class _Swap:
 class Progress:
     """How far an exact solid being made is: ``seconds`` since it began, ``units`` the pieces the kernel tested so
     far, and ``fraction`` in [0, 1) the share of the time this PIP's last solid took (None before its first: the
-    pieces then say how far it is); 1.0 when the solid is done. Time, not pieces: the kernel reports nothing
-    while it joins the pieces, which on large pairs takes as long as cutting them."""
+    pieces then say how far it is); 1.0 when the solid is done. Time, not pieces: nothing reports while the pieces
+    are joined and welded (a 48×24 torus ⊕ UV sphere at frame 50: pieces counted in the first 2 of 12 s)."""
     name: str
     frame: float
     fraction: object
@@ -238,17 +239,18 @@ def _make(obj, make, weights, frame):
     return solid
 
 
-def _python_engines(scene):
+def _python_engines(scene, exclude=None):
     """The render engines of ``scene``'s engine type that are Python objects (Cycles, add-on engines; Workbench's
-    and Eevee's are not): during frame_change_post the one drawing this frame is among them (measured on 3.4 and
-    4.3: one CyclesRender, test_break() working, is_animation set). Taken from the garbage collector's list, as
-    Blender names no current engine; only while the frame renders, so each is alive (a viewport's, which has no
-    render to stop, always says False)."""
+    and Eevee's are not) and were not there at render_init (``exclude``: ids, by default those): during
+    frame_change_post the one drawing this frame (measured on 3.4 and 4.3: one CyclesRender, test_break()
+    working, is_animation set), alive until the frame is drawn. Taken from the garbage collector's list, as
+    Blender names no current engine."""
     import gc
     engine_type = bpy.types.RenderEngine
+    exclude = _engines_before if exclude is None else exclude
     engines = []
     for candidate in gc.get_objects():
-        if isinstance(candidate, engine_type) and not isinstance(candidate, type):
+        if isinstance(candidate, engine_type) and not isinstance(candidate, type) and id(candidate) not in exclude:
             try:  # some are not (or no longer) bound to an engine of Blender's: they have no RNA functions
                 if candidate.bl_idname == scene.render.engine and callable(candidate.test_break):
                     engines.append(candidate)
@@ -321,6 +323,10 @@ def on_render_init(scene, depsgraph=None):
     _end()
     _progress.clear()
     _rendering[0] = True
+    # Engines there before the render's first are the viewports' (the main thread may free them at any time).
+    _engines_before.clear()
+    if opted_in(scene):
+        _engines_before.update(id(engine) for engine in _python_engines(scene, exclude=()))
     if not bpy.app.background and not scene.render.use_lock_interface:
         for obj in opted_in(scene):
             _report_once(obj, f"'{obj.name}' gets its exact solid during the render: turn on Render > Lock "
