@@ -235,3 +235,18 @@ def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(
     assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
     assert sum("asked to stop at frame 26" in m for m in render_module.reports()[earlier:]) == 1
     assert state(obj) == before and render_module.swapped() == []
+
+
+def test_the_status_timer_shows_the_running_solid_and_then_blenders_own_text(render_module, monkeypatch):
+    """status_timer (a window's timer; callable anywhere) reads the meter of the solid being made and hands its
+    text to every window, then None once no solid is made; background mode has no windows to show it in."""
+    class Meter:
+        def now(self):
+            return render_module.Progress("PIP", 3.0, 0.25, 4096, 1.5)
+    monkeypatch.setattr(render_module, "_live", [Meter()])
+    monkeypatch.setattr(render_module, "_shown", [None])
+    render_module.status_timer()
+    assert render_module._shown[0] == "PIP: exact solid of 'PIP' at frame 3: 25% (1.5 s)"
+    render_module._live[0] = None
+    assert render_module.status_timer() > 0
+    assert render_module._shown[0] is None
