@@ -250,3 +250,14 @@ def test_the_status_timer_shows_the_running_solid_and_then_blenders_own_text(ren
     render_module._live[0] = None
     assert render_module.status_timer() > 0
     assert render_module._shown[0] is None
+
+
+def test_removed_datablocks_do_not_keep_the_engines_from_being_looked_for(scene, render_module):
+    """The garbage collector's list holds wrappers of removed datablocks, which raise ReferenceError when asked
+    for their class (isinstance): the search must pass them by (a whole suite's leftovers broke every solid)."""
+    mesh = bpy.data.meshes.new("Removed")
+    wrapper = mesh
+    bpy.data.meshes.remove(mesh)
+    with pytest.raises(ReferenceError):
+        isinstance(wrapper, bpy.types.RenderEngine)
+    assert render_module._python_engines(scene) == []

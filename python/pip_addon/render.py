@@ -250,7 +250,8 @@ def _python_engines(scene, exclude=None):
     exclude = _engines_before if exclude is None else exclude
     engines = []
     for candidate in gc.get_objects():
-        if isinstance(candidate, engine_type) and not isinstance(candidate, type) and id(candidate) not in exclude:
+        # type(), not isinstance(): the list holds wrappers of removed datablocks, whose __class__ raises
+        if issubclass(type(candidate), engine_type) and id(candidate) not in exclude:
             try:  # some are not (or no longer) bound to an engine of Blender's: they have no RNA functions
                 if candidate.bl_idname == scene.render.engine and callable(candidate.test_break):
                     engines.append(candidate)
