@@ -253,11 +253,10 @@ def test_the_status_timer_shows_the_running_solid_and_then_blenders_own_text(ren
 
 
 def test_removed_datablocks_do_not_keep_the_engines_from_being_looked_for(scene, render_module):
-    """The garbage collector's list holds wrappers of removed datablocks, which raise ReferenceError when asked
-    for their class (isinstance): the search must pass them by (a whole suite's leftovers broke every solid)."""
+    """The garbage collector's list holds wrappers of removed datablocks, which on Blender 3.4 raise ReferenceError
+    when asked for their class (isinstance; 4.3 answers): the search must pass them by (on 3.4 a whole suite's
+    leftovers broke every solid)."""
     mesh = bpy.data.meshes.new("Removed")
-    wrapper = mesh
+    wrapper = mesh  # noqa: F841  (kept: it stays in gc's list, removed)
     bpy.data.meshes.remove(mesh)
-    with pytest.raises(ReferenceError):
-        isinstance(wrapper, bpy.types.RenderEngine)
     assert render_module._python_engines(scene) == []
