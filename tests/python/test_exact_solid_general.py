@@ -166,3 +166,45 @@ def test_slivers_float32_cannot_see_close_up():
 def test_a_strip_float32_can_see_stays():
     solid = cube_with_a_sliver(1e-4)
     assert X.welded_as_stored(solid) is solid
+
+
+@pytest.mark.parametrize("width", [1e-9, 1e-4])
+def test_the_weld_looks_only_around_each_group(monkeypatch, width):
+    """welded_as_stored decides each group's merge from the faces through it (_closed_around): the same solid as
+    deciding it on the whole mesh (_closed), on the sliver cube and on a float32 torus ⊕ box solid, whose tilted
+    level rings give it many groups."""
+    torus = N.round_torus(12, 6, float32=True)
+    family, _ = family_of(torus, box(*OTHER))
+    unwelded = X._general_pair(family, 0.5, {})
+    cases = [cube_with_a_sliver(width), unwelded]
+    for solid in cases:
+        local = X.welded_as_stored(solid)
+        with monkeypatch.context() as m:
+            m.setattr(X, "_closed_around", lambda s, target, *rest: X._closed(s, target))
+            whole = X.welded_as_stored(solid)
+        for name in ("vertices", "face_sizes", "face_indices", "face_origins", "corner_origins", "vertex_origins"):
+            np.testing.assert_array_equal(getattr(local, name), getattr(whole, name))
+    assert len(X.welded_as_stored(unwelded).vertices) < len(unwelded.vertices)  # the torus case has groups to merge
+
+
+def test_the_local_closed_test_agrees_with_the_whole_mesh_one():
+    """_closed_around against _closed for merges of random vertex pairs of a closed solid (most of them break it:
+    a face through a vertex twice, an edge twice, an edge without its twin) and of each face's neighbours."""
+    family, _ = family_of(N.round_torus(8, 6), box(*OTHER))
+    solid = X.general_solid(family, 0.5)
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = np.cumsum(sizes) - sizes
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    rng = np.random.default_rng(3)
+    first = solid.face_indices[starts]
+    pairs = [rng.choice(len(solid.vertices), 2, replace=False) for _ in range(300)]
+    pairs += [(first[f], solid.face_indices[starts[f] + k]) for f in range(0, len(sizes), 7) for k in (1, 2)]
+    verdicts = []
+    for u, v in pairs:
+        merged, other = min(u, v), max(u, v)
+        target = np.arange(len(solid.vertices))
+        target[other] = merged
+        faces = np.unique(owner[np.isin(solid.face_indices, [merged, other])])
+        verdicts.append(X._closed(solid, target))
+        assert X._closed_around(solid, target, faces, sizes, starts, merged) == verdicts[-1], (u, v)
+    assert 0 < sum(verdicts) < len(verdicts)  # both answers were tested

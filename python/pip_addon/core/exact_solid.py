@@ -324,12 +324,23 @@ def welded_as_stored(solid):
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(count, count))
     _, number = connected_components(graph, directed=False)
     target = np.arange(count)
-    for group in np.flatnonzero(np.bincount(number) > 1):
-        check_cancelled()  # one whole-mesh test per group: seconds on large solids, and no kernel there to stop it
+    groups = np.flatnonzero(np.bincount(number) > 1)
+    # Each group's merge changes only the faces through its vertices: on a closed solid they are all a test needs
+    # to look at (_closed_around); otherwise the whole mesh each time, as it was.
+    local = _closed(solid, target)
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = np.cumsum(sizes) - sizes
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    by_group = np.argsort(number[solid.face_indices], kind="stable")  # corners, grouped by their vertex's group
+    first = np.searchsorted(number[solid.face_indices][by_group], groups)
+    last = np.searchsorted(number[solid.face_indices][by_group], groups, side="right")
+    for group, lo, hi in zip(groups, first, last):
+        check_cancelled()
         members = np.flatnonzero(number == group)
         trial = target.copy()
         trial[np.isin(target, members)] = members[0]
-        if _closed(solid, trial):
+        faces = np.unique(owner[by_group[lo:hi]])
+        if _closed_around(solid, trial, faces, sizes, starts, members[0]) if local else _closed(solid, trial):
             target = trial
     if np.array_equal(target, np.arange(count)):
         return solid
@@ -360,6 +371,27 @@ def _closed(solid, target):
     codes = indices * count + following
     owner = np.repeat(np.arange(len(sizes)), sizes)
     return (len(np.unique(codes)) == len(codes) and np.isin(following * count + indices, codes).all()
+            and len(np.unique(owner * count + indices)) == len(indices))
+
+
+def _closed_around(solid, target, faces, sizes, starts, merged):
+    """_closed(solid, target) for a solid that was closed before one group of vertices moved to ``merged``, from
+    ``faces`` alone (those through the group's vertices; sizes and starts of every face). Edges away from
+    ``merged`` are as they were, with their twins; a face the move leaves with fewer than three corners had only
+    edges at ``merged``. So: the edges at ``merged`` once each and with their twins, and no face twice through a
+    vertex."""
+    local_sizes = sizes[faces]
+    corner = np.repeat(starts[faces], local_sizes) + (
+        np.arange(local_sizes.sum()) - np.repeat(np.cumsum(local_sizes) - local_sizes, local_sizes))
+    around = Solid(vertices=solid.vertices, face_sizes=local_sizes, face_indices=solid.face_indices[corner],
+                   face_origins=None, corner_origins=None, vertex_origins=None)
+    _, _, new_sizes, indices = _squeezed(around, target)
+    count = np.int64(len(target))
+    following = indices[next_loop(new_sizes)]
+    at = (indices == merged) | (following == merged)
+    codes = indices[at] * count + following[at]
+    owner = np.repeat(np.arange(len(new_sizes)), new_sizes)
+    return (len(np.unique(codes)) == len(codes) and np.isin(following[at] * count + indices[at], codes).all()
             and len(np.unique(owner * count + indices)) == len(indices))
 
 
