@@ -206,5 +206,5 @@ def test_the_local_closed_test_agrees_with_the_whole_mesh_one():
         target[other] = merged
         faces = np.unique(owner[np.isin(solid.face_indices, [merged, other])])
         verdicts.append(X._closed(solid, target))
-        assert X._closed_around(solid, target, faces, sizes, starts, merged) == verdicts[-1], (u, v)
+        assert X._closed_around(solid, target, faces, merged) == verdicts[-1], (u, v)
     assert 0 < sum(verdicts) < len(verdicts)  # both answers were tested

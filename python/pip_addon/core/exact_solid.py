@@ -108,11 +108,17 @@ def _pair_faces(family):
     return [np.flatnonzero(family.face_pairs == p) for p in np.unique(family.face_pairs)]
 
 
+def _face_corners(face_sizes, faces):
+    """The corner numbers of the faces ``faces`` (in that order) of a mesh with ``face_sizes``."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)[faces]
+    starts = (np.cumsum(face_sizes, dtype=np.int64) - face_sizes)[faces]
+    return np.repeat(starts, sizes) + np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+
+
 def _subset(family, faces):
     """(FamilyArrays of the faces ``faces`` with their vertices renumbered, those vertices' family numbers)."""
     sizes = family.face_sizes[faces]
-    starts = (np.cumsum(family.face_sizes) - family.face_sizes)[faces]
-    corners = np.repeat(starts, sizes) + np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    corners = _face_corners(family.face_sizes, faces)
     vertices, local = np.unique(family.face_indices[corners], return_inverse=True)
     part = FamilyArrays(controls=family.controls[:, vertices], face_sizes=sizes.astype(np.int32),
                         face_indices=local.astype(np.int32).ravel(), face_dims=family.face_dims[faces],
@@ -328,9 +334,7 @@ def welded_as_stored(solid):
     # Each group's merge changes only the faces through its vertices: on a closed solid they are all a test needs
     # to look at (_closed_around); otherwise the whole mesh each time, as it was.
     local = _closed(solid, target)
-    sizes = solid.face_sizes.astype(np.int64)
-    starts = np.cumsum(sizes) - sizes
-    owner = np.repeat(np.arange(len(sizes)), sizes)
+    owner = np.repeat(np.arange(len(solid.face_sizes)), solid.face_sizes)
     by_group = np.argsort(number[solid.face_indices], kind="stable")  # corners, grouped by their vertex's group
     first = np.searchsorted(number[solid.face_indices][by_group], groups)
     last = np.searchsorted(number[solid.face_indices][by_group], groups, side="right")
@@ -340,7 +344,7 @@ def welded_as_stored(solid):
         trial = target.copy()
         trial[np.isin(target, members)] = members[0]
         faces = np.unique(owner[by_group[lo:hi]])
-        if _closed_around(solid, trial, faces, sizes, starts, members[0]) if local else _closed(solid, trial):
+        if _closed_around(solid, trial, faces, members[0]) if local else _closed(solid, trial):
             target = trial
     if np.array_equal(target, np.arange(count)):
         return solid
@@ -366,32 +370,31 @@ def _squeezed(solid, target):
 def _closed(solid, target):
     """Whether ``solid`` with vertex v moved to target[v] (_squeezed) is still a closed 2-manifold."""
     _, _, sizes, indices = _squeezed(solid, target)
-    count = np.int64(len(target))
-    following = indices[next_loop(sizes)]
-    codes = indices * count + following
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    return (len(np.unique(codes)) == len(codes) and np.isin(following * count + indices, codes).all()
-            and len(np.unique(owner * count + indices)) == len(indices))
+    return _edges_closed(sizes, indices, len(target))
 
 
-def _closed_around(solid, target, faces, sizes, starts, merged):
+def _closed_around(solid, target, faces, merged):
     """_closed(solid, target) for a solid that was closed before one group of vertices moved to ``merged``, from
-    ``faces`` alone (those through the group's vertices; sizes and starts of every face). Edges away from
-    ``merged`` are as they were, with their twins; a face the move leaves with fewer than three corners had only
-    edges at ``merged``. So: the edges at ``merged`` once each and with their twins, and no face twice through a
-    vertex."""
-    local_sizes = sizes[faces]
-    corner = np.repeat(starts[faces], local_sizes) + (
-        np.arange(local_sizes.sum()) - np.repeat(np.cumsum(local_sizes) - local_sizes, local_sizes))
-    around = Solid(vertices=solid.vertices, face_sizes=local_sizes, face_indices=solid.face_indices[corner],
-                   face_origins=None, corner_origins=None, vertex_origins=None)
-    _, _, new_sizes, indices = _squeezed(around, target)
-    count = np.int64(len(target))
-    following = indices[next_loop(new_sizes)]
-    at = (indices == merged) | (following == merged)
-    codes = indices[at] * count + following[at]
-    owner = np.repeat(np.arange(len(new_sizes)), new_sizes)
-    return (len(np.unique(codes)) == len(codes) and np.isin(following[at] * count + indices[at], codes).all()
+    ``faces`` alone (those through the group's vertices). Edges away from ``merged`` are as they were, with their
+    twins; a face the move leaves with fewer than three corners had only edges at ``merged``. So: the edges at
+    ``merged`` once each and with their twins, and no face twice through a vertex."""
+    corners = _face_corners(solid.face_sizes, faces)
+    around = Solid(vertices=solid.vertices, face_sizes=solid.face_sizes[faces],
+                   face_indices=solid.face_indices[corners], face_origins=None, corner_origins=None,
+                   vertex_origins=None)
+    _, _, sizes, indices = _squeezed(around, target)
+    return _edges_closed(sizes, indices, len(target), merged)
+
+
+def _edges_closed(sizes, indices, count, at=None):
+    """Faces ``sizes`` over vertices ``indices`` (of ``count``): every directed edge (or each one at vertex ``at``)
+    once and with its twin, and no face twice through a vertex."""
+    count = np.int64(count)
+    following = indices[next_loop(sizes)]
+    edges = slice(None) if at is None else (indices == at) | (following == at)
+    codes = indices[edges] * count + following[edges]
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    return (len(np.unique(codes)) == len(codes) and np.isin(following[edges] * count + indices[edges], codes).all()
             and len(np.unique(owner * count + indices)) == len(indices))
 
 
