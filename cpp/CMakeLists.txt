@@ -22,8 +22,10 @@ add_library(pip_kernel STATIC
   src/hull.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# OpenMesh is private: no public header includes it (src/mesh.hpp holds the mesh type).
-target_link_libraries(pip_kernel PUBLIC glm::glm Boost::headers PRIVATE OpenMeshCore)
+# OpenMesh is private: no public header includes it (src/mesh.hpp holds the mesh type). Threads: the exact
+# solid classifies its pieces in threads (solid.cpp).
+find_package(Threads REQUIRED)
+target_link_libraries(pip_kernel PUBLIC glm::glm Boost::headers Threads::Threads PRIVATE OpenMeshCore)
 target_compile_options(pip_kernel PRIVATE -Wall -Wextra -Wpedantic -Wno-pedantic)
 target_compile_definitions(pip_kernel PUBLIC GLM_FORCE_XYZW_ONLY _USE_MATH_DEFINES)
 

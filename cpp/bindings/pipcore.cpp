@@ -606,8 +606,10 @@ the PIP's faces at t cut where they meet, the pieces with the outside in front k
 throughout; vertices rounded to double at the end). A Boundary: closed, oriented 2-manifold; faces are the
 kept parts of PIP faces (face_origins), each PIP face's parts merged into one polygon where they form one without
 a hole (faces may be non-convex); vertex_origins is -1 at cut points.
-GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close. progress(pieces) is
-called every 4,096 pieces classified (False cancels); cancel: a CancelToken.)doc");
+GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close. Works in threads (the
+machine's cores up to 8; PIPCORE_THREADS=N sets how many, 1 for the caller's alone; the solid is the same with
+any number). progress(units) is called on the calling thread every 4,096 units (pieces cut or classified; False
+cancels); cancel: a CancelToken.)doc");
   m.def("general_family_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const py::object& controls,
                                       const py::object& sources, const py::object& face_sizes,
                                       const py::object& face_indices, const py::object& face_dims, double t,

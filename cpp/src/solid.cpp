@@ -20,6 +20,10 @@
 // chord of a piece along the plane against the other triangle, in doubles with a margin, so a doubtful case
 // splits); a piece that nothing crosses inside has one region in front of it however large it is.
 //
+// Threads (in_threads.hpp): each triangle is cut on its own (the points it makes kept apart in a TriangleCuts and
+// numbered in the triangles' order afterwards), and the near pairs are tested and the pieces classified on their
+// own (each thread with its own Probe of the membership), so the solid is the same with any number of threads.
+//
 // The one tolerance: the superset is exact only for exactly planar faces. Faces merged within the coplanar
 // tolerance are bent by rounding, and the general method leaves out the strips (about 1e-16 wide) that the
 // exact sum of their triangles would add; the pieces then meet across cracks that narrow. join() welds points
@@ -49,6 +53,7 @@
 #include "pip/combine.hpp"
 #include "pip/errors.hpp"
 #include "pip/progress.hpp"
+#include "in_threads.hpp"
 #include "near_sums.hpp"
 #include "self_intersection.hpp"
 
@@ -441,6 +446,7 @@ class BoxIndex {
   template <class Visit>
   bool find_on_segment(const glm::dvec3& p, const glm::dvec3& q, double margin, Visit&& visit) const {
     const glm::dvec3 d = q - p;
+    const glm::dvec3 inverse = 1.0 / d;  // (a node's six divisions were a visible part of a walk)
     auto near = [&](const Box3& b) {  // the slabs of the box grown by margin against p + s·d, 0 <= s <= 1
       double lo = 0, hi = 1;
       for (int k = 0; k < 3; ++k) {
@@ -449,7 +455,7 @@ class BoxIndex {
           if (p[k] < l || p[k] > h) return false;
           continue;
         }
-        double s0 = (l - p[k]) / d[k], s1 = (h - p[k]) / d[k];
+        double s0 = (l - p[k]) * inverse[k], s1 = (h - p[k]) * inverse[k];
         if (s0 > s1) std::swap(s0, s1);
         lo = std::max(lo, s0), hi = std::min(hi, s1);
         if (lo > hi) return false;
@@ -554,10 +560,36 @@ struct MeshIndex {
   }
 };
 
+// What one thread's membership tests write: the current x, its points x - t·B (made exactly only when a sign
+// needs them) and the supports of beyond_support. Membership itself is only read, so threads share it.
+class Probe : public LazyPoints {
+ public:
+  explicit Probe(const std::vector<IVec>& tb)
+      : tb_(tb), pb_(tb.size()), exact_made_(tb.size(), 0), mb_(tb.size()), made_(tb.size(), 0) {}
+
+  /// x - t·B_j exactly, for the x of the current contains().
+  const IVec& make(int j) const override {
+    if (exact_made_[j] != stamp_) pb_[j] = *w_ == 1 ? xs_ - tb_[j] : xs_ - *w_ * tb_[j], exact_made_[j] = stamp_;
+    return pb_[j];
+  }
+
+ private:
+  friend class Membership;
+  const std::vector<IVec>& tb_;
+  mutable std::vector<IVec> pb_;  // x - t·B for the current x, where exact_made_ is stamp_
+  mutable std::vector<unsigned> exact_made_;
+  std::vector<MPoint> mb_;  // their approximations, where made_ is stamp_
+  std::vector<unsigned> made_;
+  std::vector<double> support_;  // of beyond_support's keys (NaN: not computed yet)
+  IVec xs_;                 // the current x times w on A's and B's grid
+  const Int* w_ = nullptr;  // its denominator
+  unsigned stamp_ = 0;
+};
+
 // (1-t)·A and t·B on one integer grid, and the test whether a point of the superset's grid is in C(t). B's
 // points are x - t·B for each x: kept in the frame of -t·B (its trees built once) and made exact only when a
-// sign needs them.
-class Membership : public LazyPoints {
+// sign needs them (in a Probe, one per thread).
+class Membership {
  public:
   Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
       : a_(triangulated(a)), b_(triangulated(b)) {
@@ -588,12 +620,14 @@ class Membership : public LazyPoints {
     a_index_ = MeshIndex(a_, a_.approx);
     b_index_ = MeshIndex(b_, minus_tb);
     minus_tb_ = std::move(minus_tb);
-    pb_.resize(tb_.size()), mb_.resize(tb_.size()), made_.assign(tb_.size(), 0), exact_made_.assign(tb_.size(), 0);
   }
+
+  /// A probe for one thread's tests.
+  Probe probe() const { return Probe(tb_); }
 
   /// Whether x (on the superset's grid) is in C(t). @pre x is not on the boundary of C(t)
   // (Over 60 lines: the two edge-against-triangle searches and the parity share the per-x points.)
-  bool contains(const HPoint& x, const glm::dvec3& x_world) {
+  bool contains(const HPoint& x, const glm::dvec3& x_world, Probe& q) const {
     // Everything times x's denominator w: (1-t)·A·w and x·w - t·B·w.
     const bool whole = x.w == 1;
     std::vector<IVec> scaled_a;
@@ -604,11 +638,11 @@ class Membership : public LazyPoints {
       for (size_t i = 0; i < scaled_a.size(); ++i) scaled_ma.push_back({&scaled_a[i], a_.approx[i]});
     }
     const std::vector<MPoint>& ma = whole ? ma_ : scaled_ma;  // built once for the usual integer x
-    xs_ = {x.p.x << shift_, x.p.y << shift_, x.p.z << shift_}, w_ = &x.w;
-    ++stamp_;
+    q.xs_ = {x.p.x << shift_, x.p.y << shift_, x.p.z << shift_}, q.w_ = &x.w;
+    ++q.stamp_;
     auto mb = [&](int j) -> const MPoint& {  // x - t·B_j, its integers made when a sign needs them (make)
-      if (made_[j] != stamp_) mb_[j] = {nullptr, x_world + minus_tb_[j], this, j}, made_[j] = stamp_;
-      return mb_[j];
+      if (q.made_[j] != q.stamp_) q.mb_[j] = {nullptr, x_world + minus_tb_[j], &q, j}, q.made_[j] = q.stamp_;
+      return q.mb_[j];
     };
     const Box3 pb_box = shifted(b_index_.box, x_world);
     const double margin = 1e-9 * (glm::length(pb_box.hi - pb_box.lo) + glm::length(x_world) + 1e-300);
@@ -652,11 +686,27 @@ class Membership : public LazyPoints {
     return inside(b0, a_index_.box, a_.triangles, a_index_.triangles, glm::dvec3(0.0), point, m, x.w, margin);
   }
 
-  /// x - t·B_j exactly, for the x of the current contains().
-  const IVec& make(int j) const override {
-    if (exact_made_[j] != stamp_) pb_[j] = *w_ == 1 ? xs_ - tb_[j] : xs_ - *w_ * tb_[j], exact_made_[j] = stamp_;
-    return pb_[j];
+  /// Whether x (in world units) is beyond C(t)'s support along the unit direction n, so outside C(t): n·x above
+  /// the largest n·y over (1-t)·A plus the largest over t·B, by more than their rounding. `key` names n (the
+  /// superset triangle whose normal it is: two triangles in one plane may face opposite ways): the support is
+  /// computed once for each. (A piece on the convex hull of C(t) has
+  /// its point in front beyond the support of its own plane: 60% of the kept pieces of torus ⊕ cube, 86% of
+  /// torus ⊕ W prism, each a full search of contains() otherwise.)
+  bool beyond_support(int key, const glm::dvec3& n, const glm::dvec3& x_world, Probe& q) const {
+    if (key >= static_cast<int>(q.support_.size())) q.support_.resize(key + 1, std::nan(""));
+    double& h = q.support_[key];
+    if (std::isnan(h)) {
+      double ha = -HUGE_VAL, hb = -HUGE_VAL;
+      for (const glm::dvec3& p : a_.approx) ha = std::max(ha, glm::dot(n, p));
+      for (const glm::dvec3& p : minus_tb_) hb = std::max(hb, -glm::dot(n, p));
+      h = ha + hb;
+    }
+    // Each coordinate is within 2^-52 of its magnitude (one rounding: a_'s approximations, t·B's products, x's),
+    // each dot product and the sum add a few more: 1e-13 of the magnitudes is far above all of it.
+    const double m = a_max_ + tb_max_ + std::max({std::abs(x_world.x), std::abs(x_world.y), std::abs(x_world.z)});
+    return glm::dot(n, x_world) > h + 1e-13 * m;
   }
+
 
  private:
   // Whether the point p, on no triangle, is inside the closed mesh (triangles over point(i), in a box `box`,
@@ -704,23 +754,26 @@ class Membership : public LazyPoints {
   std::vector<glm::dvec3> minus_tb_;  // -t·B in double: the frame of b_index_
   MeshIndex a_index_, b_index_;
   std::vector<MPoint> ma_;  // (1-t)·A's points for an x with denominator 1
-  mutable std::vector<IVec> pb_;  // x - t·B for the current x, where exact_made_ is stamp_
-  mutable std::vector<unsigned> exact_made_;
-  std::vector<MPoint> mb_;  // their approximations, where made_ is stamp_
-  std::vector<unsigned> made_;
-  IVec xs_;                  // the current x times w on A's and B's grid
-  const Int* w_ = nullptr;   // its denominator
-  unsigned stamp_ = 0;
   double a_max_ = 0, tb_max_ = 0;
   int e_ = 0, shift_ = 0;
 };
 
 // ---- cutting the superset ----
 
+// The points the cutting of one triangle makes, while it is cut (in a thread of its own: solve): numbered on
+// from the cutter's points, and kept apart until Cutter::append_cuts adds them in the triangles' order, so that
+// the numbering is the same with any number of threads.
+struct TriangleCuts {
+  std::vector<HPoint> points;
+  std::vector<std::array<int, 3>> on;   // the planes each was made on
+  std::unordered_map<int, Line> lines;  // of the triangle's plane with others (Cutter::line)
+};
+
 struct Piece {  // a convex polygon in its triangle's plane
   int triangle;
   std::vector<int> v;    // points, counter-clockwise seen from the front
   std::vector<int> sup;  // sup[i]: the plane that holds the edge v[i] -> v[i + 1] (with the triangle's plane)
+  TriangleCuts* cuts = nullptr;  // while the triangle is cut: where the points past the cutter's are
 };
 
 class Cutter {
@@ -748,39 +801,68 @@ class Cutter {
     for (size_t i = 0; i < tris_.size(); ++i)
       for (int v : tris_[i].v) corner_planes_[v].push_back(plane_no_[i]);
     for (auto& c : corner_planes_) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
-    for (size_t i = 0; i < tris_.size(); ++i) {  // the planes through each edge, across the triangle's plane
-      // along the normal's largest axis (by the doubles: it is at least 1/√3 of the unit normal, far from 0)
-      const glm::dvec3 u = glm::abs(planes_[i].unit);
-      const int axis = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2;
-      for (int k = 0; k < 3; ++k) {
-        edge_planes_.push_back(static_cast<int>(planes_.size()));
-        planes_.push_back(plane_along(grid_[tris_[i].v[k]], grid_[tris_[i].v[(k + 1) % 3]], axis));
-        // its distances, seen in the triangle's plane, are shorter by the sine of the angle between the two
-        const double cosine = glm::dot(planes_.back().unit, planes_[i].unit);
-        in_plane_.push_back(1 / std::sqrt(std::max(1 - cosine * cosine, 1e-300)));
-      }
-    }
+    // The planes through each edge, across the triangle's plane along the normal's largest axis (by the
+    // doubles: it is at least 1/√3 of the unit normal, far from 0); each triangle's on its own, in threads.
+    const size_t n = tris_.size();
+    planes_.resize(4 * n), edge_planes_.resize(3 * n), in_plane_.resize(3 * n);
+    in_threads(
+        n, 64, worker_threads(n, 512), [] { return 0; },
+        [&](size_t i, int) {
+          const glm::dvec3 u = glm::abs(planes_[i].unit);
+          const int axis = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2;
+          for (size_t k = 0; k < 3; ++k) {
+            const size_t e = 3 * i + k;
+            edge_planes_[e] = static_cast<int>(n + e);
+            planes_[n + e] = plane_along(grid_[tris_[i].v[k]], grid_[tris_[i].v[(k + 1) % 3]], axis);
+            // its distances, seen in the triangle's plane, are shorter by the sine of the angle between the two
+            const double cosine = glm::dot(planes_[n + e].unit, planes_[i].unit);
+            in_plane_[e] = 1 / std::sqrt(std::max(1 - cosine * cosine, 1e-300));
+          }
+        });
   }
 
   int exponent() const { return exponent_; }
   double weld() const { return weld_; }  ///< in the grid's units
   double margin() const { return margin_; }  ///< 1e-9 of the size, in the grid's units
   const Plane& plane_of(int id) const { return planes_[id]; }
-  const HPoint& point_of(int id) const { return points_[id]; }
+  /// Point `id`, of the cutter or (while a triangle is cut) of the triangle's `cuts`.
+  const HPoint& point_of(int id, const TriangleCuts* cuts = nullptr) const {
+    const int own = static_cast<int>(points_.size());
+    return cuts == nullptr || id < own ? points_[id] : cuts->points[id - own];
+  }
   int edge_plane(int t, int k) const { return edge_planes_[3 * t + k]; }
   /// Triangles t and u lie in one plane (exactly).
   bool same_plane(int t, int u) const { return plane_no_[t] == plane_no_[u]; }
   size_t num_points() const { return points_.size(); }
 
+  /// Adds the points of each triangle's cutting (in the triangles' order) and renumbers its pieces' points.
+  void append_cuts(std::vector<TriangleCuts>& made, std::vector<std::vector<Piece>>& pieces) {
+    const int grid = static_cast<int>(grid_.size());
+    for (size_t t = 0; t < made.size(); ++t) {
+      const int shift = static_cast<int>(points_.size()) - grid;
+      for (Piece& piece : pieces[t]) {
+        for (int& v : piece.v)
+          if (v >= grid) v += shift;
+        piece.cuts = nullptr;
+      }
+      for (HPoint& p : made[t].points) points_.push_back(std::move(p));
+      on_.insert(on_.end(), made[t].on.begin(), made[t].on.end());
+      made[t] = {};
+    }
+  }
+
   /// Triangle t as one piece.
-  std::vector<Piece> whole(int t) const {
-    return {{t, {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]}, {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)}}};
+  std::vector<Piece> whole(int t, TriangleCuts* cuts = nullptr) const {
+    return {{t,
+             {tris_[t].v[0], tris_[t].v[1], tris_[t].v[2]},
+             {edge_plane(t, 0), edge_plane(t, 1), edge_plane(t, 2)},
+             cuts}};
   }
 
   /// The pieces (of one triangle) cut by the planes `cuts` (plane ids); `made` holds the points made on the
   /// triangle's edges so far, (edge plane, cut plane) -> point, so that neighbouring pieces share them.
   std::vector<Piece> cut(std::vector<Piece> pieces, const std::vector<int>& cuts,
-                         std::map<std::array<int, 2>, int>& made) {
+                         std::map<std::array<int, 2>, int>& made) const {
     std::vector<int> s;  // the sides of one piece's points
     std::vector<Piece> next;
     for (int c : cuts) {
@@ -789,7 +871,8 @@ class Cutter {
       for (Piece& piece : pieces) {
         s.resize(piece.v.size());
         bool pos = false, neg = false;
-        for (size_t i = 0; i < s.size(); ++i) s[i] = side_of(c, piece.v[i]), pos |= s[i] > 0, neg |= s[i] < 0;
+        for (size_t i = 0; i < s.size(); ++i)
+          s[i] = side_of(c, piece.v[i], piece.cuts), pos |= s[i] > 0, neg |= s[i] < 0;
         if (!pos || !neg || thin_side(piece, s, c) || !reaches(piece, s, c)) {
           next.push_back(std::move(piece));
           continue;
@@ -806,7 +889,7 @@ class Cutter {
 
   // side(plane c, point v), 0 without arithmetic when v is known to be on c: a corner of the triangle or edge
   // that c is the plane of or of a triangle in the same plane, or a point made on c or on such a triangle's plane.
-  int side_of(int c, int v) const {
+  int side_of(int c, int v, const TriangleCuts* cuts = nullptr) const {
     const int grid = static_cast<int>(grid_.size()), tri_planes = static_cast<int>(tris_.size());
     if (v < grid) {
       if (c < tri_planes) {
@@ -817,13 +900,14 @@ class Cutter {
         if (v == t[k] || v == t[(k + 1) % 3]) return 0;
       }
     } else {
-      const auto& on = on_[v - grid];
+      const int own = static_cast<int>(points_.size());
+      const auto& on = cuts == nullptr || v < own ? on_[v - grid] : cuts->on[v - own];
       if (on[0] == c || on[1] == c || on[2] == c) return 0;
       if (c < tri_planes)
         for (int k : on)
           if (k < tri_planes && plane_no_[k] == plane_no_[c]) return 0;
     }
-    return side(planes_[c], points_[v]);
+    return side(planes_[c], point_of(v, cuts));
   }
 
  private:
@@ -835,7 +919,7 @@ class Cutter {
     const double scale = c < tri_planes ? 1.0 : in_plane_[c - tri_planes];  // distances in the piece's plane
     double above = 0, below = 0;
     for (size_t i = 0; i < s.size(); ++i) {
-      const double d = scale * (glm::dot(h.unit, points_[piece.v[i]].approx) + h.offset);
+      const double d = scale * (glm::dot(h.unit, point_of(piece.v[i], piece.cuts).approx) + h.offset);
       if (s[i] > 0) above = std::max(above, d);
       if (s[i] < 0) below = std::max(below, -d);
     }
@@ -852,14 +936,14 @@ class Cutter {
     int ends = 0;
     const size_t n = piece.v.size();
     for (size_t i = 0; i < n && ends < 2; ++i) {
-      const glm::dvec3& p = points_[piece.v[i]].approx;
+      const glm::dvec3& p = point_of(piece.v[i], piece.cuts).approx;
       if (s[i] == 0) {
         end[ends++] = p;
         continue;
       }
       const size_t j = (i + 1) % n;
       if (s[i] * s[j] >= 0) continue;
-      const glm::dvec3& q = points_[piece.v[j]].approx;
+      const glm::dvec3& q = point_of(piece.v[j], piece.cuts).approx;
       const double dp = glm::dot(h.unit, p) + h.offset, dq = glm::dot(h.unit, q) + h.offset;
       // Clamped: near the plane the doubles' signs may differ from the exact ones, the point stays on the edge.
       const double f = dp != dq ? dp / (dp - dq) : 0.5;
@@ -894,16 +978,17 @@ class Cutter {
   }
 
   // The line of triangle t's plane and plane `sup` (made once for all the points on it).
-  const Line& line(int t, int sup) {
-    if (t != lines_of_) lines_.clear(), lines_of_ = t;  // a triangle's pieces are cut one triangle after another
-    auto it = lines_.find(sup);
-    if (it == lines_.end()) it = lines_.emplace(sup, line_of(planes_[t], planes_[sup])).first;
+  const Line& line(int t, int sup, TriangleCuts& cuts) const {
+    auto& lines = cuts.lines;
+    auto it = lines.find(sup);
+    if (it == lines.end()) it = lines.emplace(sup, line_of(planes_[t], planes_[sup])).first;
     return it->second;
   }
 
   // The part of `piece` on side `keep` of plane c (s: its points' sides).
-  Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c, std::map<std::array<int, 2>, int>& made) {
-    Piece out{piece.triangle, {}, {}};
+  Piece clip(const Piece& piece, const std::vector<int>& s, int keep, int c,
+             std::map<std::array<int, 2>, int>& made) const {
+    Piece out{piece.triangle, {}, {}, piece.cuts};
     const size_t n = piece.v.size();
     out.v.reserve(n + 1), out.sup.reserve(n + 1);
     for (size_t i = 0; i < n; ++i) {
@@ -914,9 +999,10 @@ class Cutter {
         const std::array<int, 2> key{piece.sup[i], c};
         auto it = made.find(key);
         if (it == made.end()) {
-          points_.push_back(meet_on(line(piece.triangle, piece.sup[i]), planes_[c]));
-          on_.push_back({piece.triangle, piece.sup[i], c});
-          it = made.emplace(key, static_cast<int>(points_.size()) - 1).first;
+          TriangleCuts& cuts = *piece.cuts;
+          cuts.points.push_back(meet_on(line(piece.triangle, piece.sup[i], cuts), planes_[c]));
+          cuts.on.push_back({piece.triangle, piece.sup[i], c});
+          it = made.emplace(key, static_cast<int>(points_.size() + cuts.points.size()) - 1).first;
         }
         out.v.push_back(it->second), out.sup.push_back(si > 0 ? c : piece.sup[i]);
       }
@@ -933,8 +1019,6 @@ class Cutter {
   BoxIndex index_;  // of boxes_
   std::vector<int> edge_planes_;
   std::vector<double> in_plane_;  // of each edge plane: 1 / the sine of its angle with its triangle's plane
-  std::unordered_map<int, Line> lines_;  // of triangle lines_of_'s plane with others (line())
-  int lines_of_ = -1;
   const std::vector<MeshTriangle>& tris_;
   std::vector<int> plane_no_;                   // of each triangle (numbered_triangles)
   std::vector<std::vector<int>> corner_planes_;  // of each grid point: the plane numbers of its triangles, sorted
@@ -1016,18 +1100,18 @@ bool triangles_meet(const std::vector<MPoint>& p, const std::array<int, 3>& t, c
 // The exact mean of a convex piece's corners, when three of them are not on one line (false when none are).
 bool mean_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const size_t n = piece.v.size();
-  const HPoint& a = cut.point_of(piece.v[0]);
+  const HPoint& a = cut.point_of(piece.v[0], piece.cuts);
   for (size_t j = 1; j + 1 < n; ++j) {
-    const HPoint& b = cut.point_of(piece.v[j]);
+    const HPoint& b = cut.point_of(piece.v[j], piece.cuts);
     const IVec ab = a.w * b.p - b.w * a.p;
     for (size_t k = j + 1; k < n; ++k) {
-      const HPoint& c = cut.point_of(piece.v[k]);
+      const HPoint& c = cut.point_of(piece.v[k], piece.cuts);
       const IVec x = cross(ab, a.w * c.p - c.w * a.p);
       if (x.x == 0 && x.y == 0 && x.z == 0) continue;
       IVec sum = a.p;
       Int w = a.w;
       for (size_t i = 1; i < n; ++i) {
-        const HPoint& q = cut.point_of(piece.v[i]);
+        const HPoint& q = cut.point_of(piece.v[i], piece.cuts);
         sum = q.w * sum + w * q.p, w *= q.w;
       }
       out = point(sum, Int(static_cast<long>(n)) * w);
@@ -1044,7 +1128,7 @@ bool strictly_inside(const Cutter& cut, const Piece& piece, const HPoint& x) {
   for (size_t i = 0; i < n; ++i) {
     const Plane& edge = cut.plane_of(piece.sup[i]);
     int inner = 0;
-    for (size_t k = 2; k < n && inner == 0; ++k) inner = side(edge, cut.point_of(piece.v[(i + k) % n]));
+    for (size_t k = 2; k < n && inner == 0; ++k) inner = side(edge, cut.point_of(piece.v[(i + k) % n], piece.cuts));
     if (inner == 0 || side(edge, x) != inner) return false;
   }
   return true;
@@ -1058,7 +1142,7 @@ bool strictly_inside(const Cutter& cut, const Piece& piece, const HPoint& x) {
 bool interior_point(const Cutter& cut, const Piece& piece, HPoint& out) {
   const Plane& h = cut.plane_of(piece.triangle);
   glm::dvec3 mean(0.0);
-  for (int v : piece.v) mean += cut.point_of(v).approx;
+  for (int v : piece.v) mean += cut.point_of(v, piece.cuts).approx;
   mean /= static_cast<double>(piece.v.size());
   const glm::dvec3 u = glm::abs(h.unit);
   const int k = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2, i = (k + 1) % 3, j = (k + 2) % 3;
@@ -1125,7 +1209,7 @@ bool clear_between(const Cutter& cut, const Piece& piece, const HPoint& c, const
 // for the piece's interior point c and its plane's normal n, with λ = 2^-j made smaller until the segment c..x
 // meets no other triangle but at c: halved, or at once to half of where what was in the way crossed it (on
 // float32 data, faces 1e-8 of the size in front of a piece took 27 halvings, two segment tests each).
-bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Membership& member,
+bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, const Membership& member, Probe& probe,
                   const std::vector<int>& flat) {
   const Plane& own = cut.plane_of(piece.triangle);
   double size = 0;
@@ -1135,6 +1219,11 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Member
   const double length = std::ldexp(
       glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
   const double slack = 1e-12 * glm::length(c.approx) + 1e-9 * size;  // of the approximations, for the boxes
+  auto inside = [&](const HPoint& x) {  // the first test settles most points on the convex hull of C(t)
+    const glm::dvec3 world = std::ldexp(1.0, cut.exponent()) * x.approx;
+    return !member.beyond_support(piece.triangle, own.unit, world, probe) &&
+           member.contains(x, world, probe);
+  };
   double h = 0.5 * size;
   for (int attempt = 0; attempt < 80; ++attempt) {
     const int j = static_cast<int>(std::ceil(std::log2(length / h)));
@@ -1146,10 +1235,8 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, Member
     const HPoint xi = point(rounded(x.approx));
     double at = 1;
     const bool ahead = side(own, xi) > 0;
-    if (ahead && clear_between(cut, piece, c, xi, slack, flat, at))
-      return member.contains(xi, std::ldexp(1.0, cut.exponent()) * xi.approx);
-    if ((!ahead || h < 1024) && clear_between(cut, piece, c, x, slack, flat, at))
-      return member.contains(x, std::ldexp(1.0, cut.exponent()) * x.approx);
+    if (ahead && clear_between(cut, piece, c, xi, slack, flat, at)) return inside(xi);
+    if ((!ahead || h < 1024) && clear_between(cut, piece, c, x, slack, flat, at)) return inside(x);
     h *= std::clamp(0.5 * at, 0x1p-40, 0.5);
     if (!(h > 1e-60 * size)) break;  // (the halvings alone stopped at 2^-80)
   }
@@ -1259,12 +1346,17 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
         if (glm::length(PX(order[j]) - PX(order[i])) <= tol) root[find(order[j])] = find(order[i]);
   }
   for (auto& [v, m] : merged) m = find(m);
-  // Points sorted by x, for the points near an edge.
-  std::vector<int> by_x;
+  // The points left after the weld sorted by x, with their approximations beside them, for the points near an
+  // edge (the sweep read them from the large points, far apart in memory: a tenth of the wall time was join's).
+  struct Spot {
+    glm::dvec3 p;
+    int m;
+  };
+  std::vector<Spot> by_x;
   for (size_t i = 0; i < out.points.size(); ++i)
-    if (find(static_cast<int>(i)) == static_cast<int>(i)) by_x.push_back(static_cast<int>(i));
-  auto X = [&](int m) { return cut.point_of(out.points[m]).approx.x; };
-  std::sort(by_x.begin(), by_x.end(), [&](int i, int j) { return X(i) < X(j); });
+    if (find(static_cast<int>(i)) == static_cast<int>(i))
+      by_x.push_back({cut.point_of(out.points[i]).approx, static_cast<int>(i)});
+  std::sort(by_x.begin(), by_x.end(), [](const Spot& i, const Spot& j) { return i.p.x < j.p.x; });
   // The points on each edge (between its ends, or within tol of it), found once for its two faces.
   std::map<std::array<int, 2>, std::vector<int>> on_edge;
   // `plane` and `triangle`: two planes the edge lies on (the piece's edge and its triangle's), so that without
@@ -1276,13 +1368,15 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     Box3 box;
     box.add(a.approx), box.add(b.approx);
     const double margin = cell;
-    auto lo = std::lower_bound(by_x.begin(), by_x.end(), box.lo.x - margin, [&](int m, double x) { return X(m) < x; });
+    auto lo = std::lower_bound(by_x.begin(), by_x.end(), box.lo.x - margin,
+                               [](const Spot& m, double x) { return m.p.x < x; });
     std::vector<int> on;
-    for (auto it = lo; it != by_x.end() && X(*it) <= box.hi.x + margin; ++it) {
-      const HPoint& c = cut.point_of(out.points[*it]);
-      if (*it == key[0] || *it == key[1] || c.approx.y < box.lo.y - margin || c.approx.y > box.hi.y + margin ||
-          c.approx.z < box.lo.z - margin || c.approx.z > box.hi.z + margin)
+    for (auto it = lo; it != by_x.end() && it->p.x <= box.hi.x + margin; ++it) {
+      const glm::dvec3& q = it->p;
+      if (it->m == key[0] || it->m == key[1] || q.y < box.lo.y - margin || q.y > box.hi.y + margin ||
+          q.z < box.lo.z - margin || q.z > box.hi.z + margin)
         continue;
+      const HPoint& c = cut.point_of(out.points[it->m]);
       const glm::dvec3 ab = b.approx - a.approx, ac = c.approx - a.approx;
       const double s = glm::dot(ac, ab) / glm::dot(ab, ab);
       const bool near = tol > 0 && s > 0 && s < 1 && glm::length(ac - s * ab) <= tol && glm::length(ac) > tol &&
@@ -1294,11 +1388,11 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       const bool possible = !(glm::length(ac - s * ab) > round || s * len < -round || (s - 1) * len > round);
       auto on_line = [&] {
         if (tol > 0) return strictly_between(a, b, c);  // welded points need not be on the pieces' planes
-        const int id = out.points[*it];
+        const int id = out.points[it->m];
         if (cut.side_of(plane, id) != 0 || cut.side_of(triangle, id) != 0) return false;
         return (s * len > round && (1 - s) * len > round) || strictly_between(a, b, c);
       };
-      if (near || (possible && on_line())) on.push_back(*it);
+      if (near || (possible && on_line())) on.push_back(it->m);
     }
     return on_edge.emplace(key, std::move(on)).first->second;
   };
@@ -1463,14 +1557,17 @@ std::vector<std::array<int, 2>> meeting_pairs(const Cutter& cut, const std::vect
     points[v] = {&grid[v], approx(grid[v], 0)};
     m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
   }
+  std::vector<char> meet(near.size(), 0);  // the pairs are independent: tested in threads
+  in_threads(
+      near.size(), 64, worker_threads(near.size(), 2048), [] { return 0; },
+      [&](size_t k, int) {
+        const int i = index[near[k][0]], j = index[near[k][1]];
+        meet[k] = i >= 0 && j >= 0 && !flat_pair(cut, i, j, cut.weld()) &&
+                  triangles_meet(points, cut.tris_[i].v, cut.tris_[j].v, m);
+      });
   std::vector<std::array<int, 2>> pairs;
-  for (const auto& [i, j] : near) {
-    if (index[i] < 0 || index[j] < 0) continue;
-    const std::array<int, 2> pair{index[i], index[j]};
-    if (!flat_pair(cut, pair[0], pair[1], cut.weld()) &&
-        triangles_meet(points, cut.tris_[pair[0]].v, cut.tris_[pair[1]].v, m))
-      pairs.push_back(pair);
-  }
+  for (size_t k = 0; k < near.size(); ++k)
+    if (meet[k]) pairs.push_back({index[near[k][0]], index[near[k][1]]});
   return pairs;
 }
 
@@ -1537,7 +1634,7 @@ bool inside_triangle(const Cutter& cut, const Piece& piece, int k) {
     const int inner = side(cut.plane_of(edge), cut.point_of(cut.tris_[k].v[(e + 2) % 3]));
     bool in = false, out = false;
     for (int v : piece.v) {
-      const int s = cut.side_of(edge, v) * inner;
+      const int s = cut.side_of(edge, v, piece.cuts) * inner;
       in |= s > 0, out |= s < 0;
     }
     if (out && !in) return false;
@@ -1738,6 +1835,24 @@ bool welded_close_vertices(Boundary& b, double fraction) {
   return true;
 }
 
+// Which pieces have the outside in front (solve keeps them). Pieces of no area are not (interior_point), nor,
+// with a weld, pieces narrower than it. The pieces are independent: threads take them 16 at a time, each with its
+// own Probe of the one Membership (the cutter is only read). On the benchmarks this is a third of the time, on
+// large pairs two thirds.
+std::vector<char> outside_in_front(const Cutter& cut, const std::vector<Piece>& pieces, const Membership& member,
+                                   const std::vector<std::vector<int>>& flat_with, double weld) {
+  std::vector<char> keep(pieces.size(), 0);
+  in_threads(
+      pieces.size(), 16, worker_threads(pieces.size(), 256), [&] { return member.probe(); },
+      [&](size_t k, Probe& probe) {
+        const Piece& piece = pieces[k];
+        HPoint m;
+        if ((weld > 0 && sliver(cut, piece, weld)) || !interior_point(cut, piece, m)) return;
+        keep[k] = !front_inside(cut, piece, m, member, probe, flat_with[piece.triangle]);
+      });
+  return keep;
+}
+
 // The family with the exact sums of near_sums where the general method rounded it (planarity decided at t).
 NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   int exponent = 0;
@@ -1776,30 +1891,37 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
   pairs = meeting_pairs(cut, overlapping, index);
   plan_cuts(cut, pairs, flat, mutual, cuts, covered_by);
-  Membership member(a, b, t, cut.exponent());
+  // Each triangle is cut on its own (in threads: its points are kept apart until append_cuts numbers them).
+  std::vector<std::vector<Piece>> cut_pieces(tris.size());
+  std::vector<TriangleCuts> cut_points(tris.size());
+  in_threads(
+      tris.size(), 4, worker_threads(tris.size(), 64), [] { return 0; },
+      [&](size_t i, int) {
+        // First the lower flat triangles facing the same way, one at a time: cut along one's edges, the pieces
+        // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing
+        // the other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross.
+        std::map<std::array<int, 2>, int> made;
+        cut_points[i].points.reserve(8);  // about what a triangle makes (and a point is large to copy)
+        std::vector<Piece> open = cut.whole(static_cast<int>(i), &cut_points[i]);
+        for (int k : covered_by[i]) {
+          open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
+          auto inside = [&](const Piece& p) { return inside_triangle(cut, p, k); };
+          open.erase(std::remove_if(open.begin(), open.end(), inside), open.end());
+          if (open.empty()) break;
+        }
+        const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+        open = cut.cut(std::move(open), {first_edge, cuts[i].end()}, made);
+        cut_pieces[i] = cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made);
+        cut_points[i].lines = {};
+      });
+  cut.append_cuts(cut_points, cut_pieces);
+  std::vector<Piece> pieces;
+  for (std::vector<Piece>& of : cut_pieces)
+    for (Piece& piece : of) pieces.push_back(std::move(piece));
+  const std::vector<char> keep = outside_in_front(cut, pieces, Membership(a, b, t, cut.exponent()), flat_with, weld);
   std::vector<Piece> kept;
-  for (size_t i = 0; i < tris.size(); ++i) {
-    // First the lower flat triangles facing the same way, one at a time: cut along one's edges, the pieces
-    // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing the
-    // other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross it.
-    std::map<std::array<int, 2>, int> made;
-    std::vector<Piece> open = cut.whole(static_cast<int>(i));
-    for (int k : covered_by[i]) {
-      open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
-      open.erase(std::remove_if(open.begin(), open.end(), [&](const Piece& p) { return inside_triangle(cut, p, k); }),
-                 open.end());
-      if (open.empty()) break;
-    }
-    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
-    open = cut.cut(std::move(open), {first_edge, cuts[i].end()}, made);
-    for (Piece& piece : cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made)) {
-      progress_tick();
-      HPoint m;
-      // No area the weld keeps; without a weld, only pieces of no area (interior_point) are left out.
-      if ((weld > 0 && sliver(cut, piece, weld)) || !interior_point(cut, piece, m)) continue;
-      if (!front_inside(cut, piece, m, member, flat_with[i])) kept.push_back(std::move(piece));
-    }
-  }
+  for (size_t k = 0; k < pieces.size(); ++k)
+    if (keep[k]) kept.push_back(std::move(pieces[k]));
   Joined joined = join(cut, kept, weld);
   std::array<int, 2> edge{};
   if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {

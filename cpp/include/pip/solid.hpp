@@ -33,7 +33,10 @@ namespace pip {
 /// (each triangle by the planes of those it meets, where they reach: O(c²) pieces for c cuts at worst), and for
 /// every piece a segment test against the triangles near it and a membership test over the edges and triangles
 /// of (1-t)·A and x - t·B near each other (box trees).
-/// Progress (progress.hpp) counts the pieces classified; Cancelled stops it between two pieces.
+/// Threads: the triangles are cut, the near pairs tested and the pieces classified in threads (PIPCORE_THREADS
+/// if set, 1 for the caller's alone; else the machine's cores up to 8; fewer for small solids); the solid is
+/// the same with any number. Progress (progress.hpp) counts the triangles cut and the pieces classified, on
+/// the calling thread only; Cancelled stops every thread at its next chunk of pieces.
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t);
 
 /// The same from the PIP's family (k = 2; as combination_from_arrays reads one back from a mesh): its faces

@@ -1,0 +1,73 @@
+// Work on independent items in threads of the machine, the caller's among them (the exact solid's
+// classification and pair tests, solid.cpp).
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <cstdlib>
+#include <exception>
+#include <mutex>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "pip/progress.hpp"
+
+namespace pip::detail {
+
+/// How many threads to work on `items` items: PIPCORE_THREADS if set to a positive number (1: the caller's
+/// alone), else the machine's cores up to 8; and no more than one for each `per_thread` items (a thread costs
+/// ~50 µs to start).
+inline unsigned worker_threads(std::size_t items, std::size_t per_thread) {
+  unsigned threads = std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
+  if (const char* env = std::getenv("PIPCORE_THREADS"); env != nullptr && std::atoi(env) > 0)
+    threads = static_cast<unsigned>(std::atoi(env));
+  return static_cast<unsigned>(std::clamp<std::size_t>(items / std::max<std::size_t>(per_thread, 1), 1, threads));
+}
+
+/// Calls body(k, state) for every k < n, on `threads` threads taking `chunk` items at a time, each thread with
+/// its own state = make(). Only the caller's thread counts the items done to progress_tick (after each of its
+/// chunks, all threads' items: a Python callback may run there, and cancelling is read there). The first
+/// exception of any thread (Cancelled, GeometryError) is thrown once all have stopped; the others stop at their
+/// next chunk. Where a thread cannot be started, the rest do its share.
+template <class Make, class Body>
+void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& make, const Body& body) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr error;
+  std::mutex error_lock;
+  auto failed = [&](std::exception_ptr e) {
+    const std::lock_guard<std::mutex> hold(error_lock);
+    if (!error) error = std::move(e);
+    stop = true;
+  };
+  auto work = [&](bool caller) {
+    try {
+      auto state = make();
+      std::size_t reported = 0;
+      while (!stop.load(std::memory_order_relaxed)) {
+        const std::size_t first = next.fetch_add(chunk);
+        if (first >= n) break;
+        const std::size_t last = std::min(n, first + chunk);
+        for (std::size_t k = first; k < last; ++k) body(k, state);
+        const std::size_t now = done.fetch_add(last - first) + (last - first);
+        if (caller) progress_tick(now - reported), reported = now;
+      }
+    } catch (...) {
+      failed(std::current_exception());
+    }
+  };
+  std::vector<std::thread> helpers;
+  for (unsigned i = 1; i < threads; ++i) {
+    try {
+      helpers.emplace_back(work, false);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work(true);
+  for (std::thread& h : helpers) h.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace pip::detail
