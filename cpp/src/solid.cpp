@@ -581,6 +581,7 @@ class Probe : public LazyPoints {
   std::vector<MPoint> mb_;  // their approximations, where made_ is stamp_
   std::vector<unsigned> made_;
   std::vector<double> support_;  // of beyond_support's keys (NaN: not computed yet)
+  std::array<int, 3> last_meeting_{-1, 0, 0};  // the last pair contains() found meeting: A edge (0) or B edge (1)
   IVec xs_;                 // the current x times w on A's and B's grid
   const Int* w_ = nullptr;  // its denominator
   unsigned stamp_ = 0;
@@ -651,16 +652,24 @@ class Membership {
     // An edge of one solid meeting a triangle of the other (B's tree is in the frame of -t·B: x away). Two
     // large meshes: both trees walked together; one small one (a cube): each edge of the other near its box
     // against its few triangles, which visits fewer nodes (torus ⊕ cube: 7% fewer instructions).
+    // A pair that meets is kept in the probe and tried first at the next x: the pieces a thread classifies
+    // come a triangle at a time, and the points in front of neighbours inside C(t) often share it.
     auto a_edge_b_triangle = [&](int i, int k) {
       const auto& e = a_.edges[i];
       const auto& tri = b_.triangles[k];
-      return segment_meets_triangle(ma[e[0]], ma[e[1]], mb(tri[0]), mb(tri[1]), mb(tri[2]), m);
+      if (!segment_meets_triangle(ma[e[0]], ma[e[1]], mb(tri[0]), mb(tri[1]), mb(tri[2]), m)) return false;
+      q.last_meeting_ = {0, i, k};
+      return true;
     };
     auto b_edge_a_triangle = [&](int i, int k) {
       const auto& e = b_.edges[i];
       const auto& tri = a_.triangles[k];
-      return segment_meets_triangle(mb(e[0]), mb(e[1]), ma[tri[0]], ma[tri[1]], ma[tri[2]], m);
+      if (!segment_meets_triangle(mb(e[0]), mb(e[1]), ma[tri[0]], ma[tri[1]], ma[tri[2]], m)) return false;
+      q.last_meeting_ = {1, i, k};
+      return true;
     };
+    if (const auto [which, i, k] = q.last_meeting_; which >= 0)
+      if (which == 0 ? a_edge_b_triangle(i, k) : b_edge_a_triangle(i, k)) return true;
     constexpr size_t kSmall = 64;  // triangles
     const bool small = std::min(a_.triangles.size(), b_.triangles.size()) <= kSmall;
     const bool meet =
