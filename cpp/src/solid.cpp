@@ -1224,10 +1224,15 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, const 
   double size = 0;
   for (int v : piece.v) size = std::max(size, glm::length(cut.point_of(v).approx - c.approx));
   size = std::max(size, 1e-15 * glm::length(c.approx) + 1e-300);  // a piece narrower than the rounding of doubles
-  const int shift = std::max(0, max_bits(own.n) - 900);
-  const double length = std::ldexp(
-      glm::length(glm::dvec3{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)}), shift);
+  const int shift = std::max(0, max_bits(own.n) - 900);  // n·2^-shift fits a double (n itself may not)
+  const glm::dvec3 normal{to_double(own.n.x, shift), to_double(own.n.y, shift), to_double(own.n.z, shift)};
+  const double length = std::ldexp(glm::length(normal), shift);
   const double slack = 1e-12 * glm::length(c.approx) + 1e-9 * size;  // of the approximations, for the boxes
+  // The doubles' resolution at c in grid units: a grid point found from them may be that far from x. (Float32
+  // data's exact sums put points 1e48 grid steps from the origin: a blocked grid point sent h below what the
+  // doubles resolve, and x itself, tried only within 1024 grid steps, never was.)
+  const double resolution =
+      std::max(1.0, 0x1p-52 * std::max({std::abs(c.approx.x), std::abs(c.approx.y), std::abs(c.approx.z)}));
   auto inside = [&](const HPoint& x) {  // the first test settles most points on the convex hull of C(t)
     const glm::dvec3 world = std::ldexp(1.0, cut.exponent()) * x.approx;
     return !member.beyond_support(piece.triangle, own.unit, world, probe) &&
@@ -1236,16 +1241,19 @@ bool front_inside(const Cutter& cut, const Piece& piece, const HPoint& c, const 
   double h = 0.5 * size;
   for (int attempt = 0; attempt < 80; ++attempt) {
     const int j = static_cast<int>(std::ceil(std::log2(length / h)));
-    const HPoint x = j >= 0 ? point(Int(c.p.x << j) + c.w * own.n.x, Int(c.p.y << j) + c.w * own.n.y,
-                                    Int(c.p.z << j) + c.w * own.n.z, Int(c.w << j))
-                            : point(c.p + Int(c.w << -j) * own.n, c.w);
-    // A grid point near x is cheaper to test than x itself: try it first; x only where rounding to the grid
-    // moves it by a visible part of h (a few grid steps), or puts it behind the plane.
-    const HPoint xi = point(rounded(x.approx));
+    // A grid point near x = c + 2^-j·n is cheaper to test than x itself: try it first (found from the doubles:
+    // any grid point will do that is ahead and clear); x only where rounding to the grid moves it by a visible
+    // part of h (within 1024 times the resolution), or puts it behind the plane.
+    const HPoint xi = point(rounded(c.approx + std::ldexp(1.0, shift - j) * normal));
     double at = 1;
     const bool ahead = side(own, xi) > 0;
     if (ahead && clear_between(cut, piece, c, xi, slack, flat, at)) return inside(xi);
-    if ((!ahead || h < 1024) && clear_between(cut, piece, c, x, slack, flat, at)) return inside(x);
+    if (!ahead || h < 1024 * resolution) {
+      const HPoint x = j >= 0 ? point(Int(c.p.x << j) + c.w * own.n.x, Int(c.p.y << j) + c.w * own.n.y,
+                                      Int(c.p.z << j) + c.w * own.n.z, Int(c.w << j))
+                              : point(c.p + Int(c.w << -j) * own.n, c.w);
+      if (clear_between(cut, piece, c, x, slack, flat, at)) return inside(x);
+    }
     h *= std::clamp(0.5 * at, 0x1p-40, 0.5);
     if (!(h > 1e-60 * size)) break;  // (the halvings alone stopped at 2^-80)
   }
