@@ -168,23 +168,38 @@ def test_a_strip_float32_can_see_stays():
     assert X.welded_as_stored(solid) is solid
 
 
+def merged_on_the_whole_mesh(solid, number):
+    """The reference for _merged_where_closed: each group (``number``: component labels) in label order moved to
+    its first member where _closed, the whole-mesh test, says the solid stays closed."""
+    target = np.arange(len(number))
+    for group in np.flatnonzero(np.bincount(number) > 1):
+        members = np.flatnonzero(number == group)
+        trial = target.copy()
+        trial[members] = members[0]
+        if X._closed(solid, trial):
+            target = trial
+    return target
+
+
 @pytest.mark.parametrize("width", [1e-9, 1e-4])
 def test_the_weld_looks_only_around_each_group(monkeypatch, width):
-    """welded_as_stored decides each group's merge from the faces through it (_closed_around): the same solid as
-    deciding it on the whole mesh (_closed), on the sliver cube and on a float32 torus ⊕ box solid, whose tilted
-    level rings give it many groups."""
-    torus = N.round_torus(12, 6, float32=True)
-    family, _ = family_of(torus, box(*OTHER))
-    unwelded = X._general_pair(family, 0.5, {})
-    cases = [cube_with_a_sliver(width), unwelded]
+    """welded_as_stored decides each group's merge from the faces through it (_merged_where_closed, in plain
+    Python): the same solid as deciding it on the whole mesh (_closed), on the sliver cube and on float32 torus ⊕
+    box solids, whose tilted level rings give them many groups side by side (346 of the 569 faces through a group
+    of the 24 × 12 torus's solid hold two or more: the order of the merges matters)."""
+    cases = [cube_with_a_sliver(width)]
+    for torus in (N.round_torus(12, 6, float32=True), N.round_torus(24, 12, float32=True)):
+        family, _ = family_of(torus, box(*OTHER))
+        cases.append(X._general_pair(family, 0.5, {}))
     for solid in cases:
         local = X.welded_as_stored(solid)
         with monkeypatch.context() as m:
-            m.setattr(X, "_closed_around", lambda s, target, *rest: X._closed(s, target))
+            m.setattr(X, "_merged_where_closed", merged_on_the_whole_mesh)
             whole = X.welded_as_stored(solid)
         for name in ("vertices", "face_sizes", "face_indices", "face_origins", "corner_origins", "vertex_origins"):
             np.testing.assert_array_equal(getattr(local, name), getattr(whole, name))
-    assert len(X.welded_as_stored(unwelded).vertices) < len(unwelded.vertices)  # the torus case has groups to merge
+    for solid in cases[1:]:  # the torus cases have groups to merge
+        assert len(X.welded_as_stored(solid).vertices) < len(solid.vertices)
 
 
 def test_the_local_closed_test_agrees_with_the_whole_mesh_one():

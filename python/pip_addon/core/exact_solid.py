@@ -329,23 +329,17 @@ def welded_as_stored(solid):
     count = len(solid.vertices)
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(count, count))
     _, number = connected_components(graph, directed=False)
-    target = np.arange(count)
-    groups = np.flatnonzero(np.bincount(number) > 1)
-    # Each group's merge changes only the faces through its vertices: on a closed solid they are all a test needs
-    # to look at (_closed_around); otherwise the whole mesh each time, as it was.
-    local = _closed(solid, target)
-    owner = np.repeat(np.arange(len(solid.face_sizes)), solid.face_sizes)
-    by_group = np.argsort(number[solid.face_indices], kind="stable")  # corners, grouped by their vertex's group
-    first = np.searchsorted(number[solid.face_indices][by_group], groups)
-    last = np.searchsorted(number[solid.face_indices][by_group], groups, side="right")
-    for group, lo, hi in zip(groups, first, last):
-        check_cancelled()
-        members = np.flatnonzero(number == group)
-        trial = target.copy()
-        trial[np.isin(target, members)] = members[0]
-        faces = np.unique(owner[by_group[lo:hi]])
-        if _closed_around(solid, trial, faces, members[0]) if local else _closed(solid, trial):
-            target = trial
+    if _closed(solid, np.arange(count)):
+        target = _merged_where_closed(solid, number)
+    else:  # not closed to begin with: each group's merge tested on the whole mesh, as it is (slow, never seen)
+        target = np.arange(count)
+        for group in np.flatnonzero(np.bincount(number) > 1):
+            check_cancelled()
+            members = np.flatnonzero(number == group)
+            trial = target.copy()
+            trial[members] = members[0]
+            if _closed(solid, trial):
+                target = trial
     if np.array_equal(target, np.arange(count)):
         return solid
     kept, corners, sizes, indices = _squeezed(solid, target)
@@ -373,29 +367,76 @@ def _closed(solid, target):
     return _edges_closed(sizes, indices, len(target))
 
 
+def _merged_where_closed(solid, number):
+    """(V,) where welded_as_stored moves each vertex of the closed ``solid``: each group of vertices (``number``
+    (V,): their connected-component labels, groups those of two or more) to its first member, group by group in
+    label order, where the solid stays closed (_loops_closed_at on the faces through the group alone: a merge
+    changes only those). Plain Python lists: a group touches a few small faces, where numpy's overhead per call
+    was 1 ms a group (12 s of a torus 100×100 → UV sphere frame's 6,416 groups)."""
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = (np.cumsum(sizes) - sizes).tolist()
+    sizes_list, indices = sizes.tolist(), solid.face_indices.tolist()
+    counts = np.bincount(number)
+    corner_group = number[solid.face_indices]
+    in_group = counts[corner_group] > 1
+    owner = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
+    pairs = np.unique(corner_group[in_group] * np.int64(len(sizes)) + owner[in_group])  # (group, face), sorted
+    groups, first = np.unique(pairs // len(sizes), return_index=True)
+    faces, last = (pairs % len(sizes)).tolist(), np.append(first[1:], len(pairs)).tolist()
+    order = np.argsort(number, kind="stable").tolist()  # the members of each group, ascending
+    begins, ends = (np.cumsum(counts) - counts).tolist(), np.cumsum(counts).tolist()
+    target = list(range(len(number)))
+    for group, lo, hi in zip(groups.tolist(), first.tolist(), last):
+        check_cancelled()
+        members = order[begins[group]:ends[group]]
+        merged, inside = members[0], set(members)
+        loops = [[merged if v in inside else target[v] for v in indices[starts[f]:starts[f] + sizes_list[f]]]
+                 for f in faces[lo:hi]]
+        if _loops_closed_at(loops, merged):
+            for v in members:
+                target[v] = merged
+    return np.asarray(target, dtype=np.int64)
+
+
 def _closed_around(solid, target, faces, merged):
     """_closed(solid, target) for a solid that was closed before one group of vertices moved to ``merged``, from
-    ``faces`` alone (those through the group's vertices). Edges away from ``merged`` are as they were, with their
-    twins; a face the move leaves with fewer than three corners had only edges at ``merged``. So: the edges at
-    ``merged`` once each and with their twins, and no face twice through a vertex."""
-    corners = _face_corners(solid.face_sizes, faces)
-    around = Solid(vertices=solid.vertices, face_sizes=solid.face_sizes[faces],
-                   face_indices=solid.face_indices[corners], face_origins=None, corner_origins=None,
-                   vertex_origins=None)
-    _, _, sizes, indices = _squeezed(around, target)
-    return _edges_closed(sizes, indices, len(target), merged)
+    ``faces`` alone (those through the group's vertices): _loops_closed_at of those faces moved by ``target``."""
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = np.cumsum(sizes) - sizes
+    moved = np.asarray(target)[solid.face_indices]
+    return _loops_closed_at([moved[starts[f]:starts[f] + sizes[f]].tolist() for f in faces], merged)
 
 
-def _edges_closed(sizes, indices, count, at=None):
-    """Faces ``sizes`` over vertices ``indices`` (of ``count``): every directed edge (or each one at vertex ``at``)
-    once and with its twin, and no face twice through a vertex."""
+def _loops_closed_at(loops, at):
+    """Whether faces ``loops`` (lists of vertex numbers) of a solid that was closed before its vertices moved
+    to ``at`` still close there. Edges away from ``at`` are as they were, with their twins, and a face left with
+    fewer than three corners (runs of equal corners squeezed) had only edges at ``at``; so: each directed edge at
+    ``at`` once and with its twin, and no face twice through a vertex."""
+    edges = set()
+    for loop in loops:
+        kept = [v for v, w in zip(loop, loop[1:] + loop[:1]) if v != w]
+        if len(kept) < 3:
+            continue
+        if len(set(kept)) < len(kept):
+            return False
+        for edge in zip(kept, kept[1:] + kept[:1]):
+            if at in edge:
+                if edge in edges:
+                    return False
+                edges.add(edge)
+    return all((b, a) in edges for a, b in edges)
+
+
+def _edges_closed(sizes, indices, count):
+    """Faces ``sizes`` over vertices ``indices`` (of ``count``): every directed edge once and with its twin, and no
+    face twice through a vertex. (Edges once each: their twins are too, and then all twins are there exactly when
+    the two sorted lists are equal.)"""
     count = np.int64(count)
     following = indices[next_loop(sizes)]
-    edges = slice(None) if at is None else (indices == at) | (following == at)
-    codes = indices[edges] * count + following[edges]
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    return (len(np.unique(codes)) == len(codes) and np.isin(following[edges] * count + indices[edges], codes).all()
-            and len(np.unique(owner * count + indices)) == len(indices))
+    codes, twins = np.sort(indices * count + following), np.sort(following * count + indices)
+    at_faces = np.sort(np.repeat(np.arange(len(sizes), dtype=np.int64), sizes) * count + indices)
+    return not (codes[1:] == codes[:-1]).any() and np.array_equal(codes, twins) and not (
+        at_faces[1:] == at_faces[:-1]).any()
 
 
 # --- The exact solid of a general family of k shapes: Bézier PIPs, patches, sequences (#12) ----------------------
