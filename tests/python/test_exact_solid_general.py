@@ -121,6 +121,46 @@ def test_ends_are_the_shapes(end):
     assert {tuple(v) for v in solid.vertices} == want
 
 
+def shape_faces_one_by_one(family, ids, control):
+    """The reference for shape_faces, face by face: each candidate (face_dims ``control`` = 2, fewest other
+    dimensions first) squeezed to its corners whose id differs from the next one's, kept when it has three and
+    its ids, turned to start at the smallest, were not seen before. ([faces], [corners of each], candidates,
+    candidates that had a run of equal ids)."""
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    candidates = np.flatnonzero(family.face_dims[:, control] == 2)
+    candidates = candidates[np.argsort(family.face_dims[candidates].sum(axis=1), kind="stable")]
+    seen, faces, corners, runs = set(), [], [], 0
+    for f in candidates:
+        flat = np.arange(starts[f], starts[f] + family.face_sizes[f])
+        own = ids[family.face_indices[flat], control]
+        keep = flat[own != np.roll(own, -1)]
+        runs += len(keep) < len(flat)
+        loop = ids[family.face_indices[keep], control].tolist()
+        key = tuple(loop[loop.index(min(loop)):] + loop[:loop.index(min(loop))]) if loop else ()
+        if len(keep) >= 3 and key not in seen:
+            seen.add(key)
+            faces.append(int(f))
+            corners.append(keep)
+    return faces, corners, len(candidates), runs
+
+
+@pytest.mark.parametrize("case", ["U + box", "float32 torus + box"])
+def test_shape_faces_are_those_of_the_face_by_face_rule(case):
+    """shape_faces (whole arrays at once) gives the faces, in the order and with the corners, of the rule applied
+    face by face, on families where faces of a shape come from several family faces and have runs to squeeze
+    (the box's: 20 and 52 candidates for its 6 faces)."""
+    shape = N.u_shape() if case == "U + box" else N.round_torus(12, 6, float32=True)
+    family, _ = family_of(shape, box(*OTHER))
+    ids = X.vertex_ids(family)
+    for control in (0, 1):
+        want, want_corners, candidates, runs = shape_faces_one_by_one(family, ids, control)
+        faces, sizes, flat = X.shape_faces(family, ids, control)
+        assert faces.tolist() == want
+        assert sizes.tolist() == [len(c) for c in want_corners]
+        assert flat.tolist() == np.concatenate(want_corners).tolist()
+        assert control == 0 or (candidates > len(want) and runs > 0)  # duplicates dropped, runs squeezed
+
+
 def test_two_part_pairs_are_solved_apart():
     """Two pairs in one family (as a PIP of two loose parts holds them): their solids side by side."""
     shape, other = N.l_shape(), box(*OTHER)

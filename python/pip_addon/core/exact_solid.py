@@ -127,45 +127,63 @@ def _subset(family, faces):
 
 
 def shape_faces(family, ids, control):
-    """(face numbers, [flat family corners of each]) of the faces of shape ``control`` in ``family``: every face
-    with face_dims ``control`` = 2 gives one, its corners whose vertex id (``ids`` (M,k)) differs from the next
-    one's; a face given by several family faces (the same face of A ⊕ different vertices of B) once, by the one
-    with the fewest dimensions from the other shapes (a face ⊕ vertex: that face as it is, with its own looks)."""
-    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    """(face numbers (G,), sizes (G,), flat family corners (sum,) of each, face after face) of the faces of shape
+    ``control`` in ``family``: every face with face_dims ``control`` = 2 gives one, its corners whose vertex id
+    (``ids`` (M,k)) differs from the next one's; a face given by several family faces (the same face of A ⊕
+    different vertices of B) once, by the one with the fewest dimensions from the other shapes (a face ⊕ vertex:
+    that face as it is, with its own looks)."""
     candidates = np.flatnonzero(family.face_dims[:, control] == 2)
     candidates = candidates[np.argsort(family.face_dims[candidates].sum(axis=1), kind="stable")]
-    seen, faces, corners = set(), [], []
-    for f in candidates:
-        flat = np.arange(starts[f], starts[f] + family.face_sizes[f])
-        own = ids[family.face_indices[flat], control]
-        keep = flat[own != np.roll(own, -1)]
-        loop = ids[family.face_indices[keep], control]
-        first = int(np.argmin(loop))
-        key = tuple(np.roll(loop, -first))
-        if len(keep) >= 3 and key not in seen:
-            seen.add(key)
-            faces.append(int(f))
-            corners.append(keep)
-    return np.asarray(faces, dtype=np.int64), corners
+    sizes = family.face_sizes[candidates].astype(np.int64)
+    flat = _face_corners(family.face_sizes, candidates)
+    own = ids[family.face_indices[flat], control]
+    keep = own != own[next_loop(sizes)]
+    loop = np.repeat(np.arange(len(candidates)), sizes)[keep]
+    kept = np.bincount(loop, minlength=len(candidates))
+    valid = kept[loop] >= 3
+    flat, own, loop = flat[keep][valid], own[keep][valid], loop[valid]
+    first = _loops_seen_first(own, loop, kept)
+    chosen = np.isin(loop, first)
+    return candidates[first], kept[first], flat[chosen]
 
 
-def end_solid(family, control):
-    """Solid of the shape of control ``control`` (0 or 1) of ``family``, rebuilt from its faces (shape_faces)."""
-    ids = vertex_ids(family)
-    faces, corners = shape_faces(family, ids, control)
-    flat = np.concatenate(corners) if corners else np.zeros(0, dtype=np.int64)
+def _loops_seen_first(own, loop, kept):
+    """The loops (numbers ``loop`` of each corner, corners in loop order, ``kept`` (n,) corners of each loop) whose
+    ids ``own`` are not those of an earlier loop turned round: for each length, the rows of ids rotated to start
+    at their first smallest one, and the first of each equal row (np.unique's index: a stable sort)."""
+    present = np.unique(loop)
+    starts = np.searchsorted(loop, present)
+    smallest = np.minimum.reduceat(own, starts) if len(own) else own
+    at_smallest = np.flatnonzero(own == np.repeat(smallest, kept[present]))
+    turn = np.full(len(kept), 0, dtype=np.int64)
+    _, where = np.unique(loop[at_smallest], return_index=True)
+    turn[present] = at_smallest[where] - starts
+    seen = []
+    for length in np.unique(kept[present]):
+        loops = present[kept[present] == length]
+        begin = starts[kept[present] == length]
+        columns = (turn[loops][:, None] + np.arange(length)[None, :]) % length
+        _, first = np.unique(own[begin[:, None] + columns], axis=0, return_index=True)
+        seen.append(loops[first])
+    return np.sort(np.concatenate(seen)) if seen else np.zeros(0, dtype=np.int64)
+
+
+def end_solid(family, control, ids=None):
+    """Solid of the shape of control ``control`` (0 or 1) of ``family``, rebuilt from its faces (shape_faces;
+    ``ids``: vertex_ids(family), made here when not given)."""
+    ids = vertex_ids(family) if ids is None else ids
+    faces, sizes, flat = shape_faces(family, ids, control)
     names, first, index = np.unique(ids[family.face_indices[flat], control], return_index=True,
                                     return_inverse=True)
     origins = family.face_indices[flat[first]].astype(np.int64)
-    return Solid(vertices=family.controls[control][origins], face_sizes=np.array([len(c) for c in corners], np.int64),
-                 face_indices=index.ravel().astype(np.int64), face_origins=faces, corner_origins=flat,
-                 vertex_origins=origins)
+    return Solid(vertices=family.controls[control][origins], face_sizes=sizes, face_indices=index.ravel().astype(
+        np.int64), face_origins=faces, corner_origins=flat, vertex_origins=origins)
 
 
 def shape_polyhedron(family, ids, control):
     """pipcore.Polyhedron of the shape of control ``control``, rebuilt from the family's faces, kept as they are
     (coplanar tolerance 0: the family's faces are the shape's conditioned ones already)."""
-    solid = end_solid(family, control)
+    solid = end_solid(family, control, ids)
     return native().Polyhedron.from_arrays(solid.vertices, solid.face_sizes.astype(np.int32),
                                            solid.face_indices.astype(np.int32), coplanar_tolerance=0.0)
 
@@ -491,7 +509,7 @@ def _part_combination(part, w, kernel_arguments, on_step):
         return None
     total = w[used].sum()
     if len(used) == 1:  # that shape's own faces, their origins as they are (no kernel call, no matching)
-        solid = end_solid(part, used[0])
+        solid = end_solid(part, used[0], ids)
         solid.vertices = total * solid.vertices + shift
         return solid
     vertices, sizes, indices = _fold_in_some_order([shape_polyhedron(part, ids, c) for c in used], w[used],
