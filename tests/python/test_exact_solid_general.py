@@ -109,6 +109,38 @@ def test_edges_on_pip_edges_lie_on_them():
             assert -1e-12 <= (x - p) @ (q - p) <= (q - p) @ (q - p) + 1e-12
 
 
+def segment_distance(x, p, q):
+    """Distance of point x from the segment p → q (plain geometry)."""
+    d = q - p
+    along = min(max((x - p) @ d / max(d @ d, 1e-300), 0.0), 1.0)
+    return np.linalg.norm(x - p - along * d)
+
+
+@pytest.mark.parametrize("name", ["comb", "float32 torus"])
+def test_edges_on_pip_edges_are_found_edge_by_edge(name):
+    """edges_on_family_edges (faces of one size at a time, each corner's distances measured once) names, for each
+    solid edge, the first edge of its PIP face that both its ends lie on, as a loop over the face's edges does:
+    on the comb, whose PIP faces have 4, 5 and 6 corners, and on a float32 torus + box."""
+    shape = N.comb() if name == "comb" else N.round_torus(12, 6, float32=True)
+    family, _ = family_of(shape, box(*OTHER))
+    solid = X.general_solid(family, 0.5)
+    found = X.edges_on_family_edges(solid, family, 0.5)
+    at = 0.5 * family.controls[0] + 0.5 * family.controls[1]
+    tolerance = X.ON_EDGE_TOLERANCE * np.linalg.norm(np.ptp(solid.vertices, axis=0))
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    want = []
+    for f, loop in zip(solid.face_origins, solid_faces(solid)):
+        ring = [at[family.face_indices[starts[f] + j]] for j in range(family.face_sizes[f])]
+        for here, there in zip(loop, loop[1:] + loop[:1]):
+            on = [j for j, (p, q) in enumerate(zip(ring, ring[1:] + ring[:1])) if np.linalg.norm(q - p) > tolerance
+                  and max(segment_distance(solid.vertices[here], p, q), segment_distance(solid.vertices[there], p, q))
+                  < tolerance]
+            want.append(starts[f] + on[0] if on else -1)
+    assert found.tolist() == want
+    assert (found >= 0).any() and (found < 0).any()
+    assert len(set(family.face_sizes[solid.face_origins].tolist())) > 1  # faces of several sizes
+
+
 @pytest.mark.parametrize("end", [0, 1])
 def test_ends_are_the_shapes(end):
     shape, other = N.u_shape(), box(*OTHER)

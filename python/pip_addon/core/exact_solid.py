@@ -268,8 +268,9 @@ def corner_weights(solid, family, at):
     rows = np.flatnonzero(exact)
     weights[rows, solid.corner_origins[rows] - corners[rows, 0]] = 1.0
     rest = np.flatnonzero(~exact)
-    if len(rest):
-        weights[rest] = _fan_weights(solid.vertices[solid.face_indices[rest]], positions[rest], counts[rest])
+    for n in np.unique(counts[rest]):  # faces of one size at a time: no fan triangles of padding
+        rows = rest[counts[rest] == n]
+        weights[rows, :n] = _fan_weights(solid.vertices[solid.face_indices[rows]], positions[rows, :n], counts[rows])
     return corners, weights
 
 
@@ -300,31 +301,35 @@ def edges_on_family_edges(solid, family, at):
     """(L,) for each edge of ``solid`` (from each corner to the next), the flat family corner whose edge (to the
     next corner of that family face) it lies on, or -1 (a cut across the face): both ends within
     ON_EDGE_TOLERANCE of the diagonal of that edge at ``at`` (t or weights). Its edge flags (sharp, seam) are
-    that edge's."""
-    corners, positions, counts = face_corners_at(solid, family, at)
-    if not len(corners):
-        return np.zeros(0, dtype=np.int64)
+    that edge's. A corner's next one is in the same family face, so each corner's distances to that face's edges
+    are measured once and serve both edges it ends; faces of one size at a time (no padding)."""
+    sizes = family.face_sizes.astype(np.int64)
+    origin = np.repeat(solid.face_origins, solid.face_sizes)
+    counts = sizes[origin]
+    found = np.full(len(origin), -1, dtype=np.int64)
+    if not len(origin):
+        return found
     size = np.linalg.norm(np.ptp(solid.vertices, axis=0))
     tolerance = ON_EDGE_TOLERANCE * max(size, 1e-300)
+    at_positions = positions_at(family, at)
+    starts_at = at_positions[family.face_indices]  # each family edge, from its corner to the next one
+    directions = at_positions[family.face_indices[next_loop(sizes)]] - starts_at
+    length2 = np.maximum((directions * directions).sum(axis=1), 1e-300)
+    long = np.linalg.norm(directions, axis=1) > tolerance
     here = solid.vertices[solid.face_indices]
-    there = here[next_loop(solid.face_sizes.astype(np.int64))]
-    width = corners.shape[1]
-    following = np.where(np.arange(width)[None, :] + 1 < counts[:, None], np.arange(1, width + 1)[None, :], 0)
-    ends = np.take_along_axis(positions, following[:, :, None], axis=1)
-    on = ((_segment_distance(here, positions, ends) < tolerance) & (_segment_distance(there, positions, ends)
-                                                                   < tolerance)
-          & (np.arange(width)[None, :] < counts[:, None]) & (np.linalg.norm(ends - positions, axis=2) > tolerance))
-    found = on.argmax(axis=1)
-    return np.where(on.any(axis=1), corners[np.arange(len(corners)), found], -1)
-
-
-def _segment_distance(points, starts, ends):
-    """(C,n) distance of each point (C,3) from each segment starts[:, i] → ends[:, i] ((C,n,3) each)."""
-    direction = ends - starts
-    offset = points[:, None, :] - starts
-    length2 = np.maximum((direction * direction).sum(axis=2), 1e-300)
-    along = np.clip((offset * direction).sum(axis=2) / length2, 0.0, 1.0)
-    return np.linalg.norm(offset - along[:, :, None] * direction, axis=2)
+    following = next_loop(solid.face_sizes.astype(np.int64))
+    row, starts = np.empty(len(origin), dtype=np.int64), np.cumsum(sizes) - sizes
+    for n in np.unique(counts):
+        rows = np.flatnonzero(counts == n)  # whole solid faces: a face's corners share its family face
+        row[rows] = np.arange(len(rows))
+        corners = starts[origin[rows]][:, None] + np.arange(n)[None, :]
+        offset, direction = here[rows][:, None, :] - starts_at[corners], directions[corners]
+        along = np.clip((offset * direction).sum(axis=2) / length2[corners], 0.0, 1.0)
+        near = np.linalg.norm(offset - along[:, :, None] * direction, axis=2) < tolerance
+        on = near & near[row[following[rows]]] & long[corners]
+        first = on.argmax(axis=1)
+        found[rows] = np.where(on.any(axis=1), corners[np.arange(len(rows)), first], -1)
+    return found
 
 
 #: Of the solid's bounding diagonal: vertices closer than this are one point as Blender stores them (float32
