@@ -244,20 +244,31 @@ def _python_engines(scene, exclude=None):
     and Eevee's are not) and were not there at render_init (``exclude``: ids, by default those): during
     frame_change_post the one drawing this frame (measured on 3.4 and 4.3: one CyclesRender, test_break()
     working, is_animation set), alive until the frame is drawn. Taken from the garbage collector's list, as
-    Blender names no current engine."""
+    Blender names no current engine; searched only when the scene's engine is a Python class (the list holds
+    ~70,000 objects: 6-17 ms a search, twice a render)."""
     import gc
-    engine_type = bpy.types.RenderEngine
+    classes = set(_subclasses(bpy.types.RenderEngine, scene.render.engine))
+    if not classes:
+        return []
     exclude = _engines_before if exclude is None else exclude
     engines = []
     for candidate in gc.get_objects():
         # type(), not isinstance(): the list holds wrappers of removed datablocks, whose __class__ raises
-        if issubclass(type(candidate), engine_type) and id(candidate) not in exclude:
+        if type(candidate) in classes and id(candidate) not in exclude:
             try:  # some are not (or no longer) bound to an engine of Blender's: they have no RNA functions
                 if candidate.bl_idname == scene.render.engine and callable(candidate.test_break):
                     engines.append(candidate)
             except (AttributeError, ReferenceError):
                 pass
     return engines
+
+
+def _subclasses(cls, idname):
+    """The classes under ``cls`` (at any depth) whose bl_idname is ``idname``."""
+    for sub in cls.__subclasses__():
+        if getattr(sub, "bl_idname", None) == idname:
+            yield sub
+        yield from _subclasses(sub, idname)
 
 
 class _EngineWatch:
