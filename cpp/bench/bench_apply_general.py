@@ -1,14 +1,16 @@
 """Benchmark inside Blender: Apply PIP at Frame on non-convex plain PIPs (issue #12), and where it fails today.
 
     blender -b --factory-startup --python-exit-code 1 --python cpp/bench/bench_apply_general.py -- [--t 0.5]
+        [--large]
 
 For each pair (a Blender torus, major × minor segments, radii 1 and 0.35, at the origin; a Blender cube of side
-``side`` at ``location`` turned by ``turn`` about z) it makes the general PIP with the add-on's API and prints,
-at frame t·100 + 1 of 1..101: the PIP's faces; pipcore.general_family_boundary alone on the family the mesh holds
-(the shapes rebuilt from it: core.exact_solid; CPU seconds, pieces it kept); the add-on's solid after merging
-coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces); api.apply_at_frame in all
-(CPU seconds: the kernel, the merge, the weld, the looks, writing the mesh); or the kernel's GeometryError. Each
-input is Blender's own float32 data.
+``side`` at ``location`` turned by ``turn`` about z; with --large also tori 48×24 and 100×100 ⊕ Blender's UV
+sphere at (3, 0, 0): bench_render_stop.py's pair, with these radii) it makes the general PIP with the add-on's
+API and prints, at frame t·100 + 1 of 1..101: the PIP's faces; pipcore.general_family_boundary alone on the
+family the mesh holds (the shapes rebuilt from it: core.exact_solid; CPU seconds, pieces it kept); the add-on's
+solid after merging coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces);
+api.apply_at_frame in all (CPU seconds: the kernel, the merge, the weld, the looks, writing the mesh) and its
+multiple of the kernel's time; or the kernel's GeometryError. Each input is Blender's own float32 data.
 """
 import importlib
 import os
@@ -20,18 +22,22 @@ import bpy
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
 import common  # noqa: E402
 
-#: (major, minor, cube side, cube location, cube turn about z)
+#: (major, minor, cube side, cube location, cube turn about z); a side of None: the UV sphere instead
 PAIRS = [(12, 8, 1.0, (0, 0, 0), 0.0), (12, 8, 0.3, (0, 0, 0), 0.0), (12, 8, 0.6, (0.2, -0.1, 0.15), 0.3),
          (12, 7, 0.6, (0.2, -0.1, 0.15), 0.0), (24, 12, 1.0, (0, 0, 0), 0.0), (24, 12, 0.6, (0.2, -0.1, 0.15), 0.3)]
+LARGE = [(48, 24, None, (3, 0, 0), 0.0), (100, 100, None, (3, 0, 0), 0.0)]
 
 
 def pair_pip(api, major, minor, side, location, turn):
-    """A new scene's general PIP of the torus and the cube, frames 1..101."""
+    """A new scene's general PIP of the torus and the cube (or the UV sphere), frames 1..101."""
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
     bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 101
     bpy.ops.mesh.primitive_torus_add(major_segments=major, minor_segments=minor, major_radius=1.0, minor_radius=0.35)
     a = bpy.context.active_object
-    bpy.ops.mesh.primitive_cube_add(size=side, location=location, rotation=(0, 0, turn))
+    if side is None:
+        bpy.ops.mesh.primitive_uv_sphere_add(location=location)
+    else:
+        bpy.ops.mesh.primitive_cube_add(size=side, location=location, rotation=(0, 0, turn))
     return api.create_pip(a, bpy.context.active_object, method="general")
 
 
@@ -41,8 +47,8 @@ def row(addon, t, pair):
     X, native = addon.core.exact_solid, addon.core.interpolate.native
     obj = pair_pip(api, *pair)
     family = mesh_io.read_family(obj.data)
-    label = f"torus {pair[0]}×{pair[1]} ⊕ cube {pair[2]:g}" + (f" at {pair[3]}" if any(pair[3]) else "") + (
-        f" turned {pair[4]:g}" if pair[4] else "")
+    other = "UV sphere" if pair[2] is None else f"cube {pair[2]:g}" + (f" at {pair[3]}" if any(pair[3]) else "")
+    label = f"torus {pair[0]}×{pair[1]} ⊕ {other}" + (f" turned {pair[4]:g}" if pair[4] else "")
     ids = X.vertex_ids(family)
     a, b = X.shape_polyhedron(family, ids, 0), X.shape_polyhedron(family, ids, 1)
     started = time.process_time()
@@ -55,8 +61,8 @@ def row(addon, t, pair):
     started = time.process_time()
     copy = api.apply_at_frame(obj, round(100 * t) + 1)
     total = time.process_time() - started
-    return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.2f} s, {found.num_faces:,} pieces | "
-            f"{len(copy.data.polygons):,} faces, {total:.2f} s |")
+    return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.3f} s, {found.num_faces:,} pieces | "
+            f"{len(copy.data.polygons):,} faces, {total:.3f} s | {total / kernel:.2f}× |")
 
 
 def main():
@@ -65,10 +71,11 @@ def main():
     addon = common.enable_addon()
     for part in ("api", "mesh_io", "core.exact_solid", "core.interpolate"):
         importlib.import_module(f"{addon.__name__}.{part}")
-    print(f"Apply PIP at Frame on non-convex PIPs at t = {t:g} (CPU seconds)\n")
-    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) |")
-    print("|---|---:|---:|---:|")
-    for pair in PAIRS:
+    print(f"Apply PIP at Frame on non-convex PIPs at t = {t:g}, Blender {bpy.app.version_string} (CPU seconds; "
+          f"load {os.getloadavg()[0]:.1f})\n")
+    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) | apply / kernel |")
+    print("|---|---:|---:|---:|---:|")
+    for pair in PAIRS + (LARGE if "--large" in argv else []):
         print(row(addon, t, pair), flush=True)
 
 
