@@ -8,8 +8,9 @@ rendered as a Workbench still at ``frame`` of 1..250 in a fresh Blender per run 
 kills the process at the second Ctrl-C). It prints the solid's time and the add-on's progress reports with no
 interrupt, then for each delay in ``--after`` it sends SIGINT that many seconds after the solid began and prints
 how long the render took from the SIGINT to render_cancel, whether the solid was stopped (the add-on's report)
-and whether the PIP got its own mesh back. The run with no interrupt also times pipcore.general_family_boundary
-alone on the PIP's family first (CPU seconds), and gives the render's CPU seconds as a multiple of it.
+and whether the PIP got its own mesh back. The run with no interrupt also gives the render's CPU seconds as a
+multiple of those of the kernel's call in it (pipcore.general_family_boundary: the rest is the add-on's and
+Blender's own).
 """
 import argparse
 import os
@@ -53,18 +54,19 @@ def scene_with_pip(addon, args):
     return scene, obj
 
 
-def kernel_seconds(addon, obj):
-    """CPU seconds of pipcore.general_family_boundary alone on the family ``obj``'s mesh holds, at its t now."""
+def timing_the_kernel(addon, spent):
+    """Wraps pipcore.general_family_boundary (as the add-on calls it) so that ``spent`` adds up its CPU seconds."""
     import importlib
-    mesh_io = importlib.import_module(addon.__name__ + ".mesh_io")
-    solids = importlib.import_module(addon.__name__ + ".core.exact_solid")
-    family = mesh_io.read_family(obj.data)
-    ids = solids.vertex_ids(family)
-    a, b = solids.shape_polyhedron(family, ids, 0), solids.shape_polyhedron(family, ids, 1)
-    start = time.process_time()
-    solids.native().general_family_boundary(a, b, family.controls, ids, family.face_sizes, family.face_indices,
-                                            family.face_dims.astype("int32"), float(mesh_io.key_weights(obj.data)[1]))
-    return time.process_time() - start
+    pipcore = importlib.import_module(addon.__name__ + ".core.interpolate").native()
+    kernel = pipcore.general_family_boundary
+
+    def timed(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return kernel(*args, **kwargs)
+        finally:
+            spent.append(time.process_time() - start)
+    pipcore.general_family_boundary = timed
 
 
 def child(addon, args, after):
@@ -84,15 +86,16 @@ def child(addon, args, after):
                                             os.kill(os.getpid(), signal.SIGINT))).start()
     render._Meter.__init__ = began
     bpy.app.handlers.render_cancel.insert(0, lambda *x: times.setdefault("cancel", time.monotonic()))
-    kernel = kernel_seconds(addon, obj) if after < 0 else None
+    spent = []
+    timing_the_kernel(addon, spent)
     start, cpu = time.monotonic(), time.process_time()
     bpy.ops.render.render(write_still=True)
     end, cpu = time.monotonic(), time.process_time() - cpu
     stopped = any("asked to stop" in m for m in render.reports())
     last = render.progress_reports()[-1] if render.progress_reports() else None
     if after < 0:
-        print(f"RESULT no interrupt: render {end - start:.2f} s ({cpu:.2f} s CPU: {cpu / kernel:.2f}× the kernel's "
-              f"{kernel:.2f} s alone), solid {last.seconds:.2f} s, {last.units:,} pieces tested, "
+        print(f"RESULT no interrupt: render {end - start:.2f} s ({cpu:.2f} s CPU: {cpu / sum(spent):.2f}× the "
+              f"kernel's {sum(spent):.2f} s in it), solid {last.seconds:.2f} s, {last.units:,} pieces tested, "
               f"{len(render.progress_reports())} reports")
     else:
         latency = times.get("cancel", end) - times["sent"]
