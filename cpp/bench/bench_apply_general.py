@@ -10,8 +10,10 @@ API and prints, at frame t·100 + 1 of 1..101: the PIP's faces; pipcore.general_
 family the mesh holds (the shapes rebuilt from it: core.exact_solid; CPU seconds, pieces it kept); the add-on's
 solid after merging coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces);
 api.apply_at_frame in all (CPU seconds: the kernel, the merge, the weld, the looks, writing the mesh) and its
-multiple of the kernel's time; or the kernel's GeometryError. Each input is Blender's own float32 data.
+multiple of its own kernel call's time (two runs of one call differ by up to 20 % here); or the kernel's
+GeometryError. Each input is Blender's own float32 data.
 """
+import contextlib
 import importlib
 import os
 import sys
@@ -58,11 +60,31 @@ def row(addon, t, pair):
     except ValueError as exc:
         return f"| {label} | {len(obj.data.polygons):,} | fails after {time.process_time() - started:.1f} s: {exc} |"
     kernel = time.process_time() - started
-    started = time.process_time()
-    copy = api.apply_at_frame(obj, round(100 * t) + 1)
-    total = time.process_time() - started
+    spent = []
+    with kernel_timed(native(), spent):
+        started = time.process_time()
+        copy = api.apply_at_frame(obj, round(100 * t) + 1)
+        total = time.process_time() - started
     return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.3f} s, {found.num_faces:,} pieces | "
-            f"{len(copy.data.polygons):,} faces, {total:.3f} s | {total / kernel:.2f}× |")
+            f"{len(copy.data.polygons):,} faces, {total:.3f} s | {total / sum(spent):.2f}× |")
+
+
+@contextlib.contextmanager
+def kernel_timed(pipcore, spent):
+    """pipcore.general_family_boundary, as the add-on calls it, adding its CPU seconds to ``spent``."""
+    kernel = pipcore.general_family_boundary
+
+    def timed(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return kernel(*args, **kwargs)
+        finally:
+            spent.append(time.process_time() - start)
+    pipcore.general_family_boundary = timed
+    try:
+        yield
+    finally:
+        pipcore.general_family_boundary = kernel
 
 
 def main():
@@ -73,7 +95,7 @@ def main():
         importlib.import_module(f"{addon.__name__}.{part}")
     print(f"Apply PIP at Frame on non-convex PIPs at t = {t:g}, Blender {bpy.app.version_string} (CPU seconds; "
           f"load {os.getloadavg()[0]:.1f})\n")
-    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) | apply / kernel |")
+    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) | apply / its kernel call |")
     print("|---|---:|---:|---:|---:|")
     for pair in PAIRS + (LARGE if "--large" in argv else []):
         print(row(addon, t, pair), flush=True)
