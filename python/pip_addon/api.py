@@ -283,8 +283,8 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
     A plain PIP gives the exact solid at the frame's t, a closed manifold mesh (for Solidify, Booleans, glass,
     3D printing) with the PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied
     (not applied). A convex PIP's is its faces with those of no area at that frame dropped (milliseconds); a
-    non-convex one's is cut from its faces by pipcore.general_family_boundary (seconds for a few hundred PIP
-    faces, README), and a non-convex Bézier PIP's, patch's or sequence's folded from pair sums by
+    non-convex one's is cut from its faces by pipcore.general_family_boundary (tens of milliseconds for a few
+    hundred PIP faces, seconds for thousands: README), and a non-convex Bézier PIP's, patch's or sequence's folded from pair sums by
     core.exact_solid.combination_solid (one such cut per shape of non-zero weight after the first); both take
     the progress and cancel of an enclosing core.interpolate.monitored block (pipcore.Cancelled, nothing made)
     and run through objects.with_progress (``window_manager``'s progress bar; a worker thread under the
