@@ -240,6 +240,15 @@ def test_a_strip_float32_can_see_stays():
     assert X.welded_as_stored(solid) is solid
 
 
+def with_unused_pair(solid):
+    """``solid`` with two more vertices, 1e-12 apart and in no face: a group whose merge no face can refuse."""
+    extra = np.array([[2.0, 2.0, 2.0], [2.0, 2.0, 2.0 + 1e-12]])
+    count = len(solid.vertices)
+    return X.Solid(vertices=np.vstack([solid.vertices, extra]), face_sizes=solid.face_sizes,
+                   face_indices=solid.face_indices, face_origins=solid.face_origins,
+                   corner_origins=solid.corner_origins, vertex_origins=np.r_[solid.vertex_origins, count, count + 1])
+
+
 def merged_on_the_whole_mesh(solid, number):
     """The reference for _merged_where_closed: each group (``number``: component labels) in label order moved to
     its first member where _closed, the whole-mesh test, says the solid stays closed."""
@@ -256,10 +265,11 @@ def merged_on_the_whole_mesh(solid, number):
 @pytest.mark.parametrize("width", [1e-9, 1e-4])
 def test_the_weld_looks_only_around_each_group(monkeypatch, width):
     """welded_as_stored decides each group's merge from the faces through it (_merged_where_closed, in plain
-    Python): the same solid as deciding it on the whole mesh (_closed), on the sliver cube and on float32 torus ⊕
-    box solids, whose tilted level rings give them many groups side by side (346 of the 569 faces through a group
-    of the 24 × 12 torus's solid hold two or more: the order of the merges matters)."""
-    cases = [cube_with_a_sliver(width)]
+    Python): the same solid as deciding it on the whole mesh (_closed), on the sliver cube (also with two unused
+    vertices that weld: a group through no face) and on float32 torus ⊕ box solids, whose tilted level rings give
+    them many groups side by side (346 of the 569 faces through a group of the 24 × 12 torus's solid hold two or
+    more: the order of the merges matters)."""
+    cases = [cube_with_a_sliver(width), with_unused_pair(cube_with_a_sliver(width))]
     for torus in (N.round_torus(12, 6, float32=True), N.round_torus(24, 12, float32=True)):
         family, _ = family_of(torus, box(*OTHER))
         cases.append(X._general_pair(family, 0.5, {}))

@@ -395,7 +395,8 @@ def _merged_where_closed(solid, number):
     (V,): their connected-component labels, groups those of two or more) to its first member, group by group in
     label order, where the solid stays closed (_loops_closed_at on the faces through the group alone: a merge
     changes only those). Plain Python lists: a group touches a few small faces, where numpy's overhead per call
-    was 1 ms a group (12 s of a torus 100×100 → UV sphere frame's 6,416 groups)."""
+    came to 0.2 ms a group (1.4 s of a torus 100×100 → UV sphere frame's 6,416 groups). A group through no face
+    is merged as the whole-mesh test would (nothing can break)."""
     sizes = solid.face_sizes.astype(np.int64)
     starts = (np.cumsum(sizes) - sizes).tolist()
     sizes_list, indices = sizes.tolist(), solid.face_indices.tolist()
@@ -404,12 +405,13 @@ def _merged_where_closed(solid, number):
     in_group = counts[corner_group] > 1
     owner = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
     pairs = np.unique(corner_group[in_group] * np.int64(len(sizes)) + owner[in_group])  # (group, face), sorted
-    groups, first = np.unique(pairs // len(sizes), return_index=True)
-    faces, last = (pairs % len(sizes)).tolist(), np.append(first[1:], len(pairs)).tolist()
+    groups = np.flatnonzero(counts > 1)  # each one's faces: pairs[first:last]
+    first, last = (np.searchsorted(pairs // len(sizes), groups, side=side).tolist() for side in ("left", "right"))
+    faces = (pairs % len(sizes)).tolist()
     order = np.argsort(number, kind="stable").tolist()  # the members of each group, ascending
     begins, ends = (np.cumsum(counts) - counts).tolist(), np.cumsum(counts).tolist()
     target = list(range(len(number)))
-    for group, lo, hi in zip(groups.tolist(), first.tolist(), last):
+    for group, lo, hi in zip(groups.tolist(), first, last):
         check_cancelled()
         members = order[begins[group]:ends[group]]
         merged, inside = members[0], set(members)
