@@ -284,11 +284,11 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
     3D printing) with the PIP's materials, normals, UVs, attributes and edge flags, and its modifiers copied
     (not applied). A convex PIP's is its faces with those of no area at that frame dropped (milliseconds); a
     non-convex one's is cut from its faces by pipcore.general_family_boundary (tens of milliseconds for a few
-    hundred PIP faces, seconds for thousands: README), and a non-convex Bézier PIP's, patch's or sequence's folded from pair sums by
-    core.exact_solid.combination_solid (one such cut per shape of non-zero weight after the first); both take
-    the progress and cancel of an enclosing core.interpolate.monitored block (pipcore.Cancelled, nothing made)
-    and run through objects.with_progress (``window_manager``'s progress bar; a worker thread under the
-    operator). Raises PipError when ``obj`` is not a PIP, its mesh no longer holds its family (rebuild it) or its
+    hundred PIP faces, seconds for thousands: README), and a non-convex Bézier PIP's, patch's or sequence's
+    folded from pair sums by core.exact_solid.combination_solid (one such cut per shape of non-zero weight after
+    the first); both take the progress and cancel of an enclosing core.interpolate.monitored block
+    (pipcore.Cancelled, nothing made) and run through objects.with_progress (``window_manager``'s progress bar;
+    a worker thread under the operator). Raises PipError when ``obj`` is not a PIP, its mesh no longer holds its family (rebuild it) or its
     solid cannot be made (the message names the PIP and the frame); nothing is made then."""
     _check_pip(obj)
     scene = bpy.context.scene
