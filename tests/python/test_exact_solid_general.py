@@ -109,6 +109,38 @@ def test_edges_on_pip_edges_lie_on_them():
             assert -1e-12 <= (x - p) @ (q - p) <= (q - p) @ (q - p) + 1e-12
 
 
+def segment_distance(x, p, q):
+    """Distance of point x from the segment p → q (plain geometry)."""
+    d = q - p
+    along = min(max((x - p) @ d / max(d @ d, 1e-300), 0.0), 1.0)
+    return np.linalg.norm(x - p - along * d)
+
+
+@pytest.mark.parametrize("name", ["comb", "float32 torus"])
+def test_edges_on_pip_edges_are_found_edge_by_edge(name):
+    """edges_on_family_edges (faces of one size at a time, each corner's distances measured once) names, for each
+    solid edge, the first edge of its PIP face that both its ends lie on, as a loop over the face's edges does:
+    on the comb, whose PIP faces have 4, 5 and 6 corners, and on a float32 torus + box."""
+    shape = N.comb() if name == "comb" else N.round_torus(12, 6, float32=True)
+    family, _ = family_of(shape, box(*OTHER))
+    solid = X.general_solid(family, 0.5)
+    found = X.edges_on_family_edges(solid, family, 0.5)
+    at = 0.5 * family.controls[0] + 0.5 * family.controls[1]
+    tolerance = X.ON_EDGE_TOLERANCE * np.linalg.norm(np.ptp(solid.vertices, axis=0))
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    want = []
+    for f, loop in zip(solid.face_origins, solid_faces(solid)):
+        ring = [at[family.face_indices[starts[f] + j]] for j in range(family.face_sizes[f])]
+        for here, there in zip(loop, loop[1:] + loop[:1]):
+            on = [j for j, (p, q) in enumerate(zip(ring, ring[1:] + ring[:1])) if np.linalg.norm(q - p) > tolerance
+                  and max(segment_distance(solid.vertices[here], p, q), segment_distance(solid.vertices[there], p, q))
+                  < tolerance]
+            want.append(starts[f] + on[0] if on else -1)
+    assert found.tolist() == want
+    assert (found >= 0).any() and (found < 0).any()
+    assert len(set(family.face_sizes[solid.face_origins].tolist())) > 1  # faces of several sizes
+
+
 @pytest.mark.parametrize("end", [0, 1])
 def test_ends_are_the_shapes(end):
     shape, other = N.u_shape(), box(*OTHER)
@@ -119,6 +151,46 @@ def test_ends_are_the_shapes(end):
     assert solid_volume(solid) == pytest.approx(polyhedron(source).volume, rel=VOLUME_RTOL)
     want = {tuple(v) for v in np.asarray(polyhedron(source).vertices)}
     assert {tuple(v) for v in solid.vertices} == want
+
+
+def shape_faces_one_by_one(family, ids, control):
+    """The reference for shape_faces, face by face: each candidate (face_dims ``control`` = 2, fewest other
+    dimensions first) squeezed to its corners whose id differs from the next one's, kept when it has three and
+    its ids, turned to start at the smallest, were not seen before. ([faces], [corners of each], candidates,
+    candidates that had a run of equal ids)."""
+    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    candidates = np.flatnonzero(family.face_dims[:, control] == 2)
+    candidates = candidates[np.argsort(family.face_dims[candidates].sum(axis=1), kind="stable")]
+    seen, faces, corners, runs = set(), [], [], 0
+    for f in candidates:
+        flat = np.arange(starts[f], starts[f] + family.face_sizes[f])
+        own = ids[family.face_indices[flat], control]
+        keep = flat[own != np.roll(own, -1)]
+        runs += len(keep) < len(flat)
+        loop = ids[family.face_indices[keep], control].tolist()
+        key = tuple(loop[loop.index(min(loop)):] + loop[:loop.index(min(loop))]) if loop else ()
+        if len(keep) >= 3 and key not in seen:
+            seen.add(key)
+            faces.append(int(f))
+            corners.append(keep)
+    return faces, corners, len(candidates), runs
+
+
+@pytest.mark.parametrize("case", ["U + box", "float32 torus + box"])
+def test_shape_faces_are_those_of_the_face_by_face_rule(case):
+    """shape_faces (whole arrays at once) gives the faces, in the order and with the corners, of the rule applied
+    face by face, on families where faces of a shape come from several family faces and have runs to squeeze
+    (the box's: 20 and 52 candidates for its 6 faces)."""
+    shape = N.u_shape() if case == "U + box" else N.round_torus(12, 6, float32=True)
+    family, _ = family_of(shape, box(*OTHER))
+    ids = X.vertex_ids(family)
+    for control in (0, 1):
+        want, want_corners, candidates, runs = shape_faces_one_by_one(family, ids, control)
+        faces, sizes, flat = X.shape_faces(family, ids, control)
+        assert faces.tolist() == want
+        assert sizes.tolist() == [len(c) for c in want_corners]
+        assert flat.tolist() == np.concatenate(want_corners).tolist()
+        assert control == 0 or (candidates > len(want) and runs > 0)  # duplicates dropped, runs squeezed
 
 
 def test_two_part_pairs_are_solved_apart():
@@ -168,23 +240,48 @@ def test_a_strip_float32_can_see_stays():
     assert X.welded_as_stored(solid) is solid
 
 
+def with_unused_pair(solid):
+    """``solid`` with two more vertices, 1e-12 apart and in no face: a group whose merge no face can refuse."""
+    extra = np.array([[2.0, 2.0, 2.0], [2.0, 2.0, 2.0 + 1e-12]])
+    count = len(solid.vertices)
+    return X.Solid(vertices=np.vstack([solid.vertices, extra]), face_sizes=solid.face_sizes,
+                   face_indices=solid.face_indices, face_origins=solid.face_origins,
+                   corner_origins=solid.corner_origins, vertex_origins=np.r_[solid.vertex_origins, count, count + 1])
+
+
+def merged_on_the_whole_mesh(solid, number):
+    """The reference for _merged_where_closed: each group (``number``: component labels) in label order moved to
+    its first member where _closed, the whole-mesh test, says the solid stays closed."""
+    target = np.arange(len(number))
+    for group in np.flatnonzero(np.bincount(number) > 1):
+        members = np.flatnonzero(number == group)
+        trial = target.copy()
+        trial[members] = members[0]
+        if X._closed(solid, trial):
+            target = trial
+    return target
+
+
 @pytest.mark.parametrize("width", [1e-9, 1e-4])
 def test_the_weld_looks_only_around_each_group(monkeypatch, width):
-    """welded_as_stored decides each group's merge from the faces through it (_closed_around): the same solid as
-    deciding it on the whole mesh (_closed), on the sliver cube and on a float32 torus ⊕ box solid, whose tilted
-    level rings give it many groups."""
-    torus = N.round_torus(12, 6, float32=True)
-    family, _ = family_of(torus, box(*OTHER))
-    unwelded = X._general_pair(family, 0.5, {})
-    cases = [cube_with_a_sliver(width), unwelded]
+    """welded_as_stored decides each group's merge from the faces through it (_merged_where_closed, in plain
+    Python): the same solid as deciding it on the whole mesh (_closed), on the sliver cube (also with two unused
+    vertices that weld: a group through no face) and on float32 torus ⊕ box solids, whose tilted level rings give
+    them many groups side by side (346 of the 569 faces through a group of the 24 × 12 torus's solid hold two or
+    more: the order of the merges matters)."""
+    cases = [cube_with_a_sliver(width), with_unused_pair(cube_with_a_sliver(width))]
+    for torus in (N.round_torus(12, 6, float32=True), N.round_torus(24, 12, float32=True)):
+        family, _ = family_of(torus, box(*OTHER))
+        cases.append(X._general_pair(family, 0.5, {}))
     for solid in cases:
         local = X.welded_as_stored(solid)
         with monkeypatch.context() as m:
-            m.setattr(X, "_closed_around", lambda s, target, *rest: X._closed(s, target))
+            m.setattr(X, "_merged_where_closed", merged_on_the_whole_mesh)
             whole = X.welded_as_stored(solid)
         for name in ("vertices", "face_sizes", "face_indices", "face_origins", "corner_origins", "vertex_origins"):
             np.testing.assert_array_equal(getattr(local, name), getattr(whole, name))
-    assert len(X.welded_as_stored(unwelded).vertices) < len(unwelded.vertices)  # the torus case has groups to merge
+    for solid in cases[1:]:  # the torus cases have groups to merge
+        assert len(X.welded_as_stored(solid).vertices) < len(solid.vertices)
 
 
 def test_the_local_closed_test_agrees_with_the_whole_mesh_one():

@@ -127,45 +127,63 @@ def _subset(family, faces):
 
 
 def shape_faces(family, ids, control):
-    """(face numbers, [flat family corners of each]) of the faces of shape ``control`` in ``family``: every face
-    with face_dims ``control`` = 2 gives one, its corners whose vertex id (``ids`` (M,k)) differs from the next
-    one's; a face given by several family faces (the same face of A ⊕ different vertices of B) once, by the one
-    with the fewest dimensions from the other shapes (a face ⊕ vertex: that face as it is, with its own looks)."""
-    starts = np.cumsum(family.face_sizes) - family.face_sizes
+    """(face numbers (G,), sizes (G,), flat family corners (sum,) of each, face after face) of the faces of shape
+    ``control`` in ``family``: every face with face_dims ``control`` = 2 gives one, its corners whose vertex id
+    (``ids`` (M,k)) differs from the next one's; a face given by several family faces (the same face of A ⊕
+    different vertices of B) once, by the one with the fewest dimensions from the other shapes (a face ⊕ vertex:
+    that face as it is, with its own looks)."""
     candidates = np.flatnonzero(family.face_dims[:, control] == 2)
     candidates = candidates[np.argsort(family.face_dims[candidates].sum(axis=1), kind="stable")]
-    seen, faces, corners = set(), [], []
-    for f in candidates:
-        flat = np.arange(starts[f], starts[f] + family.face_sizes[f])
-        own = ids[family.face_indices[flat], control]
-        keep = flat[own != np.roll(own, -1)]
-        loop = ids[family.face_indices[keep], control]
-        first = int(np.argmin(loop))
-        key = tuple(np.roll(loop, -first))
-        if len(keep) >= 3 and key not in seen:
-            seen.add(key)
-            faces.append(int(f))
-            corners.append(keep)
-    return np.asarray(faces, dtype=np.int64), corners
+    sizes = family.face_sizes[candidates].astype(np.int64)
+    flat = _face_corners(family.face_sizes, candidates)
+    own = ids[family.face_indices[flat], control]
+    keep = own != own[next_loop(sizes)]
+    loop = np.repeat(np.arange(len(candidates)), sizes)[keep]
+    kept = np.bincount(loop, minlength=len(candidates))
+    valid = kept[loop] >= 3
+    flat, own, loop = flat[keep][valid], own[keep][valid], loop[valid]
+    first = _loops_seen_first(own, loop, kept)
+    chosen = np.isin(loop, first)
+    return candidates[first], kept[first], flat[chosen]
 
 
-def end_solid(family, control):
-    """Solid of the shape of control ``control`` (0 or 1) of ``family``, rebuilt from its faces (shape_faces)."""
-    ids = vertex_ids(family)
-    faces, corners = shape_faces(family, ids, control)
-    flat = np.concatenate(corners) if corners else np.zeros(0, dtype=np.int64)
+def _loops_seen_first(own, loop, kept):
+    """The loops (numbers ``loop`` of each corner, corners in loop order, ``kept`` (n,) corners of each loop) whose
+    ids ``own`` are not those of an earlier loop turned round: for each length, the rows of ids rotated to start
+    at their first smallest one, and the first of each equal row (np.unique's index: a stable sort)."""
+    present = np.unique(loop)
+    starts = np.searchsorted(loop, present)
+    smallest = np.minimum.reduceat(own, starts) if len(own) else own
+    at_smallest = np.flatnonzero(own == np.repeat(smallest, kept[present]))
+    turn = np.full(len(kept), 0, dtype=np.int64)
+    _, where = np.unique(loop[at_smallest], return_index=True)
+    turn[present] = at_smallest[where] - starts
+    seen = []
+    for length in np.unique(kept[present]):
+        loops = present[kept[present] == length]
+        begin = starts[kept[present] == length]
+        columns = (turn[loops][:, None] + np.arange(length)[None, :]) % length
+        _, first = np.unique(own[begin[:, None] + columns], axis=0, return_index=True)
+        seen.append(loops[first])
+    return np.sort(np.concatenate(seen)) if seen else np.zeros(0, dtype=np.int64)
+
+
+def end_solid(family, control, ids=None):
+    """Solid of the shape of control ``control`` (0 or 1) of ``family``, rebuilt from its faces (shape_faces;
+    ``ids``: vertex_ids(family), made here when not given)."""
+    ids = vertex_ids(family) if ids is None else ids
+    faces, sizes, flat = shape_faces(family, ids, control)
     names, first, index = np.unique(ids[family.face_indices[flat], control], return_index=True,
                                     return_inverse=True)
     origins = family.face_indices[flat[first]].astype(np.int64)
-    return Solid(vertices=family.controls[control][origins], face_sizes=np.array([len(c) for c in corners], np.int64),
-                 face_indices=index.ravel().astype(np.int64), face_origins=faces, corner_origins=flat,
-                 vertex_origins=origins)
+    return Solid(vertices=family.controls[control][origins], face_sizes=sizes, face_indices=index.ravel().astype(
+        np.int64), face_origins=faces, corner_origins=flat, vertex_origins=origins)
 
 
 def shape_polyhedron(family, ids, control):
     """pipcore.Polyhedron of the shape of control ``control``, rebuilt from the family's faces, kept as they are
     (coplanar tolerance 0: the family's faces are the shape's conditioned ones already)."""
-    solid = end_solid(family, control)
+    solid = end_solid(family, control, ids)
     return native().Polyhedron.from_arrays(solid.vertices, solid.face_sizes.astype(np.int32),
                                            solid.face_indices.astype(np.int32), coplanar_tolerance=0.0)
 
@@ -250,8 +268,9 @@ def corner_weights(solid, family, at):
     rows = np.flatnonzero(exact)
     weights[rows, solid.corner_origins[rows] - corners[rows, 0]] = 1.0
     rest = np.flatnonzero(~exact)
-    if len(rest):
-        weights[rest] = _fan_weights(solid.vertices[solid.face_indices[rest]], positions[rest], counts[rest])
+    for n in np.unique(counts[rest]):  # faces of one size at a time: no fan triangles of padding
+        rows = rest[counts[rest] == n]
+        weights[rows, :n] = _fan_weights(solid.vertices[solid.face_indices[rows]], positions[rows, :n], counts[rows])
     return corners, weights
 
 
@@ -282,31 +301,35 @@ def edges_on_family_edges(solid, family, at):
     """(L,) for each edge of ``solid`` (from each corner to the next), the flat family corner whose edge (to the
     next corner of that family face) it lies on, or -1 (a cut across the face): both ends within
     ON_EDGE_TOLERANCE of the diagonal of that edge at ``at`` (t or weights). Its edge flags (sharp, seam) are
-    that edge's."""
-    corners, positions, counts = face_corners_at(solid, family, at)
-    if not len(corners):
-        return np.zeros(0, dtype=np.int64)
+    that edge's. A corner's next one is in the same family face, so each corner's distances to that face's edges
+    are measured once and serve both edges it ends; faces of one size at a time (no padding)."""
+    sizes = family.face_sizes.astype(np.int64)
+    origin = np.repeat(solid.face_origins, solid.face_sizes)
+    counts = sizes[origin]
+    found = np.full(len(origin), -1, dtype=np.int64)
+    if not len(origin):
+        return found
     size = np.linalg.norm(np.ptp(solid.vertices, axis=0))
     tolerance = ON_EDGE_TOLERANCE * max(size, 1e-300)
+    at_positions = positions_at(family, at)
+    starts_at = at_positions[family.face_indices]  # each family edge, from its corner to the next one
+    directions = at_positions[family.face_indices[next_loop(sizes)]] - starts_at
+    length2 = np.maximum((directions * directions).sum(axis=1), 1e-300)
+    long = np.linalg.norm(directions, axis=1) > tolerance
     here = solid.vertices[solid.face_indices]
-    there = here[next_loop(solid.face_sizes.astype(np.int64))]
-    width = corners.shape[1]
-    following = np.where(np.arange(width)[None, :] + 1 < counts[:, None], np.arange(1, width + 1)[None, :], 0)
-    ends = np.take_along_axis(positions, following[:, :, None], axis=1)
-    on = ((_segment_distance(here, positions, ends) < tolerance) & (_segment_distance(there, positions, ends)
-                                                                   < tolerance)
-          & (np.arange(width)[None, :] < counts[:, None]) & (np.linalg.norm(ends - positions, axis=2) > tolerance))
-    found = on.argmax(axis=1)
-    return np.where(on.any(axis=1), corners[np.arange(len(corners)), found], -1)
-
-
-def _segment_distance(points, starts, ends):
-    """(C,n) distance of each point (C,3) from each segment starts[:, i] → ends[:, i] ((C,n,3) each)."""
-    direction = ends - starts
-    offset = points[:, None, :] - starts
-    length2 = np.maximum((direction * direction).sum(axis=2), 1e-300)
-    along = np.clip((offset * direction).sum(axis=2) / length2, 0.0, 1.0)
-    return np.linalg.norm(offset - along[:, :, None] * direction, axis=2)
+    following = next_loop(solid.face_sizes.astype(np.int64))
+    row, starts = np.empty(len(origin), dtype=np.int64), np.cumsum(sizes) - sizes
+    for n in np.unique(counts):
+        rows = np.flatnonzero(counts == n)  # whole solid faces: a face's corners share its family face
+        row[rows] = np.arange(len(rows))
+        corners = starts[origin[rows]][:, None] + np.arange(n)[None, :]
+        offset, direction = here[rows][:, None, :] - starts_at[corners], directions[corners]
+        along = np.clip((offset * direction).sum(axis=2) / length2[corners], 0.0, 1.0)
+        near = np.linalg.norm(offset - along[:, :, None] * direction, axis=2) < tolerance
+        on = near & near[row[following[rows]]] & long[corners]
+        first = on.argmax(axis=1)
+        found[rows] = np.where(on.any(axis=1), corners[np.arange(len(rows)), first], -1)
+    return found
 
 
 #: Of the solid's bounding diagonal: vertices closer than this are one point as Blender stores them (float32
@@ -329,23 +352,17 @@ def welded_as_stored(solid):
     count = len(solid.vertices)
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(count, count))
     _, number = connected_components(graph, directed=False)
-    target = np.arange(count)
-    groups = np.flatnonzero(np.bincount(number) > 1)
-    # Each group's merge changes only the faces through its vertices: on a closed solid they are all a test needs
-    # to look at (_closed_around); otherwise the whole mesh each time, as it was.
-    local = _closed(solid, target)
-    owner = np.repeat(np.arange(len(solid.face_sizes)), solid.face_sizes)
-    by_group = np.argsort(number[solid.face_indices], kind="stable")  # corners, grouped by their vertex's group
-    first = np.searchsorted(number[solid.face_indices][by_group], groups)
-    last = np.searchsorted(number[solid.face_indices][by_group], groups, side="right")
-    for group, lo, hi in zip(groups, first, last):
-        check_cancelled()
-        members = np.flatnonzero(number == group)
-        trial = target.copy()
-        trial[np.isin(target, members)] = members[0]
-        faces = np.unique(owner[by_group[lo:hi]])
-        if _closed_around(solid, trial, faces, members[0]) if local else _closed(solid, trial):
-            target = trial
+    if _closed(solid, np.arange(count)):
+        target = _merged_where_closed(solid, number)
+    else:  # not closed to begin with: each group's merge tested on the whole mesh, as it is (slow, never seen)
+        target = np.arange(count)
+        for group in np.flatnonzero(np.bincount(number) > 1):
+            check_cancelled()
+            members = np.flatnonzero(number == group)
+            trial = target.copy()
+            trial[members] = members[0]
+            if _closed(solid, trial):
+                target = trial
     if np.array_equal(target, np.arange(count)):
         return solid
     kept, corners, sizes, indices = _squeezed(solid, target)
@@ -373,29 +390,78 @@ def _closed(solid, target):
     return _edges_closed(sizes, indices, len(target))
 
 
+def _merged_where_closed(solid, number):
+    """(V,) where welded_as_stored moves each vertex of the closed ``solid``: each group of vertices (``number``
+    (V,): their connected-component labels, groups those of two or more) to its first member, group by group in
+    label order, where the solid stays closed (_loops_closed_at on the faces through the group alone: a merge
+    changes only those). Plain Python lists: a group touches a few small faces, where numpy's overhead per call
+    came to 0.2 ms a group (1.4 s of a torus 100×100 → UV sphere frame's 6,416 groups). A group through no face
+    is merged as the whole-mesh test would (nothing can break)."""
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = (np.cumsum(sizes) - sizes).tolist()
+    sizes_list, indices = sizes.tolist(), solid.face_indices.tolist()
+    counts = np.bincount(number)
+    corner_group = number[solid.face_indices]
+    in_group = counts[corner_group] > 1
+    owner = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
+    pairs = np.unique(corner_group[in_group] * np.int64(len(sizes)) + owner[in_group])  # (group, face), sorted
+    groups = np.flatnonzero(counts > 1)  # each one's faces: pairs[first:last]
+    first, last = (np.searchsorted(pairs // len(sizes), groups, side=side).tolist() for side in ("left", "right"))
+    faces = (pairs % len(sizes)).tolist()
+    order = np.argsort(number, kind="stable").tolist()  # the members of each group, ascending
+    begins, ends = (np.cumsum(counts) - counts).tolist(), np.cumsum(counts).tolist()
+    target = list(range(len(number)))
+    for group, lo, hi in zip(groups.tolist(), first, last):
+        check_cancelled()
+        members = order[begins[group]:ends[group]]
+        merged, inside = members[0], set(members)
+        loops = [[merged if v in inside else target[v] for v in indices[starts[f]:starts[f] + sizes_list[f]]]
+                 for f in faces[lo:hi]]
+        if _loops_closed_at(loops, merged):
+            for v in members:
+                target[v] = merged
+    return np.asarray(target, dtype=np.int64)
+
+
 def _closed_around(solid, target, faces, merged):
     """_closed(solid, target) for a solid that was closed before one group of vertices moved to ``merged``, from
-    ``faces`` alone (those through the group's vertices). Edges away from ``merged`` are as they were, with their
-    twins; a face the move leaves with fewer than three corners had only edges at ``merged``. So: the edges at
-    ``merged`` once each and with their twins, and no face twice through a vertex."""
-    corners = _face_corners(solid.face_sizes, faces)
-    around = Solid(vertices=solid.vertices, face_sizes=solid.face_sizes[faces],
-                   face_indices=solid.face_indices[corners], face_origins=None, corner_origins=None,
-                   vertex_origins=None)
-    _, _, sizes, indices = _squeezed(around, target)
-    return _edges_closed(sizes, indices, len(target), merged)
+    ``faces`` alone (those through the group's vertices): _loops_closed_at of those faces moved by ``target``."""
+    sizes = solid.face_sizes.astype(np.int64)
+    starts = np.cumsum(sizes) - sizes
+    moved = np.asarray(target)[solid.face_indices]
+    return _loops_closed_at([moved[starts[f]:starts[f] + sizes[f]].tolist() for f in faces], merged)
 
 
-def _edges_closed(sizes, indices, count, at=None):
-    """Faces ``sizes`` over vertices ``indices`` (of ``count``): every directed edge (or each one at vertex ``at``)
-    once and with its twin, and no face twice through a vertex."""
+def _loops_closed_at(loops, at):
+    """Whether faces ``loops`` (lists of vertex numbers) of a solid that was closed before its vertices moved
+    to ``at`` still close there. Edges away from ``at`` are as they were, with their twins, and a face left with
+    fewer than three corners (runs of equal corners squeezed) had only edges at ``at``; so: each directed edge at
+    ``at`` once and with its twin, and no face twice through a vertex."""
+    edges = set()
+    for loop in loops:
+        kept = [v for v, w in zip(loop, loop[1:] + loop[:1]) if v != w]
+        if len(kept) < 3:
+            continue
+        if len(set(kept)) < len(kept):
+            return False
+        for edge in zip(kept, kept[1:] + kept[:1]):
+            if at in edge:
+                if edge in edges:
+                    return False
+                edges.add(edge)
+    return all((b, a) in edges for a, b in edges)
+
+
+def _edges_closed(sizes, indices, count):
+    """Faces ``sizes`` over vertices ``indices`` (of ``count``): every directed edge once and with its twin, and no
+    face twice through a vertex. (Edges once each: their twins are too, and then all twins are there exactly when
+    the two sorted lists are equal.)"""
     count = np.int64(count)
     following = indices[next_loop(sizes)]
-    edges = slice(None) if at is None else (indices == at) | (following == at)
-    codes = indices[edges] * count + following[edges]
-    owner = np.repeat(np.arange(len(sizes)), sizes)
-    return (len(np.unique(codes)) == len(codes) and np.isin(following[edges] * count + indices[edges], codes).all()
-            and len(np.unique(owner * count + indices)) == len(indices))
+    codes, twins = np.sort(indices * count + following), np.sort(following * count + indices)
+    at_faces = np.sort(np.repeat(np.arange(len(sizes), dtype=np.int64), sizes) * count + indices)
+    return not (codes[1:] == codes[:-1]).any() and np.array_equal(codes, twins) and not (
+        at_faces[1:] == at_faces[:-1]).any()
 
 
 # --- The exact solid of a general family of k shapes: Bézier PIPs, patches, sequences (#12) ----------------------
@@ -450,7 +516,7 @@ def _part_combination(part, w, kernel_arguments, on_step):
         return None
     total = w[used].sum()
     if len(used) == 1:  # that shape's own faces, their origins as they are (no kernel call, no matching)
-        solid = end_solid(part, used[0])
+        solid = end_solid(part, used[0], ids)
         solid.vertices = total * solid.vertices + shift
         return solid
     vertices, sizes, indices = _fold_in_some_order([shape_polyhedron(part, ids, c) for c in used], w[used],
