@@ -1374,13 +1374,10 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     if (find(static_cast<int>(i)) == static_cast<int>(i))
       by_x.push_back({cut.point_of(out.points[i]).approx, static_cast<int>(i)});
   std::sort(by_x.begin(), by_x.end(), [](const Spot& i, const Spot& j) { return i.p.x < j.p.x; });
-  // The points on each edge (between its ends, or within tol of it), found once for its two faces.
-  std::map<std::array<int, 2>, std::vector<int>> on_edge;
-  // `plane` and `triangle`: two planes the edge lies on (the piece's edge and its triangle's), so that without
-  // a weld a point is on its line when it is on both: most such points were made on them (side_of says so at once).
-  auto points_on = [&](int from, int to, int plane, int triangle) -> const std::vector<int>& {
-    const std::array<int, 2> key{std::min(from, to), std::max(from, to)};
-    if (auto it = on_edge.find(key); it != on_edge.end()) return it->second;
+  // The points on the edge key[0] key[1] (between its ends, or within tol of it). `plane` and `triangle`: two
+  // planes the edge lies on (the piece's edge and its triangle's), so that without a weld a point is on its line
+  // when it is on both: most such points were made on them (side_of says so at once).
+  auto points_on = [&](const std::array<int, 2>& key, int plane, int triangle) {
     const HPoint &a = cut.point_of(out.points[key[0]]), &b = cut.point_of(out.points[key[1]]);
     Box3 box;
     box.add(a.approx), box.add(b.approx);
@@ -1411,10 +1408,18 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       };
       if (near || (possible && on_line())) on.push_back(it->m);
     }
-    return on_edge.emplace(key, std::move(on)).first->second;
+    return on;
   };
-  for (const Piece& piece : kept) {
-    std::vector<int> f, along;  // merged points, and the plane of the piece's edge from each to the next
+  // Each piece's merged points, and the plane of the piece's edge from each to the next; each edge once (with
+  // the planes of the first piece that has it), for its two faces: their points are found in threads.
+  std::vector<std::vector<int>> corners(kept.size()), alongs(kept.size());
+  std::map<std::array<int, 2>, int> edge_of;
+  std::vector<std::array<int, 4>> edges;  // its ends (the smaller first), plane and triangle
+  auto key_of = [](int from, int to) { return std::array<int, 2>{std::min(from, to), std::max(from, to)}; };
+  for (size_t p = 0; p < kept.size(); ++p) {
+    const Piece& piece = kept[p];
+    std::vector<int>& f = corners[p];
+    std::vector<int>& along = alongs[p];
     for (size_t k = 0; k < piece.v.size(); ++k) {
       const int m = merged[piece.v[k]];
       if (!f.empty() && f.back() == m) {
@@ -1425,12 +1430,26 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     }
     while (f.size() > 1 && f.back() == f.front()) f.pop_back(), along.pop_back();
     if (f.size() < 3) continue;
+    for (size_t i = 0; i < f.size(); ++i) {
+      const std::array<int, 2> key = key_of(f[i], f[(i + 1) % f.size()]);
+      if (edge_of.emplace(key, static_cast<int>(edges.size())).second)
+        edges.push_back({key[0], key[1], along[i], piece.triangle});
+    }
+  }
+  std::vector<std::vector<int>> on_edge(edges.size());
+  in_threads(
+      edges.size(), 32, worker_threads(edges.size(), 512), [] { return 0; },
+      [&](size_t e, int) { on_edge[e] = points_on({edges[e][0], edges[e][1]}, edges[e][2], edges[e][3]); });
+  for (size_t p = 0; p < kept.size(); ++p) {
+    const Piece& piece = kept[p];
+    const std::vector<int>& f = corners[p];
+    if (f.size() < 3) continue;
     std::vector<int> full;
     for (size_t i = 0; i < f.size(); ++i) {
       const HPoint &a = cut.point_of(out.points[f[i]]), &b = cut.point_of(out.points[f[(i + 1) % f.size()]]);
       full.push_back(f[i]);
       std::vector<std::pair<double, int>> on;
-      for (int c : points_on(f[i], f[(i + 1) % f.size()], along[i], piece.triangle))
+      for (int c : on_edge[edge_of.at(key_of(f[i], f[(i + 1) % f.size()]))])
         on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
