@@ -144,6 +144,18 @@ def plot_playback(playback, target):
     plt.close(figure)
 
 
+#: The line after which docs/performance.md holds sections measured by hand (inside Blender, by benchmarks this
+#: script does not run); a new report keeps them.
+KEPT_MARK = "<!-- run_all.py keeps what follows: measured by hand, not by this script -->"
+
+
+def kept_by_hand(path):
+    """The hand-measured sections of the report at ``path`` (from KEPT_MARK on), or "" when it has none."""
+    old = path.read_text() if path.exists() else ""
+    at = old.find(KEPT_MARK)
+    return "" if at < 0 else "\n" + old[at:]
+
+
 def report(machine_lines, qhull_markdown, general_markdown, superset_markdown, playback, memory, quick,
            rebuild_markdown="", bezier_markdown="", boundary_markdown=""):
     """The text of docs/performance.md."""
@@ -275,9 +287,10 @@ def main():
         rebuild_markdown = rebuild_md.read_text()
     plot_construction(qhull_rows(qhull_markdown), out / "img" / "perf_construction.png")
     plot_playback(playback, out / "img" / "perf_playback.png")
-    (out / "performance.md").write_text(report(machine(), qhull_markdown, general_markdown, superset_markdown,
-                                               playback, memory, args.quick, rebuild_markdown,
-                                               bezier_markdown, boundary_markdown))
+    target = out / "performance.md"
+    text = report(machine(), qhull_markdown, general_markdown, superset_markdown, playback, memory, args.quick,
+                  rebuild_markdown, bezier_markdown, boundary_markdown)
+    target.write_text(text + kept_by_hand(target))
     print(f"[run_all] wrote {out / 'performance.md'} and its plots in {out / 'img'}", file=sys.stderr)
 
 
