@@ -3,7 +3,9 @@
 
 Prints a Markdown table; asserts nothing; nothing in it is hard-coded, so re-run it when pipcore changes. In the
 same run, for each pair:
-- pipcore, in a child process of its own (stopped after --timeout; a GeometryError is reported as such): the
+- pipcore, in a child process of its own, twice: in the kernel's default threads (the machine's cores, up to 8:
+  the solid's cutting, pair tests and classification run in threads) and in one (PIPCORE_THREADS=1), the way
+  OpenSCAD and Manifold's WASM build run (stopped after --timeout; a GeometryError is reported as such): the
   PIP's build (interpolate: the convex PIP, or the general method's superset for a non-convex pair) and the exact
   solid at ½: pip.boundary(0.5) for a convex PIP, pipcore.general_boundary(A, B, pip, 0.5) for a non-convex one
   (best of --repeat while a call takes under a second, else one call);
@@ -140,11 +142,15 @@ def split(face_sizes, face_indices):
     return [indices[e - n:e].tolist() for n, e in zip(np.asarray(face_sizes), ends)]
 
 
-def pipcore_row(index, repeat, timeout):
+def pipcore_row(index, repeat, timeout, threads=None):
     """(row dict, peak MB or None) from a child process; the row has "failed" when the solid did not finish
-    (timeout or crash), with the build's numbers when the child got that far."""
+    (timeout or crash), with the build's numbers when the child got that far. threads: PIPCORE_THREADS for the
+    child (None: the kernel's default, the machine's cores)."""
     command = [sys.executable, str(pathlib.Path(__file__).resolve()), "--child", str(index), "--repeat", str(repeat)]
-    seconds, peak, out, err = timed_process(command, timeout)
+    env = dict(os.environ)
+    if threads is not None:
+        env["PIPCORE_THREADS"] = str(threads)
+    seconds, peak, out, err = timed_process(command, timeout, env)
     lines = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     row = lines[-1] if lines else {}
     if not isinstance(seconds, float):
@@ -152,12 +158,12 @@ def pipcore_row(index, repeat, timeout):
     return row, peak
 
 
-def timed_process(command, timeout):
+def timed_process(command, timeout, env=None):
     """(seconds, peak MB, stdout, stderr) of ``command`` under /usr/bin/time, or (reason, None, what it printed
     before it was stopped or failed)."""
     start = time.perf_counter()
     process = subprocess.Popen(["/usr/bin/time", "-f", "MAXRSS %M"] + command, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+                               stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -267,20 +273,25 @@ def main():
     print(f"{cpu}, {cores} cores, load {os.getloadavg()[0]:.1f}; {G.openscad_version() or 'OpenSCAD not found'}; "
           f"manifold-3d {version}; timeout {args.timeout:.0f} s ({args.slow_timeout or args.timeout:.0f} s for "
           f"OpenSCAD on the W prism); pipcore {pipcore.__file__}\n")
-    print("| pair | faces A, B | pipcore build (faces) | pipcore solid at ½ (faces) | pipcore peak | "
+    print(f"pipcore's solid in {cores} threads (its default here: the cores), and in 1 (PIPCORE_THREADS=1); "
+          "OpenSCAD and Manifold's WASM build run in one.\n")
+    print("| pair | faces A, B | pipcore build (faces) | pipcore solid at ½ (faces) | same, 1 thread | pipcore peak | "
           "OpenSCAD minkowski() (peak) | Manifold minkowskiSum (peak) | OpenSCAD / pipcore | Manifold / pipcore | "
-          "volume (pipcore) | OpenSCAD's − pipcore's | Manifold's − pipcore's |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "Manifold / pipcore 1 thread | volume (pipcore) | OpenSCAD's − pipcore's | Manifold's − pipcore's |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for index, (name, a, b, slow) in enumerate(pairs()):
         row, peak = pipcore_row(index, args.repeat, args.timeout)
         build, solid, ours, volume = pipcore_cells(row)
+        one, _ = pipcore_row(index, args.repeat, args.timeout, threads=1)
+        _, solid_one, ours_one, _ = pipcore_cells(one)
         scad_timeout = args.slow_timeout if slow and args.slow_timeout else args.timeout
         scad = ("skipped", None, None) if args.skip_openscad else openscad(a, b, scad_timeout)
         man = manifold(a, b, args.timeout)
         at_least = args.timeout if "failed" in row and row["failed"].startswith(">") else None
-        print(f"| {name} | {len(a[1]):,}, {len(b[1]):,} | {build} | {solid} | "
+        print(f"| {name} | {len(a[1]):,}, {len(b[1]):,} | {build} | {solid} | {solid_one} | "
               f"{'—' if peak is None else f'{peak:.0f} MB'} | {with_mb(*scad[:2])} | {with_mb(*man[:2])} | "
               f"{ratio(scad[0], ours, at_least)} | {ratio(man[0], ours, at_least)} | "
+              f"{ratio(man[0], ours_one, at_least if 'failed' in one else None)} | "
               f"{'—' if volume is None else f'{volume:.9g}'} | "
               f"{relative(scad[2], volume)} | {relative(man[2], volume)} |", flush=True)
 
