@@ -10,16 +10,29 @@
 #include <system_error>
 #include <thread>
 #include <vector>
+#ifdef __linux__
+#include <sched.h>
+#endif
 
 #include "pip/progress.hpp"
 
 namespace pip::detail {
 
+/// The cores this process may run on (its CPU affinity on Linux: a container or `taskset` may allow fewer than
+/// the machine has), at least 1.
+inline unsigned usable_cores() {
+#ifdef __linux__
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+#endif
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
 /// How many threads to work on `items` items: PIPCORE_THREADS if set to a positive number (1: the caller's
-/// alone), else the machine's cores up to 8; and no more than one for each `per_thread` items (a thread costs
+/// alone), else the usable cores up to 8; and no more than one for each `per_thread` items (a thread costs
 /// ~50 µs to start).
 inline unsigned worker_threads(std::size_t items, std::size_t per_thread) {
-  unsigned threads = std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
+  unsigned threads = std::min(8u, usable_cores());
   if (const char* env = std::getenv("PIPCORE_THREADS"); env != nullptr && std::atoi(env) > 0)
     threads = static_cast<unsigned>(std::atoi(env));
   return static_cast<unsigned>(std::clamp<std::size_t>(items / std::max<std::size_t>(per_thread, 1), 1, threads));
