@@ -1474,6 +1474,23 @@ std::vector<std::array<int, 2>> meeting_pairs(const Cutter& cut, const std::vect
   return pairs;
 }
 
+// Whether more than a tenth of the `near` pairs (renumbered by `index`) are flat within `hair` (flat_pair) but not
+// in one plane. The exact sums of float32 tori against tori make stacks of such faces: 1.2-2.4 M of 1.5-2.8 M
+// pairs in the random search's seeds 0, 17 and 104, at most 1.2% in its other seeds. Without a weld every one of
+// them is tested for meeting exactly (5-10 s) and cut along the other's plane into slivers far below the hair,
+// and those passes failed: a piece with no clear point in front of it (where the search went on, 1e-50 of the size
+// away, it took minutes and left 28-59 edges open).
+bool stacked_within(const Cutter& cut, const std::vector<std::array<int, 2>>& near, const std::vector<int>& index,
+                    double hair) {
+  size_t pairs = 0, stacked = 0;
+  for (const auto& [i, j] : near) {
+    if (index[i] < 0 || index[j] < 0) continue;
+    ++pairs;
+    if (!cut.same_plane(index[i], index[j]) && flat_pair(cut, index[i], index[j], hair)) ++stacked;
+  }
+  return stacked > pairs / 10;
+}
+
 // For each triangle, the planes that cut it: the plane of every triangle it meets that has its corners on both
 // sides, and the edge planes of every one it is flat with (flat_pair, meeting or not: near-coplanar faces are
 // taken as coplanar) that faces the other way; and the flat ones facing the same way with a lower index
@@ -1745,10 +1762,11 @@ NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination&
 }
 
 // The solid from the family as it is (sums null), or from it with the exact sums of near_sums, welding
-// `weld_fraction` of the size. (Over 60 lines: one pass from the superset to the boundary, whose steps share the
-// cutter and the pieces.)
-Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& family, const NearSums* sums, double t,
-               double weld_fraction, bool mutual) {
+// `weld_fraction` of the size. `stacks_later`: a pass without a weld on a superset of stacks flat within the hair
+// (stacked_within) returns nothing at once, to be run after the others (general_boundary). (Over 60 lines: one
+// pass from the superset to the boundary, whose steps share the cutter and the pieces.)
+std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Combination& family,
+                              const NearSums* sums, double t, double weld_fraction, bool mutual, bool stacks_later) {
   const bool near = sums != nullptr;
   const std::vector<int> family_offset = face_offsets(family);
   const std::vector<glm::dvec3> family_at = positions(family, {1 - t, t});
@@ -1772,6 +1790,12 @@ Boundary solve(const Polyhedron& a, const Polyhedron& b, const Combination& fami
   // without it, and it could weld real features (on float32 data some are 1e-10 wide): a hair weld or none.
   Cutter cut(std::move(grid), exponent, tris, std::move(planes), std::move(plane_no), weld_fraction);
   const double weld = cut.weld();
+  if (stacks_later && weld == 0) {
+    Box3 box;
+    for (const glm::dvec3& p : at) box.add(p);
+    if (stacked_within(cut, overlapping, index, std::ldexp(kHairWeld * glm::length(box.hi - box.lo), -exponent)))
+      return std::nullopt;
+  }
   std::vector<std::vector<int>> cuts, covered_by, flat_with;
   const std::vector<std::array<int, 2>> flat = flat_pairs(cut, overlapping, index, weld, flat_with);
   pairs = meeting_pairs(cut, overlapping, index);
@@ -1843,10 +1867,14 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   const bool bent = detail::bend(family, detail::face_offsets(family), at) > 1e-12 * glm::length(box.hi - box.lo);
   std::optional<detail::NearSums> sums;
   std::optional<GeometryError> last;  // for the caller when none closes: the last exact pass's (it names the bend)
-  auto pass = [&](bool exact_sums, double weld, bool mutual) -> std::optional<Boundary> {
+  std::vector<bool> later;  // the `mutual` of each weld-free pass left for last (solve's stacks_later)
+  auto pass = [&](bool exact_sums, double weld, bool mutual, bool stacks_later = false) -> std::optional<Boundary> {
     try {
       if (exact_sums && !sums) sums = detail::exact_sums(a, b, family, t);
-      return detail::solve(a, b, family, exact_sums ? &*sums : nullptr, t, weld, mutual);
+      std::optional<Boundary> done =
+          detail::solve(a, b, family, exact_sums ? &*sums : nullptr, t, weld, mutual, stacks_later);
+      if (!done) later.push_back(mutual);
+      return done;
     } catch (const GeometryError& e) {
       if (e.problem() != GeometryProblem::kUnresolvable) throw;
       if (exact_sums || !last) last = e;
@@ -1859,16 +1887,23 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
   // (1e-15 of the size, far below float32's features, 1e-8) are merged where the mesh stays closed; where it does
   // not, or the pieces do not close, the pass runs again welding that hair while cutting (it closes less often:
   // its welds decide in doubles). All of it with flat stacks cut the short way, then the mutual way (plan_cuts).
+  // Where the exact sums make stacks of faces flat within the hair but not in one plane, the weld-free pass costs
+  // the most and closes the least (stacked_within): it runs last.
   for (const bool mutual : {false, true}) {
     if (!bent)
       if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
-    std::optional<Boundary> exact = pass(true, 0.0, mutual);
+    std::optional<Boundary> exact = pass(true, 0.0, mutual, true);
     if (exact && detail::welded_close_vertices(*exact, detail::kHairWeld)) return *exact;
     if (std::optional<Boundary> done = pass(true, detail::kHairWeld, mutual)) return *done;
     if (exact) return *exact;
     if (bent)
       if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
   }
+  for (const bool mutual : std::vector<bool>(later))
+    if (std::optional<Boundary> exact = pass(true, 0.0, mutual)) {
+      detail::welded_close_vertices(*exact, detail::kHairWeld);  // unchanged where that does not stay closed
+      return *exact;
+    }
   throw *last;
 }
 
