@@ -9,7 +9,10 @@ four that no version closed (seeds 12, 14, 47: join put cut points 1e-17 apart i
 missed one on an edge whose ends have one approximation; 50: the general PIP had no face on the solid's flat top,
 a turned float32 torus's top vertex failing its cone test; both fixed in session 12). NOT_YET is xfail only as
 GeometryError (a wrong solid still fails). Session 12 searched on to seed 120 (PIP_RANDOM_SEEDS=121): all close and
-match but seed 100 (NOT_YET); 0, 17, 96, 100 and 104 take 7-30 s or more each (tori against tori) and are left out.
+match but seed 100 (NOT_YET). Tori against tori took 7-30 s (seeds 0, 17, 96, 104) in a pass without a weld that
+failed: session 13 runs that pass last where the exact sums make stacks of faces flat within the hair but not in
+one plane (solid.cpp, stacked_within), and seed 0 now takes about 2 s (96 took 1 s after session 12's speed-ups);
+17 and 104 still take 3.5-7 s of CPU (most of it cutting flat stacks in the hair-welded pass) and are left out.
 """
 import os
 
@@ -25,11 +28,12 @@ MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(
           lambda r: N.round_torus(8, 6, float32=bool(r.integers(2))),
           lambda r: N.round_torus(12, 6, float32=bool(r.integers(2))),
           lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
-#: Seeds no version of general_boundary closes yet: 100 (float32 12×6 torus ⊕ the same torus turned, t = ½; every pass
-#: fails: near sums 1e-24 off the flat bottom leave a piece unclassified without a weld, 110 edges open with a hair).
+#: Seeds no version of general_boundary closes yet: 100 (a float64 12×6 torus ⊕ the same torus in float32, t = ½): in
+#: every pass a piece has no clear point in front of it that the search finds; where that search goes on (exactly),
+#: the hair-welded pass leaves 110 edges open at the flat rings, around needles 1e-8 long.
 NOT_YET = {100}
-#: Tori against tori, 7-30 s each (seed 100 fails only after every pass, minutes): left out.
-SLOW = {0, 17, 96, 100, 104}
+#: Tori against tori, 3.5-7 s of CPU each (seed 100 fails only after every pass, 45 s): left out.
+SLOW = {17, 100, 104}
 #: Seeds 0..SEEDS-1; PIP_RANDOM_SEEDS=121 runs session 12's longer search (about 4 minutes more: the oracle's checks).
 SEEDS = int(os.environ.get("PIP_RANDOM_SEEDS", "54"))
 
