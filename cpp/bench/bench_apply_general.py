@@ -13,7 +13,6 @@ api.apply_at_frame in all (CPU seconds: the kernel, the merge, the weld, the loo
 multiple of its own kernel call's time (two runs of one call differ by up to 20 % here); or the kernel's
 GeometryError. Each input is Blender's own float32 data.
 """
-import contextlib
 import importlib
 import os
 import sys
@@ -22,7 +21,9 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
+from kernel_timing import kernel_timed  # noqa: E402
 
 #: (major, minor, cube side, cube location, cube turn about z); a side of None: the UV sphere instead
 PAIRS = [(12, 8, 1.0, (0, 0, 0), 0.0), (12, 8, 0.3, (0, 0, 0), 0.0), (12, 8, 0.6, (0.2, -0.1, 0.15), 0.3),
@@ -67,24 +68,6 @@ def row(addon, t, pair):
         total = time.process_time() - started
     return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.3f} s, {found.num_faces:,} pieces | "
             f"{len(copy.data.polygons):,} faces, {total:.3f} s | {total / sum(spent):.2f}× |")
-
-
-@contextlib.contextmanager
-def kernel_timed(pipcore, spent):
-    """pipcore.general_family_boundary, as the add-on calls it, adding its CPU seconds to ``spent``."""
-    kernel = pipcore.general_family_boundary
-
-    def timed(*args, **kwargs):
-        start = time.process_time()
-        try:
-            return kernel(*args, **kwargs)
-        finally:
-            spent.append(time.process_time() - start)
-    pipcore.general_family_boundary = timed
-    try:
-        yield
-    finally:
-        pipcore.general_family_boundary = kernel
 
 
 def main():

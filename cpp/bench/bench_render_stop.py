@@ -13,6 +13,7 @@ multiple of those of the kernel's call in it (pipcore.general_family_boundary: t
 Blender's own).
 """
 import argparse
+import importlib
 import os
 import signal
 import subprocess
@@ -23,7 +24,9 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
+from kernel_timing import kernel_timed  # noqa: E402
 
 CHILD = "PIP_BENCH_STOP_AFTER"
 
@@ -54,24 +57,8 @@ def scene_with_pip(addon, args):
     return scene, obj
 
 
-def timing_the_kernel(addon, spent):
-    """Wraps pipcore.general_family_boundary (as the add-on calls it) so that ``spent`` adds up its CPU seconds."""
-    import importlib
-    pipcore = importlib.import_module(addon.__name__ + ".core.interpolate").native()
-    kernel = pipcore.general_family_boundary
-
-    def timed(*args, **kwargs):
-        start = time.process_time()
-        try:
-            return kernel(*args, **kwargs)
-        finally:
-            spent.append(time.process_time() - start)
-    pipcore.general_family_boundary = timed
-
-
 def child(addon, args, after):
     """One render; with ``after`` >= 0, SIGINT that many seconds after the solid began (from a thread)."""
-    import importlib
     render = importlib.import_module(addon.__name__ + ".render")
     scene, obj = scene_with_pip(addon, args)
     own = obj.data.name
@@ -87,10 +74,11 @@ def child(addon, args, after):
     render._Meter.__init__ = began
     bpy.app.handlers.render_cancel.insert(0, lambda *x: times.setdefault("cancel", time.monotonic()))
     spent = []
-    timing_the_kernel(addon, spent)
-    start, cpu = time.monotonic(), time.process_time()
-    bpy.ops.render.render(write_still=True)
-    end, cpu = time.monotonic(), time.process_time() - cpu
+    pipcore = importlib.import_module(addon.__name__ + ".core.interpolate").native()
+    with kernel_timed(pipcore, spent):
+        start, cpu = time.monotonic(), time.process_time()
+        bpy.ops.render.render(write_still=True)
+        end, cpu = time.monotonic(), time.process_time() - cpu
     stopped = any("asked to stop" in m for m in render.reports())
     last = render.progress_reports()[-1] if render.progress_reports() else None
     if after < 0:
