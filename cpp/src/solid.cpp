@@ -795,8 +795,8 @@ class Cutter {
         exponent_(exponent) {
     Box3 all;
     // Points and planes are large (four integers of 512 bits inside): reserved, not copied as the vectors grow
-    // (that and the fresh pages it touched were a tenth of the time); the cuts make a few points per triangle.
-    planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size() + 8 * tris_.size());
+    // (that and the fresh pages it touched were a tenth of the time); the cut points are added by append_cuts.
+    planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size());
     if (planes_.size() != tris_.size()) throw std::logic_error("Cutter: one plane per triangle");
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
     weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
@@ -847,6 +847,9 @@ class Cutter {
   /// Adds the points of each triangle's cutting (in the triangles' order) and renumbers its pieces' points.
   void append_cuts(std::vector<TriangleCuts>& made, std::vector<std::vector<Piece>>& pieces) {
     const int grid = static_cast<int>(grid_.size());
+    size_t total = points_.size();
+    for (const TriangleCuts& m : made) total += m.points.size();
+    points_.reserve(total), on_.reserve(total - grid);
     for (size_t t = 0; t < made.size(); ++t) {
       const int shift = static_cast<int>(points_.size()) - grid;
       for (Piece& piece : pieces[t]) {
@@ -1961,7 +1964,6 @@ std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Co
         // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing
         // the other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross.
         std::map<std::array<int, 2>, int> made;
-        cut_points[i].points.reserve(8);  // about what a triangle makes (and a point is large to copy)
         std::vector<Piece> open = cut.whole(static_cast<int>(i), &cut_points[i]);
         for (int k : covered_by[i]) {
           open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
