@@ -795,8 +795,10 @@ class Cutter {
         exponent_(exponent) {
     Box3 all;
     // Points and planes are large (four integers of 512 bits inside): reserved, not copied as the vectors grow
-    // (that and the fresh pages it touched were a tenth of the time); the cut points are added by append_cuts.
-    planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size());
+    // (that and the fresh pages it touched were a tenth of the time), the cut points (append_cuts) by a guess of
+    // 8 a triangle: reserving them only once append_cuts knows their number made the float32 torus ⊕ cube 25%
+    // slower (measured, in one thread and two; not understood).
+    planes_.reserve(4 * tris_.size()), points_.reserve(grid_.size() + 8 * tris_.size());
     if (planes_.size() != tris_.size()) throw std::logic_error("Cutter: one plane per triangle");
     for (const IVec& p : grid_) points_.push_back(point(p)), all.add(points_.back().approx);
     weld_ = weld * glm::length(all.hi - all.lo), margin_ = 1e-9 * glm::length(all.hi - all.lo);
