@@ -698,9 +698,9 @@ class Membership {
   /// Whether x (in world units) is beyond C(t)'s support along the unit direction n, so outside C(t): n·x above
   /// the largest n·y over (1-t)·A plus the largest over t·B, by more than their rounding. `key` names n (the
   /// superset triangle whose normal it is: two triangles in one plane may face opposite ways): the support is
-  /// computed once for each. (A piece on the convex hull of C(t) has
-  /// its point in front beyond the support of its own plane: 60% of the kept pieces of torus ⊕ cube, 86% of
-  /// torus ⊕ W prism, each a full search of contains() otherwise.)
+  /// computed once for each. (A piece on the convex hull of C(t) has its point in front beyond the support of
+  /// its own plane: 60% of the kept pieces of torus ⊕ cube, 86% of torus ⊕ W prism, each a full search of
+  /// contains() otherwise.)
   bool beyond_support(int key, const glm::dvec3& n, const glm::dvec3& x_world, Probe& q) const {
     if (key >= static_cast<int>(q.support_.size())) q.support_.resize(key + 1, std::nan(""));
     double& h = q.support_[key];
