@@ -83,4 +83,11 @@ void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& 
   if (error) std::rethrow_exception(error);
 }
 
+/// The same with no state of each thread's own, on worker_threads(n, per_thread) threads.
+template <class Body>
+void in_threads(std::size_t n, std::size_t chunk, std::size_t per_thread, const Body& body) {
+  in_threads(
+      n, chunk, worker_threads(n, per_thread), [] { return 0; }, [&](std::size_t k, int) { body(k); });
+}
+
 }  // namespace pip::detail

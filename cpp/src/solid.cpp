@@ -816,20 +816,18 @@ class Cutter {
     // doubles: it is at least 1/√3 of the unit normal, far from 0); each triangle's on its own, in threads.
     const size_t n = tris_.size();
     planes_.resize(4 * n), edge_planes_.resize(3 * n), in_plane_.resize(3 * n);
-    in_threads(
-        n, 64, worker_threads(n, 512), [] { return 0; },
-        [&](size_t i, int) {
-          const glm::dvec3 u = glm::abs(planes_[i].unit);
-          const int axis = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2;
-          for (size_t k = 0; k < 3; ++k) {
-            const size_t e = 3 * i + k;
-            edge_planes_[e] = static_cast<int>(n + e);
-            planes_[n + e] = plane_along(grid_[tris_[i].v[k]], grid_[tris_[i].v[(k + 1) % 3]], axis);
-            // its distances, seen in the triangle's plane, are shorter by the sine of the angle between the two
-            const double cosine = glm::dot(planes_[n + e].unit, planes_[i].unit);
-            in_plane_[e] = 1 / std::sqrt(std::max(1 - cosine * cosine, 1e-300));
-          }
-        });
+    in_threads(n, 64, 512, [&](size_t i) {
+      const glm::dvec3 u = glm::abs(planes_[i].unit);
+      const int axis = u.x >= u.y && u.x >= u.z ? 0 : u.y >= u.z ? 1 : 2;
+      for (size_t k = 0; k < 3; ++k) {
+        const size_t e = 3 * i + k;
+        edge_planes_[e] = static_cast<int>(n + e);
+        planes_[n + e] = plane_along(grid_[tris_[i].v[k]], grid_[tris_[i].v[(k + 1) % 3]], axis);
+        // its distances, seen in the triangle's plane, are shorter by the sine of the angle between the two
+        const double cosine = glm::dot(planes_[n + e].unit, planes_[i].unit);
+        in_plane_[e] = 1 / std::sqrt(std::max(1 - cosine * cosine, 1e-300));
+      }
+    });
   }
 
   int exponent() const { return exponent_; }
@@ -1442,9 +1440,9 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     }
   }
   std::vector<std::vector<int>> on_edge(edges.size());
-  in_threads(
-      edges.size(), 32, worker_threads(edges.size(), 512), [] { return 0; },
-      [&](size_t e, int) { on_edge[e] = points_on({edges[e][0], edges[e][1]}, edges[e][2], edges[e][3]); });
+  in_threads(edges.size(), 32, 512, [&](size_t e) {
+    on_edge[e] = points_on({edges[e][0], edges[e][1]}, edges[e][2], edges[e][3]);
+  });
   for (size_t p = 0; p < kept.size(); ++p) {
     const Piece& piece = kept[p];
     const std::vector<int>& f = corners[p];
@@ -1599,13 +1597,11 @@ std::vector<std::array<int, 2>> meeting_pairs(const Cutter& cut, const std::vect
     m = std::max({m, std::abs(points[v].approx.x), std::abs(points[v].approx.y), std::abs(points[v].approx.z)});
   }
   std::vector<char> meet(near.size(), 0);  // the pairs are independent: tested in threads
-  in_threads(
-      near.size(), 64, worker_threads(near.size(), 2048), [] { return 0; },
-      [&](size_t k, int) {
-        const int i = index[near[k][0]], j = index[near[k][1]];
-        meet[k] = i >= 0 && j >= 0 && !flat_pair(cut, i, j, cut.weld()) &&
-                  triangles_meet(points, cut.tris_[i].v, cut.tris_[j].v, m);
-      });
+  in_threads(near.size(), 64, 2048, [&](size_t k) {
+    const int i = index[near[k][0]], j = index[near[k][1]];
+    meet[k] = i >= 0 && j >= 0 && !flat_pair(cut, i, j, cut.weld()) &&
+              triangles_meet(points, cut.tris_[i].v, cut.tris_[j].v, m);
+  });
   std::vector<std::array<int, 2>> pairs;
   for (size_t k = 0; k < near.size(); ++k)
     if (meet[k]) pairs.push_back({index[near[k][0]], index[near[k][1]]});
@@ -1959,25 +1955,23 @@ std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Co
   // Each triangle is cut on its own (in threads: its points are kept apart until append_cuts numbers them).
   std::vector<std::vector<Piece>> cut_pieces(tris.size());
   std::vector<TriangleCuts> cut_points(tris.size());
-  in_threads(
-      tris.size(), 4, worker_threads(tris.size(), 64), [] { return 0; },
-      [&](size_t i, int) {
-        // First the lower flat triangles facing the same way, one at a time: cut along one's edges, the pieces
-        // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing
-        // the other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross.
-        std::map<std::array<int, 2>, int> made;
-        std::vector<Piece> open = cut.whole(static_cast<int>(i), &cut_points[i]);
-        for (int k : covered_by[i]) {
-          open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
-          auto inside = [&](const Piece& p) { return inside_triangle(cut, p, k); };
-          open.erase(std::remove_if(open.begin(), open.end(), inside), open.end());
-          if (open.empty()) break;
-        }
-        const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
-        open = cut.cut(std::move(open), {first_edge, cuts[i].end()}, made);
-        cut_pieces[i] = cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made);
-        cut_points[i].lines = {};
-      });
+  in_threads(tris.size(), 4, 64, [&](size_t i) {
+    // First the lower flat triangles facing the same way, one at a time: cut along one's edges, the pieces
+    // inside it are dropped before they are cut further. Then the edge planes of the flat triangles facing
+    // the other way (cuts is sorted: the triangles' planes come first), then the planes of those that cross.
+    std::map<std::array<int, 2>, int> made;
+    std::vector<Piece> open = cut.whole(static_cast<int>(i), &cut_points[i]);
+    for (int k : covered_by[i]) {
+      open = cut.cut(std::move(open), {cut.edge_plane(k, 0), cut.edge_plane(k, 1), cut.edge_plane(k, 2)}, made);
+      auto inside = [&](const Piece& p) { return inside_triangle(cut, p, k); };
+      open.erase(std::remove_if(open.begin(), open.end(), inside), open.end());
+      if (open.empty()) break;
+    }
+    const auto first_edge = std::lower_bound(cuts[i].begin(), cuts[i].end(), static_cast<int>(tris.size()));
+    open = cut.cut(std::move(open), {first_edge, cuts[i].end()}, made);
+    cut_pieces[i] = cut.cut(std::move(open), {cuts[i].begin(), first_edge}, made);
+    cut_points[i].lines = {};
+  });
   cut.append_cuts(cut_points, cut_pieces);
   std::vector<Piece> pieces;
   for (std::vector<Piece>& of : cut_pieces)
