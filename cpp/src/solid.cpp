@@ -1051,13 +1051,13 @@ std::vector<IVec> exact_positions(const Combination& c, double t, int& exponent)
       if (const double y = c.controls[m + v][k]; y != 0) lower(low_exponent(y) + low_exponent(t));
     }
   std::vector<IVec> out(m);
-  for (int v = 0; v < m; ++v) {
+  in_threads(m, 64, 512, [&](size_t v) {
     const glm::dvec3 &a = c.controls[v], &b = c.controls[m + v];
     for (int k = 0; k < 3; ++k) {
       Int& o = k == 0 ? out[v].x : k == 1 ? out[v].y : out[v].z;
       o = on_grid(a[k], exponent) - product_on_grid(t, a[k], exponent) + product_on_grid(t, b[k], exponent);
     }
-  }
+  });
   return out;
 }
 
@@ -1292,12 +1292,13 @@ struct Joined {
   std::vector<int> triangles;           // the superset triangle of each face
 };
 
-// Equal points (exactly) as one: `reps` gets one point of the cutter per place; the map sends each of `used` to
-// its place. Points are bucketed by their approximations in cells of `cell` and compared exactly with the points
-// of their cell, and of a neighbouring cell only where they lie within the approximations' rounding (far below
-// a cell: 1e-12 of the magnitudes) of the side between: equal points' approximations are no farther apart.
-std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<int>& used, const Box3& all, double cell,
-                                         std::vector<int>& reps) {
+// Equal points (exactly) as one: `reps` gets one point of the cutter per place; the result sends each of `used`
+// (sorted) to its place, indexed by the cutter's point (-1 for the others). Points are bucketed by their
+// approximations in cells of `cell` and compared exactly with the points of their cell, and of a neighbouring
+// cell only where they lie within the approximations' rounding (far below a cell: 1e-12 of the magnitudes) of
+// the side between: equal points' approximations are no farther apart.
+std::vector<int> merge_equal(const Cutter& cut, const std::vector<int>& used, const Box3& all, double cell,
+                             std::vector<int>& reps) {
   using Key = std::array<std::int64_t, 3>;
   struct Hash {
     size_t operator()(const Key& k) const {
@@ -1305,7 +1306,7 @@ std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<in
     }
   };
   std::unordered_map<Key, std::vector<int>, Hash> cells;
-  std::unordered_map<int, int> merged;
+  std::vector<int> merged(used.empty() ? 0 : used.back() + 1, -1);  // used is sorted
   for (int v : used) {
     const HPoint& p = cut.point_of(v);
     const glm::dvec3 q = (p.approx - all.lo) / cell;
@@ -1341,6 +1342,9 @@ std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<in
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
 Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::vector<int> used;
+  size_t corners_in_all = 0;
+  for (const Piece& piece : kept) corners_in_all += piece.v.size();
+  used.reserve(corners_in_all);
   for (const Piece& piece : kept) used.insert(used.end(), piece.v.begin(), piece.v.end());
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
@@ -1348,7 +1352,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   for (int v : used) all.add(cut.point_of(v).approx);
   const double cell = std::max(1e-7 * glm::length(all.hi - all.lo), 1e-300);
   Joined out;
-  std::unordered_map<int, int> merged = merge_equal(cut, used, all, cell, out.points);
+  std::vector<int> merged = merge_equal(cut, used, all, cell, out.points);
   // Points closer than `tol` welded (see general_boundary: the cracks of faces bent by rounding); none at 0.
   std::vector<int> root(out.points.size());
   for (size_t i = 0; i < root.size(); ++i) root[i] = static_cast<int>(i);
@@ -1365,7 +1369,7 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       for (size_t j = i + 1; j < order.size() && PX(order[j]).x - PX(order[i]).x <= tol; ++j)
         if (glm::length(PX(order[j]) - PX(order[i])) <= tol) root[find(order[j])] = find(order[i]);
   }
-  for (auto& [v, m] : merged) m = find(m);
+  for (int v : used) merged[v] = find(merged[v]);
   // The points left after the weld sorted by x, with their approximations beside them, for the points near an
   // edge (the sweep read them from the large points, far apart in memory: a tenth of the wall time was join's).
   struct Spot {
@@ -1415,14 +1419,15 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   };
   // Each piece's merged points, and the plane of the piece's edge from each to the next; each edge once (with
   // the planes of the first piece that has it), for its two faces: their points are found in threads.
-  std::vector<std::vector<int>> corners(kept.size()), alongs(kept.size());
-  std::map<std::array<int, 2>, int> edge_of;
+  std::vector<std::vector<int>> corners(kept.size()), alongs(kept.size()), edge_nos(kept.size());
+  std::unordered_map<std::uint64_t, int> edge_of;  // an edge's ends (the smaller first) as one key
   std::vector<std::array<int, 4>> edges;  // its ends (the smaller first), plane and triangle
   auto key_of = [](int from, int to) { return std::array<int, 2>{std::min(from, to), std::max(from, to)}; };
   for (size_t p = 0; p < kept.size(); ++p) {
     const Piece& piece = kept[p];
     std::vector<int>& f = corners[p];
     std::vector<int>& along = alongs[p];
+    f.reserve(piece.v.size()), along.reserve(piece.v.size()), edge_nos[p].reserve(piece.v.size());
     for (size_t k = 0; k < piece.v.size(); ++k) {
       const int m = merged[piece.v[k]];
       if (!f.empty() && f.back() == m) {
@@ -1435,24 +1440,26 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     if (f.size() < 3) continue;
     for (size_t i = 0; i < f.size(); ++i) {
       const std::array<int, 2> key = key_of(f[i], f[(i + 1) % f.size()]);
-      if (edge_of.emplace(key, static_cast<int>(edges.size())).second)
-        edges.push_back({key[0], key[1], along[i], piece.triangle});
+      const auto [at, added] = edge_of.emplace(std::uint64_t(key[0]) << 32 | std::uint32_t(key[1]), edges.size());
+      if (added) edges.push_back({key[0], key[1], along[i], piece.triangle});
+      edge_nos[p].push_back(at->second);
     }
   }
   std::vector<std::vector<int>> on_edge(edges.size());
   in_threads(edges.size(), 32, 512, [&](size_t e) {
     on_edge[e] = points_on({edges[e][0], edges[e][1]}, edges[e][2], edges[e][3]);
   });
-  for (size_t p = 0; p < kept.size(); ++p) {
-    const Piece& piece = kept[p];
+  // Each piece's face: its corners with the points on its edges, in threads (empty for none).
+  std::vector<std::vector<int>> faces(kept.size());
+  in_threads(kept.size(), 16, 256, [&](size_t p) {
     const std::vector<int>& f = corners[p];
-    if (f.size() < 3) continue;
+    if (f.size() < 3) return;
     std::vector<int> full;
     for (size_t i = 0; i < f.size(); ++i) {
       const HPoint &a = cut.point_of(out.points[f[i]]), &b = cut.point_of(out.points[f[(i + 1) % f.size()]]);
       full.push_back(f[i]);
       std::vector<std::pair<double, int>> on;
-      for (int c : on_edge[edge_of.at(key_of(f[i], f[(i + 1) % f.size()]))])
+      for (int c : on_edge[edge_nos[p][i]])
         on.push_back({glm::length(cut.point_of(out.points[c]).approx - a.approx), c});
       // In order along the edge: by the doubles where they tell, exactly where points are closer than their
       // rounding (cut points 1e-17 apart, in the wrong order, give a face that runs back along its own edge).
@@ -1476,21 +1483,22 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       area += glm::cross(p - o, q - o);
       extent = std::max({extent, glm::length(p - o), glm::length(q - o)});
     }
-    if (tol > 0 && glm::length(area) <= 4 * tol * extent) continue;
-    out.faces.push_back(std::move(full));
-    out.triangles.push_back(piece.triangle);
-  }
+    if (!(tol > 0 && glm::length(area) <= 4 * tol * extent)) faces[p] = std::move(full);
+  });
+  for (size_t p = 0; p < kept.size(); ++p)
+    if (!faces[p].empty()) out.faces.push_back(std::move(faces[p])), out.triangles.push_back(kept[p].triangle);
   return out;
 }
 
 // Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
 // pinched). The number of edges that are not so, and one of them in `example`.
 int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
-  std::vector<std::array<int, 2>> edges;  // sorted: each edge's copies side by side
+  auto key = [](int a, int b) { return std::uint64_t(a) << 32 | std::uint32_t(b); };
+  std::vector<std::uint64_t> edges;  // sorted (each edge's ends as one key): each edge's copies side by side
   for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) edges.push_back({f[i], f[(i + 1) % f.size()]});
+    for (size_t i = 0; i < f.size(); ++i) edges.push_back(key(f[i], f[(i + 1) % f.size()]));
   std::sort(edges.begin(), edges.end());
-  auto copies = [&](const std::array<int, 2>& e) {
+  auto copies = [&](std::uint64_t e) {
     const auto range = std::equal_range(edges.begin(), edges.end(), e);
     return range.second - range.first;
   };
@@ -1498,7 +1506,8 @@ int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
-    if (j - i != 1 || copies({edges[i][1], edges[i][0]}) != 1) example = edges[i], ++bad;
+    const int from = static_cast<int>(edges[i] >> 32), to = static_cast<int>(edges[i] & 0xffffffffu);
+    if (j - i != 1 || copies(key(to, from)) != 1) example = {from, to}, ++bad;
     i = j;
   }
   return bad;
@@ -1527,26 +1536,35 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
 std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                              std::vector<int>& index, std::vector<Plane>& plane_of,
                                              std::vector<int>& plane_no) {
-  index.assign(tris.size(), -1);
-  std::vector<MeshTriangle> kept;
-  std::map<std::array<Int, 4>, int> planes;
-  plane_of.clear(), plane_no.clear();
-  for (size_t i = 0; i < tris.size(); ++i) {
-    Plane h = plane(grid[tris[i].v[0]], grid[tris[i].v[1]], grid[tris[i].v[2]]);
-    if (h.n.x == 0 && h.n.y == 0 && h.n.z == 0) continue;
-    index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
+  // Each triangle's plane and its reduced equation in threads (the gcds are most of the cost), then numbered.
+  std::vector<Plane> plane_at(tris.size());
+  std::vector<std::array<Int, 4>> key_at(tris.size());
+  in_threads(tris.size(), 32, 256, [&](size_t i) {
+    Plane& h = plane_at[i];
+    h = plane(grid[tris[i].v[0]], grid[tris[i].v[1]], grid[tris[i].v[2]]);
+    if (h.n.x == 0 && h.n.y == 0 && h.n.z == 0) return;
     const IVec& n = h.n;
     const Int& d = h.d;
     using boost::multiprecision::gcd;
     Int g = gcd(abs(n.x), abs(n.y));  // one at a time: once it is small, each next one is a single division
     if (g != 1) g = gcd(g, abs(n.z));
     if (g != 1) g = gcd(g, abs(d));
-    std::array<Int, 4> key{n.x / g, n.y / g, n.z / g, d / g};
+    std::array<Int, 4>& key = key_at[i];
+    key = {n.x / g, n.y / g, n.z / g, d / g};
     if ((key[0] != 0 ? key[0] : key[1] != 0 ? key[1] : key[2]) < 0)
       for (Int& k : key) k = -k;
+  });
+  index.assign(tris.size(), -1);
+  std::vector<MeshTriangle> kept;
+  std::map<std::array<Int, 4>, int> planes;
+  plane_of.clear(), plane_no.clear();
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const IVec& n = plane_at[i].n;
+    if (n.x == 0 && n.y == 0 && n.z == 0) continue;
+    index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
     const int next = static_cast<int>(planes.size());
-    plane_no.push_back(planes.emplace(std::move(key), next).first->second);
-    plane_of.push_back(std::move(h));
+    plane_no.push_back(planes.emplace(std::move(key_at[i]), next).first->second);
+    plane_of.push_back(std::move(plane_at[i]));
   }
   return kept;
 }
@@ -1654,16 +1672,24 @@ void plan_cuts(const Cutter& cut, const std::vector<std::array<int, 2>>& pairs,
       pos |= s > 0, neg |= s < 0;
     }
   };
-  for (const auto& [i, j] : pairs) {
-    if (std::binary_search(sorted_flat.begin(), sorted_flat.end(), std::array<int, 2>{i, j})) continue;
+  // Which pair cuts which way, in threads (the sides are exact); applied in the pairs' order.
+  enum : char { kFlat = 1, kCoplanar = 2, kCutsI = 4, kCutsJ = 8 };
+  std::vector<char> verdict(pairs.size());
+  in_threads(pairs.size(), 64, 512, [&](size_t k) {
+    const auto [i, j] = pairs[k];
+    if (std::binary_search(sorted_flat.begin(), sorted_flat.end(), std::array<int, 2>{i, j})) {
+      verdict[k] = kFlat;
+      return;
+    }
     bool ip, in, jp, jn;
     sides(i, j, ip, in), sides(j, i, jp, jn);
-    if (!ip && !in) {  // coplanar (and so flat, unless `near` missed it)
-      coplanar(i, j);
-      continue;
-    }
-    if (ip && in) cuts[i].push_back(j);
-    if (jp && jn) cuts[j].push_back(i);
+    verdict[k] = !ip && !in ? kCoplanar : (ip && in ? kCutsI : 0) | (jp && jn ? kCutsJ : 0);
+  });
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const auto [i, j] = pairs[k];
+    if (verdict[k] == kCoplanar) coplanar(i, j);  // (and so flat, unless `near` missed it)
+    if (verdict[k] & kCutsI) cuts[i].push_back(j);
+    if (verdict[k] & kCutsJ) cuts[j].push_back(i);
   }
   for (auto& c : cuts) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
   for (auto& c : covered_by) std::sort(c.begin(), c.end()), c.erase(std::unique(c.begin(), c.end()), c.end());
@@ -1710,30 +1736,44 @@ void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld
     return f;
   };
   auto origin = [&](size_t f) { return parent[cut.tris_[joined.triangles[f]].face]; };
-  std::map<std::array<int, 2>, int> edge_face;
-  for (size_t f = 0; f < n; ++f)
-    for (size_t i = 0; i < joined.faces[f].size(); ++i)
-      edge_face[{joined.faces[f][i], joined.faces[f][(i + 1) % joined.faces[f].size()]}] = static_cast<int>(f);
-  for (const auto& [e, f] : edge_face) {
-    auto it = edge_face.find({e[1], e[0]});
-    // Of one PIP face and one plane: the sums near_sums adds for a face stand in for it on several planes.
-    if (it != edge_face.end() && origin(f) == origin(it->second) &&
-        flat_pair(cut, joined.triangles[f], joined.triangles[it->second], weld))
-      root[find(f)] = find(it->second);
+  // Each directed edge (its ends as one key) with its face, sorted (the pieces close: each is of one face).
+  auto key = [](int a, int b) { return std::uint64_t(a) << 32 | std::uint32_t(b); };
+  std::vector<std::pair<std::uint64_t, int>> edge_face;
+  for (size_t f = 0; f < n; ++f) {
+    const std::vector<int>& face = joined.faces[f];
+    for (size_t i = 0; i < face.size(); ++i)
+      edge_face.push_back({key(face[i], face[(i + 1) % face.size()]), static_cast<int>(f)});
   }
-  std::map<int, std::vector<int>> parts;
-  for (size_t f = 0; f < n; ++f) parts[find(static_cast<int>(f))].push_back(static_cast<int>(f));
-  Joined out{joined.points, {}, {}};
-  for (const auto& [r, members] : parts) {
+  std::sort(edge_face.begin(), edge_face.end());
+  auto face_of = [&](int a, int b) {  // the face with the directed edge a b, or -1
+    const std::uint64_t k = key(a, b);
+    const auto it = std::lower_bound(edge_face.begin(), edge_face.end(), std::pair<std::uint64_t, int>{k, -1});
+    return it != edge_face.end() && it->first == k ? it->second : -1;
+  };
+  for (const auto& [ab, f] : edge_face) {
+    // Of one PIP face and one plane: the sums near_sums adds for a face stand in for it on several planes.
+    const int g = face_of(static_cast<int>(ab & 0xffffffffu), static_cast<int>(ab >> 32));
+    if (g >= 0 && origin(f) == origin(g) && flat_pair(cut, joined.triangles[f], joined.triangles[g], weld))
+      root[find(f)] = find(g);
+  }
+  // The faces by root, in their order: those of root r are members[start[r]] to members[start[r + 1]].
+  std::vector<int> start(n + 1, 0), members(n);
+  for (size_t f = 0; f < n; ++f) ++start[find(static_cast<int>(f)) + 1];
+  for (size_t r = 0; r < n; ++r) start[r + 1] += start[r];
+  std::vector<int> filled(start.begin(), start.end() - 1);
+  for (size_t f = 0; f < n; ++f) members[filled[find(static_cast<int>(f))]++] = static_cast<int>(f);
+  Joined out{std::move(joined.points), {}, {}};
+  for (size_t r = 0; r < n; ++r) {
+    const auto first = members.begin() + start[r], last = members.begin() + start[r + 1];
+    if (first == last) continue;
     std::vector<int> loop;
-    if (members.size() > 1) {
+    if (last - first > 1) {
       std::map<int, int> next;  // the union's sides: edges whose reverse is not in it
       bool pinched = false;
-      for (int f : members)
-        for (size_t i = 0; i < joined.faces[f].size(); ++i) {
-          const int a = joined.faces[f][i], b = joined.faces[f][(i + 1) % joined.faces[f].size()];
-          auto it = edge_face.find({b, a});
-          if (it != edge_face.end() && find(it->second) == r) continue;
+      for (auto f = first; f != last; ++f)
+        for (size_t i = 0; i < joined.faces[*f].size(); ++i) {
+          const int a = joined.faces[*f][i], b = joined.faces[*f][(i + 1) % joined.faces[*f].size()];
+          if (const int g = face_of(b, a); g >= 0 && find(g) == static_cast<int>(r)) continue;
           pinched |= !next.emplace(a, b).second;
         }
       for (int v = next.begin()->first; !pinched && loop.size() <= next.size();) {
@@ -1744,9 +1784,10 @@ void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld
       if (pinched || loop.size() != next.size()) loop.clear();
     }
     if (loop.empty()) {
-      for (int f : members) out.faces.push_back(joined.faces[f]), out.triangles.push_back(joined.triangles[f]);
+      for (auto f = first; f != last; ++f)
+        out.faces.push_back(std::move(joined.faces[*f])), out.triangles.push_back(joined.triangles[*f]);
     } else {
-      out.faces.push_back(std::move(loop)), out.triangles.push_back(joined.triangles[members.front()]);
+      out.faces.push_back(std::move(loop)), out.triangles.push_back(joined.triangles[*first]);
     }
   }
   joined = std::move(out);
