@@ -3,9 +3,11 @@
 #pragma once
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <system_error>
 #include <thread>
@@ -13,6 +15,7 @@
 #ifdef __linux__
 #include <sched.h>
 #endif
+#include <unistd.h>
 
 #include "pip/progress.hpp"
 
@@ -30,7 +33,7 @@ inline unsigned usable_cores() {
 
 /// How many threads to work on `items` items: PIPCORE_THREADS if set to a positive number (1: the caller's
 /// alone), else the usable cores up to 8; and no more than one for each `per_thread` items (a thread costs
-/// ~50 µs to start).
+/// ~10 µs to wake, ~50 µs to start: Pool).
 inline unsigned worker_threads(std::size_t items, std::size_t per_thread) {
   unsigned threads = std::min(8u, usable_cores());
   if (const char* env = std::getenv("PIPCORE_THREADS"); env != nullptr && std::atoi(env) > 0)
@@ -38,11 +41,78 @@ inline unsigned worker_threads(std::size_t items, std::size_t per_thread) {
   return static_cast<unsigned>(std::clamp<std::size_t>(items / std::max<std::size_t>(per_thread, 1), 1, threads));
 }
 
+/// Threads kept for in_threads (starting one costs ~30-50 µs here, waking a kept one ~9 µs; the exact solid
+/// makes a dozen calls). One job at a time: a caller that finds the pool busy (another thread's job, or a job
+/// inside a job) or in a forked child (whose pool threads are the parent's) starts threads of its own instead.
+/// The threads wait for work until the process ends (the pool is never destroyed).
+class Pool {
+ public:
+  static Pool& shared() {
+    static Pool* pool = new Pool;
+    return *pool;
+  }
+
+  /// Runs own() on the caller's thread and help() on up to `helpers` kept threads that join in time: any that
+  /// has not begun when own() returns does not begin (both take items until none are left, so own()'s returning
+  /// means all are taken). Returns once every thread that began has finished; false, running nothing, where the
+  /// pool cannot be used. help() must not throw.
+  bool run(unsigned helpers, const std::function<void()>& help, const std::function<void()>& own) {
+    if (getpid() != owner_) return false;
+    std::unique_lock<std::mutex> busy(busy_, std::try_to_lock);
+    if (!busy.owns_lock()) return false;
+    while (threads_ < helpers) {
+      try {
+        std::thread([this] { serve(); }).detach();
+        ++threads_;
+      } catch (const std::system_error&) {
+        break;
+      }
+    }
+    {
+      const std::lock_guard<std::mutex> hold(lock_);
+      job_ = &help, open_ = std::min(helpers, threads_);
+    }
+    wake_.notify_all();
+    own();
+    std::unique_lock<std::mutex> hold(lock_);
+    open_ = 0;
+    finished_.wait(hold, [&] { return running_ == 0; });
+    job_ = nullptr;
+    return true;
+  }
+
+ private:
+  Pool() : owner_(getpid()) {}
+
+  void serve() {
+    std::unique_lock<std::mutex> hold(lock_);
+    for (;;) {
+      wake_.wait(hold, [&] { return open_ > 0; });
+      --open_, ++running_;
+      const std::function<void()>* job = job_;
+      hold.unlock();
+      (*job)();
+      hold.lock();
+      if (--running_ == 0 && open_ == 0) finished_.notify_one();
+    }
+  }
+
+  const pid_t owner_;
+  std::mutex busy_;  // held by the caller whose job this is
+  std::mutex lock_;  // the rest
+  std::condition_variable wake_, finished_;
+  const std::function<void()>* job_ = nullptr;
+  unsigned threads_ = 0;  // started (only the busy_ holder starts them)
+  unsigned open_ = 0;     // how many more may join the job
+  unsigned running_ = 0;  // joined and not finished
+};
+
 /// Calls body(k, state) for every k < n, on `threads` threads taking `chunk` items at a time, each thread with
 /// its own state = make(). Only the caller's thread counts the items done to progress_tick (after each of its
 /// chunks, all threads' items: a Python callback may run there, and cancelling is read there). The first
 /// exception of any thread (Cancelled, GeometryError) is thrown once all have stopped; the others stop at their
-/// next chunk. Where a thread cannot be started, the rest do its share.
+/// next chunk. The threads are the Pool's where it is free; where a thread cannot be started, the rest do its
+/// share.
 template <class Make, class Body>
 void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& make, const Body& body) {
   std::atomic<std::size_t> next{0}, done{0};
@@ -70,16 +140,18 @@ void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& 
       failed(std::current_exception());
     }
   };
-  std::vector<std::thread> helpers;
-  for (unsigned i = 1; i < threads; ++i) {
-    try {
-      helpers.emplace_back(work, false);
-    } catch (const std::system_error&) {
-      break;
+  if (threads <= 1 || !Pool::shared().run(threads - 1, [&] { work(false); }, [&] { work(true); })) {
+    std::vector<std::thread> helpers;
+    for (unsigned i = 1; i < threads; ++i) {
+      try {
+        helpers.emplace_back(work, false);
+      } catch (const std::system_error&) {
+        break;
+      }
     }
+    work(true);
+    for (std::thread& h : helpers) h.join();
   }
-  work(true);
-  for (std::thread& h : helpers) h.join();
   if (error) std::rethrow_exception(error);
 }
 

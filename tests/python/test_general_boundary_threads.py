@@ -3,9 +3,13 @@
 and errors must still reach the caller.
 
 The references are the one-thread solids (whose correctness the other general_boundary tests check against the
-union-of-convex-pieces oracle): every array equal, not merely close.
+union-of-convex-pieces oracle): every array equal, not merely close. The threads are kept between calls
+(in_threads.hpp's Pool): callers on several threads at once and a forked child must get the same solids.
 """
+import os
+import signal
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -104,3 +108,57 @@ def test_a_token_set_during_the_classification_stops_it(monkeypatch):
     with pytest.raises(pipcore.Cancelled):
         with_threads(monkeypatch, 4, lambda: pipcore.general_boundary(a, b, pip, 0.5, progress=report, cancel=token))
     assert len(seen) == 1
+
+
+def test_callers_on_several_threads_at_once(monkeypatch):
+    """Four Python threads build at once (the GIL is released): one uses the kept threads (in_threads.hpp's
+    Pool), the others find it busy and start their own; every solid is the one-thread solid."""
+    a, b = torus_and_cube()
+    pip = pipcore.interpolate(a, b, method="general")
+    one = solid_arrays(with_threads(monkeypatch, 1, lambda: pipcore.general_boundary(a, b, pip, 0.5)))
+    monkeypatch.setenv("PIPCORE_THREADS", "2")
+    solids, errors = [None] * 4, []
+
+    def build(k):
+        try:
+            solids[k] = solid_arrays(pipcore.general_boundary(a, b, pip, 0.5))
+        except Exception as e:  # reported below, with the thread's number
+            errors.append((k, e))
+
+    callers = [threading.Thread(target=build, args=(k,)) for k in range(4)]
+    for c in callers:
+        c.start()
+    for c in callers:
+        c.join(timeout=120)
+    assert not any(c.is_alive() for c in callers) and errors == []
+    for many in solids:
+        for x, y in zip(one, many):
+            np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="fork() is POSIX")
+@pytest.mark.filterwarnings("ignore:This process .* is multi-threaded:DeprecationWarning")  # Python 3.12+: the point
+def test_a_forked_child_builds_without_the_parents_threads(monkeypatch, tmp_path):
+    """After the parent built in threads (the Pool's threads exist), a forked child has none of them: its build
+    must neither wait for them nor differ."""
+    a, b = torus_and_cube()
+    pip = pipcore.interpolate(a, b, method="general")
+    monkeypatch.setenv("PIPCORE_THREADS", "2")
+    parent = solid_arrays(pipcore.general_boundary(a, b, pip, 0.5))
+    out = tmp_path / "child.npz"
+    pid = os.fork()
+    if pid == 0:  # the child: no pytest machinery, only the build and its arrays
+        try:
+            np.savez(out, *solid_arrays(pipcore.general_boundary(a, b, pip, 0.5)))
+        finally:
+            os._exit(0)
+    deadline = time.monotonic() + 120
+    while os.waitpid(pid, os.WNOHANG) == (0, 0):
+        if time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            pytest.fail("the forked child's build did not finish in 120 s")
+        time.sleep(0.05)
+    child = np.load(out)
+    for k, x in enumerate(parent):
+        np.testing.assert_array_equal(x, child[f"arr_{k}"])
