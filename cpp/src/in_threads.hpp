@@ -109,7 +109,8 @@ class Pool {
 
 /// Calls body(k, state) for every k < n, on `threads` threads taking `chunk` items at a time, each thread with
 /// its own state = make(). Only the caller's thread counts the items done to progress_tick (after each of its
-/// chunks, all threads' items: a Python callback may run there, and cancelling is read there). The first
+/// chunks, all threads' items, and the rest once all have stopped: a Python callback may run there, and
+/// cancelling is read there). The first
 /// exception of any thread (Cancelled, GeometryError) is thrown once all have stopped; the others stop at their
 /// next chunk. The threads are the Pool's where it is free; where a thread cannot be started, the rest do its
 /// share.
@@ -124,10 +125,10 @@ void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& 
     if (!error) error = std::move(e);
     stop = true;
   };
+  std::size_t reported = 0;  // by the caller's thread
   auto work = [&](bool caller) {
     try {
       auto state = make();
-      std::size_t reported = 0;
       while (!stop.load(std::memory_order_relaxed)) {
         const std::size_t first = next.fetch_add(chunk);
         if (first >= n) break;
@@ -153,6 +154,7 @@ void in_threads(std::size_t n, std::size_t chunk, unsigned threads, const Make& 
     for (std::thread& h : helpers) h.join();
   }
   if (error) std::rethrow_exception(error);
+  progress_tick(done - reported);  // the items the others finished after the caller's last chunk
 }
 
 /// The same with no state of each thread's own, on worker_threads(n, per_thread) threads.
