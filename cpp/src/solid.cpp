@@ -1536,11 +1536,12 @@ bool sliver(const Cutter& cut, const Piece& piece, double weld) {
 std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std::vector<MeshTriangle> tris,
                                              std::vector<int>& index, std::vector<Plane>& plane_of,
                                              std::vector<int>& plane_no) {
-  // Each triangle's plane and its reduced equation in threads (the gcds are most of the cost), then numbered.
-  std::vector<Plane> plane_at(tris.size());
-  std::vector<std::array<Int, 4>> key_at(tris.size());
+  // Each triangle's plane and its reduced equation in threads (the gcds are most of the cost), then numbered;
+  // plane_of is filled in place and closed up over the triangles without an area.
+  plane_of.assign(tris.size(), Plane{});
+  std::vector<std::array<Int, 4>> key_of(tris.size());
   in_threads(tris.size(), 32, 256, [&](size_t i) {
-    Plane& h = plane_at[i];
+    Plane& h = plane_of[i];
     h = plane(grid[tris[i].v[0]], grid[tris[i].v[1]], grid[tris[i].v[2]]);
     if (h.n.x == 0 && h.n.y == 0 && h.n.z == 0) return;
     const IVec& n = h.n;
@@ -1549,23 +1550,24 @@ std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std:
     Int g = gcd(abs(n.x), abs(n.y));  // one at a time: once it is small, each next one is a single division
     if (g != 1) g = gcd(g, abs(n.z));
     if (g != 1) g = gcd(g, abs(d));
-    std::array<Int, 4>& key = key_at[i];
+    std::array<Int, 4>& key = key_of[i];
     key = {n.x / g, n.y / g, n.z / g, d / g};
     if ((key[0] != 0 ? key[0] : key[1] != 0 ? key[1] : key[2]) < 0)
       for (Int& k : key) k = -k;
   });
   index.assign(tris.size(), -1);
   std::vector<MeshTriangle> kept;
+  kept.reserve(tris.size()), plane_no.clear(), plane_no.reserve(tris.size());
   std::map<std::array<Int, 4>, int> planes;
-  plane_of.clear(), plane_no.clear();
   for (size_t i = 0; i < tris.size(); ++i) {
-    const IVec& n = plane_at[i].n;
+    const IVec& n = plane_of[i].n;
     if (n.x == 0 && n.y == 0 && n.z == 0) continue;
+    if (kept.size() != i) plane_of[kept.size()] = std::move(plane_of[i]);
     index[i] = static_cast<int>(kept.size()), kept.push_back(tris[i]);
     const int next = static_cast<int>(planes.size());
-    plane_no.push_back(planes.emplace(std::move(key_at[i]), next).first->second);
-    plane_of.push_back(std::move(plane_at[i]));
+    plane_no.push_back(planes.emplace(std::move(key_of[i]), next).first->second);
   }
+  plane_of.resize(kept.size());
   return kept;
 }
 
@@ -2015,6 +2017,9 @@ std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Co
   });
   cut.append_cuts(cut_points, cut_pieces);
   std::vector<Piece> pieces;
+  size_t piece_count = 0;
+  for (const std::vector<Piece>& of : cut_pieces) piece_count += of.size();
+  pieces.reserve(piece_count);
   for (std::vector<Piece>& of : cut_pieces)
     for (Piece& piece : of) pieces.push_back(std::move(piece));
   const std::vector<char> keep = outside_in_front(cut, pieces, Membership(a, b, t, cut.exponent()), flat_with, weld);
