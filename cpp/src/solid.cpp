@@ -38,6 +38,7 @@
 #include <algorithm>
 #include <array>
 #include <boost/multiprecision/cpp_int.hpp>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -1284,6 +1285,9 @@ int farther_along(const HPoint& a, const HPoint& b, const HPoint& p, const HPoin
   return sign(dot(a.w * b.p - b.w * a.p, p.w * q.p - q.w * p.p));
 }
 
+// Two ends as one key (from in the high half).
+std::uint64_t edge_key(int from, int to) { return std::uint64_t(from) << 32 | std::uint32_t(to); }
+
 // The kept pieces as one mesh: equal points merged (exactly), every point that lies inside another piece's edge
 // put into that edge, so that pieces meet edge to edge.
 struct Joined {
@@ -1341,13 +1345,12 @@ std::vector<int> merge_equal(const Cutter& cut, const std::vector<int>& used, co
 
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
 Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
-  std::vector<int> used;
-  size_t corners_in_all = 0;
-  for (const Piece& piece : kept) corners_in_all += piece.v.size();
-  used.reserve(corners_in_all);
-  for (const Piece& piece : kept) used.insert(used.end(), piece.v.begin(), piece.v.end());
-  std::sort(used.begin(), used.end());
-  used.erase(std::unique(used.begin(), used.end()), used.end());
+  std::vector<char> in_use(cut.num_points(), 0);
+  for (const Piece& piece : kept)
+    for (int v : piece.v) in_use[v] = 1;
+  std::vector<int> used;  // sorted
+  for (size_t v = 0; v < in_use.size(); ++v)
+    if (in_use[v]) used.push_back(static_cast<int>(v));
   Box3 all;
   for (int v : used) all.add(cut.point_of(v).approx);
   const double cell = std::max(1e-7 * glm::length(all.hi - all.lo), 1e-300);
@@ -1420,14 +1423,16 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   // Each piece's merged points, and the plane of the piece's edge from each to the next; each edge once (with
   // the planes of the first piece that has it), for its two faces: their points are found in threads.
   std::vector<std::vector<int>> corners(kept.size()), alongs(kept.size()), edge_nos(kept.size());
-  std::unordered_map<std::uint64_t, int> edge_of;  // an edge's ends (the smaller first) as one key
-  std::vector<std::array<int, 4>> edges;  // its ends (the smaller first), plane and triangle
-  auto key_of = [](int from, int to) { return std::array<int, 2>{std::min(from, to), std::max(from, to)}; };
+  struct Side {
+    std::uint64_t ends;  // the smaller first, as one key
+    int piece, i;        // piece's corners i and i + 1
+  };
+  std::vector<Side> sides;
   for (size_t p = 0; p < kept.size(); ++p) {
     const Piece& piece = kept[p];
     std::vector<int>& f = corners[p];
     std::vector<int>& along = alongs[p];
-    f.reserve(piece.v.size()), along.reserve(piece.v.size()), edge_nos[p].reserve(piece.v.size());
+    f.reserve(piece.v.size()), along.reserve(piece.v.size());
     for (size_t k = 0; k < piece.v.size(); ++k) {
       const int m = merged[piece.v[k]];
       if (!f.empty() && f.back() == m) {
@@ -1438,12 +1443,23 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
     }
     while (f.size() > 1 && f.back() == f.front()) f.pop_back(), along.pop_back();
     if (f.size() < 3) continue;
+    edge_nos[p].resize(f.size());
     for (size_t i = 0; i < f.size(); ++i) {
-      const std::array<int, 2> key = key_of(f[i], f[(i + 1) % f.size()]);
-      const auto [at, added] = edge_of.emplace(std::uint64_t(key[0]) << 32 | std::uint32_t(key[1]), edges.size());
-      if (added) edges.push_back({key[0], key[1], along[i], piece.triangle});
-      edge_nos[p].push_back(at->second);
+      const int a = f[i], b = f[(i + 1) % f.size()];
+      sides.push_back({edge_key(std::min(a, b), std::max(a, b)), static_cast<int>(p), static_cast<int>(i)});
     }
+  }
+  // Sorted, the sides of one edge are side by side, the first piece's first.
+  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
+    return x.ends != y.ends ? x.ends < y.ends : x.piece != y.piece ? x.piece < y.piece : x.i < y.i;
+  });
+  std::vector<std::array<int, 4>> edges;  // its ends (the smaller first), plane and triangle
+  for (size_t k = 0; k < sides.size(); ++k) {
+    const Side& side = sides[k];
+    if (k == 0 || side.ends != sides[k - 1].ends)
+      edges.push_back({static_cast<int>(side.ends >> 32), static_cast<int>(side.ends & 0xffffffffu),
+                       alongs[side.piece][side.i], kept[side.piece].triangle});
+    edge_nos[side.piece][side.i] = static_cast<int>(edges.size()) - 1;
   }
   std::vector<std::vector<int>> on_edge(edges.size());
   in_threads(edges.size(), 32, 512, [&](size_t e) {
@@ -1490,27 +1506,48 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   return out;
 }
 
+// Each directed edge of some faces with its face, sorted by the edge (its ends as one key: edge_key).
+using DirectedEdges = std::vector<std::pair<std::uint64_t, int>>;
+
+DirectedEdges directed_edges(const std::vector<std::vector<int>>& faces) {
+  DirectedEdges out;
+  size_t corners = 0;
+  for (const auto& f : faces) corners += f.size();
+  out.reserve(corners);
+  for (size_t k = 0; k < faces.size(); ++k)
+    for (size_t i = 0; i < faces[k].size(); ++i)
+      out.push_back({edge_key(faces[k][i], faces[k][(i + 1) % faces[k].size()]), static_cast<int>(k)});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The copies of the edge from -> to in `edges`: [first, last).
+std::pair<DirectedEdges::const_iterator, DirectedEdges::const_iterator> copies(const DirectedEdges& edges, int from,
+                                                                               int to) {
+  const std::uint64_t k = edge_key(from, to);
+  const auto first = std::lower_bound(edges.begin(), edges.end(), std::pair<std::uint64_t, int>{k, INT_MIN});
+  auto last = first;
+  while (last != edges.end() && last->first == k) ++last;
+  return {first, last};
+}
+
 // Each directed edge once and its reverse once: a closed, oriented 2-manifold's edges (vertices may still be
 // pinched). The number of edges that are not so, and one of them in `example`.
-int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
-  auto key = [](int a, int b) { return std::uint64_t(a) << 32 | std::uint32_t(b); };
-  std::vector<std::uint64_t> edges;  // sorted (each edge's ends as one key): each edge's copies side by side
-  for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) edges.push_back(key(f[i], f[(i + 1) % f.size()]));
-  std::sort(edges.begin(), edges.end());
-  auto copies = [&](std::uint64_t e) {
-    const auto range = std::equal_range(edges.begin(), edges.end(), e);
-    return range.second - range.first;
-  };
+int unmatched_edges(const DirectedEdges& edges, std::array<int, 2>& example) {
   int bad = 0;
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    const int from = static_cast<int>(edges[i] >> 32), to = static_cast<int>(edges[i] & 0xffffffffu);
-    if (j - i != 1 || copies(key(to, from)) != 1) example = {from, to}, ++bad;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+    const int from = static_cast<int>(edges[i].first >> 32), to = static_cast<int>(edges[i].first & 0xffffffffu);
+    const auto reverse = copies(edges, to, from);
+    if (j - i != 1 || reverse.second - reverse.first != 1) example = {from, to}, ++bad;
     i = j;
   }
   return bad;
+}
+
+int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 2>& example) {
+  return unmatched_edges(directed_edges(faces), example);
 }
 
 // A piece narrower than `weld` (its area below weld times its extent, from its corners' approximations, which
@@ -1728,8 +1765,10 @@ bool inside_triangle(const Cutter& cut, const Piece& piece, int k) {
 
 // The pieces of one PIP face that share edges, as one polygon where their union is bounded by a single loop
 // that passes each corner once (it may be non-convex; a union with a hole, or one pinched at a corner, stays in
-// pieces). Corners on a straight side stay: the neighbours' edges end there.
-void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld, Joined& joined) {
+// pieces). Corners on a straight side stay: the neighbours' edges end there. `edge_face`: directed_edges of the
+// faces, each edge once (they close: unmatched_edges).
+void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld, Joined& joined,
+                  const DirectedEdges& edge_face) {
   const size_t n = joined.faces.size();
   std::vector<int> root(n);
   for (size_t f = 0; f < n; ++f) root[f] = static_cast<int>(f);
@@ -1738,19 +1777,9 @@ void merge_pieces(const Cutter& cut, const std::vector<int>& parent, double weld
     return f;
   };
   auto origin = [&](size_t f) { return parent[cut.tris_[joined.triangles[f]].face]; };
-  // Each directed edge (its ends as one key) with its face, sorted (the pieces close: each is of one face).
-  auto key = [](int a, int b) { return std::uint64_t(a) << 32 | std::uint32_t(b); };
-  std::vector<std::pair<std::uint64_t, int>> edge_face;
-  for (size_t f = 0; f < n; ++f) {
-    const std::vector<int>& face = joined.faces[f];
-    for (size_t i = 0; i < face.size(); ++i)
-      edge_face.push_back({key(face[i], face[(i + 1) % face.size()]), static_cast<int>(f)});
-  }
-  std::sort(edge_face.begin(), edge_face.end());
-  auto face_of = [&](int a, int b) {  // the face with the directed edge a b, or -1
-    const std::uint64_t k = key(a, b);
-    const auto it = std::lower_bound(edge_face.begin(), edge_face.end(), std::pair<std::uint64_t, int>{k, -1});
-    return it != edge_face.end() && it->first == k ? it->second : -1;
+  auto face_of = [&](int a, int b) {  // the face with the directed edge a b, or -1 (the pieces close: one)
+    const auto [first, last] = copies(edge_face, a, b);
+    return first != last ? first->second : -1;
   };
   for (const auto& [ab, f] : edge_face) {
     // Of one PIP face and one plane: the sums near_sums adds for a face stand in for it on several planes.
@@ -2028,7 +2057,8 @@ std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Co
     if (keep[k]) kept.push_back(std::move(pieces[k]));
   Joined joined = join(cut, kept, weld);
   std::array<int, 2> edge{};
-  if (const int bad = unmatched_edges(joined.faces, edge); bad > 0) {
+  const DirectedEdges edges = directed_edges(joined.faces);
+  if (const int bad = unmatched_edges(edges, edge); bad > 0) {
     auto where = [&](int v) {
       const glm::dvec3 p = std::ldexp(1.0, cut.exponent()) * cut.point_of(joined.points[v]).approx;
       return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
@@ -2045,7 +2075,7 @@ std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Co
                             " edges are not shared by exactly two pieces facing opposite ways, e.g. " + where(edge[0]) +
                             " to " + where(edge[1]) + why);
   }
-  merge_pieces(cut, parent, weld, joined);
+  merge_pieces(cut, parent, weld, joined, edges);
   return to_boundary(family, family_offset, parent, cut, joined);
 }
 
