@@ -1551,11 +1551,13 @@ std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std:
   return kept;
 }
 
-// Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or each one's corners within tol
-// of the other's plane. Faces merged within the coplanar tolerance are bent by rounding (a Blender torus's flat
-// top: sin 60° and sin 120° differ in the last bit), so the superset holds stacks of faces that are coplanar in
-// all but the last bits; cutting them along each other's planes (lines at angles near 1e-16) gives slivers
-// anywhere along them.
+// Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or one's corners within tol of
+// the other's plane (a thin triangle's own plane says little: an edge ⊕ edge near sum of nearly parallel edges
+// lies within 1e-17 of a flat bottom but turns by 1e-9 about its length, far from the bottom's corners; taken as
+// not flat, it stood in front of the bottom's pieces, whose points in front then went below the hair, inside).
+// Faces merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and
+// sin 120° differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last
+// bits; cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
 bool flat_pair(const Cutter& cut, int i, int j, double tol) {
   if (cut.same_plane(i, j)) return true;
   if (tol == 0) return false;
@@ -1565,7 +1567,7 @@ bool flat_pair(const Cutter& cut, int i, int j, double tol) {
       if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
     return true;
   };
-  return near(i, j) && near(j, i);
+  return near(i, j) || near(j, i);
 }
 
 // The pairs of `near` (renumbered by `index`) that are flat (flat_pair) and, for each triangle, those it is flat with.
