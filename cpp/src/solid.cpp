@@ -1338,6 +1338,22 @@ std::unordered_map<int, int> merge_equal(const Cutter& cut, const std::vector<in
   return merged;
 }
 
+// Whether a polygon (corners in order, convex up to its points on straight sides) is no wider than `tol`
+// somewhere across: all its corners within tol of the line of one of its sides. The weld then puts its far
+// corners on that side (join's points on an edge), and it closes up.
+bool narrower_than(const std::vector<glm::dvec3>& corners, double tol) {
+  const size_t n = corners.size();
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3 &a = corners[i], d = corners[(i + 1) % n] - a;
+    const double length = glm::length(d);
+    if (!(length > tol)) continue;
+    double widest = 0;
+    for (const glm::dvec3& c : corners) widest = std::max(widest, glm::length(glm::cross(c - a, d)) / length);
+    if (widest <= tol) return true;
+  }
+  return false;
+}
+
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
 Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::vector<int> used;
@@ -1468,15 +1484,9 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       for (const auto& o : on) full.push_back(o.second);
     }
     // A sliver narrower than the weld (two of its sides welded together) is no face: drop it.
-    glm::dvec3 area(0.0);
-    double extent = 0;
-    const glm::dvec3& o = cut.point_of(out.points[full[0]]).approx;
-    for (size_t i = 1; i + 1 < full.size(); ++i) {
-      const glm::dvec3 &p = cut.point_of(out.points[full[i]]).approx, &q = cut.point_of(out.points[full[i + 1]]).approx;
-      area += glm::cross(p - o, q - o);
-      extent = std::max({extent, glm::length(p - o), glm::length(q - o)});
-    }
-    if (tol > 0 && glm::length(area) <= 4 * tol * extent) continue;
+    std::vector<glm::dvec3> at;
+    for (int m : full) at.push_back(cut.point_of(out.points[m]).approx);
+    if (tol > 0 && narrower_than(at, tol)) continue;
     out.faces.push_back(std::move(full));
     out.triangles.push_back(piece.triangle);
   }
@@ -1504,19 +1514,13 @@ int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 
   return bad;
 }
 
-// A piece narrower than `weld` (its area below weld times its extent, from its corners' approximations, which
-// are within 1e-16 of the coordinates: far below the weld): join() would weld its long sides together and drop
-// it, so it is not classified.
+// A piece narrower than `weld` (narrower_than, from its corners' approximations, which are within 1e-16 of the
+// coordinates: far below the weld): join() would weld its long sides together and drop it, so it is not
+// classified. (By its area against its extent, pieces up to four welds wide went, and left needle holes.)
 bool sliver(const Cutter& cut, const Piece& piece, double weld) {
-  const glm::dvec3& o = cut.point_of(piece.v[0]).approx;
-  glm::dvec3 area(0.0);
-  double extent = 0;
-  for (size_t i = 1; i + 1 < piece.v.size(); ++i) {
-    const glm::dvec3 p = cut.point_of(piece.v[i]).approx - o, q = cut.point_of(piece.v[i + 1]).approx - o;
-    area += glm::cross(p, q);
-    extent = std::max({extent, glm::length(p), glm::length(q)});
-  }
-  return 0.5 * glm::length(area) <= 2 * weld * extent;
+  std::vector<glm::dvec3> corners;
+  for (int v : piece.v) corners.push_back(cut.point_of(v).approx);
+  return narrower_than(corners, weld);
 }
 
 // The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none); in `plane_of`
