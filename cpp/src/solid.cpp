@@ -1354,6 +1354,28 @@ bool narrower_than(const std::vector<glm::dvec3>& corners, double tol) {
   return false;
 }
 
+// The loop without its spikes: where it runs out to a point and straight back (a, b, a), b dropped (and the
+// second a). The weld makes them at the tip of a needle narrower than it: the points near the tip are within the
+// weld of both of its sides, so both take them. Each spike is one use of an edge either way, in one face.
+std::vector<int> without_spikes(const std::vector<int>& loop) {
+  std::vector<int> out;
+  for (int v : loop) {
+    if (!out.empty() && out.back() == v) continue;
+    if (out.size() >= 2 && out[out.size() - 2] == v) {
+      out.pop_back();
+      continue;
+    }
+    out.push_back(v);
+  }
+  size_t first = 0;  // and where the loop closes: out[first..] is the loop
+  while (out.size() - first >= 3) {
+    if (out.back() == out[first] || out[out.size() - 2] == out[first]) out.pop_back();
+    else if (out[first + 1] == out.back()) ++first;
+    else break;
+  }
+  return {out.begin() + static_cast<std::ptrdiff_t>(first), out.end()};
+}
+
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
 Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::vector<int> used;
@@ -1483,6 +1505,8 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       });
       for (const auto& o : on) full.push_back(o.second);
     }
+    if (tol > 0) full = without_spikes(full);
+    if (full.size() < 3) continue;
     // A sliver narrower than the weld (two of its sides welded together) is no face: drop it.
     std::vector<glm::dvec3> at;
     for (int m : full) at.push_back(cut.point_of(out.points[m]).approx);
