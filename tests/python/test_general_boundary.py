@@ -37,22 +37,30 @@ def faces_of(bd):
 
 def ear_clip(v, face):
     """Triangles of a planar polygon (any simple one, corners on straight sides included): cut off a corner
-    whose triangle turns the polygon's way and holds no other corner, until three are left."""
+    whose triangle turns the polygon's way and holds no other corner, until three are left. Turns are judged
+    by their angle (1e-12 rad, far above the rounding of doubles), not their area: the exact solid of a float32
+    pair has corners 1e-8 apart on faces of size 1."""
     p = v[face]
     n = np.cross(p - p.mean(0), np.roll(p, -1, axis=0) - p.mean(0)).sum(0)  # Newell: the polygon's normal
+    n = n / np.linalg.norm(n)
     ring, out = list(range(len(face))), []
-    eps = 1e-12 * max(np.linalg.norm(p.max(0) - p.min(0)), 1e-300) ** 2
+    eps = 1e-12
+
+    def turn(a, b, c):  # the sine of the turn at b, times |ab|·|bc|, and its tolerance
+        ab, bc = p[b] - p[a], p[c] - p[b]
+        return np.dot(np.cross(ab, bc), n), eps * np.linalg.norm(ab) * np.linalg.norm(bc)
+
     while len(ring) > 3:
         for k in range(len(ring)):
             a, b, c = ring[k - 1], ring[k], ring[(k + 1) % len(ring)]
-            turn = np.dot(np.cross(p[b] - p[a], p[c] - p[b]), n)
-            if abs(turn) <= eps * np.linalg.norm(n) and np.dot(p[b] - p[a], p[c] - p[b]) > 0:
+            s, tol = turn(a, b, c)
+            if abs(s) <= tol and np.dot(p[b] - p[a], p[c] - p[b]) > 0:
                 break  # a corner on a straight side: a triangle with no area
-            if turn <= 0:
+            if s <= 0:
                 continue
             others = [q for q in ring if q not in (a, b, c)]
-            inside = [all(np.dot(np.cross(p[y] - p[x], p[q] - p[x]), n) >= -eps * np.linalg.norm(n)
-                          for x, y in ((a, b), (b, c), (c, a))) for q in others]
+            inside = [all(turn(x, y, q)[0] >= -turn(x, y, q)[1] for x, y in ((a, b), (b, c), (c, a)))
+                      for q in others]
             if not any(inside):
                 break
         else:
