@@ -12,7 +12,13 @@ GeometryError (a wrong solid still fails). Session 12 searched on to seed 120 (P
 match but seed 100 (NOT_YET). Tori against tori took 7-30 s (seeds 0, 17, 96, 104) in a pass without a weld that
 failed: session 13 runs that pass last where the exact sums make stacks of faces flat within the hair but not in
 one plane (solid.cpp, stacked_within), and seed 0 now takes about 2 s (96 took 1 s after session 12's speed-ups);
-17 and 104 still take 3.5-7 s of CPU (most of it cutting flat stacks in the hair-welded pass) and are left out.
+17 and 104 still take 4-6 s of CPU (most of it cutting flat stacks in the hair-welded pass) and are left out of
+the default run. Session 14 closed seed 100 (a float64 12×6 torus ⊕ the same torus in float32, t = ½: its flat
+bottom and top are stacks of faces 1e-17 apart, with the true C(t) at the lowest, around needles 1e-8 long) in the
+hair-welded pass: a thin edge ⊕ edge strip lying in the stack is flat with it (before, its plane, turned by 1e-9,
+stood in front of the stack's pieces and sent their points in front below the hair, inside C(t)); a piece is a
+sliver only where it is narrower than the weld (by area, pieces up to four welds wide went and left needle holes);
+and join drops the spikes the weld makes at a needle's tip (a face running out to a point and straight back).
 """
 import os
 
@@ -28,14 +34,14 @@ MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(
           lambda r: N.round_torus(8, 6, float32=bool(r.integers(2))),
           lambda r: N.round_torus(12, 6, float32=bool(r.integers(2))),
           lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
-#: Seeds no version of general_boundary closes yet: 100 (a float64 12×6 torus ⊕ the same torus in float32, t = ½): in
-#: every pass a piece has no clear point in front of it that the search finds; where that search goes on (exactly),
-#: the hair-welded pass leaves 110 edges open at the flat rings, around needles 1e-8 long.
-NOT_YET = {100}
-#: Tori against tori, 3.5-7 s of CPU each (seed 100 fails only after every pass, 45 s): left out.
+#: Seeds no version of general_boundary closes yet (xfail as GeometryError only): none since session 14.
+NOT_YET = set()
+#: Tori against tori, 3-6 s of CPU each and 30-45 s of the oracle's checks: left out of the default run (seeds
+#: 0-53), run when PIP_RANDOM_SEEDS is set.
 SLOW = {17, 100, 104}
-#: Seeds 0..SEEDS-1; PIP_RANDOM_SEEDS=121 runs session 12's longer search (about 4 minutes more: the oracle's checks).
+#: Seeds 0..SEEDS-1; PIP_RANDOM_SEEDS=121 runs session 12's longer search (about 5 minutes more: the oracle's checks).
 SEEDS = int(os.environ.get("PIP_RANDOM_SEEDS", "54"))
+LONG = "PIP_RANDOM_SEEDS" in os.environ
 
 
 def pair(seed):
@@ -52,7 +58,7 @@ def pair(seed):
 
 def seeds():
     for seed in range(SEEDS):
-        if seed in SLOW:
+        if seed in SLOW and not LONG:
             continue
         marks = [pytest.mark.xfail(strict=False, raises=pipcore.GeometryError, reason="does not close yet")] \
             if seed in NOT_YET else []
