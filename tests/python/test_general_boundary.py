@@ -42,7 +42,7 @@ def ear_clip(v, face):
     pair has corners 1e-8 apart on faces of size 1."""
     p = v[face]
     n = np.cross(p - p.mean(0), np.roll(p, -1, axis=0) - p.mean(0)).sum(0)  # Newell: the polygon's normal
-    n = n / np.linalg.norm(n)
+    n = n / max(np.linalg.norm(n), 1e-300)  # (0 on a face of no area: no turns)
     ring, out = list(range(len(face))), []
     eps = 1e-12
 
