@@ -1343,6 +1343,44 @@ std::vector<int> merge_equal(const Cutter& cut, const std::vector<int>& used, co
   return merged;
 }
 
+// Whether a polygon (corners in order, convex up to its points on straight sides) is no wider than `tol`
+// somewhere across: all its corners within tol of the line of one of its sides. The weld then puts its far
+// corners on that side (join's points on an edge), and it closes up.
+bool narrower_than(const std::vector<glm::dvec3>& corners, double tol) {
+  const size_t n = corners.size();
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3 &a = corners[i], d = corners[(i + 1) % n] - a;
+    const double length = glm::length(d);
+    if (!(length > tol)) continue;
+    double widest = 0;
+    for (const glm::dvec3& c : corners) widest = std::max(widest, glm::length(glm::cross(c - a, d)) / length);
+    if (widest <= tol) return true;
+  }
+  return false;
+}
+
+// The loop without its spikes: where it runs out to a point and straight back (a, b, a), b dropped (and the
+// second a). The weld makes them at the tip of a needle narrower than it: the points near the tip are within the
+// weld of both of its sides, so both take them. Each spike is one use of an edge either way, in one face.
+std::vector<int> without_spikes(const std::vector<int>& loop) {
+  std::vector<int> out;
+  for (int v : loop) {
+    if (!out.empty() && out.back() == v) continue;
+    if (out.size() >= 2 && out[out.size() - 2] == v) {
+      out.pop_back();
+      continue;
+    }
+    out.push_back(v);
+  }
+  size_t first = 0;  // and where the loop closes: out[first..] is the loop
+  while (out.size() - first >= 3) {
+    if (out.back() == out[first] || out[out.size() - 2] == out[first]) out.pop_back();
+    else if (out[first + 1] == out.back()) ++first;
+    else break;
+  }
+  return {out.begin() + static_cast<std::ptrdiff_t>(first), out.end()};
+}
+
 // (Over 60 lines: the weld, the joining of edges and the sliver test share one numbering of the points.)
 Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
   std::vector<char> in_use(cut.num_points(), 0);
@@ -1490,16 +1528,12 @@ Joined join(const Cutter& cut, const std::vector<Piece>& kept, double tol) {
       });
       for (const auto& o : on) full.push_back(o.second);
     }
+    if (tol > 0) full = without_spikes(full);
+    if (full.size() < 3) return;
     // A sliver narrower than the weld (two of its sides welded together) is no face: drop it.
-    glm::dvec3 area(0.0);
-    double extent = 0;
-    const glm::dvec3& o = cut.point_of(out.points[full[0]]).approx;
-    for (size_t i = 1; i + 1 < full.size(); ++i) {
-      const glm::dvec3 &p = cut.point_of(out.points[full[i]]).approx, &q = cut.point_of(out.points[full[i + 1]]).approx;
-      area += glm::cross(p - o, q - o);
-      extent = std::max({extent, glm::length(p - o), glm::length(q - o)});
-    }
-    if (!(tol > 0 && glm::length(area) <= 4 * tol * extent)) faces[p] = std::move(full);
+    std::vector<glm::dvec3> at;
+    for (int m : full) at.push_back(cut.point_of(out.points[m]).approx);
+    if (!(tol > 0 && narrower_than(at, tol))) faces[p] = std::move(full);
   });
   for (size_t p = 0; p < kept.size(); ++p)
     if (!faces[p].empty()) out.faces.push_back(std::move(faces[p])), out.triangles.push_back(kept[p].triangle);
@@ -1550,19 +1584,13 @@ int unmatched_edges(const std::vector<std::vector<int>>& faces, std::array<int, 
   return unmatched_edges(directed_edges(faces), example);
 }
 
-// A piece narrower than `weld` (its area below weld times its extent, from its corners' approximations, which
-// are within 1e-16 of the coordinates: far below the weld): join() would weld its long sides together and drop
-// it, so it is not classified.
+// A piece narrower than `weld` (narrower_than, from its corners' approximations, which are within 1e-16 of the
+// coordinates: far below the weld): join() would weld its long sides together and drop it, so it is not
+// classified. (By its area against its extent, pieces up to four welds wide went, and left needle holes.)
 bool sliver(const Cutter& cut, const Piece& piece, double weld) {
-  const glm::dvec3& o = cut.point_of(piece.v[0]).approx;
-  glm::dvec3 area(0.0);
-  double extent = 0;
-  for (size_t i = 1; i + 1 < piece.v.size(); ++i) {
-    const glm::dvec3 p = cut.point_of(piece.v[i]).approx - o, q = cut.point_of(piece.v[i + 1]).approx - o;
-    area += glm::cross(p, q);
-    extent = std::max({extent, glm::length(p), glm::length(q)});
-  }
-  return 0.5 * glm::length(area) <= 2 * weld * extent;
+  std::vector<glm::dvec3> corners;
+  for (int v : piece.v) corners.push_back(cut.point_of(v).approx);
+  return narrower_than(corners, weld);
 }
 
 // The triangles with an area (renumbered: `index` sends the old numbers to the new, -1 for none); in `plane_of`
@@ -1608,11 +1636,13 @@ std::vector<MeshTriangle> numbered_triangles(const std::vector<IVec>& grid, std:
   return kept;
 }
 
-// Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or each one's corners within tol
-// of the other's plane. Faces merged within the coplanar tolerance are bent by rounding (a Blender torus's flat
-// top: sin 60° and sin 120° differ in the last bit), so the superset holds stacks of faces that are coplanar in
-// all but the last bits; cutting them along each other's planes (lines at angles near 1e-16) gives slivers
-// anywhere along them.
+// Triangles i and j lie in one plane up to `tol`: in one plane exactly (tol 0), or one's corners within tol of
+// the other's plane (a thin triangle's own plane says little: an edge ⊕ edge near sum of nearly parallel edges
+// lies within 1e-17 of a flat bottom but turns by 1e-9 about its length, far from the bottom's corners; taken as
+// not flat, it stood in front of the bottom's pieces, whose points in front then went below the hair, inside).
+// Faces merged within the coplanar tolerance are bent by rounding (a Blender torus's flat top: sin 60° and
+// sin 120° differ in the last bit), so the superset holds stacks of faces that are coplanar in all but the last
+// bits; cutting them along each other's planes (lines at angles near 1e-16) gives slivers anywhere along them.
 bool flat_pair(const Cutter& cut, int i, int j, double tol) {
   if (cut.same_plane(i, j)) return true;
   if (tol == 0) return false;
@@ -1622,7 +1652,7 @@ bool flat_pair(const Cutter& cut, int i, int j, double tol) {
       if (std::abs(glm::dot(h.unit, cut.point_of(v).approx) + h.offset) > tol) return false;
     return true;
   };
-  return near(i, j) && near(j, i);
+  return near(i, j) || near(j, i);
 }
 
 // The pairs of `near` (renumbered by `index`) that are flat (flat_pair) and, for each triangle, those it is flat with.
