@@ -28,10 +28,12 @@ def build(kind, meshes, labels=None, progress=None, method="auto", alignment_met
     (pipcore.GeometryError) for a shape with no faces, an invalid part, or a non-convex part with method
     "convex"; nothing is partial. A sequence is built for its hat weights only (pipcore.sequence: for non-convex
     shapes the neighbouring pairs' supersets, not their product).
-    result.alignments holds each control's M (Pᵢ' = M·Pᵢ).
+    result.alignments holds each control's M (Pᵢ' = M·Pᵢ). As for a plain PIP, the result is the same for the
+    polygons of each mesh in any order (solids.in_canonical_order).
     """
     started = time.perf_counter()
     report = steps(progress)  # checks for a cancellation, too
+    meshes = [solids.in_canonical_order(mesh) for mesh in meshes]
     labels = labels or [f"shape {i + 1}" for i in range(len(meshes))]
     _check_count(kind, len(meshes))
     matrices, notes = _alignments(meshes, labels, method, alignment_method)

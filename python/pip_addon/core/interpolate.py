@@ -112,6 +112,7 @@ class MeshArrays:
     triangles: np.ndarray = None
     triangle_polygons: np.ndarray = None
     vertex_ids: np.ndarray = None  # (N,) the source mesh's number of each vertex (a loose part's); None: 0..N-1
+    polygon_ids: np.ndarray = None  # (F,) the source mesh's number of each polygon (solids.in_canonical_order)
 
     def faces(self):
         """The polygons as lists of vertex indices (the form pipcore.Polyhedron takes)."""

@@ -5,7 +5,7 @@ method needs no change here. The result is a family.BuildResult whose mesh is a 
 (k = 2), the type Bézier PIPs and patches have too.
 """
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -48,16 +48,19 @@ def planar_parts(mesh, label="the mesh", operand=None):
     walls between glued copies removed (solids.cancel_opposite_faces), then solids.split_parts, with bent
     polygons split as Blender draws them (solids.split_bent). Coincident parts are refused (check_apart);
     ``label`` and ``operand`` (0 = A, 1 = B, i = control i) say whose parts in the error. Kept (core.kept) while
-    every array of ``mesh`` is the same: a rebuild splits only the sources that changed (#13)."""
+    every array of ``mesh`` is the same: a rebuild splits only the sources that changed (#13). The polygon ids
+    are ``mesh.polygon_ids`` of them when it has them (solids.in_canonical_order)."""
     key = kept.digest(mesh.vertices, mesh.face_sizes, mesh.face_indices, mesh.triangles, mesh.triangle_polygons,
-                      mesh.vertex_ids)
+                      mesh.vertex_ids, mesh.polygon_ids)
     return kept.kept(("parts", label, operand), key, lambda: _planar_parts(mesh, label, operand))
 
 
 def _planar_parts(mesh, label, operand):
     """planar_parts, computed."""
     angle = native().COPLANAR_TOLERANCE
-    walled, outer = solids.cancel_opposite_faces(mesh)
+    walled, outer = solids.cancel_opposite_faces(replace(mesh, polygon_ids=None))
+    if mesh.polygon_ids is not None:
+        outer = mesh.polygon_ids[outer]
     parts = []
     for part, ids in solids.split_parts(walled):
         planar, local = solids.split_bent(part, angle)
@@ -114,10 +117,12 @@ def _newell(vertices, sizes, indices):
 def build(mesh_a, mesh_b, options, progress=None):
     """BuildResult of PIP(A, B) under ``options``; progress(fraction) is called between steps.
 
-    Raises ValueError (pipcore.GeometryError) like build_pip; nothing is partial.
+    Raises ValueError (pipcore.GeometryError) like build_pip; nothing is partial. The result is the same for
+    the meshes' polygons in any order (solids.in_canonical_order), face_polygons naming them as given.
     """
     started = time.perf_counter()
     report = steps(progress)  # checks for a cancellation, too
+    mesh_a, mesh_b = solids.in_canonical_order(mesh_a), solids.in_canonical_order(mesh_b)
     ops = Operands(mesh_a, mesh_b)
     if not ops.parts_a or not ops.parts_b:
         raise no_faces('A' if not ops.parts_a else 'B')

@@ -56,6 +56,44 @@ def newell_sums(vertices, face_sizes, face_indices):
     return np.add.reduceat(np.cross(vertices[indices], vertices[indices[next_loop(sizes)]]), starts, axis=0)
 
 
+def in_canonical_order(mesh):
+    """``mesh`` with its polygons in an order that depends on the polygons alone, not on the order they came in;
+    its polygon_ids give the polygon of ``mesh`` each one is.
+
+    Blender's UV sphere (3.4 and 4.3) has the same vertices and polygons but the polygons in another order in
+    every Blender process, and every sum, weld and choice after this reads the polygons in order, so the same
+    scene gave a PIP in another order and a slightly different exact solid (#12). Sorted by each polygon's
+    lowest vertex, then the corners after and before it there: an oriented mesh has one polygon per directed
+    edge, so only duplicated polygons tie, and those keep their order (np.lexsort is stable). The loops of a
+    polygon are not turned; the tessellation follows its polygons. With a polygon of fewer than three corners
+    the mesh stays as it is, so pipcore's error names that polygon by its place. O(loops + F log F).
+    """
+    sizes = np.asarray(mesh.face_sizes, dtype=np.int64)
+    count = len(sizes)
+    ids = np.arange(count) if mesh.polygon_ids is None else mesh.polygon_ids
+    if count < 2 or (sizes < 3).any():
+        return dataclasses.replace(mesh, polygon_ids=ids)
+    indices = np.asarray(mesh.face_indices)
+    starts = np.cumsum(sizes) - sizes
+    owner = np.repeat(np.arange(count), sizes)
+    lowest = np.minimum.reduceat(indices, starts)
+    at_lowest = np.flatnonzero(indices == lowest[owner])  # a polygon's loops at its lowest vertex, in order
+    first = at_lowest[np.searchsorted(owner[at_lowest], np.arange(count))]
+    local = first - starts
+    after = indices[starts + (local + 1) % sizes]
+    before = indices[starts + (local - 1) % sizes]
+    order = np.lexsort((sizes, before, after, lowest))
+    loops = np.repeat(starts[order] - (np.cumsum(sizes[order]) - sizes[order]), sizes[order]) + np.arange(len(indices))
+    triangles, owners = mesh.triangles, mesh.triangle_polygons
+    if triangles is not None:
+        rank = np.empty(count, dtype=np.int32)
+        rank[order] = np.arange(count, dtype=np.int32)
+        moved = np.argsort(rank[owners], kind="stable")
+        triangles, owners = triangles[moved], rank[owners[moved]]
+    return dataclasses.replace(mesh, face_sizes=mesh.face_sizes[order], face_indices=mesh.face_indices[loops],
+                               triangles=triangles, triangle_polygons=owners, polygon_ids=ids[order])
+
+
 def _subset(mesh, face_part, vertex_part, k):
     """Part ``k``'s polygons with its vertices renumbered in their order; (MeshArrays, polygon ids)."""
     face_mask = face_part == k
