@@ -11,7 +11,9 @@ family the mesh holds (the shapes rebuilt from it: core.exact_solid; CPU seconds
 solid after merging coplanar pieces of one PIP face and welding what float32 cannot tell apart (faces);
 api.apply_at_frame in all (CPU seconds: the kernel, the merge, the weld, the looks, writing the mesh) and its
 multiple of its own kernel call's time (two runs of one call differ by up to 20 % here); or the kernel's
-GeometryError. Each input is Blender's own float32 data.
+GeometryError. Wall seconds and the wall multiple are in brackets: the kernel runs in threads (PIPCORE_THREADS,
+default one per core), so its CPU seconds exceed its wall seconds and the two multiples differ. The last column
+is the one-minute load average after the row. Each input is Blender's own float32 data.
 """
 import importlib
 import os
@@ -54,20 +56,21 @@ def row(addon, t, pair):
     label = f"torus {pair[0]}×{pair[1]} ⊕ {other}" + (f" turned {pair[4]:g}" if pair[4] else "")
     ids = X.vertex_ids(family)
     a, b = X.shape_polyhedron(family, ids, 0), X.shape_polyhedron(family, ids, 1)
-    started = time.process_time()
+    started, wall = time.process_time(), time.perf_counter()
     try:
         found = native().general_family_boundary(a, b, family.controls, ids, family.face_sizes, family.face_indices,
                                                  family.face_dims.astype("int32"), t)
     except ValueError as exc:
         return f"| {label} | {len(obj.data.polygons):,} | fails after {time.process_time() - started:.1f} s: {exc} |"
-    kernel = time.process_time() - started
-    spent = []
-    with kernel_timed(native(), spent):
-        started = time.process_time()
+    kernel, kernel_wall = time.process_time() - started, time.perf_counter() - wall
+    spent, walls = [], []
+    with kernel_timed(native(), spent, walls):
+        started, wall = time.process_time(), time.perf_counter()
         copy = api.apply_at_frame(obj, round(100 * t) + 1)
-        total = time.process_time() - started
-    return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.3f} s, {found.num_faces:,} pieces | "
-            f"{len(copy.data.polygons):,} faces, {total:.3f} s | {total / sum(spent):.2f}× |")
+        total, total_wall = time.process_time() - started, time.perf_counter() - wall
+    return (f"| {label} | {len(obj.data.polygons):,} | {kernel:.3f} s ({kernel_wall:.3f} s), {found.num_faces:,} "
+            f"pieces | {len(copy.data.polygons):,} faces, {total:.3f} s ({total_wall:.3f} s) | "
+            f"{total / sum(spent):.2f}× ({total_wall / sum(walls):.2f}×) | {os.getloadavg()[0]:.1f} |")
 
 
 def main():
@@ -76,10 +79,12 @@ def main():
     addon = common.enable_addon()
     for part in ("api", "mesh_io", "core.exact_solid", "core.interpolate"):
         importlib.import_module(f"{addon.__name__}.{part}")
-    print(f"Apply PIP at Frame on non-convex PIPs at t = {t:g}, Blender {bpy.app.version_string} (CPU seconds; "
-          f"load {os.getloadavg()[0]:.1f})\n")
-    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) | apply / its kernel call |")
-    print("|---|---:|---:|---:|---:|")
+    threads = os.environ.get("PIPCORE_THREADS", "unset: one per core")
+    print(f"Apply PIP at Frame on non-convex PIPs at t = {t:g}, Blender {bpy.app.version_string} (CPU seconds, "
+          f"wall in brackets; load {os.getloadavg()[0]:.1f}; PIPCORE_THREADS {threads})\n")
+    print("| pair | PIP faces | general_family_boundary | apply_at_frame (merged solid) | apply / its kernel call "
+          "| load after |")
+    print("|---|---:|---:|---:|---:|---:|")
     for pair in PAIRS + (LARGE if "--large" in argv else []):
         print(row(addon, t, pair), flush=True)
 

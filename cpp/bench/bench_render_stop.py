@@ -10,7 +10,8 @@ interrupt, then for each delay in ``--after`` it sends SIGINT that many seconds 
 how long the render took from the SIGINT to render_cancel, whether the solid was stopped (the add-on's report)
 and whether the PIP got its own mesh back. The run with no interrupt also gives the render's CPU seconds as a
 multiple of those of the kernel's call in it (pipcore.general_family_boundary: the rest is the add-on's and
-Blender's own).
+Blender's own), and its wall seconds as a multiple of the kernel's wall seconds (the kernel runs in threads:
+PIPCORE_THREADS, default one per core, is passed on to each run).
 """
 import argparse
 import importlib
@@ -73,18 +74,20 @@ def child(addon, args, after):
                                             os.kill(os.getpid(), signal.SIGINT))).start()
     render._Meter.__init__ = began
     bpy.app.handlers.render_cancel.insert(0, lambda *x: times.setdefault("cancel", time.monotonic()))
-    spent = []
+    spent, walls = [], []
     pipcore = importlib.import_module(addon.__name__ + ".core.interpolate").native()
-    with kernel_timed(pipcore, spent):
+    with kernel_timed(pipcore, spent, walls):
         start, cpu = time.monotonic(), time.process_time()
         bpy.ops.render.render(write_still=True)
         end, cpu = time.monotonic(), time.process_time() - cpu
     stopped = any("asked to stop" in m for m in render.reports())
     last = render.progress_reports()[-1] if render.progress_reports() else None
     if after < 0:
-        print(f"RESULT no interrupt: render {end - start:.2f} s ({cpu:.2f} s CPU: {cpu / sum(spent):.2f}× the "
-              f"kernel's {sum(spent):.2f} s in it), solid {last.seconds:.2f} s, {last.units:,} pieces tested, "
-              f"{len(render.progress_reports())} reports")
+        wall = end - start
+        print(f"RESULT no interrupt: render {wall:.2f} s wall ({wall / sum(walls):.2f}× the kernel's "
+              f"{sum(walls):.2f} s in it), {cpu:.2f} s CPU ({cpu / sum(spent):.2f}× the kernel's {sum(spent):.2f} s), "
+              f"solid {last.seconds:.2f} s, {last.units:,} pieces tested, {len(render.progress_reports())} reports; "
+              f"load {os.getloadavg()[0]:.1f}")
     else:
         latency = times.get("cancel", end) - times["sent"]
         print(f"RESULT SIGINT {after:.1f} s into the solid: render_cancel {latency:.2f} s after it "
@@ -98,7 +101,7 @@ def main():
         child(addon, args, float(os.environ[CHILD]))
         return
     print(f"Blender {bpy.app.version_string}; torus {args.major}×{args.minor} → UV sphere, frame {args.frame} of "
-          f"1..250; load {os.getloadavg()[0]:.1f}")
+          f"1..250; load {os.getloadavg()[0]:.1f}; PIPCORE_THREADS {os.environ.get('PIPCORE_THREADS', 'unset')}")
     for after in [-1.0] + args.after:
         command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
                    os.path.abspath(__file__), "--"] + sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv \
