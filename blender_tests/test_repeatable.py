@@ -113,5 +113,37 @@ def test_create_pip_and_its_exact_solid_are_the_same_in_every_blender_process(tm
             assert np.abs(first[key] - other[key]).max() < NORMAL_ATOL, (name, key)
 
 
+def test_a_pip_numbered_otherwise_is_rebuilt_in_its_own_numbering(empty_scene):
+    """A PIP from before session 14 followed its sources' polygon order: simulated by renumbering the mesh of a
+    new one (bmesh sort: vertices and polygons reversed, shape keys and attributes moving with them). Its rebuild
+    gives the same PIP numbered otherwise; it must keep the mesh, the user's own attribute and the numbering."""
+    import bmesh
+    import bpy
+    from helpers import addon_part
+    api = addon_part("api")
+    bpy.ops.mesh.primitive_torus_add(major_segments=12, minor_segments=8, major_radius=1.0, minor_radius=0.35)
+    torus = bpy.context.active_object
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8, radius=0.6, location=(1.4, 0.0, 0.3))
+    obj = api.create_pip(torus, bpy.context.active_object, method="general")
+    edit = bmesh.new()
+    edit.from_mesh(obj.data)
+    for elements in (edit.verts, edit.faces):
+        elements.ensure_lookup_table()
+        count = len(elements)
+        elements.sort(key=lambda element: count - element.index)
+    edit.to_mesh(obj.data)
+    edit.free()
+    mesh = obj.data
+    mine = mesh.attributes.new("users_own", 'FLOAT', 'FACE')
+    mine.data.foreach_set("value", np.arange(len(mesh.polygons), dtype=np.float32))
+    before = {name: read(mesh.shape_keys.key_blocks[name].data, "co", np.float32, 3) for name in ("Basis", "PIP")}
+    corners = read(mesh.loops, "vertex_index")
+    api.rebuild(obj)
+    assert obj.data == mesh and "users_own" in mesh.attributes  # the mesh kept, with the user's attribute
+    assert np.array_equal(read(mesh.loops, "vertex_index"), corners)
+    for name, positions in before.items():
+        assert np.array_equal(read(mesh.shape_keys.key_blocks[name].data, "co", np.float32, 3), positions), name
+
+
 if __name__ == "__main__" and os.environ.get(OUT):
     child()

@@ -288,8 +288,9 @@ def apply_at_frame(obj, frame, name=None, window_manager=None):
     folded from pair sums by core.exact_solid.combination_solid (one such cut per shape of non-zero weight after
     the first); both take the progress and cancel of an enclosing core.interpolate.monitored block
     (pipcore.Cancelled, nothing made) and run through objects.with_progress (``window_manager``'s progress bar;
-    a worker thread under the operator). Raises PipError when ``obj`` is not a PIP, its mesh no longer holds its family (rebuild it) or its
-    solid cannot be made (the message names the PIP and the frame); nothing is made then."""
+    a worker thread under the operator). Raises PipError when ``obj`` is not a PIP, its mesh no longer holds its
+    family (rebuild it) or its solid cannot be made (the message names the PIP and the frame); nothing is made
+    then."""
     _check_pip(obj)
     scene = bpy.context.scene
     current = scene.frame_current, scene.frame_subframe

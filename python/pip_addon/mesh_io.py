@@ -77,6 +77,11 @@ def _polygon_loops(mesh, arrays=None):
     return sizes, loop_vertices[loops]
 
 
+def polygon_loops(mesh):
+    """(face_sizes, face_indices) of ``mesh``: its polygons in order, each polygon's loops in order."""
+    return _polygon_loops(mesh)
+
+
 def _reverse_each(sizes, indices):
     """Reverse the vertex order of every polygon in the concatenated ``indices``."""
     ends = np.cumsum(sizes)

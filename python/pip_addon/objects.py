@@ -1,13 +1,16 @@
 """What every kind of PIP object shares: a new object, a build with progress, the mesh and its attributes,
 material slots per face, and the figures of the last build (one path for a plain PIP, a Bézier PIP and a
 patch: each is a core.family.CombinationMesh of k controls)."""
+import dataclasses
 import json
 import threading
 from contextlib import contextmanager
 
 import bpy
+import numpy as np
 
 from . import looks, materials, mesh_io
+from .core import solids
 from .core.interpolate import check_cancelled, monitored, native
 from .guard import quiet
 
@@ -132,6 +135,43 @@ class BuildThread:
 
     def _count(self, units):
         self.units = units
+
+
+def in_mesh_order(obj, result):
+    """The BuildResult ``result`` with its family's vertices and polygons numbered as in obj's mesh when it is
+    that mesh up to their numbering (core.solids.renumbering), else ``result`` itself. A PIP built before session
+    14 followed its sources' polygon order, a rebuild now reads them in one order (solids.in_canonical_order) and
+    gives the same PIP numbered otherwise; numbered as the mesh, apply_mesh keeps the mesh and what the user
+    added to it. Costs nothing when the polygons are already the mesh's (every drag step that keeps them)."""
+    family, mesh = result.mesh, obj.data
+    if (mesh is None or mesh.is_editmode or len(mesh.polygons) != len(family.face_sizes)
+            or len(mesh.vertices) != family.controls.shape[1]):
+        return result
+    sizes, indices = mesh_io.polygon_loops(mesh)
+    if np.array_equal(sizes, family.face_sizes) and np.array_equal(indices, family.face_indices):
+        return result
+    stored = mesh_io.read_family(mesh)
+    if stored is None or stored.controls.shape != family.controls.shape:
+        return result
+    as_stored = family.controls.astype(np.float32).astype(np.float64)  # the mesh holds float32 positions
+    found = solids.renumbering((_vertex_rows(as_stored), family.face_sizes, family.face_indices),
+                               (_vertex_rows(stored.controls), sizes, indices))
+    if found is None:
+        return result
+    vertex, polygon = found
+    controls = np.empty_like(family.controls)
+    controls[:, vertex] = family.controls
+    renumbered = dataclasses.replace(
+        family, controls=controls, face_sizes=sizes.astype(np.int32), face_indices=indices.astype(np.int32),
+        **{name: getattr(family, name)[polygon] for name in ("face_dims", "face_features", "face_polygons",
+                                                              "face_shape")})
+    pairs = None if result.face_pairs is None else result.face_pairs[polygon]
+    return dataclasses.replace(result, mesh=renumbered, face_pairs=pairs)
+
+
+def _vertex_rows(controls):
+    """(M, 3k) each vertex's positions in all k controls, one row per vertex."""
+    return np.ascontiguousarray(np.transpose(controls, (1, 0, 2)).reshape(controls.shape[1], -1))
 
 
 def apply_mesh(obj, result, key_names, polygon_materials, offsets, edge_faces=None, new_materials=(),

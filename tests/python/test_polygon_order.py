@@ -104,3 +104,39 @@ def test_bezier_pip_is_the_same_for_any_polygon_order():
         assert np.array_equal(getattr(first.mesh, name), getattr(second.mesh, name)), name
     own, theirs = first.mesh.face_polygons[:, 1], second.mesh.face_polygons[:, 1]
     assert np.array_equal(own[own >= 0], order[theirs[theirs >= 0]])
+
+
+def renumbered_copy(rows, arrays, rng):
+    """(rows, sizes, indices) of ``arrays`` with vertices and polygons shuffled and every polygon's loops turned
+    by a random step, and the shuffles: (new number of each vertex, old polygon behind each new one)."""
+    vertex = rng.permutation(len(rows))
+    polygon = rng.permutation(len(arrays.face_sizes))
+    faces = polygons(arrays)
+    moved = []
+    for p in polygon:
+        face, step = [int(vertex[i]) for i in faces[p]], int(rng.integers(len(faces[p])))
+        moved.append(face[step:] + face[:step])
+    their_rows = np.empty_like(rows)
+    their_rows[vertex] = rows
+    return (their_rows, np.array([len(f) for f in moved]), np.array([i for f in moved for i in f])), vertex, polygon
+
+
+def test_renumbering_finds_the_shuffles_and_refuses_another_mesh():
+    torus = torus_and_sphere()[0]
+    rows = np.hstack([torus.vertices, 2.0 * torus.vertices])  # two controls, as a family's rows
+    ours = (rows, torus.face_sizes, torus.face_indices)
+    theirs, vertex, polygon = renumbered_copy(rows, torus, np.random.default_rng(5))
+    found = solids.renumbering(ours, theirs)
+    assert found is not None
+    assert np.array_equal(found[0], vertex) and np.array_equal(found[1], polygon)
+    moved = (theirs[0].copy(), theirs[1], theirs[2])
+    moved[0][3, 1] += 1e-7  # one coordinate of one vertex
+    assert solids.renumbering(ours, moved) is None
+    flipped = polygons(torus)
+    flipped[4] = flipped[4][::-1]  # one polygon the other way round
+    other = mesh(torus.vertices, flipped)
+    assert solids.renumbering((rows, other.face_sizes, other.face_indices), theirs) is None
+    twin = rows.copy()
+    twin[1] = twin[0]  # two vertices in one place: no single renumbering
+    assert solids.renumbering((twin, torus.face_sizes, torus.face_indices), (twin, torus.face_sizes,
+                                                                               torus.face_indices[::-1])) is None

@@ -73,17 +73,8 @@ def in_canonical_order(mesh):
     ids = np.arange(count) if mesh.polygon_ids is None else mesh.polygon_ids
     if count < 2 or (sizes < 3).any():
         return dataclasses.replace(mesh, polygon_ids=ids)
-    indices = np.asarray(mesh.face_indices)
-    starts = np.cumsum(sizes) - sizes
-    owner = np.repeat(np.arange(count), sizes)
-    lowest = np.minimum.reduceat(indices, starts)
-    at_lowest = np.flatnonzero(indices == lowest[owner])  # a polygon's loops at its lowest vertex, in order
-    first = at_lowest[np.searchsorted(owner[at_lowest], np.arange(count))]
-    local = first - starts
-    after = indices[starts + (local + 1) % sizes]
-    before = indices[starts + (local - 1) % sizes]
-    order = np.lexsort((sizes, before, after, lowest))
-    loops = np.repeat(starts[order] - (np.cumsum(sizes[order]) - sizes[order]), sizes[order]) + np.arange(len(indices))
+    order = np.lexsort(lowest_first(sizes, mesh.face_indices)[1].T[::-1])
+    loops = _loops_of(sizes, order)
     triangles, owners = mesh.triangles, mesh.triangle_polygons
     if triangles is not None:
         rank = np.empty(count, dtype=np.int32)
@@ -92,6 +83,57 @@ def in_canonical_order(mesh):
         triangles, owners = triangles[moved], rank[owners[moved]]
     return dataclasses.replace(mesh, face_sizes=mesh.face_sizes[order], face_indices=mesh.face_indices[loops],
                                triangles=triangles, triangle_polygons=owners, polygon_ids=ids[order])
+
+
+def lowest_first(face_sizes, face_indices):
+    """(loops (L,), keys (F,4)): every polygon's loops turned to start at its lowest vertex, and the polygon's
+    sort key (that vertex, the corners after and before it, its size: in_canonical_order's). Sizes >= 1."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    indices = np.asarray(face_indices)
+    count = len(sizes)
+    starts = np.cumsum(sizes) - sizes
+    owner = np.repeat(np.arange(count), sizes)
+    lowest = np.minimum.reduceat(indices, starts) if count else np.zeros(0, dtype=indices.dtype)
+    at_lowest = np.flatnonzero(indices == lowest[owner])  # a polygon's loops at its lowest vertex, in order
+    local = at_lowest[np.searchsorted(owner[at_lowest], np.arange(count))] - starts
+    turned = indices[starts[owner] + (np.arange(len(indices)) - starts[owner] + local[owner]) % sizes[owner]]
+    after, before = indices[starts + (local + 1) % sizes], indices[starts + (local - 1) % sizes]
+    return turned, np.stack([lowest, after, before, sizes], axis=1)
+
+
+def renumbering(ours, theirs):
+    """(vertex of each of ours (M,), polygon of ours behind each of theirs (F,)) when the meshes ``ours`` and
+    ``theirs`` (each (rows (M,d) per vertex, face_sizes, face_indices)) are the same up to the numbering of their
+    vertices and polygons and the corner each polygon starts at; None otherwise, or when two vertices have the
+    same rows or two polygons the same key (no single renumbering). O(M d log M + loops + F log F)."""
+    (rows, sizes, indices), (their_rows, their_sizes, their_indices) = ours, theirs
+    if (rows.shape != their_rows.shape or len(sizes) != len(their_sizes) or len(indices) != len(their_indices)
+            or (np.asarray(sizes) < 1).any() or (np.asarray(their_sizes) < 1).any()):
+        return None
+    mine, yours = np.lexsort(rows.T[::-1]), np.lexsort(their_rows.T[::-1])
+    if not np.array_equal(rows[mine], their_rows[yours]) or (rows[mine][1:] == rows[mine][:-1]).all(axis=1).any():
+        return None
+    vertex = np.empty(len(rows), dtype=np.int64)
+    vertex[mine] = yours
+    turned, keys = lowest_first(sizes, vertex[np.asarray(indices)])
+    their_turned, their_keys = lowest_first(their_sizes, their_indices)
+    order, their_order = np.lexsort(keys.T[::-1]), np.lexsort(their_keys.T[::-1])
+    if (not np.array_equal(keys[order], their_keys[their_order])
+            or (keys[order][1:] == keys[order][:-1]).all(axis=1).any()):
+        return None
+    polygon = np.empty(len(sizes), dtype=np.int64)
+    polygon[their_order] = order
+    if not np.array_equal(turned[_loops_of(sizes, polygon)], their_turned):
+        return None
+    return vertex, polygon
+
+
+def _loops_of(face_sizes, order):
+    """The loops of the polygons ``order`` (indices into face_sizes), one polygon after another."""
+    sizes = np.asarray(face_sizes, dtype=np.int64)
+    starts = np.cumsum(sizes) - sizes
+    return np.repeat(starts[order] - (np.cumsum(sizes[order]) - sizes[order]), sizes[order]) + np.arange(
+        int(sizes[order].sum()))
 
 
 def _subset(mesh, face_part, vertex_part, k):

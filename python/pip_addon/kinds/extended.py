@@ -169,6 +169,7 @@ def rebuild(obj, depsgraph, window_manager=None):
                                 for i, shape in enumerate(sources(settings))])
     result, polygon_materials, source_looks = build(settings.kind, sources(settings), depsgraph, window_manager,
                                                     settings.method, settings.alignment)
+    result = objects.in_mesh_order(obj, result)
     apply(obj, result, polygon_materials, source_looks=source_looks)
     bake_motion(obj)
     return result

@@ -107,7 +107,7 @@ def rebuild(obj, depsgraph, window_manager=None):
     objects.check_sources(obj, (("source A", obj.pip.source_a), ("source B", obj.pip.source_b)))
     frames = (obj.pip.frame_start, obj.pip.frame_end)
     read, source_looks = read_with_looks(obj.pip.source_a, obj.pip.source_b, depsgraph, frames)
-    result = build(options_of(obj.pip), read, window_manager)
+    result = objects.in_mesh_order(obj, build(options_of(obj.pip), read, window_manager))
     apply(obj, result, read, source_looks=source_looks)
     bake_motion(obj)
     return result

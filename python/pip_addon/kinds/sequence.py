@@ -81,6 +81,7 @@ def rebuild(obj, depsgraph, window_manager=None):
     # Always "auto" (the panel offers no method for a sequence; files from before #13 stored "convex").
     result, polygon_materials, source_looks = extended.build(KIND, sources(settings), depsgraph, window_manager,
                                                              "auto", "NONE")
+    result = objects.in_mesh_order(obj, result)
     apply(obj, result, polygon_materials, source_looks=source_looks)
     if frames is not None:
         write_keys(obj, frames, easing if easing in EASING_KEYS else "LINEAR")
