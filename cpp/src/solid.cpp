@@ -1991,6 +1991,83 @@ bool welded_close_vertices(Boundary& b, double fraction) {
   return true;
 }
 
+// `b` without its needles: faces narrower than `fraction` of the size in doubles (narrower_than). The weld-free
+// pass leaves a few (3 of 121 random pairs, none of the benchmark's): slivers ~1e-17 wide whose long side meets a
+// neighbour's edge that join did not cut at the needle's other corners, which lie off that edge's line by less
+// than doubles tell. Each is dropped and its corners put into its neighbours' edges between them, in order; an
+// inserted corner's origin is its face's corner at that family vertex, or its face's first (as to_boundary).
+// False, `b` unchanged, where there is none or the result would not be closed and oriented. (Over 60 lines: the
+// needles' edges, the neighbours' new corners and the renumbered mesh share one numbering of the faces.)
+bool without_needles(Boundary& b, const Combination& family, double fraction) {
+  Box3 all;
+  for (const glm::dvec3& p : b.vertices) all.add(p);
+  const double tol = fraction * glm::length(all.hi - all.lo);
+  std::vector<int> start{0};
+  for (int size : b.face_sizes) start.push_back(start.back() + size);
+  const size_t n = b.face_sizes.size();
+  std::vector<char> needle(n, 0);
+  std::unordered_map<std::uint64_t, int> needle_with;  // a needle's directed edge -> the needle
+  for (size_t f = 0; f < n; ++f) {
+    std::vector<glm::dvec3> corners;
+    for (int k = start[f]; k < start[f + 1]; ++k) corners.push_back(b.vertices[b.face_indices[k]]);
+    if (!narrower_than(corners, tol)) continue;
+    needle[f] = 1;
+    for (int k = start[f]; k < start[f + 1]; ++k)
+      needle_with[edge_key(b.face_indices[k], b.face_indices[k + 1 < start[f + 1] ? k + 1 : start[f]])] =
+          static_cast<int>(f);
+  }
+  if (needle_with.empty()) return false;
+  const std::vector<int> offset = face_offsets(family);
+  auto origin_of = [&](int face, int v) {  // the family corner behind vertex v in a face of origin `face`
+    int corner = offset[face];
+    for (int k = offset[face]; k < offset[face + 1]; ++k)
+      if (family.face_indices[k] == b.vertex_origins[v]) corner = k;
+    return corner;
+  };
+  std::vector<std::vector<int>> faces, corners;
+  for (size_t f = 0; f < n; ++f) {
+    if (needle[f]) continue;
+    std::vector<int> face, origins;
+    for (int k = start[f]; k < start[f + 1]; ++k) {
+      const int u = b.face_indices[k], v = b.face_indices[k + 1 < start[f + 1] ? k + 1 : start[f]];
+      face.push_back(u), origins.push_back(b.corner_origins[k]);
+      const auto twin = needle_with.find(edge_key(v, u));
+      if (twin == needle_with.end()) continue;
+      std::vector<std::pair<double, int>> between;  // the needle's corners strictly between u and v
+      const glm::dvec3 &a = b.vertices[u], d = b.vertices[v] - a;
+      for (int j = start[twin->second]; j < start[twin->second + 1]; ++j) {
+        const int c = b.face_indices[j];
+        const double along = glm::dot(b.vertices[c] - a, d) / glm::dot(d, d);
+        if (c != u && c != v && along > 0 && along < 1) between.push_back({along, c});
+      }
+      std::sort(between.begin(), between.end());
+      for (const auto& [along, c] : between) face.push_back(c), origins.push_back(origin_of(b.face_origins[f], c));
+    }
+    faces.push_back(std::move(face)), corners.push_back(std::move(origins));
+  }
+  std::array<int, 2> edge{};
+  if (unmatched_edges(faces, edge) > 0) return false;
+  Boundary out;
+  std::vector<int> number(b.vertices.size(), -1);
+  for (size_t f = 0, g = 0; f < n; ++f) {
+    if (needle[f]) continue;
+    for (int& v : faces[g]) {
+      if (number[v] < 0) {
+        number[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(b.vertices[v]), out.vertex_origins.push_back(b.vertex_origins[v]);
+      }
+      v = number[v];
+    }
+    out.face_sizes.push_back(static_cast<int>(faces[g].size()));
+    out.face_indices.insert(out.face_indices.end(), faces[g].begin(), faces[g].end());
+    out.corner_origins.insert(out.corner_origins.end(), corners[g].begin(), corners[g].end());
+    out.face_normals.push_back(b.face_normals[f]), out.face_origins.push_back(b.face_origins[f]);
+    ++g;
+  }
+  b = std::move(out);
+  return true;
+}
+
 // Which pieces have the outside in front (solve keeps them). Pieces of no area are not (interior_point), nor,
 // with a weld, pieces narrower than it. The pieces are independent: threads take them 16 at a time, each with its
 // own Probe of the one Membership (the cutter is only read). On the benchmarks this is a third of the time, on
@@ -2155,15 +2232,22 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
     if (!bent)
       if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
     std::optional<Boundary> exact = pass(true, 0.0, mutual, true);
-    if (exact && detail::welded_close_vertices(*exact, detail::kHairWeld)) return *exact;
+    if (exact && detail::welded_close_vertices(*exact, detail::kHairWeld)) {
+      detail::without_needles(*exact, family, detail::kHairWeld);  // unchanged where that does not stay closed
+      return *exact;
+    }
     if (std::optional<Boundary> done = pass(true, detail::kHairWeld, mutual)) return *done;
-    if (exact) return *exact;
+    if (exact) {
+      detail::without_needles(*exact, family, detail::kHairWeld);
+      return *exact;
+    }
     if (bent)
       if (std::optional<Boundary> done = pass(false, detail::kWeld, mutual)) return *done;
   }
   for (const bool mutual : std::vector<bool>(later))
     if (std::optional<Boundary> exact = pass(true, 0.0, mutual)) {
-      detail::welded_close_vertices(*exact, detail::kHairWeld);  // unchanged where that does not stay closed
+      detail::welded_close_vertices(*exact, detail::kHairWeld);  // each unchanged where it does not stay closed
+      detail::without_needles(*exact, family, detail::kHairWeld);
       return *exact;
     }
   throw *last;

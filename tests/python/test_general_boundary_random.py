@@ -19,8 +19,8 @@ hair-welded pass: a thin edge ⊕ edge strip lying in the stack is flat with it 
 stood in front of the stack's pieces and sent their points in front below the hair, inside C(t)); a piece is a
 sliver only where it is narrower than the weld (by area, pieces up to four welds wide went and left needle holes);
 and join drops the spikes the weld makes at a needle's tip (a face running out to a point and straight back).
-Every solid must also be free of faces of no area in doubles (faces_of_no_area); seeds 67, 73 and 83 still have
-such needle faces (NEEDLES: xfail on that check alone, after the oracle's).
+Every solid must also be free of faces of no area in doubles (faces_of_no_area): seeds 67, 73 and 83 had needle
+faces, slivers ~1e-17 wide that the weld-free pass leaves (solid.cpp, without_needles, now drops them).
 """
 import os
 
@@ -38,10 +38,6 @@ MAKERS = [lambda r: N.l_shape(), lambda r: N.u_shape(), lambda r: N.cross_shape(
           lambda r: G.box((-0.3, -0.2, -0.25), (0.3, 0.2, 0.25))]
 #: Seeds no version of general_boundary closes yet (xfail as GeometryError only): none since session 14.
 NOT_YET = set()
-#: Seeds whose solid has needle faces (session 14): all its corners on one line in doubles, a sliver ~1e-17 wide
-#: whose long side meets a neighbour's edge that join did not cut at its other corners (they lie off that edge's
-#: line by less than a double tells). Closed and right, but a face of no area in the doubles the mesh is given in.
-NEEDLES = {67, 73, 83}
 #: Tori against tori, 3-6 s of CPU each and 30-45 s of the oracle's checks: left out of the default run (seeds
 #: 0-53), run when PIP_RANDOM_SEEDS is set.
 SLOW = {17, 100, 104}
@@ -78,10 +74,7 @@ def test_random_pair_matches_the_oracle(seed):
     bd = pipcore.general_boundary(a, b, pipcore.interpolate(a, b, method="general"), t)
     assert N.directed_edge_problems(G.faces_of(bd)) == []
     G.check_solid(bd, N.SumOracle(sa.pieces, sb.pieces, t), rng, samples=150, dist_tol=1e-7)
-    needles = faces_of_no_area(bd)
-    if needles and seed in NEEDLES:
-        pytest.xfail(f"{len(needles)} needle faces, e.g. {needles[0]}: known (NEEDLES)")
-    assert needles == []
+    assert faces_of_no_area(bd) == []
 
 
 def faces_of_no_area(bd, width=1e-13):
