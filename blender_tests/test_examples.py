@@ -139,6 +139,24 @@ def test_bezier_torus_is_a_general_bezier_pip(tmp_path):
     assert (keys[1].value, keys[2].value) == (pytest.approx(0.5), pytest.approx(0.25))  # 2t(1-t), t² at ½
 
 
+def test_xray_exact_shows_the_inner_faces_only_before(tmp_path):
+    """The torus → cube strip (docs/gallery.md): in Solid the PIP and its exact solid look alike (the inner faces
+    are hidden by depth), in X-ray they differ (the PIP's inner faces show, the solid's are gone)."""
+    finished = run_example("xray_exact.py", tmp_path)
+    assert finished.returncode == 0, finished.stdout[-2000:] + finished.stderr[-2000:]
+    image = bpy.data.images.load(str(tmp_path / "xray_exact.png"))
+    width, height = image.size
+    pixels = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    rows = pixels.reshape(height, width, 4)[::-1, :, :3]  # Blender's rows run bottom up
+    header, band = 30, 28  # the labels above the columns and above each row (examples/xray_exact.py)
+    panel = (height - header) // 2 - band
+    before, after = (rows[header + r * (band + panel) + band:][:panel] for r in (0, 1))
+    changed = [(np.abs(b - a).max(axis=2) > 8 / 255).mean()
+               for b, a in zip(np.split(before, 3, axis=1), np.split(after, 3, axis=1))]
+    assert changed[0] < 0.02 and changed[1] > 0.1, changed
+
+
 def test_gltf_export_plays_in_a_browser(tmp_path):
     command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
                "--python", str(EXAMPLES / "gltf_viewer" / "export_glb.py"), "--", str(tmp_path)]
