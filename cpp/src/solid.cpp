@@ -1996,8 +1996,9 @@ bool welded_close_vertices(Boundary& b, double fraction) {
 // neighbour's edge that join did not cut at the needle's other corners, which lie off that edge's line by less
 // than doubles tell. Each is dropped and its corners put into its neighbours' edges between them, in order; an
 // inserted corner's origin is its face's corner at that family vertex, or its face's first (as to_boundary).
-// False, `b` unchanged, where there is none or the result would not be closed and oriented. (Over 60 lines: the
-// needles' edges, the neighbours' new corners and the renumbered mesh share one numbering of the faces.)
+// False, `b` unchanged, where there is none or the result would not be closed and oriented or a face would pass
+// a vertex twice. (Over 60 lines: the needles' edges, the neighbours' new corners and the renumbered mesh share
+// one numbering of the faces.)
 bool without_needles(Boundary& b, const Combination& family, double fraction) {
   Box3 all;
   for (const glm::dvec3& p : b.vertices) all.add(p);
@@ -2044,6 +2045,10 @@ bool without_needles(Boundary& b, const Combination& family, double fraction) {
       for (const auto& [along, c] : between) face.push_back(c), origins.push_back(origin_of(b.face_origins[f], c));
     }
     faces.push_back(std::move(face)), corners.push_back(std::move(origins));
+  }
+  for (std::vector<int> face : faces) {  // a corner put in twice would pinch its face
+    std::sort(face.begin(), face.end());
+    if (std::adjacent_find(face.begin(), face.end()) != face.end()) return false;
   }
   std::array<int, 2> edge{};
   if (unmatched_edges(faces, edge) > 0) return false;
