@@ -1926,6 +1926,32 @@ std::vector<int> face_offsets(const Combination& c) {
   return offset;
 }
 
+// A Boundary made anew from b's vertices: each face added (of b's face f: b's vertex numbers, the corners'
+// origins) keeps f's normal and origin, and the vertices it uses are numbered in the order first used.
+struct Remade {
+  explicit Remade(const Boundary& b) : from(b), number(b.vertices.size(), -1) {}
+
+  void add(size_t f, std::vector<int> face, const std::vector<int>& corners) {
+    for (int& v : face) {
+      if (number[v] < 0) {
+        number[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(from.vertices[v]), out.vertex_origins.push_back(from.vertex_origins[v]);
+      }
+      v = number[v];
+    }
+    out.face_sizes.push_back(static_cast<int>(face.size()));
+    out.face_indices.insert(out.face_indices.end(), face.begin(), face.end());
+    out.corner_origins.insert(out.corner_origins.end(), corners.begin(), corners.end());
+    out.face_normals.push_back(from.face_normals[f]), out.face_origins.push_back(from.face_origins[f]);
+    faces.push_back(std::move(face));
+  }
+
+  const Boundary& from;
+  Boundary out;
+  std::vector<int> number;              // of each of b's vertices in out, -1 for none yet
+  std::vector<std::vector<int>> faces;  // out's, as lists
+};
+
 // `b` with its vertices closer than `fraction` of the size merged (points doubles cannot hold apart, for one),
 // corners that then repeat dropped and faces left with fewer than three dropped. False when that result is not
 // closed and oriented or a face of it passes a vertex twice: then `b` is unchanged.
@@ -1949,23 +1975,9 @@ bool welded_close_vertices(Boundary& b, double fraction) {
         if (u != v) root[std::max(u, v)] = std::min(u, v), any = true;
       }
   if (!any) return true;
-  Boundary out;
-  std::vector<int> number(n, -1);
-  std::vector<std::vector<int>> faces;
-  auto add = [&](size_t f, std::vector<int> face, std::vector<int> corners) {
-    if (face.size() < 3) return;  // its two edges, one each way, pair with each other
-    for (int& v : face) {
-      if (number[v] < 0) {
-        number[v] = static_cast<int>(out.vertices.size());
-        out.vertices.push_back(b.vertices[v]), out.vertex_origins.push_back(b.vertex_origins[v]);
-      }
-      v = number[v];
-    }
-    out.face_sizes.push_back(static_cast<int>(face.size()));
-    out.face_indices.insert(out.face_indices.end(), face.begin(), face.end());
-    out.corner_origins.insert(out.corner_origins.end(), corners.begin(), corners.end());
-    out.face_normals.push_back(b.face_normals[f]), out.face_origins.push_back(b.face_origins[f]);
-    faces.push_back(std::move(face));
+  Remade remade(b);
+  auto add = [&](size_t f, std::vector<int> face, const std::vector<int>& corners) {
+    if (face.size() >= 3) remade.add(f, std::move(face), corners);  // else its two edges pair with each other
   };
   for (size_t f = 0, start = 0; f < b.face_sizes.size(); start += b.face_sizes[f++]) {
     // Corners that repeat are dropped; a face that now passes a vertex twice (a notch narrower than the hair) is
@@ -1986,8 +1998,8 @@ bool welded_close_vertices(Boundary& b, double fraction) {
     add(f, path, corners);
   }
   std::array<int, 2> edge{};
-  if (unmatched_edges(faces, edge) > 0) return false;
-  b = std::move(out);
+  if (unmatched_edges(remade.faces, edge) > 0) return false;
+  b = std::move(remade.out);
   return true;
 }
 
@@ -1997,8 +2009,7 @@ bool welded_close_vertices(Boundary& b, double fraction) {
 // than doubles tell. Each is dropped and its corners put into its neighbours' edges between them, in order; an
 // inserted corner's origin is its face's corner at that family vertex, or its face's first (as to_boundary).
 // False, `b` unchanged, where there is none or the result would not be closed and oriented or a face would pass
-// a vertex twice. (Over 60 lines: the needles' edges, the neighbours' new corners and the renumbered mesh share
-// one numbering of the faces.)
+// a vertex twice.
 bool without_needles(Boundary& b, const Combination& family, double fraction) {
   Box3 all;
   for (const glm::dvec3& p : b.vertices) all.add(p);
@@ -2025,7 +2036,7 @@ bool without_needles(Boundary& b, const Combination& family, double fraction) {
       if (family.face_indices[k] == b.vertex_origins[v]) corner = k;
     return corner;
   };
-  std::vector<std::vector<int>> faces, corners;
+  Remade remade(b);
   for (size_t f = 0; f < n; ++f) {
     if (needle[f]) continue;
     std::vector<int> face, origins;
@@ -2044,32 +2055,15 @@ bool without_needles(Boundary& b, const Combination& family, double fraction) {
       std::sort(between.begin(), between.end());
       for (const auto& [along, c] : between) face.push_back(c), origins.push_back(origin_of(b.face_origins[f], c));
     }
-    faces.push_back(std::move(face)), corners.push_back(std::move(origins));
+    remade.add(f, std::move(face), origins);
   }
-  for (std::vector<int> face : faces) {  // a corner put in twice would pinch its face
+  for (std::vector<int> face : remade.faces) {  // a corner put in twice would pinch its face
     std::sort(face.begin(), face.end());
     if (std::adjacent_find(face.begin(), face.end()) != face.end()) return false;
   }
   std::array<int, 2> edge{};
-  if (unmatched_edges(faces, edge) > 0) return false;
-  Boundary out;
-  std::vector<int> number(b.vertices.size(), -1);
-  for (size_t f = 0, g = 0; f < n; ++f) {
-    if (needle[f]) continue;
-    for (int& v : faces[g]) {
-      if (number[v] < 0) {
-        number[v] = static_cast<int>(out.vertices.size());
-        out.vertices.push_back(b.vertices[v]), out.vertex_origins.push_back(b.vertex_origins[v]);
-      }
-      v = number[v];
-    }
-    out.face_sizes.push_back(static_cast<int>(faces[g].size()));
-    out.face_indices.insert(out.face_indices.end(), faces[g].begin(), faces[g].end());
-    out.corner_origins.insert(out.corner_origins.end(), corners[g].begin(), corners[g].end());
-    out.face_normals.push_back(b.face_normals[f]), out.face_origins.push_back(b.face_origins[f]);
-    ++g;
-  }
-  b = std::move(out);
+  if (unmatched_edges(remade.faces, edge) > 0) return false;
+  b = std::move(remade.out);
   return true;
 }
 
