@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 
 import bpy
 import pytest
@@ -216,6 +217,26 @@ class Engine:
         return self.calls >= self.at
 
 
+class WaitForStop:
+    """The kernel's ``at``-th progress report of the first solid waits (up to 30 s, the GIL let go) until
+    render.request_stop() has been called: the solid cannot end before the watch thread's stop comes (a 24×12 torus
+    ⊕ cube takes 22 ms, the watch polls every 10 ms). Keeps the pieces tested at that moment."""
+
+    def __init__(self, render_module, monkeypatch, at=2):
+        self.calls, self.at, self.units = 0, at, None
+        meter_call = render_module._Meter.__call__
+
+        def call(meter, units):
+            self.calls += 1
+            if self.calls == self.at:
+                self.units = meter.base + units
+                deadline = time.monotonic() + 30.0
+                while not render_module._stop["asked"] and time.monotonic() < deadline:
+                    time.sleep(0.002)
+            return meter_call(meter, units)
+        monkeypatch.setattr(render_module._Meter, "__call__", call)
+
+
 def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(torus_to_cube, scene,
                                                                                  render_module, monkeypatch):
     """Esc in a window under Cycles: the engine's test_break() turns True while the solid is made; the watch
@@ -224,14 +245,15 @@ def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(
     full = full_count(render_module, obj, scene)
     before = state(obj)
     engine = Engine(at=2)
-    monkeypatch.setattr(render_module, "_python_engines", lambda scene: [engine])
+    monkeypatch.setattr(render_module, "_python_engines", lambda scene, exclude=None: [engine])
     monkeypatch.setattr(render_module._EngineWatch, "POLL", 0.01)
+    wait = WaitForStop(render_module, monkeypatch)
     earlier = len(render_module.reports())
     with Rendered(obj) as rendered:
         assert bpy.ops.render.render(animation=True) == {'FINISHED'}
     reports = render_module.progress_reports()
     assert engine.calls == 2  # it stopped asking once it was told
-    assert all(r.fraction != 1.0 for r in reports) and reports[-1].units < full
+    assert all(r.fraction != 1.0 for r in reports) and reports[-1].units <= wait.units + EVERY < full
     assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
     assert sum("asked to stop at frame 26" in m for m in render_module.reports()[earlier:]) == 1
     assert state(obj) == before and render_module.swapped() == []
