@@ -181,7 +181,17 @@ def test_non_convex_bezier_pip_gives_its_exact_solid(api, empty_scene, capfd, fr
     assert f"Info: Made '{obj.name}_frame_{frame}', the exact solid" in printed
     copy = bpy.data.objects[f"{obj.name}_frame_{frame}"]
     assert is_manifold_by_blender(copy)
-    assert len(copy.data.polygons) < len(obj.data.polygons)  # not the superset
+    # not the superset: that one's inner faces add area (the count of polygons does not tell: the solid's faces
+    # with straight corners are cut into convex pieces, exact_solid.in_convex_pieces)
+    empty_scene.frame_set(frame)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    superset = evaluated.to_mesh()
+    superset_area = sum(p.area for p in superset.polygons)
+    evaluated.to_mesh_clear()
+    if frame == 1:  # t = 0: the torus itself, the superset's other faces of no area
+        assert len(copy.data.polygons) == len(shapes[0].data.polygons)
+    else:
+        assert sum(p.area for p in copy.data.polygons) < 0.99 * superset_area
 
 
 def test_operator_reports_a_mesh_without_its_family(api, smooth_pair, empty_scene):

@@ -397,3 +397,43 @@ def test_operator_reports_the_solid(api, torus_cube, capfd):
     assert bpy.ops.pip.apply_at_frame('EXEC_DEFAULT') == {'FINISHED'}
     assert "Info: Made 'PIP_Torus_Cube_frame_51', the exact solid" in capfd.readouterr().out
     assert edge_verdicts(bpy.data.objects["PIP_Torus_Cube_frame_51"])[:2] == (True, 0)
+
+
+#: A triangle whose largest angle is within this of 180° has its three corners on one line up to float32: no area.
+CAP_ANGLE = 1e-4
+
+
+def caps(mesh):
+    """How many of Blender's own triangles of ``mesh`` (loop_triangles) have no area by CAP_ANGLE."""
+    mesh.calc_loop_triangles()
+    points = np.array([v.co for v in mesh.vertices], dtype=np.float64)
+    corners = points[np.array([t.vertices[:] for t in mesh.loop_triangles])]  # (T, 3, 3)
+    sides = np.roll(corners, -1, axis=1) - corners
+    lengths = np.linalg.norm(sides, axis=2)
+    cosines = -np.sum(sides * np.roll(sides, 1, axis=1), axis=2) / np.maximum(lengths * np.roll(lengths, 1, axis=1),
+                                                                                1e-300)
+    largest = np.arccos(np.clip(cosines, -1.0, 1.0)).max(axis=1)
+    return int((largest > np.pi - CAP_ANGLE).sum())
+
+
+def test_blenders_tessellation_of_the_solid_has_no_zero_area_triangles(api, empty_scene):
+    """examples/xray_exact.py's pair: a smooth 24 × 12 torus into a flat cube at t = ½. The solid's flat faces keep
+    corners on their straight sides (where a neighbour's vertex is, so the mesh is closed); Blender's tessellation
+    of such n-gons made 398 triangles of no area among 2,298, which Workbench X-ray drew as a 5 × 5 px black spot
+    (a NaN under the anti-aliasing filter) near the flat top in xray_exact's scene with an 85 mm lens. The add-on
+    cuts those faces into convex pieces without straight corners (pipcore.convex_pieces): the solid stays closed
+    with the union of pieces' volume."""
+    empty_scene.frame_start, empty_scene.frame_end = 1, 101
+    bpy.ops.mesh.primitive_torus_add(major_segments=24, minor_segments=12, major_radius=1.0, minor_radius=0.3)
+    torus = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    bpy.ops.mesh.primitive_cube_add(size=0.7, rotation=(0.0, 0.0, 0.4))
+    bpy.ops.object.transform_apply(location=False, rotation=True, scale=True)
+    cube = bpy.context.active_object
+    world = world_mesh(torus)[0], world_mesh(cube)[0]
+    obj = api.create_pip(torus, cube, method="general")
+    copy = api.apply_at_frame(obj, MIDDLE)
+    assert caps(copy.data) == 0
+    manifold, boundary, volume = edge_verdicts(copy)
+    assert manifold and boundary == 0
+    assert volume == pytest.approx(union_of_pieces_volume(*world, 0.5, major=24), rel=VOLUME_RTOL)

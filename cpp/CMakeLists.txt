@@ -15,6 +15,7 @@ add_library(pip_kernel STATIC
   src/boundary.cpp
   src/measures.cpp
   src/bent_split.cpp
+  src/convex_pieces.cpp
   src/mesh_edges.cpp
   src/hash.cpp
   src/looks.cpp

@@ -841,6 +841,18 @@ py::tuple split_bent(const py::object& vertices, const py::object& face_sizes, c
                         adopt(std::move(r.owners), nf, 0), adopt(std::move(r.triangle_polygons), nt, 0));
 }
 
+// Polygons with straight corners cut into convex pieces (pip::convex_pieces), the arrays checked, the GIL released.
+py::tuple convex_pieces(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,
+                        double angle) {
+  if (!std::isfinite(angle) || angle < 0.0) throw py::value_error("angle must be a finite angle >= 0");
+  pip::ConvexPieces r = on_loops(vertices, face_sizes, face_indices, [&](const pip::LoopMesh& mesh) {
+    return pip::convex_pieces(mesh, angle);
+  });
+  const auto nf = static_cast<py::ssize_t>(r.face_sizes.size()), nl = static_cast<py::ssize_t>(r.corners.size());
+  return py::make_tuple(r.split, adopt(std::move(r.face_sizes), nf, 0), adopt(std::move(r.corners), nl, 0),
+                        adopt(std::move(r.owners), nf, 0));
+}
+
 void bind_measures(py::module_& m) {
   m.def("mesh_moments", [](const py::object& v, const py::object& sizes, const py::object& indices) {
     const pip::Moments r = on_loops(v, sizes, indices, pip::mesh_moments);
@@ -875,6 +887,17 @@ Blender draws it with, whose polygon each is in ``triangle_polygons`` (T,). ``ow
 every output polygon, in input order; ``triangle_polygons``: the output polygon of each triangle of a polygon
 kept whole, -1 for those of a split one. bent = 0: nothing split (the other arrays are empty). One pass in C++
 (#13); ValueError for bad shapes or indices.)doc");
+  m.def("convex_pieces", &convex_pieces, py::arg("vertices"), py::arg("face_sizes"), py::arg("face_indices"),
+        py::arg("angle") = 1e-5, R"doc(
+(split, face_sizes (F',) int32, corners (L',) int32, owners (F',) int32): the mesh with every polygon that has a
+straight corner (its two sides on one line within ``angle`` radians, or its vertex within twice float32's
+rounding of its coordinates of the line through its neighbours) cut along diagonals into convex pieces without
+one; ``corners`` are indices into ``face_indices`` (the pieces' face_indices are face_indices[corners]) and
+``owners`` the input polygon of each output polygon, in input order. An exact solid's polygon has corners on its
+straight sides where a neighbour's vertex is; Blender's tessellation of it makes zero-area triangles there, which
+its viewport draws as black pixels (#12). Polygons without a straight corner, that pass a vertex twice, have no
+area or cannot be cut so are kept whole. split = 0: nothing cut (the other arrays are empty). ValueError for bad
+shapes or indices.)doc");
   m.def("hash128", [](const py::buffer& data, uint64_t seed) {
     const py::buffer_info info = data.request();
     py::ssize_t expected = info.itemsize;

@@ -266,6 +266,13 @@ def split_bent(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices:
     output one; triangle_polygons: the output polygon of each triangle of a whole polygon, -1 for a split one.
     bent = 0: nothing split (the arrays are empty)."""
 
+def convex_pieces(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+                  angle: float = 1e-5) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """(split, face_sizes (F',), corners (L',), owners (F',)), int32: polygons with a straight corner (within
+    ``angle`` radians, or float32 rounding) cut into convex pieces without one, so that Blender's tessellation
+    has no zero-area triangle; corners index face_indices, owners the input polygon of each output one. split =
+    0: nothing cut (the arrays are empty)."""
+
 def hash128(data: npt.ArrayLike, seed: int = 0) -> bytes:
     """16 bytes: MurmurHash3_x64_128 of the raw bytes of a C-contiguous buffer (not cryptographic)."""
 

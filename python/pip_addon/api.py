@@ -380,7 +380,7 @@ def _general_maker(obj, family):
     general_solid at t = weights[1] for a plain PIP, combination_solid at the weights for the other kinds (through
     objects.with_progress, so on a worker thread under the operator, ``window_manager``'s progress bar
     otherwise), with the looks of the PIP's faces (looks.of_pieces: a cut point's UVs and normals interpolated in
-    its PIP face)."""
+    its PIP face); faces with straight corners in convex pieces (exact_solid.in_convex_pieces)."""
     pip_mesh, object_name, kind = obj.data, obj.name, obj.pip.kind
     arrays, loops, own, materials_of_faces = family
 
@@ -399,6 +399,7 @@ def _general_maker(obj, family):
             raise PipError(f"Cannot make the exact solid of '{object_name}'{where} ({KIND_LABELS[kind]}, "
                            f"{parameters_text(kind, at_weights)}): {exc} (another frame, or a rebuild after a "
                            f"small change of a source, may work)") from exc
+        solid = exact_solid.in_convex_pieces(solid)
         mesh = mesh_io.new_mesh(name, solid.vertices, solid.face_sizes, solid.face_indices, pip_mesh.materials,
                                 materials_of_faces[solid.face_origins])
         corners, corner_weights = exact_solid.corner_weights(solid, arrays, at)

@@ -78,6 +78,25 @@ struct BentSplit {
 BentSplit split_bent_polygons(const LoopMesh& mesh, const std::vector<int>& triangles,
                               const std::vector<int>& triangle_polygons, double angle);
 
+/// A mesh's polygons with straight corners split into convex pieces (convex_pieces).
+struct ConvexPieces {
+  int split = 0;                 ///< how many polygons were split (0: the other arrays are empty)
+  std::vector<int> face_sizes;   ///< #F' polygons: each input polygon whole or as its pieces, in input order
+  std::vector<int> corners;      ///< sum(face_sizes): the input corner (index into face_indices) of each corner
+  std::vector<int> owners;       ///< #F' the input polygon each output polygon comes from
+};
+
+/// The polygons with a straight corner (its two sides on one line up to `angle` radians, or its vertex within
+/// float32 rounding of the line through its neighbours) cut along diagonals into convex pieces none of whose
+/// corners is straight: an exact solid's polygon has corners on its straight sides where a neighbour's vertex
+/// is, and Blender's tessellation of it makes zero-area triangles there, which its GPU shading turns into
+/// black pixels (#12). The pieces are an ear-clipping triangulation that never clips at a straight or reflex
+/// corner, choosing the ear of the largest smallest angle, with diagonals then removed wherever both their
+/// ends stay strictly convex (Hertel–Mehlhorn). A polygon that passes a vertex twice, has no area, or cannot be
+/// cut so (not simple in its plane) is kept whole, as is every polygon without a straight corner.
+/// @pre check_loops. Complexity O(loops) for polygons kept whole, O(n³) for a split polygon of n corners.
+ConvexPieces convex_pieces(const LoopMesh& mesh, double angle);
+
 /// The edges of a polygon mesh and the edge of every corner (mesh_edges).
 struct MeshEdges {
   std::vector<int> vertices;    ///< #E by 2: (lower, higher) vertex of each edge, in increasing (lower, higher)

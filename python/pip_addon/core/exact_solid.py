@@ -734,3 +734,24 @@ def _interior_points(vertices, face_sizes, face_indices, normals):
                               np.repeat(normals[faces], count, axis=0)).reshape(len(faces), count)
         points[faces] = trial[np.arange(len(faces)), depth.argmax(axis=1)]
     return points
+
+
+#: Corners within this angle of straight (or whose vertex is within float32 rounding of the line through its
+#: neighbours) are cut away by in_convex_pieces.
+STRAIGHT_ANGLE = 1e-5
+
+
+def in_convex_pieces(solid):
+    """``solid`` (Solid) with every face that has a straight corner cut along diagonals into convex pieces without
+    one (pipcore.convex_pieces), each piece with its face's origin and its corners' origins; the same solid when
+    no face has one. A face of an exact solid keeps a corner on its straight side where a neighbour's vertex is
+    (so the mesh is closed), and Blender's tessellation of such an n-gon makes zero-area triangles, which its
+    viewport shades as black pixels (Workbench X-ray, #12): pieces without straight corners tessellate into
+    triangles of area. The diagonals lie on no family edge (no seam or sharp flag, edges_on_family_edges)."""
+    split, sizes, corners, owners = native().convex_pieces(solid.vertices, solid.face_sizes, solid.face_indices,
+                                                           STRAIGHT_ANGLE)
+    if not split:
+        return solid
+    return Solid(vertices=solid.vertices, face_sizes=sizes.astype(np.int64),
+                 face_indices=np.asarray(solid.face_indices)[corners], face_origins=solid.face_origins[owners],
+                 corner_origins=solid.corner_origins[corners], vertex_origins=solid.vertex_origins)
