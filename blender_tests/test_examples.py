@@ -141,7 +141,9 @@ def test_bezier_torus_is_a_general_bezier_pip(tmp_path):
 
 def test_xray_exact_shows_the_inner_faces_only_before(tmp_path):
     """The torus → cube strip (docs/gallery.md): in Solid the PIP and its exact solid look alike (the inner faces
-    are hidden by depth), in X-ray they differ (the PIP's inner faces show, the solid's are gone)."""
+    are hidden by depth), in X-ray they differ (the PIP's inner faces show, the solid's are gone), and no panel
+    has a black pixel (the solid's X-ray had a 5 × 5 px black spot, Blender's zero-area triangles of n-gons with
+    straight corners, until the add-on wrote those as convex pieces: exact_solid.in_convex_pieces)."""
     finished = run_example("xray_exact.py", tmp_path)
     assert finished.returncode == 0, finished.stdout[-2000:] + finished.stderr[-2000:]
     image = bpy.data.images.load(str(tmp_path / "xray_exact.png"))
@@ -155,6 +157,9 @@ def test_xray_exact_shows_the_inner_faces_only_before(tmp_path):
     changed = [(np.abs(b - a).max(axis=2) > 8 / 255).mean()
                for b, a in zip(np.split(before, 3, axis=1), np.split(after, 3, axis=1))]
     assert changed[0] < 0.02 and changed[1] > 0.1, changed
+    black = [int((panel_pixels.max(axis=2) < 12 / 255).sum()) for row in (before, after)
+             for panel_pixels in np.split(row, 3, axis=1)]
+    assert black == [0] * 6, black
 
 
 def test_gltf_export_plays_in_a_browser(tmp_path):

@@ -126,7 +126,7 @@ def main(out_dir):
         solid = api().apply_at_frame(pip, frame_of(T), name="Exact solid")
     except api().PipError as exc:
         sys.exit(f"apply_at_frame: {exc}")
-    add_camera(scene, location=(2.4, -3.1, 3.4), target=(0.0, 0.0, -0.05), lens=75.0)
+    add_camera(scene, location=(2.4, -3.1, 3.4), target=(0.0, 0.0, -0.05), lens=85.0)
     add_light_and_world(scene)
     with tempfile.TemporaryDirectory() as folder:
         compose(render_panels(scene, (pip, solid), folder), out_dir / f"{NAME}.png")
