@@ -89,9 +89,11 @@ def test_a_convex_pip_reports_nothing(scene, render_module):
 
 class StopAt:
     """Calls render.request_stop() (what Ctrl-C calls) at the kernel's ``at``-th progress report of the first solid,
-    or sends this process SIGINT there (``interrupt``); keeps the pieces tested at that moment."""
+    or sends this process SIGINT there (``interrupt``), or (``wait``) waits there, up to 30 s with the GIL let go,
+    until something else has called it (the engine watch thread: the 24×12 torus ⊕ cube takes 22 ms, the watch
+    polls every 10 ms, so without the wait the solid may end first); keeps the pieces tested at that moment."""
 
-    def __init__(self, render_module, monkeypatch, at=2, interrupt=False):
+    def __init__(self, render_module, monkeypatch, at=2, interrupt=False, wait=False):
         self.calls, self.at, self.units = 0, at, None
         meter_call = render_module._Meter.__call__
 
@@ -99,7 +101,12 @@ class StopAt:
             self.calls += 1
             if self.calls == self.at:
                 self.units = meter.base + units
-                os.kill(os.getpid(), signal.SIGINT) if interrupt else render_module.request_stop()
+                if wait:
+                    deadline = time.monotonic() + 30.0
+                    while not render_module._stop["asked"] and time.monotonic() < deadline:
+                        time.sleep(0.002)
+                else:
+                    os.kill(os.getpid(), signal.SIGINT) if interrupt else render_module.request_stop()
             return meter_call(meter, units)
         monkeypatch.setattr(render_module._Meter, "__call__", call)
 
@@ -217,26 +224,6 @@ class Engine:
         return self.calls >= self.at
 
 
-class WaitForStop:
-    """The kernel's ``at``-th progress report of the first solid waits (up to 30 s, the GIL let go) until
-    render.request_stop() has been called: the solid cannot end before the watch thread's stop comes (a 24×12 torus
-    ⊕ cube takes 22 ms, the watch polls every 10 ms). Keeps the pieces tested at that moment."""
-
-    def __init__(self, render_module, monkeypatch, at=2):
-        self.calls, self.at, self.units = 0, at, None
-        meter_call = render_module._Meter.__call__
-
-        def call(meter, units):
-            self.calls += 1
-            if self.calls == self.at:
-                self.units = meter.base + units
-                deadline = time.monotonic() + 30.0
-                while not render_module._stop["asked"] and time.monotonic() < deadline:
-                    time.sleep(0.002)
-            return meter_call(meter, units)
-        monkeypatch.setattr(render_module._Meter, "__call__", call)
-
-
 def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(torus_to_cube, scene,
                                                                                  render_module, monkeypatch):
     """Esc in a window under Cycles: the engine's test_break() turns True while the solid is made; the watch
@@ -247,7 +234,7 @@ def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(
     engine = Engine(at=2)
     monkeypatch.setattr(render_module, "_python_engines", lambda scene, exclude=None: [engine])
     monkeypatch.setattr(render_module._EngineWatch, "POLL", 0.01)
-    wait = WaitForStop(render_module, monkeypatch)
+    wait = StopAt(render_module, monkeypatch, wait=True)
     earlier = len(render_module.reports())
     with Rendered(obj) as rendered:
         assert bpy.ops.render.render(animation=True) == {'FINISHED'}
