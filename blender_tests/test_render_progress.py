@@ -214,32 +214,36 @@ def test_the_engine_drawing_the_frame_is_found_and_says_whether_to_stop(scene, r
 
 
 class Engine:
-    """Stands in for a render engine: test_break() says True from its ``at``-th call on."""
+    """Stands in for a render engine: test_break() says True once ``ready()`` does (counting the calls after)."""
 
-    def __init__(self, at):
-        self.calls, self.at = 0, at
+    def __init__(self, ready):
+        self.ready, self.after = ready, None
 
     def test_break(self):
-        self.calls += 1
-        return self.calls >= self.at
+        if self.after is not None:
+            self.after += 1
+        elif self.ready():
+            self.after = 0
+        return self.after is not None
 
 
 def test_an_engine_that_asks_to_stop_stops_the_solid_and_everything_is_put_back(torus_to_cube, scene,
                                                                                  render_module, monkeypatch):
-    """Esc in a window under Cycles: the engine's test_break() turns True while the solid is made; the watch
-    thread (which polls while the kernel runs without the GIL) calls request_stop."""
+    """Esc in a window under Cycles: the engine's test_break() turns True while the solid is made (while the
+    kernel waits at its 2nd progress report, so the solid cannot end first under load); the watch thread (which
+    polls while the kernel runs without the GIL) calls request_stop."""
     obj = torus_to_cube
     full = full_count(render_module, obj, scene)
     before = state(obj)
-    engine = Engine(at=2)
+    wait = StopAt(render_module, monkeypatch, wait=True)
+    engine = Engine(ready=lambda: wait.units is not None)  # Esc while the kernel is at its 2nd report
     monkeypatch.setattr(render_module, "_python_engines", lambda scene, exclude=None: [engine])
     monkeypatch.setattr(render_module._EngineWatch, "POLL", 0.01)
-    wait = StopAt(render_module, monkeypatch, wait=True)
     earlier = len(render_module.reports())
     with Rendered(obj) as rendered:
         assert bpy.ops.render.render(animation=True) == {'FINISHED'}
     reports = render_module.progress_reports()
-    assert engine.calls == 2  # it stopped asking once it was told
+    assert engine.after == 0  # it stopped asking once it was told
     assert all(r.fraction != 1.0 for r in reports) and reports[-1].units <= wait.units + EVERY < full
     assert all(r["mesh"] == before["mesh"][0] for r in rendered.frames) and len(rendered.frames) == 2
     assert sum("asked to stop at frame 26" in m for m in render_module.reports()[earlier:]) == 1
