@@ -20,6 +20,7 @@ add_library(pip_kernel STATIC
   src/looks.cpp
   src/progress.cpp
   src/hull.cpp
+  src/face_match.cpp
 )
 target_include_directories(pip_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # OpenMesh is private: no public header includes it (src/mesh.hpp holds the mesh type). Threads: the exact
