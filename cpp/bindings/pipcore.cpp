@@ -15,6 +15,7 @@
 #include "pip/boundary.hpp"
 #include "pip/solid.hpp"
 #include "pip/combine.hpp"
+#include "pip/face_match.hpp"
 #include "pip/hash.hpp"
 #include "pip/measures.hpp"
 #include "pip/pip.hpp"
@@ -945,6 +946,44 @@ closed or manifold. At most `limit` pairs, the smallest first. GeometryError for
 out of range.)doc");
 }
 
+// ---- the k-shape exact solid's face matching (pip/face_match.hpp) ----
+
+py::tuple match_family_faces(const py::object& vertices, const py::object& face_sizes, const py::object& face_indices,
+                             const py::object& family_vertices, const py::object& family_face_sizes,
+                             const py::object& family_face_indices, const py::object& face_dims,
+                             double match_tolerance, double on_edge_tolerance) {
+  const std::vector<double> v = read_vertices(vertices), family_v = read_vertices(family_vertices);
+  const std::vector<int> sizes = read_ints(face_sizes, "face_sizes", 1);
+  const std::vector<int> indices = read_ints(face_indices, "face_indices", 1);
+  const std::vector<int> family_sizes = read_ints(family_face_sizes, "family_face_sizes", 1);
+  const std::vector<int> family_indices = read_ints(family_face_indices, "family_face_indices", 1);
+  const std::vector<int> dims = read_ints(face_dims, "face_dims", 2);
+  pip::FaceMatch r;
+  {
+    py::gil_scoped_release release;
+    r = pip::match_family_faces(pip::LoopMesh{v, sizes, indices}, pip::LoopMesh{family_v, family_sizes, family_indices},
+                                dims, match_tolerance, on_edge_tolerance);
+  }
+  return py::make_tuple(flat_int(std::move(r.face_origins)), flat_int(std::move(r.corner_origins)),
+                        flat_int(std::move(r.vertex_origins)), r.fallbacks);
+}
+
+void bind_face_match(py::module_& m) {
+  m.def("match_family_faces", &match_family_faces, py::arg("vertices"), py::arg("face_sizes"),
+        py::arg("face_indices"), py::arg("family_vertices"), py::arg("family_face_sizes"),
+        py::arg("family_face_indices"), py::arg("face_dims"), py::arg("match_tolerance") = pip::kMatchTolerance,
+        py::arg("on_edge_tolerance") = pip::kOnEdgeTolerance, R"doc(
+(face_origins (F,) int32, corner_origins (L,) int32, vertex_origins (V,) int32, fallbacks): the family face,
+family corner and family vertex (or -1) of each face, corner and vertex of a solid (vertices (V, 3),
+face_sizes (F,), face_indices (L,)) made from a family at some weights: family_vertices (M, 3) its vertices
+there (Σ wᵢ·controlsᵢ), family_face_sizes (G,), family_face_indices, face_dims (G, k). A face takes the family
+face its interior point lies in, of a normal within match_tolerance and a plane within match_tolerance of the solid's size (the deepest
+inside, then the nearest plane, then the fewest face_dims); fallbacks counts the faces that found none and
+took the nearest parallel one (pip/face_match.hpp has the whole rule). A corner takes its family face's nearest
+corner, a vertex the family vertex within on_edge_tolerance of the size. ValueError for a bad shape, dtype,
+size or index. Releases the GIL and works in threads (PIPCORE_THREADS as for general_boundary).)doc");
+}
+
 // pipcore._testing: the general method's two candidate searches, each forced, which the tests and benchmarks
 // compare (the test oracles of interpolate and combine); not part of the API.
 void bind_testing(py::module_& parent) {
@@ -998,6 +1037,7 @@ PYBIND11_MODULE(pipcore, m) {
   bind_functions(m);
   bind_measures(m);
   bind_self_intersections(m);
+  bind_face_match(m);
   bind_looks(m);
   bind_testing(m);
 }

@@ -222,6 +222,16 @@ def general_family_boundary(a: Polyhedron, b: Polyhedron, controls: npt.ArrayLik
     """general_boundary of a PIP given as arrays (controls (2, M, 3), sources (M, 2), face_dims (F, 2): as
     combination_boundary reads them); a and b are the shapes whose general PIP the faces are. Zero face_normals."""
 
+def match_family_faces(vertices: npt.ArrayLike, face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike,
+                       family_vertices: npt.ArrayLike, family_face_sizes: npt.ArrayLike,
+                       family_face_indices: npt.ArrayLike, face_dims: npt.ArrayLike, match_tolerance: float = 1e-6,
+                       on_edge_tolerance: float = 1e-9) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """(face_origins (F,), corner_origins (L,), vertex_origins (V,) int32, fallbacks): the family face, corner and
+    vertex (or -1) of each face, corner and vertex of a solid made from a family at some weights (family_vertices
+    (M, 3) its vertices there, its faces, face_dims (G, k)): a face takes the parallel family face (normals within match_tolerance) whose
+    plane and polygon hold its interior point best; fallbacks counts the faces that found none (the rule:
+    pip/face_match.hpp). ValueError for a bad shape, dtype, size or index. GIL released, in threads."""
+
 def combine(shapes: Sequence[Polyhedron], method: str = "auto", progress: Progress = None,
             cancel: Optional[CancelToken] = None) -> Combination:
     """Σ wᵢ·Pᵢ. method: "auto" (convex when every shape is convex), "convex" (exact; GeometryError if a shape

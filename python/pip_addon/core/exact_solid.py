@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from .interpolate import check_cancelled, native
-from .solids import newell_sums, next_loop
+from .solids import next_loop
 
 
 @dataclass
@@ -600,137 +600,14 @@ def _plainly_convex(polyhedron):
 
 def match_family_faces(vertices, face_sizes, face_indices, family, weights):
     """Matched origins of the solid (vertices (V,3), face_sizes, face_indices) made from ``family`` at
-    ``weights`` (k,). Rule: every face of the solid lies in a family face at the weights (the family is a superset
-    that covers the boundary), so a face takes the family face whose normal is within MATCH_TOLERANCE of its own,
-    whose plane is within MATCH_TOLERANCE of the size of an interior point of it (_interior_points) and which
-    holds that point best (deepest inside; then nearest plane, then the fewest dimensions from other shapes: a
-    face ⊕ vertices keeps its own looks); a face merged from coplanar pieces of several family faces takes the one
-    at its interior point. None found (counted in fallbacks): the nearest family face to the point among those of
-    a normal within the tolerance, else of the nearest normal. Each corner takes its family face's nearest corner,
-    each vertex the family vertex there (within ON_EDGE_TOLERANCE of the size) or -1."""
-    at = np.tensordot(np.asarray(weights, dtype=np.float64), family.controls, axes=1)
-    size = max(float(np.linalg.norm(np.ptp(vertices, axis=0))), 1e-300) if len(vertices) else 1.0
-    family_normals, family_planar = _unit_normals(at, family.face_sizes, family.face_indices, size)
-    normals, _ = _unit_normals(vertices, face_sizes, face_indices, size)
-    points = _interior_points(vertices, face_sizes, face_indices, normals)
-    origins, fallbacks = _best_faces(points, normals, at, family, family_normals, family_planar, size)
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    probe = Solid(vertices=vertices, face_sizes=sizes, face_indices=np.asarray(face_indices, np.int64),
-                  face_origins=origins, corner_origins=np.zeros(int(sizes.sum()), np.int64),
-                  vertex_origins=np.full(len(vertices), -1, np.int64))
-    corners, positions, counts = face_corners_at(probe, family, weights)
-    gap = np.linalg.norm(positions - vertices[probe.face_indices][:, None, :], axis=2)
-    gap[np.arange(corners.shape[1])[None, :] >= counts[:, None]] = np.inf
-    nearest = gap.argmin(axis=1)
-    corner_origins = corners[np.arange(len(corners)), nearest]
-    exact = gap[np.arange(len(corners)), nearest] <= ON_EDGE_TOLERANCE * size
-    vertex_origins = np.full(len(vertices), -1, np.int64)
-    vertex_origins[probe.face_indices[exact]] = family.face_indices[corner_origins[exact]]
-    return Matched(face_origins=origins, corner_origins=corner_origins, vertex_origins=vertex_origins,
-                   fallbacks=fallbacks)
-
-
-def _unit_normals(positions, face_sizes, face_indices, size):
-    """((F,3) unit Newell normals of the polygons, (F,) whether each has an area above 1e-24 of size²)."""
-    newell = newell_sums(positions, face_sizes, face_indices)
-    length = np.linalg.norm(newell, axis=1)
-    planar = length > 1e-24 * size * size
-    return newell / np.where(planar, length, 1.0)[:, None], planar
-
-
-def _best_faces(points, normals, at, family, family_normals, family_planar, size):
-    """((F,) the family face of each solid face by match_family_faces' rule, how many fell back)."""
-    candidates = np.flatnonzero(family_planar)
-    tree = cKDTree(family_normals[candidates])
-    lists = tree.query_ball_point(normals, r=MATCH_TOLERANCE)
-    solid_of = np.repeat(np.arange(len(points)), [len(c) for c in lists])
-    face_of = candidates[np.concatenate([np.asarray(c, dtype=np.int64) for c in lists])] if len(lists) else \
-        np.zeros(0, np.int64)
-    starts = np.cumsum(family.face_sizes) - family.face_sizes
-    first = at[family.face_indices[starts[face_of]]]
-    plane = np.abs(((points[solid_of] - first) * family_normals[face_of]).sum(axis=1))
-    depth = _depth_in_faces(points[solid_of], face_of, at, family, family_normals)
-    near = plane <= MATCH_TOLERANCE * size
-    inside = near & (depth >= -MATCH_TOLERANCE * size)
-    dims = family.face_dims[face_of].sum(axis=1)
-    origins = np.full(len(points), -1, np.int64)
-    order = np.lexsort((dims, plane, -depth, ~inside, solid_of))
-    chosen = order[np.r_[True, solid_of[order][1:] != solid_of[order][:-1]]] if len(order) else order
-    good = inside[chosen]
-    origins[solid_of[chosen][good]] = face_of[chosen][good]
-    missing = origins < 0
-    if missing.any():  # the fallback: nearest to the point, by plane distance and distance outside the polygon
-        far = np.hypot(plane, np.maximum(-depth, 0.0))
-        order = np.lexsort((far, solid_of))
-        chosen = order[np.r_[True, solid_of[order][1:] != solid_of[order][:-1]]] if len(order) else order
-        rows = chosen[missing[solid_of[chosen]]]
-        origins[solid_of[rows]] = face_of[rows]
-        still = origins < 0
-        if still.any():
-            origins[still] = candidates[np.argmax(normals[still] @ family_normals[candidates].T, axis=1)]
-    return origins, int(missing.sum())
-
-
-def _plane_basis(normals):
-    """(u (P,3), v (P,3)): unit vectors spanning the plane of each unit normal (zeros for a zero normal: a face of
-    no area, which then holds no point and falls back)."""
-    axis = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
-    u = np.cross(normals, axis)
-    length = np.linalg.norm(u, axis=1, keepdims=True)
-    u = u / np.where(length > 0, length, 1.0)
-    return u, np.cross(normals, u)
-
-
-def _signed_depth(points, polygons, normals):
-    """(P,) how deep each point (P,3) lies inside its polygon (P,n,3; padded with its last corner) seen along
-    its unit normal: the distance to the polygon's edges, negative outside (even-odd rule, in the plane)."""
-    u, v = _plane_basis(normals)
-    x = np.stack([(points * u).sum(1), (points * v).sum(1)], axis=1)
-    a = np.stack([(polygons * u[:, None]).sum(2), (polygons * v[:, None]).sum(2)], axis=2)
-    b = np.roll(a, -1, axis=1)
-    edge, offset = b - a, x[:, None, :] - a
-    length2 = (edge * edge).sum(2)
-    along = np.clip((offset * edge).sum(2) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    distance = np.linalg.norm(offset - along[..., None] * edge, axis=2).min(axis=1)
-    straddles = (a[..., 1] > x[:, None, 1]) != (b[..., 1] > x[:, None, 1])
-    dy = np.where(straddles, edge[..., 1], 1.0)
-    crossing = straddles & (x[:, None, 0] < a[..., 0] + (x[:, None, 1] - a[..., 1]) * edge[..., 0] / dy)
-    return np.where(crossing.sum(axis=1) % 2 == 1, distance, -distance)
-
-
-def _padded(positions, face_sizes, face_indices, faces):
-    """(P,n,3) the corners of the polygons ``faces``, padded with each one's last corner."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    starts = np.cumsum(sizes) - sizes
-    width = int(sizes[faces].max(initial=1))
-    flat = starts[faces][:, None] + np.minimum(np.arange(width)[None, :], sizes[faces][:, None] - 1)
-    return positions[np.asarray(face_indices, dtype=np.int64)[flat]]
-
-
-def _depth_in_faces(points, faces, at, family, family_normals):
-    """(P,) _signed_depth of each point in family face faces[i] at positions ``at``, in groups of one face size
-    (so a large n-gon does not pad every triangle)."""
-    depth = np.empty(len(points))
-    sizes = family.face_sizes[faces]
-    for n in np.unique(sizes):
-        rows = np.flatnonzero(sizes == n)
-        depth[rows] = _signed_depth(points[rows], _padded(at, family.face_sizes, family.face_indices, faces[rows]),
-                                    family_normals[faces[rows]])
-    return depth
-
-
-def _interior_points(vertices, face_sizes, face_indices, normals):
-    """(F,3) a point inside each polygon, away from its edges: of its centroid and the centroids of its corners'
-    triangles (previous, corner, next: a simple polygon has two ears, whose centroids are inside), the deepest."""
-    sizes = np.asarray(face_sizes, dtype=np.int64)
-    points = np.zeros((len(sizes), 3))
-    for n in np.unique(sizes):
-        faces = np.flatnonzero(sizes == n)
-        corners = _padded(vertices, sizes, face_indices, faces)  # (G,n,3): no padding, all of size n
-        ears = (np.roll(corners, 1, axis=1) + corners + np.roll(corners, -1, axis=1)) / 3.0
-        trial = np.concatenate([corners.mean(axis=1, keepdims=True), ears], axis=1)  # (G,n+1,3)
-        count = trial.shape[1]
-        depth = _signed_depth(trial.reshape(-1, 3), np.repeat(corners, count, axis=0),
-                              np.repeat(normals[faces], count, axis=0)).reshape(len(faces), count)
-        points[faces] = trial[np.arange(len(faces)), depth.argmax(axis=1)]
-    return points
+    ``weights`` (k,), by pipcore.match_family_faces (in threads, GIL released; cpp/include/pip/face_match.hpp
+    states the rule): each face takes the family face parallel to it (MATCH_TOLERANCE) that holds an interior
+    point of it best, a face that finds none the nearest parallel one (counted in fallbacks); each corner its family
+    face's nearest corner, each vertex the family vertex there (within ON_EDGE_TOLERANCE of the size) or -1.
+    ValueError for arrays of wrong shapes or indices out of range."""
+    faces, corners, vertex_origins, fallbacks = native().match_family_faces(
+        vertices, face_sizes, face_indices, positions_at(family, np.asarray(weights, dtype=np.float64)),
+        family.face_sizes, family.face_indices, family.face_dims, match_tolerance=MATCH_TOLERANCE,
+        on_edge_tolerance=ON_EDGE_TOLERANCE)
+    return Matched(face_origins=faces.astype(np.int64), corner_origins=corners.astype(np.int64),
+                   vertex_origins=vertex_origins.astype(np.int64), fallbacks=int(fallbacks))
