@@ -54,6 +54,7 @@
 #include "pip/combine.hpp"
 #include "pip/errors.hpp"
 #include "pip/progress.hpp"
+#include "canonical_order.hpp"
 #include "in_threads.hpp"
 #include "near_sums.hpp"
 #include "self_intersection.hpp"
@@ -2192,9 +2193,10 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p
   return general_boundary(a, b, p.combination(), t);
 }
 
-Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
-  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
-  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
+namespace {
+
+// The solid from the passes below, of input in the kernel's order (general_boundary).
+Boundary solid_of(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly
   // below. Where faces are bent by more than the rounding of doubles (1e-12 of the size; float32 data bends
   // them by about 1e-8) the welded pass rarely closes (2 of 15 float32 tori in the tests) and costs as much as
@@ -2250,6 +2252,18 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combin
       return *exact;
     }
   throw *last;
+}
+
+}  // namespace
+
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
+  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
+  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
+  // The kernel's own order first: the solid is then a function of the geometry, however the caller numbered it.
+  const detail::CanonicalInput in = detail::canonical_input(a, b, family);
+  Boundary out = solid_of(in.a ? *in.a : a, in.b ? *in.b : b, in.family, t);
+  detail::to_caller(in, out);
+  return out;
 }
 
 }  // namespace pip
