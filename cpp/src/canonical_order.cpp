@@ -52,10 +52,10 @@ int smallest_rotation(const int* loop, int n) {
   return best;
 }
 
-// `tie(f, g)`: whether old face f goes before old face g when their loops are the same (the family's dims).
-template <class Tie>
+// Faces ordered by key(f) (the family's dims), then by their loops.
+template <class Key>
 Loops canonical_loops(const std::vector<int>& sizes, const std::vector<int>& index, const std::vector<int>& new_of,
-                      Tie tie) {
+                      Key key) {
   const size_t faces = sizes.size();
   std::vector<int> first(faces + 1, 0), start(faces), renamed(index.size());
   for (size_t f = 0; f < faces; ++f) first[f + 1] = first[f] + sizes[f];
@@ -63,9 +63,10 @@ Loops canonical_loops(const std::vector<int>& sizes, const std::vector<int>& ind
   for (size_t f = 0; f < faces; ++f) start[f] = smallest_rotation(renamed.data() + first[f], sizes[f]);
   auto corner = [&](int f, int i) { return first[f] + (start[f] + i) % sizes[f]; };
   auto before = [&](int f, int g) {
+    if (key(f) != key(g)) return key(f) < key(g);
     for (int i = 0; i < std::min(sizes[f], sizes[g]); ++i)
       if (const int p = renamed[corner(f, i)], q = renamed[corner(g, i)]; p != q) return p < q;
-    return sizes[f] != sizes[g] ? sizes[f] < sizes[g] : tie(f, g);
+    return sizes[f] < sizes[g];
   };
   Loops out;
   out.face_of = sorted_ids(faces, before);
@@ -77,49 +78,30 @@ Loops canonical_loops(const std::vector<int>& sizes, const std::vector<int>& ind
   return out;
 }
 
-struct Shape {
-  std::optional<Polyhedron> shape;  // absent: the caller's is used (new_of is then the identity)
-  std::vector<int> new_of;          // the caller's vertex -> its number in shape
-};
-
-// The shape rebuilt from its conditioned mesh in canonical order, with nothing to condition again (no weld, no
-// split, no hull): the same mesh, renumbered (conditioning may put its faces in an order of its own, a function
-// of this input). Where the rebuild changes the mesh anyway (it should not) or fails, the caller's shape and
-// numbers are kept.
-Shape canonical_shape(const Polyhedron& p) {
-  const int n = p.num_vertices();
-  std::vector<glm::dvec3> at(n);
-  for (int v = 0; v < n; ++v) at[v] = p.vertex(v);
-  const std::vector<int> old_of = sorted_ids(n, [&](int u, int v) { return less(at[u], at[v]); });
-  Shape out{std::nullopt, inverse(old_of)};
-  const Loops loops = canonical_loops(p.face_sizes(), p.face_indices(), out.new_of, [](int, int) { return false; });
-  std::vector<double> xyz;
-  xyz.reserve(3 * static_cast<size_t>(n));
-  for (const int v : old_of) xyz.insert(xyz.end(), {at[v].x, at[v].y, at[v].z});
-  PolyhedronOptions as_is;
-  as_is.coplanar_angle = 0, as_is.weld_distance = 0, as_is.split_bent_faces = false, as_is.hull_within_rounding = false;
-  try {
-    Polyhedron q(xyz, loops.sizes, loops.index, as_is);
-    bool same = q.num_vertices() == n && q.num_faces() == p.num_faces();
-    for (int v = 0; same && v < n; ++v) same = q.vertex_map()[v] == v && q.vertex(v) == at[old_of[v]];
-    std::vector<char> met(same ? p.num_faces() : 0, 0);  // its faces may come in another order, each whole
-    for (int f = 0; same && f < p.num_faces(); ++f) same = q.face_map()[f] >= 0 && !met[q.face_map()[f]]++;
-    if (same) out.shape = std::move(q);
-  } catch (const GeometryError&) {
-  }
-  if (!out.shape) std::iota(out.new_of.begin(), out.new_of.end(), 0);
+// The shape's loops in canonical order, and the new number of each of its vertices.
+ShapeLoops canonical_shape(const Polyhedron& p, std::vector<int>& new_of) {
+  const ShapeLoops given = loops_of(p);
+  const std::vector<glm::dvec3>& at = given.points;
+  const std::vector<int> old_of = sorted_ids(at.size(), [&](int u, int v) { return less(at[u], at[v]); });
+  new_of = inverse(old_of);
+  Loops loops = canonical_loops(given.sizes, given.index, new_of, [](int) { return 0; });
+  ShapeLoops out{{}, std::move(loops.sizes), std::move(loops.index)};
+  out.points.reserve(at.size());
+  for (const int v : old_of) out.points.push_back(at[v]);
   return out;
 }
 
 }  // namespace
 
 CanonicalInput canonical_input(const Polyhedron& a, const Polyhedron& b, const Combination& family) {
-  Shape sa = canonical_shape(a), sb = canonical_shape(b);
+  CanonicalInput in;
+  std::vector<int> new_a, new_b;  // the caller's vertex of A, B -> its canonical number
+  in.a = canonical_shape(a, new_a), in.b = canonical_shape(b, new_b);
   const Combination& c = family;
   const int m = c.num_vertices();
   auto source = [&](int v, int s) {  // v's vertex of shape s in its canonical number (as it is when out of range)
     const int id = c.sources[2 * v + s];
-    const std::vector<int>& new_of = s ? sb.new_of : sa.new_of;
+    const std::vector<int>& new_of = s ? new_b : new_a;
     return id >= 0 && id < static_cast<int>(new_of.size()) ? new_of[id] : id;
   };
   auto vertex_before = [&](int u, int v) {
@@ -129,13 +111,11 @@ CanonicalInput canonical_input(const Polyhedron& a, const Polyhedron& b, const C
     }
     return std::pair(source(u, 0), source(u, 1)) < std::pair(source(v, 0), source(v, 1));
   };
-  CanonicalInput in;
   in.vertex_of = sorted_ids(m, vertex_before);
-  auto dims_before = [&](int f, int g) {
-    const std::int8_t* d = c.face_dims.data();
-    return std::pair(d[2 * f], d[2 * f + 1]) < std::pair(d[2 * g], d[2 * g + 1]);
-  };
-  Loops loops = canonical_loops(c.face_sizes, c.face_indices, inverse(in.vertex_of), dims_before);
+  // Faces by their dims first: in an order of faces in which flat stacks (a cube's faces ⊕ the other shape's
+  // vertices) are cut as cheaply as in the general method's (torus 24×12 ⊕ cube: by loops alone took 12% longer).
+  auto dims = [&](int f) { return std::pair(c.face_dims[2 * f], c.face_dims[2 * f + 1]); };
+  Loops loops = canonical_loops(c.face_sizes, c.face_indices, inverse(in.vertex_of), dims);
   Combination& out = in.family;
   out.k = c.k, out.exact = c.exact;
   out.controls.resize(c.controls.size());
@@ -151,7 +131,6 @@ CanonicalInput canonical_input(const Polyhedron& a, const Polyhedron& b, const C
   // caller's A and B, and the solid does not read them.
   out.face_sizes = std::move(loops.sizes), out.face_indices = std::move(loops.index);
   in.face_of = std::move(loops.face_of), in.corner_of = std::move(loops.corner_of);
-  in.a = std::move(sa.shape), in.b = std::move(sb.shape);
   return in;
 }
 
