@@ -1,8 +1,10 @@
 // The general exact boundary's input in the kernel's own order (canonical_order.hpp). The solid depends on the
-// order it is given in wherever a step reads it: a bent face (float32 data bends faces by 1e-8) is triangulated
-// from its loop's first corner, so rotating the loop moves the surface; cut points, welds and the merge of a
-// face's pieces are numbered, and ties broken, in the order of the faces and vertices. Rather than make each
-// step independent of it, the steps get one order that depends on the coordinates alone.
+// order it is given in wherever a step reads it: a bent face (float32 data bends faces by 1e-8; A's and B's as
+// well as the family's) is triangulated from its loop's first corner, so rotating the loop moves the surface; in
+// a flat stack the lower-numbered triangle covers the others, and each triangle is cut by the planes of the
+// others in their numbers' order (solid.cpp, plan_cuts), so permuting faces moves cut points. Making each step
+// decide geometrically would touch most of solid.cpp; instead the steps get one order that depends on the
+// coordinates alone.
 #include "canonical_order.hpp"
 
 #include <algorithm>
@@ -31,8 +33,8 @@ std::vector<int> inverse(const std::vector<int>& of) {
   return out;
 }
 
-// Faces as Blender-style loops in new vertex numbers, each from its smallest rotation, the faces in the order of
-// those loops, with the old face and corner of each.
+// Faces as Blender-style loops in new vertex numbers, each from its smallest rotation, in canonical_loops' order,
+// with the old face and corner of each.
 struct Loops {
   std::vector<int> sizes, index;
   std::vector<int> face_of, corner_of;
