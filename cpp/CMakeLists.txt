@@ -3,7 +3,6 @@ add_library(pip_kernel STATIC
   src/polyhedron.cpp
   src/self_intersection.cpp
   src/solid.cpp
-  src/canonical_order.cpp
   src/near_sums.cpp
   src/gauss_map.cpp
   src/overlay.cpp

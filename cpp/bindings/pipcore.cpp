@@ -609,9 +609,8 @@ kept parts of PIP faces (face_origins), each PIP face's parts merged into one po
 a hole (faces may be non-convex); vertex_origins is -1 at cut points.
 GeometryError (kUnresolvable) if a piece cannot be classified or the pieces do not close. Works in threads (the
 machine's cores up to 8; PIPCORE_THREADS=N sets how many, 1 for the caller's alone; the solid is the same with
-any number) and in any order: renumbering a, b or the PIP's vertices, reordering faces or starting loops elsewhere
-gives the same polygons (origins in the caller's numbers). progress(units) is called on the calling thread every
-4,096 units (pieces cut or classified; False cancels); cancel: a CancelToken.)doc");
+any number). progress(units) is called on the calling thread every 4,096 units (pieces cut or classified; False
+cancels); cancel: a CancelToken.)doc");
   m.def("general_family_boundary", [](const pip::Polyhedron& a, const pip::Polyhedron& b, const py::object& controls,
                                       const py::object& sources, const py::object& face_sizes,
                                       const py::object& face_indices, const py::object& face_dims, double t,

@@ -212,10 +212,9 @@ def general_boundary(a: Polyhedron, b: Polyhedron, pip: PIP, t: float, progress:
     faces (face_origins), merged per PIP face where they make one polygon without a hole (may be non-convex);
     vertex_origins is -1 at cut points. ValueError for t outside (0, 1);
     GeometryError if the pieces do not close. Releases the GIL and works in threads (the machine's cores up to 8;
-    PIPCORE_THREADS=N sets how many, 1 for none but the caller's; the solid is the same with any number, and in
-    any numbering of a, b and the PIP: origins in the caller's numbers); progress(units) on the calling thread
-    every 4,096 units (pieces cut or classified; False cancels), cancel a CancelToken: Cancelled. Seconds on a few
-    hundred faces (README)."""
+    PIPCORE_THREADS=N sets how many, 1 for none but the caller's; the solid is the same with any number);
+    progress(units) on the calling thread every 4,096 units (pieces cut or classified; False cancels), cancel a
+    CancelToken: Cancelled. Seconds on a few hundred faces (README)."""
 
 def general_family_boundary(a: Polyhedron, b: Polyhedron, controls: npt.ArrayLike, sources: npt.ArrayLike,
                             face_sizes: npt.ArrayLike, face_indices: npt.ArrayLike, face_dims: npt.ArrayLike,

@@ -48,12 +48,13 @@ struct Side {
   std::vector<std::vector<int>> neighbours, triangles_at;
   std::vector<std::vector<int>> face_vertices;  // sorted
 
-  explicit Side(const ShapeLoops& p)
-      : points(p.points),
+  explicit Side(const Polyhedron& p)
+      : points(p.num_vertices()),
         neighbours(p.num_vertices()),
         triangles_at(p.num_vertices()),
         face_vertices(p.num_faces()) {
-    const std::vector<int>&sizes = p.sizes, &index = p.index;
+    for (int v = 0; v < p.num_vertices(); ++v) points[v] = p.vertex(v);
+    const std::vector<int> sizes = p.face_sizes(), index = p.face_indices();
     std::vector<int> offset{0}, names;
     for (size_t f = 0; f < sizes.size(); ++f) {
       offset.push_back(offset.back() + sizes[f]), names.push_back(static_cast<int>(f));
@@ -237,7 +238,7 @@ void add_sums(const Side& a, const Side& b, const std::vector<int>& na, const st
 
 }  // namespace
 
-NearSums with_near_sums(const ShapeLoops& a_shape, const ShapeLoops& b_shape, const Combination& family,
+NearSums with_near_sums(const Polyhedron& a_shape, const Polyhedron& b_shape, const Combination& family,
                         const std::vector<char>& planar) {
   if (family.k != 2) throw std::invalid_argument("with_near_sums: the family must be of two shapes");
   const Side a(a_shape), b(b_shape);

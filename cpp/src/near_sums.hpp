@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "pip/combine.hpp"
-#include "shape_loops.hpp"
+#include "pip/polyhedron.hpp"
 
 namespace pip::detail {
 
@@ -25,7 +25,7 @@ struct NearSums {
 /// not planar is replaced, a planar one kept beside them. Every face added is a sum of points of the two
 /// boundaries, so it lies in the combination; near a tie the exact boundary is made of such sums.
 /// Complexity: O(F + Σ over the faces remade of |near features of a| · |near features of b|).
-NearSums with_near_sums(const ShapeLoops& a, const ShapeLoops& b, const Combination& family,
+NearSums with_near_sums(const Polyhedron& a, const Polyhedron& b, const Combination& family,
                         const std::vector<char>& planar);
 
 }  // namespace pip::detail

@@ -54,11 +54,9 @@
 #include "pip/combine.hpp"
 #include "pip/errors.hpp"
 #include "pip/progress.hpp"
-#include "canonical_order.hpp"
 #include "in_threads.hpp"
 #include "near_sums.hpp"
 #include "self_intersection.hpp"
-#include "shape_loops.hpp"
 
 namespace pip {
 namespace detail {
@@ -310,12 +308,15 @@ struct Solid {
   std::vector<std::array<int, 2>> edges;
 };
 
-Solid triangulated(const ShapeLoops& s) {
+Solid triangulated(const Polyhedron& s) {
+  std::vector<glm::dvec3> pts(s.num_vertices());
+  for (int v = 0; v < s.num_vertices(); ++v) pts[v] = s.vertex(v);
+  const std::vector<int> sizes = s.face_sizes(), index = s.face_indices();
   std::vector<int> offset{0}, face;
-  for (size_t f = 0; f < s.sizes.size(); ++f)
-    offset.push_back(offset.back() + s.sizes[f]), face.push_back(static_cast<int>(f));
+  for (size_t f = 0; f < sizes.size(); ++f)
+    offset.push_back(offset.back() + sizes[f]), face.push_back(static_cast<int>(f));
   Solid out;
-  for (const MeshTriangle& t : polygon_triangles({s.points, offset, s.index, face})) {
+  for (const MeshTriangle& t : polygon_triangles({pts, offset, index, face})) {
     out.triangles.push_back(t.v);
     for (int k = 0; k < 3; ++k)
       out.edges.push_back({std::min(t.v[k], t.v[(k + 1) % 3]), std::max(t.v[k], t.v[(k + 1) % 3])});
@@ -592,24 +593,26 @@ class Probe : public LazyPoints {
 // sign needs them (in a Probe, one per thread).
 class Membership {
  public:
-  Membership(const ShapeLoops& a, const ShapeLoops& b, double t, int superset_exponent)
+  Membership(const Polyhedron& a, const Polyhedron& b, double t, int superset_exponent)
       : a_(triangulated(a)), b_(triangulated(b)) {
     int lo = superset_exponent;
-    auto low = [&](const ShapeLoops& s) {
-      for (const glm::dvec3& p : s.points)
+    auto low = [&](const Polyhedron& s) {
+      for (int v = 0; v < s.num_vertices(); ++v)
         for (int k = 0; k < 3; ++k)
-          if (const double x = p[k]; x != 0)
+          if (const double x = s.vertex(v)[k]; x != 0)
             lo = std::min({lo, low_exponent(x), low_exponent(x) + low_exponent(t)});
     };
     low(a), low(b);
     e_ = lo, shift_ = superset_exponent - lo;
-    for (const glm::dvec3& x : a.points) {
+    for (int v = 0; v < a.num_vertices(); ++v) {
+      const glm::dvec3 x = a.vertex(v);
       a_.points.push_back(on_grid(x, e_) -
                           IVec{product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
       a_.approx.push_back(approx(a_.points.back(), e_));
     }
     std::vector<glm::dvec3> minus_tb;
-    for (const glm::dvec3& x : b.points) {
+    for (int v = 0; v < b.num_vertices(); ++v) {
+      const glm::dvec3 x = b.vertex(v);
       tb_.push_back({product_on_grid(t, x.x, e_), product_on_grid(t, x.y, e_), product_on_grid(t, x.z, e_)});
       minus_tb.push_back(-(t * x));
       tb_max_ = std::max({tb_max_, std::abs(t * x.x), std::abs(t * x.y), std::abs(t * x.z)});
@@ -2083,7 +2086,7 @@ std::vector<char> outside_in_front(const Cutter& cut, const std::vector<Piece>& 
 }
 
 // The family with the exact sums of near_sums where the general method rounded it (planarity decided at t).
-NearSums exact_sums(const ShapeLoops& a, const ShapeLoops& b, const Combination& family, double t) {
+NearSums exact_sums(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
   int exponent = 0;
   return with_near_sums(a, b, family, planar_faces(family, face_offsets(family), exact_positions(family, t, exponent)));
 }
@@ -2092,7 +2095,7 @@ NearSums exact_sums(const ShapeLoops& a, const ShapeLoops& b, const Combination&
 // `weld_fraction` of the size. `stacks_later`: a pass without a weld on a superset of stacks flat within the hair
 // (stacked_within) returns nothing at once, to be run after the others (general_boundary). (Over 60 lines: one
 // pass from the superset to the boundary, whose steps share the cutter and the pieces.)
-std::optional<Boundary> solve(const ShapeLoops& a, const ShapeLoops& b, const Combination& family,
+std::optional<Boundary> solve(const Polyhedron& a, const Polyhedron& b, const Combination& family,
                               const NearSums* sums, double t, double weld_fraction, bool mutual, bool stacks_later) {
   const bool near = sums != nullptr;
   const std::vector<int> family_offset = face_offsets(family);
@@ -2189,10 +2192,9 @@ Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p
   return general_boundary(a, b, p.combination(), t);
 }
 
-namespace {
-
-// The solid from the passes below, of input in the kernel's order (general_boundary).
-Boundary solid_of(const detail::ShapeLoops& a, const detail::ShapeLoops& b, const Combination& family, double t) {
+Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
+  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
+  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
   // Faces the general method rounded (float32 data) leave the superset short of the exact sum: remade exactly
   // below. Where faces are bent by more than the rounding of doubles (1e-12 of the size; float32 data bends
   // them by about 1e-8) the welded pass rarely closes (2 of 15 float32 tori in the tests) and costs as much as
@@ -2248,18 +2250,6 @@ Boundary solid_of(const detail::ShapeLoops& a, const detail::ShapeLoops& b, cons
       return *exact;
     }
   throw *last;
-}
-
-}  // namespace
-
-Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Combination& family, double t) {
-  if (!(t > 0 && t < 1)) throw std::invalid_argument("general_boundary: t must be strictly between 0 and 1");
-  if (family.k != 2) throw std::invalid_argument("general_boundary: the family must be of two shapes");
-  // The kernel's own order first: the solid is then a function of the geometry, however the caller numbered it.
-  const detail::CanonicalInput in = detail::canonical_input(a, b, family);
-  Boundary out = solid_of(in.a, in.b, in.family, t);
-  detail::to_caller(in, out);
-  return out;
 }
 
 }  // namespace pip

@@ -37,9 +37,6 @@ namespace pip {
 /// if set, 1 for the caller's alone; else the machine's cores up to 8; fewer for small solids); the solid is
 /// the same with any number. Progress (progress.hpp) counts the triangles cut and the pieces classified, on
 /// the calling thread only; Cancelled stops every thread at its next chunk of pieces.
-/// Order: a, b and the PIP are first renumbered by their coordinates (canonical_order.hpp): the solid is the same,
-/// polygon for polygon, however their vertices are numbered, their faces ordered and their loops started (the
-/// origins name the caller's faces, corners and vertices).
 Boundary general_boundary(const Polyhedron& a, const Polyhedron& b, const Pip& p, double t);
 
 /// The same from the PIP's family (k = 2; as combination_from_arrays reads one back from a mesh): its faces
