@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "pip/measures.hpp"
+#include "polygon_plane.hpp"
 
 namespace pip {
 namespace {
@@ -21,12 +22,7 @@ glm::dvec3 point(const LoopMesh& m, int v) {
 bool is_bent(const LoopMesh& m, int start, int size, double sin_tolerance) {
   if (size <= 3) return false;
   const glm::dvec3 first = point(m, m.face_indices[start]);
-  glm::dvec3 normal(0.0);
-  for (int j = 0; j < size; ++j) {
-    const glm::dvec3 r = point(m, m.face_indices[start + j]) - first;
-    const glm::dvec3 next = point(m, m.face_indices[start + (j + 1) % size]) - first;
-    normal += glm::cross(r, next);
-  }
+  const glm::dvec3 normal = detail::newell_sum(size, [&](int j) { return point(m, m.face_indices[start + j]); });
   const double length = glm::length(normal);
   if (!(length > 0.0)) return false;
   const glm::dvec3 unit = normal / length;

@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "pip/measures.hpp"
+#include "polygon_plane.hpp"
 
 namespace pip {
 namespace {
@@ -30,19 +31,15 @@ class PlanePolygon {
       const int v = m.face_indices[start + j];
       return glm::dvec3(m.vertices[3 * v], m.vertices[3 * v + 1], m.vertices[3 * v + 2]);
     };
-    const glm::dvec3 first = at(0);
-    glm::dvec3 normal(0.0);
-    double largest = 0.0;
-    for (int j = 0; j < size; ++j) {
-      normal += glm::cross(at(j) - first, at((j + 1) % size) - first);
-      for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(at(j)[k]));
-    }
+    const glm::dvec3 normal = detail::newell_sum(size, at), first = at(0);
     const double length = glm::length(normal);
     if (!(length > 0.0)) return;
-    normal /= length;
-    const glm::dvec3 axis = std::abs(normal.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    const glm::dvec3 u = glm::normalize(glm::cross(normal, axis)), v = glm::cross(normal, u);
-    for (int j = 0; j < size; ++j) points_.emplace_back(glm::dot(at(j) - first, u), glm::dot(at(j) - first, v));
+    const auto [u, v] = detail::plane_basis(normal / length);
+    double largest = 0.0;
+    for (int j = 0; j < size; ++j) {
+      for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(at(j)[k]));
+      points_.emplace_back(glm::dot(at(j) - first, u), glm::dot(at(j) - first, v));
+    }
     height_ = 0x1p-22 * largest;  // twice float32's rounding of the coordinates, which Blender stores
   }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -14,6 +15,7 @@
 
 #include "grid.hpp"
 #include "in_threads.hpp"
+#include "polygon_plane.hpp"
 
 namespace pip {
 namespace {
@@ -46,14 +48,7 @@ class PlanePolygon {
  public:
   /// u ⟂ normal and the axis along which the normal is smallest; both zero for a zero normal.
   void set(const std::vector<double>& xyz, const int* loop, int n, const dvec3& normal) {
-    int axis = std::abs(normal.y) < std::abs(normal.x) ? 1 : 0;
-    if (std::abs(normal.z) < std::abs(normal[axis])) axis = 2;
-    dvec3 e(0.0);
-    e[axis] = 1.0;
-    u_ = glm::cross(normal, e);
-    const double length = glm::length(u_);
-    if (length > 0.0) u_ /= length;
-    v_ = glm::cross(normal, u_);
+    std::tie(u_, v_) = detail::plane_basis(normal);
     corners_.clear();
     for (int i = 0; i < n; ++i) corners_.push_back(project(point(xyz, loop[i])));
   }

@@ -9,7 +9,7 @@ controls of a valid polyhedron have distinct positions (pipcore welds closer one
 are kept apart by their part pair, so parts that touch at a vertex stay separate solids.
 """
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -629,6 +629,5 @@ def in_convex_pieces(solid):
                                                            STRAIGHT_ANGLE)
     if not split:
         return solid
-    return Solid(vertices=solid.vertices, face_sizes=sizes.astype(np.int64),
-                 face_indices=np.asarray(solid.face_indices)[corners], face_origins=solid.face_origins[owners],
-                 corner_origins=solid.corner_origins[corners], vertex_origins=solid.vertex_origins)
+    return replace(solid, face_sizes=sizes.astype(np.int64), face_indices=np.asarray(solid.face_indices)[corners],
+                   face_origins=solid.face_origins[owners], corner_origins=solid.corner_origins[corners])
